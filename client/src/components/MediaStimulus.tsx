@@ -1,0 +1,94 @@
+import { useCallback, useMemo, useRef, useState } from "react";
+import { Content } from "./Content";
+import { Continuation } from "./Continuation";
+import { MissingAnswersNotice, QuestionList } from "../questions/QuestionList";
+import { useAnswerForm } from "../questions/useAnswerForm";
+import { playedSeconds } from "../lib/media";
+import { bool, continueLabel, continueMode, questionsOf, str } from "../lib/spec";
+import { resolveMediaUrl } from "../lib/urls";
+import type { StimulusProps } from "../stimuli/types";
+
+interface MediaStimulusProps extends StimulusProps {
+  kind: "audio" | "video";
+  src: string;
+}
+
+/**
+ * An HTML5 audio or video element with optional questions. With `mustComplete`
+ * (default true) the way on stays disabled until the media ended; a media file that
+ * cannot be loaded says so and lets the participant continue.
+ * Response `{"answers": {…}, "media": {"ended": bool, "played_s": number}}`.
+ */
+export function MediaStimulus({ kind, src, spec, filesBase, submit, busy, rejection }: MediaStimulusProps) {
+  const questions = useMemo(() => questionsOf(spec), [spec]);
+  const form = useAnswerForm(questions, rejection?.errors ?? null);
+  const mediaRef = useRef<HTMLMediaElement | null>(null);
+  const [ended, setEnded] = useState(false);
+  const [failed, setFailed] = useState(false);
+  const mustComplete = bool(spec, "mustComplete", true);
+  const autoplay = bool(spec, "autoplay", false);
+  const url = resolveMediaUrl(src, filesBase);
+  const blocked = mustComplete && !ended && !failed;
+  const noun = kind === "video" ? "video" : "recording";
+
+  const setRef = useCallback((el: HTMLMediaElement | null) => {
+    mediaRef.current = el;
+  }, []);
+
+  const onError = () => setFailed(true);
+
+  const onContinue = () => {
+    if (blocked) return;
+    const answers = form.collect();
+    if (!answers) return;
+    const el = mediaRef.current;
+    const played = el ? playedSeconds(el.played) : 0;
+    submit({ answers, media: { ended, played_s: played } });
+  };
+
+  const common = {
+    src: url || undefined,
+    controls: true,
+    preload: "auto" as const,
+    autoPlay: autoplay,
+    onEnded: () => setEnded(true),
+    onError,
+    "data-testid": `stimulus-${kind}`,
+  };
+
+  return (
+    <Content
+      spec={spec}
+      filesBase={filesBase}
+      notice={<MissingAnswersNotice count={Object.keys(form.errors).length} />}
+      continuation={
+        <Continuation
+          mode={questions.length > 0 ? "button" : continueMode(spec)}
+          label={continueLabel(spec)}
+          disabled={busy || blocked}
+          hint={blocked ? `Please ${kind === "video" ? "watch the video" : "listen to the recording"} to the end to continue.` : null}
+          onContinue={onContinue}
+        />
+      }
+    >
+      {failed || !url ? (
+        <div className="error-box" role="alert" data-testid="media-error">
+          <p className="error-title">
+            The {noun} could not be loaded.
+          </p>
+          <p>You can continue with the study.</p>
+        </div>
+      ) : kind === "video" ? (
+        <video ref={setRef} className="stimulus-video" playsInline {...common}>
+          Your browser cannot play this video.
+        </video>
+      ) : (
+        <audio ref={setRef} className="stimulus-audio" {...common}>
+          Your browser cannot play this recording.
+        </audio>
+      )}
+      {str(spec, "caption") ? <p className="caption">{str(spec, "caption")}</p> : null}
+      <QuestionList questions={questions} form={form} disabled={busy} />
+    </Content>
+  );
+}

@@ -1,0 +1,81 @@
+import { useEffect, useMemo, useState } from "react";
+import { createApi, type Api } from "../api/client";
+import { isRetryable } from "../api/errors";
+import type { ExperimentSummary } from "../api/types";
+import { NetworkBanner } from "../components/NetworkBanner";
+import { retryUntilAnswered, WakeableSleep } from "../lib/backoff";
+import { experimentPath, navigate } from "../lib/router";
+import { stopFromError } from "./flow";
+import { StopMessage, type Stop } from "./StopMessage";
+
+const defaultApi = createApi();
+
+/** `/`: runs the only experiment there is, or lists them. */
+export function ExperimentPicker({ search, api = defaultApi }: { search: string; api?: Api }) {
+  const [list, setList] = useState<ExperimentSummary[] | null>(null);
+  const [stop, setStop] = useState<Stop | null>(null);
+  const [deadline, setDeadline] = useState<number | null | undefined>(undefined);
+  const sleeper = useMemo(() => new WakeableSleep(), []);
+
+  useEffect(() => {
+    let alive = true;
+    retryUntilAnswered(() => api.listExperiments(), {
+      isRetryable,
+      sleep: sleeper.sleep,
+      cancelled: () => !alive,
+      onWait: (w) => alive && setDeadline((d) => (w ? w.deadline : d === undefined ? undefined : null)),
+    }).then(
+      (experiments) => {
+        if (!alive) return;
+        setDeadline(undefined);
+        const only = experiments.length === 1 ? experiments[0] : undefined;
+        if (only) navigate(experimentPath(only.slug, search), true);
+        else setList(experiments);
+      },
+      (error: unknown) => {
+        if (!alive) return;
+        setDeadline(undefined);
+        setStop(stopFromError(error));
+      },
+    );
+    return () => {
+      alive = false;
+      sleeper.wakeNow();
+    };
+  }, [api, search, sleeper]);
+
+  const banner = deadline !== undefined ? <NetworkBanner deadline={deadline} onRetryNow={() => sleeper.wakeNow()} /> : null;
+  if (stop) return <StopMessage stop={stop} />;
+  if (list === null) {
+    return (
+      <>
+        {banner}
+        <p className="loading" role="status" data-testid="loading">
+          Loading…
+        </p>
+      </>
+    );
+  }
+  if (list.length === 0) {
+    return (
+      <section data-testid="experiment-list">
+        <h1>No study is open</h1>
+        <p>There is no study to take part in at the moment.</p>
+      </section>
+    );
+  }
+  return (
+    <section data-testid="experiment-list">
+      <h1>Choose a study</h1>
+      <ul className="experiment-list">
+        {list.map((e) => (
+          <li key={e.slug}>
+            <a href={experimentPath(e.slug, search)} data-testid={`experiment-${e.slug}`}>
+              {e.name}
+            </a>
+          </li>
+        ))}
+      </ul>
+    </section>
+  );
+}

@@ -1,0 +1,30 @@
+import { useMemo } from "react";
+import { Content } from "../../components/Content";
+import { Continuation } from "../../components/Continuation";
+import { MissingAnswersNotice, QuestionList } from "../../questions/QuestionList";
+import { useAnswerForm } from "../../questions/useAnswerForm";
+import { continueMode, questionsOf, str } from "../../lib/spec";
+import type { StimulusProps } from "../types";
+
+/** `survey`: questions and a submit button (`submitLabel`). Response `{"answers": {…}}`. */
+export function Survey({ spec, filesBase, submit, busy, rejection }: StimulusProps) {
+  const questions = useMemo(() => questionsOf(spec), [spec]);
+  const form = useAnswerForm(questions, rejection?.errors ?? null);
+  const label = str(spec, "submitLabel") || spec.continueLabel || "Submit";
+
+  const onContinue = () => {
+    const answers = form.collect();
+    if (answers) submit({ answers });
+  };
+
+  return (
+    <Content
+      spec={spec}
+      filesBase={filesBase}
+      notice={<MissingAnswersNotice count={Object.keys(form.errors).length} />}
+      continuation={<Continuation mode={questions.length > 0 ? "button" : continueMode(spec)} label={label} disabled={busy} onContinue={onContinue} />}
+    >
+      <QuestionList questions={questions} form={form} disabled={busy} />
+    </Content>
+  );
+}

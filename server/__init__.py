@@ -1,0 +1,1 @@
+"""Everything around trials: settings, database, experiment loading, participant flow, API, CLI."""

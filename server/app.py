@@ -1,0 +1,87 @@
+"""The FastAPI application: routers, error bodies, the built client."""
+
+from __future__ import annotations
+
+from collections.abc import Awaitable, Callable
+from pathlib import Path
+
+from fastapi import FastAPI, Request, Response
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import FileResponse, JSONResponse
+from fastapi.staticfiles import StaticFiles
+
+from server.core.db import Database
+from server.core.experiment_file import Experiment, json_path
+from server.core.settings import Settings
+from server.persistence.schema import upgrade
+from server.routes import admin, experiments, files, legacy, sessions
+from server.services.catalog import Catalog, load_all
+from server.services.errors import FlowError
+from server.services.participants import ParticipantFlow
+
+
+def create_app(settings: Settings, loaded: list[Experiment] | None = None) -> FastAPI:
+    """Build the app: migrate the database, register the experiments' versions, mount routes."""
+    database = Database(settings.database_url)
+    upgrade(database)
+    catalog = Catalog(database, loaded if loaded is not None else load_all(settings.experiments))
+    catalog.register()
+
+    app = FastAPI(title="remotehri", version="1", summary="Crowdsourced HRI experiments")
+    app.state.settings = settings
+    app.state.catalog = catalog
+    app.state.flow = ParticipantFlow(database, catalog)
+
+    @app.exception_handler(FlowError)
+    async def _flow_error(_request: Request, error: FlowError) -> JSONResponse:
+        return JSONResponse({"detail": error.body()}, status_code=error.status)
+
+    @app.exception_handler(RequestValidationError)
+    async def _invalid(_request: Request, error: RequestValidationError) -> JSONResponse:
+        problems = [(json_path(tuple(e["loc"])), e["msg"]) for e in error.errors()]
+        body = FlowError(422, "invalid_request", "the request does not fit the API", problems)
+        return JSONResponse({"detail": body.body()}, status_code=422)
+
+    @app.middleware("http")
+    async def _limit_body(
+        request: Request, call_next: Callable[[Request], Awaitable[Response]]
+    ) -> Response:
+        length = request.headers.get("content-length")
+        if length and length.isdigit() and int(length) > settings.max_body_bytes:
+            error = FlowError(
+                413, "invalid_request", f"the body is larger than {settings.max_body_bytes} bytes"
+            )
+            return JSONResponse({"detail": error.body()}, status_code=413)
+        return await call_next(request)
+
+    for module in (experiments, sessions, admin, legacy, files):
+        app.include_router(module.router)
+
+    @app.get("/api/health", tags=["health"])
+    def health() -> dict[str, str]:
+        """Liveness and the database backend in use."""
+        return {"status": "ok", "database": database.engine.dialect.name}
+
+    _mount_client(app, settings.client_dist)
+    return app
+
+
+def _mount_client(app: FastAPI, dist: Path) -> None:
+    index = dist / "index.html"
+    if (dist / "assets").is_dir():
+        app.mount("/assets", StaticFiles(directory=dist / "assets"), name="assets")
+
+    @app.get("/{path:path}", include_in_schema=False)
+    def client(path: str) -> Response:
+        if path.startswith("api/"):
+            raise FlowError(404, "not_found", f"no API route /{path}")
+        candidate = (dist / path).resolve()
+        if path and candidate.is_file() and candidate.is_relative_to(dist.resolve()):
+            return FileResponse(candidate)
+        if index.is_file():
+            return FileResponse(index)
+        return Response(
+            "The client is not built: run `make build` (or `make serve`).",
+            media_type="text/plain",
+            status_code=503,
+        )

@@ -1,0 +1,181 @@
+"""``remotehri``: serve, validate, schema, export, simulate, openapi."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from server.core.experiment_file import ExperimentFileError, load_experiment
+from server.core.settings import DEFAULT_DATABASE_URL, Settings
+
+
+def _validate(args: argparse.Namespace) -> int:
+    failed = False
+    for name in args.files:
+        try:
+            experiment = load_experiment(Path(name))
+        except ExperimentFileError as error:
+            failed = True
+            for line in error.lines():
+                print(line)
+            continue
+        if not args.quiet:
+            print(
+                f"{name}: ok ({experiment.name!r}, {len(experiment.trials)} trials, "
+                f"version {experiment.version[:12]})"
+            )
+    return 2 if failed else 0
+
+
+def _schema(_args: argparse.Namespace) -> int:
+    from server.core.json_schema import experiment_json_schema
+
+    print(json.dumps(experiment_json_schema(), indent=2))
+    return 0
+
+
+def _settings(args: argparse.Namespace, **extra: object) -> Settings:
+    overrides: dict[str, object] = dict(extra)
+    if getattr(args, "database", None):
+        overrides["database_url"] = args.database
+    return Settings(**overrides)  # type: ignore[arg-type]
+
+
+def _load(targets: list[str]) -> list[object] | None:
+    from server.services.catalog import load_all
+
+    try:
+        return list(load_all([Path(t) for t in targets]))
+    except ExperimentFileError as error:
+        print("Not serving: the experiments have problems.", file=sys.stderr)
+        for path, message in error.problems:
+            print(f"{path}: {message}", file=sys.stderr)
+        return None
+
+
+def _serve(args: argparse.Namespace) -> int:
+    import uvicorn
+
+    from server.app import create_app
+
+    loaded = _load(args.experiments)
+    if loaded is None:
+        return 2
+    settings = _settings(args, experiments=[Path(t) for t in args.experiments])
+    app = create_app(settings, loaded)  # type: ignore[arg-type]
+    slugs = ", ".join(f"/e/{e.slug}" for e in app.state.catalog.current.values())
+    print(
+        f"remotehri: serving {slugs} at http://{args.host}:{args.port} "
+        f"({app.state.flow.database.engine.dialect.name})",
+        flush=True,
+    )
+    uvicorn.run(
+        app,
+        host=args.host,
+        port=args.port,
+        log_level=args.log_level,
+        workers=1,
+        timeout_graceful_shutdown=5,
+    )
+    return 0
+
+
+def _export(args: argparse.Namespace) -> int:
+    from server.core.db import Database
+    from server.persistence.schema import upgrade
+    from server.services.catalog import Catalog
+    from server.services.export import write_export
+
+    try:
+        experiment = load_experiment(Path(args.experiment))
+    except ExperimentFileError as error:
+        print("\n".join(error.lines()), file=sys.stderr)
+        return 2
+    database = Database(args.database or Settings().database_url)
+    upgrade(database)
+    catalog = Catalog(database, [experiment])
+    written = write_export(database, catalog, experiment.slug, args.format, Path(args.out))
+    for path in written:
+        print(path)
+    return 0
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    from server.simulate import run_simulation
+
+    return run_simulation(
+        experiment=Path(args.experiment),
+        participants=args.participants,
+        concurrency=args.concurrency,
+        database=args.database,
+        server=args.server,
+        seed=args.seed,
+    )
+
+
+def _openapi(args: argparse.Namespace) -> int:
+    from server.app import create_app
+
+    settings = Settings(database_url="sqlite:///:memory:")
+    app = create_app(settings, [])
+    text = json.dumps(app.openapi(), indent=2, sort_keys=True) + "\n"
+    if args.out:
+        Path(args.out).write_text(text)
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def parser() -> argparse.ArgumentParser:
+    top = argparse.ArgumentParser(prog="remotehri", description=__doc__)
+    commands = top.add_subparsers(dest="command", required=True)
+
+    serve = commands.add_parser("serve", help="serve one experiment file or a folder of them")
+    serve.add_argument("experiments", nargs="+", metavar="EXPERIMENT_FILE_OR_DIR")
+    serve.add_argument("--host", default="127.0.0.1")
+    serve.add_argument("--port", type=int, default=8000)
+    serve.add_argument("--database", help=f"SQLAlchemy URL (default {DEFAULT_DATABASE_URL})")
+    serve.add_argument("--log-level", default="warning")
+    serve.set_defaults(run=_serve)
+
+    validate = commands.add_parser("validate", help="check experiment files; exit 2 on problems")
+    validate.add_argument("files", nargs="+", metavar="FILE")
+    validate.add_argument("--quiet", action="store_true", help="print problems only")
+    validate.set_defaults(run=_validate)
+
+    schema = commands.add_parser("schema", help="print the Experiment.json JSON Schema")
+    schema.set_defaults(run=_schema)
+
+    export = commands.add_parser("export", help="write an experiment's data to a folder")
+    export.add_argument("experiment", metavar="EXPERIMENT_FILE")
+    export.add_argument("--database", help="SQLAlchemy URL")
+    export.add_argument("--format", choices=["csv", "json", "remotehri"], default="csv")
+    export.add_argument("--out", required=True, metavar="DIR")
+    export.set_defaults(run=_export)
+
+    simulate = commands.add_parser("simulate", help="bot participants through the real HTTP API")
+    simulate.add_argument("experiment", metavar="EXPERIMENT_FILE")
+    simulate.add_argument("--participants", type=int, default=10)
+    simulate.add_argument("--concurrency", type=int, default=10)
+    where = simulate.add_mutually_exclusive_group()
+    where.add_argument("--database", help="start a server on this database for the bots")
+    where.add_argument("--server", help="URL of a running server (loopback only)")
+    simulate.add_argument("--seed", type=int, default=None, help="bots' answer seed")
+    simulate.set_defaults(run=_simulate)
+
+    openapi = commands.add_parser("openapi", help="print the OpenAPI document")
+    openapi.add_argument("--out")
+    openapi.set_defaults(run=_openapi)
+    return top
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    code: int = args.run(args)
+    return code
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,274 @@
+"""Experiment.json: the pydantic model of RemoteHRI's format, loading with JSON-path errors, version.
+
+A file is validated whole: every problem is reported with its JSON path, and a file with any
+problem is never served.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from stimuli.specs import REGISTRY, TrialSpec
+
+RECRUITMENT_PARAMETERS = (
+    "PROLIFIC_PID",
+    "STUDY_ID",
+    "SESSION_ID",
+    "workerId",
+    "assignmentId",
+    "hitId",
+)
+# The parameters that identify a person (not a study or an assignment): one session per value.
+PARTICIPANT_ID_PARAMETERS = ("PROLIFIC_PID", "workerId", "participantId")
+
+ResumePolicy = Literal["resume", "restart", "block"]
+
+
+class Block(BaseModel):
+    """A block: preTrials, then trials (shuffled when ``shuffleTrials``), then postTrials."""
+
+    model_config = ConfigDict(extra="allow")
+
+    blockName: str | None = None
+    shuffleTrials: bool = False
+    conditions: list[str] | None = Field(
+        default=None, description="Only sessions in one of these conditions get this block."
+    )
+    preTrials: list[dict[str, Any]] = Field(default_factory=list)
+    trials: list[dict[str, Any]] = Field(default_factory=list)
+    postTrials: list[dict[str, Any]] = Field(default_factory=list)
+
+
+class ExperimentFile(BaseModel):
+    """The top level of Experiment.json (RemoteHRI's keys plus this platform's settings)."""
+
+    model_config = ConfigDict(extra="allow")
+
+    experimentName: str | None = None
+    slug: str | None = Field(default=None, pattern=r"^[a-z0-9][a-z0-9-]{0,62}$")
+    shuffleBlocks: bool = False
+    preExperiment: list[dict[str, Any]] = Field(default_factory=list)
+    blocks: list[Block] = Field(default_factory=list)
+    postExperiment: list[dict[str, Any]] = Field(default_factory=list)
+    resumePolicy: ResumePolicy = "resume"
+    completionCode: str | None = None
+    completionRedirectUrl: str | None = Field(default=None, pattern=r"^https?://")
+    completionMessage: str = "Thank you! Your answers have been saved."
+    recordUrlParameters: list[str] = Field(default_factory=lambda: list(RECRUITMENT_PARAMETERS))
+    conditions: list[str] = Field(default_factory=list)
+
+    @field_validator("conditions")
+    @classmethod
+    def _distinct(cls, value: list[str]) -> list[str]:
+        if len(set(value)) != len(value):
+            raise ValueError("conditions must be distinct")
+        return value
+
+
+@dataclass(frozen=True)
+class TrialDefinition:
+    """One trial of the file, addressed by its JSON path (``blocks[1].trials[2]``)."""
+
+    trial_id: str
+    block_name: str | None
+    spec: TrialSpec
+    raw: dict[str, Any]
+
+    @property
+    def trial_type(self) -> str:
+        return self.spec.stimulusType
+
+    def served_spec(self) -> dict[str, Any]:
+        """The normalised spec sent to clients: defaults filled in, unknown keys kept."""
+        return self.spec.model_dump(mode="json", exclude_none=True)
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """A validated experiment file."""
+
+    slug: str
+    name: str
+    version: str
+    path: Path | None
+    model: ExperimentFile
+    document: dict[str, Any] = field(repr=False)
+    trials: dict[str, TrialDefinition] = field(repr=False)
+
+    @property
+    def directory(self) -> Path | None:
+        return self.path.parent if self.path else None
+
+
+class ExperimentFileError(Exception):
+    """An experiment file that cannot be served; ``problems`` holds (json path, message) pairs."""
+
+    def __init__(self, source: str, problems: list[tuple[str, str]]) -> None:
+        self.source = source
+        self.problems = problems
+        super().__init__("\n".join(self.lines()))
+
+    def lines(self) -> list[str]:
+        return [f"{self.source}: {path or '$'}: {message}" for path, message in self.problems]
+
+
+def json_path(loc: tuple[int | str, ...], prefix: str = "") -> str:
+    """``('blocks', 1, 'trials', 2)`` -> ``blocks[1].trials[2]``."""
+    out = prefix
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += f".{part}" if out else str(part)
+    return out
+
+
+def _problems(error: ValidationError, prefix: str = "") -> list[tuple[str, str]]:
+    problems = []
+    for item in error.errors(include_url=False):
+        message = item["msg"].removeprefix("Value error, ")
+        if item["type"] == "extra_forbidden":
+            message = "unknown key"
+        problems.append((json_path(tuple(item["loc"]), prefix), message))
+    return problems
+
+
+def version_of(document: Any) -> str:
+    """The experiment's version: SHA-256 of its canonical JSON (whitespace and key order ignored)."""
+    canonical = json.dumps(document, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
+    return hashlib.sha256(canonical.encode()).hexdigest()
+
+
+def slug_for(path: Path) -> str:
+    """A URL name from the file name (``Experiment.json`` takes its folder's name)."""
+    stem = path.stem if path.stem.lower() != "experiment" else path.resolve().parent.name
+    slug = re.sub(r"[^a-z0-9]+", "-", stem.lower()).strip("-")
+    return slug[:63] or "experiment"
+
+
+def _trial_lists(document: dict[str, Any]) -> list[tuple[str, str | None, list[Any]]]:
+    """Every trial list of the raw document with its JSON path and block name."""
+    lists: list[tuple[str, str | None, list[Any]]] = []
+
+    def add(path: str, block_name: str | None, value: Any) -> None:
+        if isinstance(value, list):
+            lists.append((path, block_name, value))
+
+    add("preExperiment", None, document.get("preExperiment"))
+    blocks = document.get("blocks")
+    for b, block in enumerate(blocks if isinstance(blocks, list) else []):
+        if isinstance(block, dict):
+            name = block.get("blockName")
+            for part in ("preTrials", "trials", "postTrials"):
+                add(f"blocks[{b}].{part}", name if isinstance(name, str) else None, block.get(part))
+    add("postExperiment", None, document.get("postExperiment"))
+    return lists
+
+
+def parse_trial(raw: dict[str, Any], path: str) -> tuple[TrialSpec | None, list[tuple[str, str]]]:
+    """Validate one trial through the stimulus registry."""
+    kind = raw.get("stimulusType")
+    if kind is None:
+        return None, [(f"{path}.stimulusType", "is missing")]
+    entry = REGISTRY.get(str(kind))
+    if entry is None:
+        known = ", ".join(sorted(REGISTRY))
+        return None, [
+            (f"{path}.stimulusType", f"unknown stimulus type {kind!r}; expected one of {known}")
+        ]
+    try:
+        return entry.spec.model_validate(raw), []
+    except ValidationError as error:
+        return None, _problems(error, path)
+
+
+def parse_experiment(document: Any, source: str, path: Path | None = None) -> Experiment:
+    """Validate a decoded Experiment.json; raise ExperimentFileError listing every problem.
+
+    The top level and every trial are checked independently, so one run reports all problems.
+    """
+    if not isinstance(document, dict):
+        raise ExperimentFileError(source, [("", "the top level must be a JSON object")])
+    problems: list[tuple[str, str]] = []
+    model = None
+    try:
+        model = ExperimentFile.model_validate(document)
+    except ValidationError as error:
+        problems += _problems(error)
+
+    trials: dict[str, TrialDefinition] = {}
+    for list_path, block_name, raw_trials in _trial_lists(document):
+        for i, raw in enumerate(raw_trials):
+            if not isinstance(raw, dict):
+                continue  # reported by the top-level model
+            trial_id = f"{list_path}[{i}]"
+            spec, trial_problems = parse_trial(raw, trial_id)
+            problems += trial_problems
+            if spec is not None:
+                trials[trial_id] = TrialDefinition(trial_id, block_name, spec, raw)
+    if model is not None:
+        for b, block in enumerate(model.blocks):
+            for condition in block.conditions or []:
+                if condition not in model.conditions:
+                    problems.append(
+                        (
+                            f"blocks[{b}].conditions",
+                            f"condition {condition!r} is not listed in 'conditions'",
+                        )
+                    )
+    if not problems and not trials:
+        problems.append(("blocks", "the experiment has no trials"))
+    if problems or model is None:
+        raise ExperimentFileError(source, problems)
+    slug = model.slug or (slug_for(path) if path else "experiment")
+    name = model.experimentName or (path.stem if path else slug)
+    return Experiment(slug, name, version_of(document), path, model, document, trials)
+
+
+def load_experiment(path: Path) -> Experiment:
+    """Read and validate one Experiment.json file."""
+    source = str(path)
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except OSError as error:
+        raise ExperimentFileError(
+            source, [("", f"cannot read the file: {error.strerror}")]
+        ) from None
+    except UnicodeDecodeError:
+        raise ExperimentFileError(source, [("", "the file is not UTF-8 text")]) from None
+    try:
+        document = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise ExperimentFileError(
+            source, [("", f"invalid JSON at line {error.lineno} column {error.colno}: {error.msg}")]
+        ) from None
+    return parse_experiment(document, source, path)
+
+
+def experiment_files(target: Path) -> list[Path]:
+    """The experiment files named by a path: the file itself, or every *.json below a folder.
+
+    In a folder, JSON files that are not experiments (no ``blocks`` key, e.g. questionnaire
+    fragments) are skipped.
+    """
+    if target.is_file():
+        return [target]
+    found = []
+    for candidate in sorted(target.rglob("*.json")):
+        if any(part.startswith(".") or part == "node_modules" for part in candidate.parts):
+            continue
+        try:
+            document = json.loads(candidate.read_text(encoding="utf-8-sig"))
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+            found.append(candidate)  # reported as broken by load_experiment
+            continue
+        if isinstance(document, dict) and ("blocks" in document or "preExperiment" in document):
+            found.append(candidate)
+    return found

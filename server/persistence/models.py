@@ -1,0 +1,126 @@
+"""Tables: experiment versions, participant sessions, trial results and session events."""
+
+from __future__ import annotations
+
+from datetime import UTC, datetime
+from typing import Any, ClassVar
+
+from sqlalchemy import (
+    JSON,
+    BigInteger,
+    DateTime,
+    Float,
+    ForeignKey,
+    Index,
+    Integer,
+    String,
+    Text,
+    UniqueConstraint,
+    text,
+)
+from sqlalchemy.dialects.postgresql import JSONB
+from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column
+
+JSONValue = JSON().with_variant(JSONB(), "postgresql")
+
+
+def utcnow() -> datetime:
+    return datetime.now(UTC)
+
+
+class Base(DeclarativeBase):
+    type_annotation_map: ClassVar[dict[Any, Any]] = {
+        dict[str, Any]: JSONValue,
+        list[Any]: JSONValue,
+        Any: JSONValue,
+    }
+
+
+class ExperimentVersion(Base):
+    """An Experiment.json as it was served; ``version`` is its canonical content hash."""
+
+    __tablename__ = "experiment_versions"
+
+    version: Mapped[str] = mapped_column(String(64), primary_key=True)
+    slug: Mapped[str] = mapped_column(String(64), index=True)
+    name: Mapped[str] = mapped_column(Text)
+    document: Mapped[dict[str, Any]]
+    source_path: Mapped[str | None] = mapped_column(Text)
+    first_loaded_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utcnow)
+
+
+class ParticipantSession(Base):
+    """One participant's run through one experiment: their order, seed and position."""
+
+    __tablename__ = "participant_sessions"
+    __table_args__ = (
+        # The same person (Prolific or MTurk worker id) never holds two live sessions of one
+        # experiment; an abandoned session (resume policy "restart") frees the id.
+        Index(
+            "uq_sessions_external_id",
+            "experiment_slug",
+            "external_id",
+            unique=True,
+            sqlite_where=text("external_id IS NOT NULL AND status != 'abandoned'"),
+            postgresql_where=text("external_id IS NOT NULL AND status != 'abandoned'"),
+        ),
+    )
+
+    pk: Mapped[int] = mapped_column(Integer, primary_key=True, autoincrement=True)
+    id: Mapped[str] = mapped_column(String(32), unique=True)
+    token_hash: Mapped[str] = mapped_column(String(64))
+    experiment_slug: Mapped[str] = mapped_column(String(64), index=True)
+    experiment_version: Mapped[str] = mapped_column(ForeignKey("experiment_versions.version"))
+    seed: Mapped[int] = mapped_column(BigInteger)
+    condition: Mapped[str | None] = mapped_column(String(200))
+    trial_order: Mapped[list[Any]]
+    current_index: Mapped[int] = mapped_column(Integer, default=0)
+    current_started_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utcnow)
+    status: Mapped[str] = mapped_column(String(16), default="active")
+    external_id: Mapped[str | None] = mapped_column(String(200))
+    prolific_pid: Mapped[str | None] = mapped_column(String(200))
+    study_id: Mapped[str | None] = mapped_column(String(200))
+    prolific_session_id: Mapped[str | None] = mapped_column(String(200))
+    worker_id: Mapped[str | None] = mapped_column(String(200))
+    assignment_id: Mapped[str | None] = mapped_column(String(200))
+    hit_id: Mapped[str | None] = mapped_column(String(200))
+    url_params: Mapped[dict[str, Any]]
+    user_agent: Mapped[str | None] = mapped_column(Text)
+    via: Mapped[str] = mapped_column(String(16), default="api")
+    started_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utcnow)
+    updated_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utcnow)
+    ended_at: Mapped[datetime | None] = mapped_column(DateTime(timezone=True))
+
+
+class TrialResult(Base):
+    """A stored answer to one trial; at most one per (session, trial index)."""
+
+    __tablename__ = "trial_results"
+    __table_args__ = (UniqueConstraint("session_pk", "trial_index", name="uq_result_per_trial"),)
+
+    pk: Mapped[int] = mapped_column(Integer, primary_key=True, autoincrement=True)
+    session_pk: Mapped[int] = mapped_column(ForeignKey("participant_sessions.pk"), index=True)
+    trial_index: Mapped[int] = mapped_column(Integer)
+    trial_id: Mapped[str] = mapped_column(String(200))
+    trial_type: Mapped[str] = mapped_column(String(64))
+    block_name: Mapped[str | None] = mapped_column(Text)
+    response: Mapped[Any]
+    rt_ms: Mapped[float | None] = mapped_column(Float)
+    started_at: Mapped[datetime] = mapped_column(DateTime(timezone=True))
+    ended_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utcnow)
+    time_elapsed_ms: Mapped[float] = mapped_column(Float)
+    client: Mapped[dict[str, Any]]
+    experiment_version: Mapped[str] = mapped_column(String(64))
+
+
+class SessionEvent(Base):
+    """Something that happened in a session besides a result (resume, legacy key batches, ...)."""
+
+    __tablename__ = "session_events"
+
+    pk: Mapped[int] = mapped_column(Integer, primary_key=True, autoincrement=True)
+    session_pk: Mapped[int] = mapped_column(ForeignKey("participant_sessions.pk"), index=True)
+    trial_index: Mapped[int | None] = mapped_column(Integer)
+    kind: Mapped[str] = mapped_column(String(32))
+    payload: Mapped[Any]
+    created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utcnow)

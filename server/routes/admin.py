@@ -1,0 +1,43 @@
+"""Researcher API behind ``REMOTEHRI_ADMIN_TOKEN``: progress and data download."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from fastapi import APIRouter, Response
+from starlette.concurrency import run_in_threadpool
+
+from server.routes.deps import Admin, CatalogDep, Flow
+from server.services.catalog import UnknownExperiment
+from server.services.errors import FlowError
+from server.services.export import ExportFormat, export_zip, session_rows
+
+router = APIRouter(prefix="/api/admin", tags=["admin"], dependencies=[Admin])
+
+
+def _slug(catalog: CatalogDep, slug: str) -> str:
+    try:
+        return catalog.get(slug).slug
+    except UnknownExperiment:
+        raise FlowError(404, "not_found", f"no experiment is served under {slug!r}") from None
+
+
+@router.get("/experiments/{slug}/sessions")
+def list_sessions(slug: str, flow: Flow, catalog: CatalogDep) -> list[dict[str, Any]]:
+    """Every session of an experiment with its progress."""
+    with flow.database.reader() as db:
+        return list(session_rows(db, _slug(catalog, slug)))
+
+
+@router.get("/experiments/{slug}/export")
+async def export(
+    slug: str, flow: Flow, catalog: CatalogDep, format: ExportFormat = "csv"
+) -> Response:
+    """A zip of the experiment's tables (csv, json) or RemoteHRI's per-participant files."""
+    name = _slug(catalog, slug)
+    data = await run_in_threadpool(export_zip, flow.database, catalog, name, format)
+    return Response(
+        data,
+        media_type="application/zip",
+        headers={"Content-Disposition": f'attachment; filename="{name}-{format}.zip"'},
+    )

@@ -1,0 +1,278 @@
+"""Tidy long-format tables of an experiment's data (CSV, JSON) and RemoteHRI's per-participant JSON."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import re
+import zipfile
+from collections import defaultdict
+from collections.abc import Iterator
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any, Literal
+
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from server.core.db import Database
+from server.persistence.models import ParticipantSession, SessionEvent, TrialResult
+from server.services.catalog import Catalog
+
+ExportFormat = Literal["csv", "json", "remotehri"]
+
+SESSION_COLUMNS = [
+    "session_id",
+    "experiment_slug",
+    "experiment_version",
+    "status",
+    "condition",
+    "seed",
+    "external_id",
+    "prolific_pid",
+    "study_id",
+    "prolific_session_id",
+    "worker_id",
+    "assignment_id",
+    "hit_id",
+    "url_params",
+    "user_agent",
+    "via",
+    "trial_count",
+    "current_index",
+    "started_at",
+    "ended_at",
+]
+EXTERNAL_COLUMNS = [
+    "external_id",
+    "prolific_pid",
+    "study_id",
+    "prolific_session_id",
+    "worker_id",
+    "assignment_id",
+    "hit_id",
+]
+TRIAL_COLUMNS = [
+    "session_id",
+    *EXTERNAL_COLUMNS,
+    "condition",
+    "seed",
+    "trial_index",
+    "trial_id",
+    "trial_type",
+    "block_name",
+    "rt",
+    "response",
+    "time_elapsed",
+    "started_at",
+    "ended_at",
+    "experiment_version",
+]
+EVENT_COLUMNS = ["session_id", "trial_index", "kind", "payload", "created_at"]
+
+
+def _iso(moment: datetime | None) -> str | None:
+    if moment is None:
+        return None
+    moment = moment if moment.tzinfo else moment.replace(tzinfo=UTC)
+    return moment.astimezone(UTC).isoformat().replace("+00:00", "Z")
+
+
+def _sessions(db: Session, slug: str) -> list[ParticipantSession]:
+    query = (
+        select(ParticipantSession)
+        .where(ParticipantSession.experiment_slug == slug)
+        .order_by(ParticipantSession.pk)
+    )
+    return list(db.scalars(query))
+
+
+def session_rows(db: Session, slug: str) -> Iterator[dict[str, Any]]:
+    for s in _sessions(db, slug):
+        yield {
+            "session_id": s.id,
+            "experiment_slug": s.experiment_slug,
+            "experiment_version": s.experiment_version,
+            "status": s.status,
+            "condition": s.condition,
+            "seed": s.seed,
+            **{c: getattr(s, c) for c in EXTERNAL_COLUMNS},
+            "url_params": s.url_params,
+            "user_agent": s.user_agent,
+            "via": s.via,
+            "trial_count": len(s.trial_order),
+            "current_index": s.current_index,
+            "started_at": _iso(s.started_at),
+            "ended_at": _iso(s.ended_at),
+        }
+
+
+def trial_rows(db: Session, slug: str) -> Iterator[dict[str, Any]]:
+    query = (
+        select(TrialResult, ParticipantSession)
+        .join(ParticipantSession, TrialResult.session_pk == ParticipantSession.pk)
+        .where(ParticipantSession.experiment_slug == slug)
+        .order_by(ParticipantSession.pk, TrialResult.trial_index)
+        .execution_options(yield_per=500)
+    )
+    for result, s in db.execute(query).tuples():
+        yield {
+            "session_id": s.id,
+            **{c: getattr(s, c) for c in EXTERNAL_COLUMNS},
+            "condition": s.condition,
+            "seed": s.seed,
+            "trial_index": result.trial_index,
+            "trial_id": result.trial_id,
+            "trial_type": result.trial_type,
+            "block_name": result.block_name,
+            "rt": result.rt_ms,
+            "response": result.response,
+            "time_elapsed": result.time_elapsed_ms,
+            "started_at": _iso(result.started_at),
+            "ended_at": _iso(result.ended_at),
+            "experiment_version": result.experiment_version,
+        }
+
+
+def event_rows(db: Session, slug: str) -> Iterator[dict[str, Any]]:
+    query = (
+        select(SessionEvent, ParticipantSession.id)
+        .join(ParticipantSession, SessionEvent.session_pk == ParticipantSession.pk)
+        .where(ParticipantSession.experiment_slug == slug)
+        .order_by(SessionEvent.pk)
+        .execution_options(yield_per=500)
+    )
+    for event, session_id in db.execute(query).tuples():
+        yield {
+            "session_id": session_id,
+            "trial_index": event.trial_index,
+            "kind": event.kind,
+            "payload": event.payload,
+            "created_at": _iso(event.created_at),
+        }
+
+
+TABLES = {
+    "sessions": (SESSION_COLUMNS, session_rows),
+    "trials": (TRIAL_COLUMNS, trial_rows),
+    "events": (EVENT_COLUMNS, event_rows),
+}
+
+
+def _cell(value: Any) -> Any:
+    if isinstance(value, dict | list | bool):
+        return json.dumps(value, ensure_ascii=False, separators=(",", ":"))
+    return "" if value is None else value
+
+
+def csv_text(columns: list[str], rows: Iterator[dict[str, Any]]) -> str:
+    """CSV with a BOM (so spreadsheet programs read UTF-8); JSON cells for nested values."""
+    out = io.StringIO()
+    out.write("\ufeff")
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(columns)
+    for row in rows:
+        writer.writerow([_cell(row.get(c)) for c in columns])
+    return out.getvalue()
+
+
+def remotehri_documents(
+    db: Session, catalog: Catalog, slug: str
+) -> Iterator[tuple[str, dict[str, Any]]]:
+    """RemoteHRI's per-participant files: ``data-<ExperimentName>-P<n>-<date>.json``."""
+    for s in _sessions(db, slug):
+        experiment = catalog.version(db, s.experiment_version)
+        results = {
+            r.trial_index: r
+            for r in db.scalars(select(TrialResult).where(TrialResult.session_pk == s.pk))
+        }
+        keypresses: dict[int, list[Any]] = defaultdict(list)
+        for event in db.scalars(
+            select(SessionEvent)
+            .where(SessionEvent.session_pk == s.pk, SessionEvent.kind == "keypresses")
+            .order_by(SessionEvent.pk)
+        ):
+            keypresses[event.trial_index or 0].append(event.payload)
+        participant = f"P{s.pk}"
+        stimuli = []
+        for index, entry in enumerate(s.trial_order):
+            stimulus: dict[str, Any] = {
+                **experiment.trials[entry["trial_id"]].served_spec(),
+                "blockName": entry["block_name"],
+                "ParticipantID": participant,
+                "TrialHeader": "Trial",
+                "trialIndex": index,
+            }
+            result = results.get(index)
+            if result is not None:
+                answer = result.response
+                if index in keypresses:
+                    answer = {**answer} if isinstance(answer, dict) else {"value": answer}
+                    answer["keypresses"] = keypresses[index]
+                stimulus.update(
+                    {
+                        "ClockTime": _iso(result.ended_at),
+                        "Answer": answer,
+                        "Latency": None if result.rt_ms is None else result.rt_ms / 1000.0,
+                        "TrialNumber": index + 1,
+                    }
+                )
+            elif index in keypresses:
+                stimulus["Answer"] = {"keypresses": keypresses[index]}
+            stimuli.append(stimulus)
+        document = {
+            "ExperimentInformationHeader": "ExperimentInformation",
+            "ParticipantID": participant,
+            "SessionID": s.id,
+            "ExperimentName": experiment.name,
+            "StartTime": _iso(s.started_at),
+            "EndTime": _iso(s.ended_at),
+            "CurrentStimulus": s.current_index,
+            "Status": s.status,
+            **s.url_params,
+            "Stimuli": stimuli,
+        }
+        name = re.sub(r"[^A-Za-z0-9._ -]+", "_", experiment.name)
+        started = s.started_at.date().isoformat()
+        yield f"data-{name}-{participant}-{started}.json", document
+
+
+def export_files(
+    database: Database, catalog: Catalog, slug: str, fmt: ExportFormat
+) -> Iterator[tuple[str, str]]:
+    """(file name, text) for every file of one export."""
+    with database.reader() as db:
+        if fmt == "remotehri":
+            for name, document in remotehri_documents(db, catalog, slug):
+                yield name, json.dumps(document, indent=2, ensure_ascii=False)
+            return
+        for table, (columns, rows) in TABLES.items():
+            if fmt == "csv":
+                yield f"{table}.csv", csv_text(columns, rows(db, slug))
+            else:
+                yield (
+                    f"{table}.json",
+                    json.dumps(list(rows(db, slug)), indent=1, ensure_ascii=False),
+                )
+
+
+def write_export(
+    database: Database, catalog: Catalog, slug: str, fmt: ExportFormat, out: Path
+) -> list[Path]:
+    """Write an export into the folder ``out``; return the files written."""
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name, text in export_files(database, catalog, slug, fmt):
+        path = out / name
+        path.write_text(text, encoding="utf-8")
+        written.append(path)
+    return written
+
+
+def export_zip(database: Database, catalog: Catalog, slug: str, fmt: ExportFormat) -> bytes:
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
+        for name, text in export_files(database, catalog, slug, fmt):
+            archive.writestr(name, text)
+    return buffer.getvalue()

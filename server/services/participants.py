@@ -1,0 +1,430 @@
+"""The participant flow: start or resume a session, serve the current trial, store results.
+
+No participant state lives in process memory between requests: every call reads the session
+from the database, so any server process sharing the database can serve any participant.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import hmac
+import secrets
+from collections import Counter
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from typing import Any
+
+from sqlalchemy import func, select
+from sqlalchemy.exc import IntegrityError
+from sqlalchemy.orm import Session
+
+from server.core.db import Database
+from server.core.experiment_file import PARTICIPANT_ID_PARAMETERS, Experiment
+from server.persistence.models import ParticipantSession, SessionEvent, TrialResult
+from server.services.catalog import Catalog, UnknownExperiment
+from server.services.errors import FlowError
+from server.services.ordering import build_order
+from server.services.views import (
+    Completion,
+    ExperimentRef,
+    ResultSubmission,
+    SessionState,
+    TrialView,
+)
+from stimuli.specs import REGISTRY
+
+MAX_PARAM_LENGTH = 200
+_COLUMN_FOR_PARAM = {
+    "PROLIFIC_PID": "prolific_pid",
+    "STUDY_ID": "study_id",
+    "SESSION_ID": "prolific_session_id",
+    "workerId": "worker_id",
+    "assignmentId": "assignment_id",
+    "hitId": "hit_id",
+}
+
+
+def _hash(token: str) -> str:
+    return hashlib.sha256(token.encode()).hexdigest()
+
+
+def _now() -> datetime:
+    return datetime.now(UTC)
+
+
+def _aware(moment: datetime) -> datetime:
+    # SQLite hands back naive datetimes; everything stored is UTC.
+    return moment if moment.tzinfo else moment.replace(tzinfo=UTC)
+
+
+@dataclass(frozen=True)
+class Started:
+    session: ParticipantSession
+    token: str
+    resumed: bool
+
+
+class ParticipantFlow:
+    """Participant-facing operations over one database and catalog."""
+
+    def __init__(self, database: Database, catalog: Catalog) -> None:
+        self.database = database
+        self.catalog = catalog
+
+    # -- starting and resuming -------------------------------------------------------------
+
+    def start(
+        self,
+        slug: str,
+        url_params: dict[str, str],
+        resume: tuple[str, str] | None = None,
+        user_agent: str | None = None,
+        via: str = "api",
+    ) -> Started:
+        """Start a session, or resume one under the experiment's resume policy."""
+        try:
+            experiment = self.catalog.get(slug)
+        except UnknownExperiment:
+            raise FlowError(404, "not_found", f"no experiment is served under {slug!r}") from None
+        params = self._recorded_params(experiment, url_params)
+        external_id = next((params[k] for k in PARTICIPANT_ID_PARAMETERS if params.get(k)), None)
+        for attempt in range(2):
+            try:
+                with self.database.transaction() as db:
+                    return self._start(db, experiment, params, external_id, resume, user_agent, via)
+            except IntegrityError:
+                # Another request started this external id at the same moment: its session now
+                # exists, so the second attempt finds and resumes it.
+                if attempt:
+                    raise
+        raise AssertionError("unreachable")
+
+    def _recorded_params(
+        self, experiment: Experiment, url_params: dict[str, str]
+    ) -> dict[str, str]:
+        wanted = set(experiment.model.recordUrlParameters) | set(PARTICIPANT_ID_PARAMETERS)
+        problems = [
+            (f"url_params.{k}", f"is longer than {MAX_PARAM_LENGTH} characters")
+            for k, v in url_params.items()
+            if k in wanted and len(v) > MAX_PARAM_LENGTH
+        ]
+        if problems:
+            raise FlowError(422, "invalid_request", "a URL parameter is too long", problems)
+        return {k: v for k, v in url_params.items() if k in wanted}
+
+    def _start(
+        self,
+        db: Session,
+        experiment: Experiment,
+        params: dict[str, str],
+        external_id: str | None,
+        resume: tuple[str, str] | None,
+        user_agent: str | None,
+        via: str,
+    ) -> Started:
+        policy = experiment.model.resumePolicy
+        previous = None
+        token = None
+        if resume is not None:
+            found = self._find(db, resume[0])
+            if (
+                found is not None
+                and found.experiment_slug == experiment.slug
+                and hmac.compare_digest(found.token_hash, _hash(resume[1]))
+            ):
+                previous, token = found, resume[1]
+        if previous is None and external_id is not None:
+            previous = db.scalars(
+                select(ParticipantSession)
+                .where(
+                    ParticipantSession.experiment_slug == experiment.slug,
+                    ParticipantSession.external_id == external_id,
+                    ParticipantSession.status != "abandoned",
+                )
+                .with_for_update()
+            ).first()
+            if previous is not None and previous.status in ("completed", "declined"):
+                raise FlowError(
+                    409,
+                    "already_participated",
+                    "You have already taken part in this study. Thank you!",
+                )
+        if previous is not None and previous.status != "abandoned":
+            if previous.status in ("completed", "declined") and token is not None:
+                return Started(previous, token, True)
+            if policy == "block":
+                raise FlowError(
+                    409,
+                    "resume_blocked",
+                    "This study cannot be resumed once started. Please contact the "
+                    "researcher if you were interrupted.",
+                )
+            if policy == "resume":
+                if token is None:
+                    # Reopened from another browser with the same external id: the new token
+                    # replaces the old one.
+                    token = secrets.token_urlsafe(32)
+                    previous.token_hash = _hash(token)
+                db.add(
+                    SessionEvent(
+                        session_pk=previous.pk,
+                        trial_index=previous.current_index,
+                        kind="resumed",
+                        payload={"via": via},
+                    )
+                )
+                return Started(previous, token, True)
+            previous.status = "abandoned"
+            previous.ended_at = _now()
+            db.add(
+                SessionEvent(
+                    session_pk=previous.pk,
+                    trial_index=previous.current_index,
+                    kind="abandoned",
+                    payload={"reason": "restart policy"},
+                )
+            )
+            db.flush()
+        return self._create(db, experiment, params, external_id, user_agent, via)
+
+    def _create(
+        self,
+        db: Session,
+        experiment: Experiment,
+        params: dict[str, str],
+        external_id: str | None,
+        user_agent: str | None,
+        via: str,
+    ) -> Started:
+        seed = secrets.randbits(63)
+        condition = self._assign_condition(db, experiment, seed)
+        token = secrets.token_urlsafe(32)
+        now = _now()
+        session = ParticipantSession(
+            id=secrets.token_hex(16),
+            token_hash=_hash(token),
+            experiment_slug=experiment.slug,
+            experiment_version=experiment.version,
+            seed=seed,
+            condition=condition,
+            trial_order=list(build_order(experiment, seed, condition)),
+            current_index=0,
+            current_started_at=now,
+            status="active",
+            external_id=external_id,
+            url_params=params,
+            user_agent=(user_agent or "")[:1000] or None,
+            via=via,
+            started_at=now,
+            updated_at=now,
+            **{column: params.get(param) for param, column in _COLUMN_FOR_PARAM.items()},
+        )
+        if not session.trial_order:
+            raise FlowError(409, "invalid_request", f"condition {condition!r} leaves no trials")
+        db.add(session)
+        db.flush()
+        db.add(
+            SessionEvent(
+                session_pk=session.pk,
+                trial_index=0,
+                kind="started",
+                payload={"via": via, "seed": seed, "condition": condition},
+            )
+        )
+        return Started(session, token, False)
+
+    def _assign_condition(self, db: Session, experiment: Experiment, seed: int) -> str | None:
+        """The least-used condition so far (balanced assignment); ties broken by the seed."""
+        conditions = experiment.model.conditions
+        if not conditions:
+            return None
+        counts = Counter(dict.fromkeys(conditions, 0))
+        rows = db.execute(
+            select(ParticipantSession.condition, func.count())
+            .where(
+                ParticipantSession.experiment_slug == experiment.slug,
+                ParticipantSession.status != "abandoned",
+            )
+            .group_by(ParticipantSession.condition)
+        )
+        for condition, count in rows:
+            if condition is not None and condition in counts:
+                counts[condition] = count
+        fewest = min(counts.values())
+        candidates = [c for c in conditions if counts[c] == fewest]
+        return candidates[seed % len(candidates)]
+
+    # -- reading --------------------------------------------------------------------------
+
+    @staticmethod
+    def _find(db: Session, session_id: str, lock: bool = False) -> ParticipantSession | None:
+        query = select(ParticipantSession).where(ParticipantSession.id == session_id)
+        if lock:
+            query = query.with_for_update()
+        return db.scalars(query).first()
+
+    def authenticate(
+        self, db: Session, session_id: str, token: str | None, lock: bool = False
+    ) -> ParticipantSession:
+        """The session if ``token`` is its token; the same error whether the id exists or not."""
+        session = self._find(db, session_id, lock)
+        if (
+            session is None
+            or token is None
+            or not hmac.compare_digest(session.token_hash, _hash(token))
+        ):
+            raise FlowError(401, "unauthorized", "unknown session or wrong token")
+        return session
+
+    def state(self, session_id: str, token: str | None) -> SessionState:
+        with self.database.reader() as db:
+            session = self.authenticate(db, session_id, token)
+            return self.describe(db, session)
+
+    def describe(self, db: Session, session: ParticipantSession) -> SessionState:
+        """The participant's view of their session (current trial or completion)."""
+        experiment = self.catalog.version(db, session.experiment_version)
+        order = session.trial_order
+        trial = None
+        if session.status == "active" and session.current_index < len(order):
+            trial = self.trial_view(experiment, order, session.current_index)
+        completion = None
+        if session.status == "completed":
+            model = experiment.model
+            completion = Completion(
+                code=model.completionCode,
+                redirect_url=model.completionRedirectUrl,
+                message=model.completionMessage,
+            )
+        elif session.status == "declined":
+            spec = experiment.trials[order[session.current_index - 1]["trial_id"]].spec
+            completion = Completion(
+                code=None,
+                redirect_url=None,
+                message=str(getattr(spec, "declineMessage", "Thank you.")),
+            )
+        elif session.status == "abandoned":
+            completion = Completion(
+                code=None, redirect_url=None, message="This session was replaced by a newer one."
+            )
+        return SessionState(
+            session_id=session.id,
+            status=session.status,
+            experiment=ExperimentRef(
+                slug=experiment.slug, name=experiment.name, files_base=f"/files/{experiment.slug}/"
+            ),
+            trial_index=session.current_index,
+            trial_count=len(order),
+            trial=trial,
+            completion=completion,
+        )
+
+    @staticmethod
+    def trial_view(experiment: Experiment, order: list[Any], index: int) -> TrialView:
+        entry = order[index]
+        definition = experiment.trials[entry["trial_id"]]
+        return TrialView(
+            trial_index=index,
+            trial_id=definition.trial_id,
+            trial_type=definition.trial_type,
+            block_name=entry["block_name"],
+            active=REGISTRY[definition.trial_type].active,
+            spec=definition.served_spec(),
+        )
+
+    # -- recording ------------------------------------------------------------------------
+
+    def record(
+        self,
+        session_id: str,
+        token: str | None,
+        submission: ResultSubmission,
+        validate: bool = True,
+    ) -> SessionState:
+        """Store one trial result, once, in one transaction; return the state that follows.
+
+        Re-posting a stored trial index stores nothing and returns the current state, so a
+        client may retry freely.
+        """
+        try:
+            with self.database.transaction() as db:
+                session = self.authenticate(db, session_id, token, lock=True)
+                self._store(db, session, submission, validate)
+                return self.describe(db, session)
+        except IntegrityError:
+            # A concurrent duplicate of the same post won the race; report what it stored.
+            return self.state(session_id, token)
+
+    def _store(
+        self, db: Session, session: ParticipantSession, submission: ResultSubmission, validate: bool
+    ) -> None:
+        index = submission.trial_index
+        order = session.trial_order
+        if index < session.current_index:
+            return  # already stored: idempotent retry
+        if session.status != "active":
+            raise FlowError(409, "session_ended", f"this session is {session.status}")
+        if index > session.current_index:
+            raise FlowError(
+                409,
+                "out_of_order",
+                f"trial {index} is not the current trial ({session.current_index})",
+                [("trial_index", f"expected {session.current_index}")],
+            )
+        expected_id = order[index]["trial_id"]
+        if submission.trial_id != expected_id:
+            raise FlowError(
+                409,
+                "out_of_order",
+                f"trial {index} of this session is {expected_id}, not {submission.trial_id}",
+                [("trial_id", f"expected {expected_id!r}")],
+            )
+        experiment = self.catalog.version(db, session.experiment_version)
+        definition = experiment.trials[expected_id]
+        if validate:
+            problems = definition.spec.validate_response(submission.response)
+            if problems:
+                raise FlowError(
+                    422, "invalid_response", "the response does not fit this trial", problems
+                )
+        now = _now()
+        db.add(
+            TrialResult(
+                session_pk=session.pk,
+                trial_index=index,
+                trial_id=expected_id,
+                trial_type=definition.trial_type,
+                block_name=order[index]["block_name"],
+                response=submission.response,
+                rt_ms=submission.rt_ms,
+                started_at=_aware(session.current_started_at),
+                ended_at=now,
+                time_elapsed_ms=(now - _aware(session.started_at)).total_seconds() * 1000.0,
+                client=submission.client,
+                experiment_version=session.experiment_version,
+            )
+        )
+        db.flush()  # the unique (session, trial index) constraint fires here, not at commit
+        session.current_index = index + 1
+        session.current_started_at = now
+        session.updated_at = now
+        if definition.spec.ends_session(submission.response):
+            session.status = "declined"
+            session.ended_at = now
+        elif session.current_index >= len(order):
+            session.status = "completed"
+            session.ended_at = now
+
+    def add_event(
+        self, session_id: str, token: str | None, kind: str, payload: Any, trial_index: int | None
+    ) -> ParticipantSession:
+        """Store a session event (e.g. a batch of RemoteHRI key presses) bound to a trial."""
+        with self.database.transaction() as db:
+            session = self.authenticate(db, session_id, token)
+            index = session.current_index if trial_index is None else trial_index
+            if not 0 <= index < max(len(session.trial_order), 1):
+                raise FlowError(409, "out_of_order", f"trial index {index} is not in this session")
+            db.add(
+                SessionEvent(session_pk=session.pk, trial_index=index, kind=kind, payload=payload)
+            )
+            return session

@@ -1,0 +1,41 @@
+"""Fields every trial of an Experiment.json may carry, whatever its ``stimulusType``."""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+
+class SpecModel(BaseModel):
+    """Base of every spec model: RemoteHRI's camelCase keys, unknown keys kept and passed on."""
+
+    model_config = ConfigDict(extra="allow", populate_by_name=True, str_strip_whitespace=False)
+
+
+class TrialSpec(SpecModel):
+    """The keys shared by all stimulus types.
+
+    ``instructions``/``postText`` may hold HTML written by the researcher; the client sanitises it.
+    """
+
+    stimulusType: str
+    title: str | None = None
+    instructions: str | None = None
+    postText: str | None = None
+    continueWith: Literal["button", "anyKey"] = "button"
+    continueLabel: str = "Continue"
+    blockName: str | None = Field(default=None, description="Set by RemoteHRI's server; ignored.")
+
+    def validate_response(self, response: Any) -> list[tuple[str, str]]:
+        """Problems with a participant's response to this trial as (path, message) pairs.
+
+        The base trial accepts any JSON object; subclasses with questions check their answers.
+        """
+        if not isinstance(response, dict):
+            return [("response", "must be a JSON object")]
+        return []
+
+    def ends_session(self, response: Any) -> bool:
+        """Whether this response ends the participant's session (a declined consent)."""
+        return False

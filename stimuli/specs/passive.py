@@ -1,0 +1,131 @@
+"""Passive stimuli: text, consent, media and surveys."""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import AliasChoices, Field, model_validator
+
+from stimuli.specs.base import TrialSpec
+from stimuli.specs.questions import Question, WithQuestions, check_answers
+
+
+class TextDisplaySpec(TrialSpec):
+    """``text-display``: researcher HTML and a continuation."""
+
+    stimulusType: Literal["text-display"] = "text-display"
+    text: str = ""
+
+
+class ConsentSpec(TrialSpec):
+    """``consent``: agreeing continues; declining ends the session with ``declineMessage``."""
+
+    stimulusType: Literal["consent"] = "consent"
+    text: str
+    agreeLabel: str = "I agree"
+    declineLabel: str = "I do not agree"
+    declineMessage: str = (
+        "You declined to take part. Thank you for your time; you may close this page."
+    )
+
+    def validate_response(self, response: Any) -> list[tuple[str, str]]:
+        if not isinstance(response, dict) or not isinstance(response.get("agreed"), bool):
+            return [("response.agreed", "must be true or false")]
+        return []
+
+    def ends_session(self, response: Any) -> bool:
+        return isinstance(response, dict) and response.get("agreed") is False
+
+
+class QuestionsTrialSpec(TrialSpec, WithQuestions):
+    """A trial whose response is ``{"answers": {question_id: value}}``."""
+
+    submitLabel: str = "Continue"
+
+    def validate_response(self, response: Any) -> list[tuple[str, str]]:
+        return check_answers(self.questions, response)
+
+
+class ImageSpec(QuestionsTrialSpec):
+    """``image``: a picture, optional questions, optional auto-continue after ``durationMs``."""
+
+    stimulusType: Literal["image"] = "image"
+    src: str = Field(validation_alias=AliasChoices("src", "imageLink", "imageUrl"))
+    alt: str = ""
+    caption: str | None = None
+    durationMs: float | None = Field(default=None, gt=0)
+
+
+class MediaSpec(QuestionsTrialSpec):
+    """Shared by audio and video: the participant may continue once the media ended."""
+
+    src: str = Field(validation_alias=AliasChoices("src", "videoLink", "videoUrl", "audioLink"))
+    mustComplete: bool = True
+    autoplay: bool = False
+
+
+class AudioSpec(MediaSpec):
+    """``audio``: a recording, then its questions."""
+
+    stimulusType: Literal["audio"] = "audio"
+
+
+class VideoSpec(MediaSpec):
+    """``video``: a video, then its questions (RemoteHRI's ``videoLink`` is accepted)."""
+
+    stimulusType: Literal["video"] = "video"
+
+
+class SurveySpec(QuestionsTrialSpec):
+    """``survey``: questions only (RemoteHRI's text/select/slider and the modern types)."""
+
+    stimulusType: Literal["survey"] = "survey"
+    submitLabel: str = "Submit"
+
+
+def _agreement(qid: str, text: str) -> Question:
+    return Question(
+        id=qid,
+        type="likert",
+        text=text,
+        points=7,
+        anchors=[
+            "Strongly disagree",
+            "Disagree",
+            "Somewhat disagree",
+            "Neutral",
+            "Somewhat agree",
+            "Agree",
+            "Strongly agree",
+        ],
+    )
+
+
+def default_post_experiment_questions() -> list[Question]:
+    """RemoteHRI's post-experiment questionnaire: task difficulty (td1-2), robot interaction (iwr1-4)."""
+    return [
+        _agreement("td1", "The tasks were easy to complete."),
+        _agreement("td2", "I understood what I had to do in every task."),
+        _agreement("iwr1", "I felt in control of the robot."),
+        _agreement("iwr2", "The robot moved the way I expected."),
+        _agreement("iwr3", "I would like to use this robot again."),
+        Question(
+            id="iwr4",
+            type="textarea",
+            text="Anything else you would like to tell us?",
+            required=False,
+        ),
+    ]
+
+
+class PostExperimentQuestionnaireSpec(QuestionsTrialSpec):
+    """``post-experiment-questionnaire``: RemoteHRI's closing questionnaire (defaults when empty)."""
+
+    stimulusType: Literal["post-experiment-questionnaire"] = "post-experiment-questionnaire"
+    submitLabel: str = "Submit"
+
+    @model_validator(mode="after")
+    def _defaults(self) -> PostExperimentQuestionnaireSpec:
+        if not self.questions:
+            self.questions = default_post_experiment_questions()
+        return self
