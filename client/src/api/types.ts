@@ -1,50 +1,37 @@
 /**
  * Types of the participant API (docs/participant-api.md).
  *
- * Written by hand from the contract until the server's OpenAPI document
- * (client/openapi.json) exists; then derived from the generated schema.ts.
+ * Everything the server describes in its OpenAPI document comes from the generated
+ * `schema.ts` (`npm run gen:api` after the server's `client/openapi.json` changed).
+ * The server leaves a trial's `spec` free-form (`{[key: string]: unknown}`); the
+ * contract's keys of a spec and of its questions are described here as what the client
+ * reads from that object.
  */
+import type { components } from "./schema";
 
-export type JsonValue =
-  | string
-  | number
-  | boolean
-  | null
-  | JsonValue[]
-  | { [key: string]: JsonValue };
+type Schemas = components["schemas"];
 
-export interface ErrorItem {
-  path: string;
-  message: string;
-}
+export type JsonValue = string | number | boolean | null | JsonValue[] | { [key: string]: JsonValue };
 
-export interface ErrorDetail {
-  code: string;
-  message: string;
-  errors: ErrorItem[];
-}
+// --- generated from the server's OpenAPI document ---
 
-export interface ExperimentSummary {
-  slug: string;
-  name: string;
-  version: string;
-}
+export type ErrorItem = Schemas["ProblemItem"];
+/** The error body's `detail`, with `errors` always present once normalised. */
+export type ErrorDetail = Required<Schemas["ErrorBody"]>;
+export type ExperimentSummary = Schemas["ExperimentSummary"];
+export type ExperimentDetail = Schemas["ExperimentDetail"];
+export type Credentials = Schemas["SessionCredentials"];
+export type StartSessionRequest = Schemas["StartRequest"];
+export type StartSessionResponse = Schemas["StartResponse"];
+export type Completion = Schemas["Completion"];
+export type SessionExperiment = Schemas["ExperimentRef"];
+export type SessionStatus = Schemas["SessionState"]["status"];
 
-export interface Credentials {
-  session_id: string;
-  token: string;
-}
+type GeneratedTrial = Schemas["TrialView"];
+type GeneratedState = Schemas["SessionState"];
+type GeneratedResult = Schemas["ResultSubmission"];
 
-export interface StartSessionRequest {
-  url_params: Record<string, string>;
-  resume: Credentials | null;
-}
-
-export interface StartSessionResponse extends Credentials {
-  resumed: boolean;
-}
-
-export type SessionStatus = "active" | "completed" | "declined" | "abandoned";
+// --- the contract's keys of the free-form `spec` ---
 
 export type QuestionType =
   | "text"
@@ -62,9 +49,10 @@ export interface QuestionItem {
   text: string;
 }
 
+/** A question as it arrives (normalised by the server). */
 export interface Question {
   id: string;
-  type: QuestionType | string;
+  type: QuestionType | (string & {});
   text: string;
   required: boolean;
   options?: string[] | null;
@@ -80,57 +68,29 @@ export interface Question {
   placeholder?: string | null;
 }
 
-/** The `spec` of a trial: common keys, the stimulus' own keys, and anything else of the file. */
-export interface TrialSpec {
+/** A trial's `spec`: the common keys, and the stimulus' own keys (read with lib/spec.ts). */
+export type TrialSpec = GeneratedTrial["spec"] & {
   stimulusType: string;
   title?: string | null;
   instructions?: string | null;
   postText?: string | null;
   continueWith?: "button" | "anyKey" | null;
   continueLabel?: string | null;
-  [key: string]: unknown;
-}
+};
 
-export interface Trial {
-  trial_index: number;
-  trial_id: string;
-  trial_type: string;
-  block_name: string | null;
-  active: boolean;
-  spec: TrialSpec;
-}
+export type Trial = Omit<GeneratedTrial, "spec"> & { spec: TrialSpec };
 
-export interface Completion {
-  code: string | null;
-  redirect_url: string | null;
-  message: string;
-}
+export type SessionState = Omit<GeneratedState, "trial"> & { trial: Trial | null };
 
-export interface SessionExperiment {
-  slug: string;
-  name: string;
-  files_base: string;
-}
-
-export interface SessionState {
-  session_id: string;
-  status: SessionStatus;
-  experiment: SessionExperiment;
-  trial_index: number;
-  trial_count: number;
-  trial: Trial | null;
-  completion: Completion | null;
-}
-
+/** What the client sends as `client` (free-form for the server). */
 export interface ClientInfo {
+  [key: string]: unknown;
   user_agent: string;
   viewport: [number, number];
 }
 
-export interface ResultRequest {
-  trial_index: number;
-  trial_id: string;
+export type ResultRequest = Omit<GeneratedResult, "response" | "rt_ms" | "client"> & {
   response: JsonValue;
   rt_ms: number | null;
   client: ClientInfo;
-}
+};

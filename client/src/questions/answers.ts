@@ -134,9 +134,12 @@ export function validateQuestion(q: Question, value: DraftValue | undefined): st
     case "likert-matrix": {
       const items = q.items ?? [];
       const matrix = isMatrix(value) ? value : {};
+      const points = likertPoints(q);
+      const bad = Object.values(matrix).some((v) => !Number.isInteger(v) || v < 1 || v > points);
+      if (bad) return "Please choose a point on the scale in every row.";
+      // A required grid needs every row; an optional one may be answered in part.
       const missing = items.filter((item) => typeof matrix[item.id] !== "number");
-      // A partly answered grid is never sent: the server expects every item once answered.
-      return missing.length === 0 ? null : "Please answer every row.";
+      return q.required && missing.length > 0 ? "Please answer every row." : null;
     }
     default:
       return null;
