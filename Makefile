@@ -1,0 +1,61 @@
+# The two commands of the README: `make serve` and `make test`. Everything else is a step of them.
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+PY_STAMP := $(VENV)/.installed
+NODE_STAMP := node_modules/.installed
+CLIENT_SOURCES := $(shell find client/src -type f 2>/dev/null) client/index.html client/vite.config.ts client/package.json
+PORT ?= 8000
+DEMO_DB ?= sqlite:///data/demo.sqlite3
+
+.PHONY: serve test setup build lint typecheck pytest e2e client-test openapi clean reproduce
+
+serve: setup build
+	$(BIN)/remotehri serve experiments/demo/Experiment.json --host 127.0.0.1 --port $(PORT) --database $(DEMO_DB)
+
+test: setup build
+	scripts/system-deps.sh
+	@set -e; PGURL=$$(scripts/postgres.sh start); \
+	$(MAKE) --no-print-directory lint client-test; \
+	REMOTEHRI_TEST_POSTGRES_URL=$$PGURL REMOTEHRI_REQUIRE_POSTGRES=1 $(BIN)/pytest -q -p no:cacheprovider; \
+	REMOTEHRI_TEST_POSTGRES_URL=$$PGURL $(MAKE) --no-print-directory e2e
+
+setup: $(PY_STAMP) $(NODE_STAMP)
+
+$(PY_STAMP): pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --disable-pip-version-check -e '.[dev]'
+	touch $@
+
+$(NODE_STAMP): package.json package-lock.json client/package.json
+	npm ci --no-audit --no-fund --loglevel=error
+	touch $@
+
+build: client/dist/index.html
+
+client/dist/index.html: $(NODE_STAMP) $(CLIENT_SOURCES)
+	npm run build --silent
+
+lint: $(PY_STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+	$(BIN)/mypy
+	$(BIN)/lint-imports
+	npm run typecheck --silent
+
+client-test: $(NODE_STAMP)
+	npm test --silent
+
+e2e: setup build
+	node --test --test-concurrency=1 tests/e2e/
+
+openapi: $(PY_STAMP)
+	$(BIN)/remotehri openapi --out client/openapi.json
+	npm run gen:api --silent -w client
+
+reproduce: $(PY_STAMP)
+	@for script in benchmarks/*.py; do echo "== $$script"; $(BIN)/python $$script || exit 1; done
+
+clean:
+	rm -rf $(VENV) node_modules client/node_modules client/dist

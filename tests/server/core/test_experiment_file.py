@@ -1,0 +1,139 @@
+"""Experiment.json loading: RemoteHRI's real files, legacy keys, coercion, errors with paths."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from server.core.experiment_file import ExperimentFileError, load_experiment, parse_experiment
+from server.core.json_schema import experiment_json_schema
+from tests.support import DEMO, REPO, remotehri_files
+
+
+@pytest.mark.parametrize("path", remotehri_files(), ids=lambda p: p.name)
+def test_every_remotehri_file_loads(path: Path) -> None:
+    experiment = load_experiment(path)
+    document = json.loads(path.read_text())
+    expected = len(document.get("preExperiment", [])) + sum(
+        len(b.get("preTrials", [])) + len(b["trials"]) + len(b.get("postTrials", []))
+        for b in document["blocks"]
+    )
+    assert len(experiment.trials) == expected
+    assert len(experiment.version) == 64
+
+
+def test_cli_validates_every_remotehri_file() -> None:
+    files = [str(p) for p in remotehri_files()]
+    run = subprocess.run([sys.executable, "-m", "server.cli", "validate", *files],
+                         capture_output=True, text=True, cwd=REPO)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert run.stdout.count(": ok (") == len(files)
+
+
+def test_legacy_robot_location_maps_to_human_agent_and_strings_are_coerced() -> None:
+    old = next(p for p in remotehri_files() if p.name == "ExperimentOld.json")
+    experiment = load_experiment(old)
+    trial = experiment.trials["blocks[1].trials[0]"]
+    served = trial.served_spec()
+    # ExperimentOld.json writes "25", "20", "23" and robotLocationX/Y as strings.
+    raw = trial.raw
+    assert isinstance(raw["width"], str)
+    assert served["width"] == int(raw["width"])
+    assert served["humanAgent"]["x"] == int(raw["robotLocationX"])
+    assert served["humanAgent"]["y"] == int(raw["robotLocationY"])
+    assert served["robotLocationX"] == raw["robotLocationX"]  # the legacy key is passed on too
+
+
+def test_unknown_keys_are_kept_and_passed_through() -> None:
+    awt = next(p for p in remotehri_files() if p.name == "Experiment_ContDyn_awt.json")
+    experiment = load_experiment(awt)
+    served = experiment.trials["blocks[0].trials[0]"].served_spec()
+    assert served["goal_img"] == "png/goal_icon_v4_fwrbwl.png"
+    assert served["trial_type"] == "fwr"
+    assert served["humanAgent"]["linearMu"] == 1
+    assert experiment.model.blocks[0].model_extra == {"block_type": "train"}
+
+
+BROKEN = {
+    "shuffleBlocks": "maybe",
+    "blocks": [{"blockName": "b", "trials": [
+        {"stimulusType": "grid-world", "width": "five", "height": 5, "goalLocationX": 0,
+         "goalLocationY": 0, "humanAgent": {"x": 0, "y": 0}},
+        {"stimulusType": "gridworld"},
+        {"stimulusType": "survey", "questions": [{"type": "select", "text": "?"}]},
+        {"text": "no type"},
+        {"stimulusType": "grid-world", "width": 3, "height": 3, "goalLocationX": 9,
+         "goalLocationY": 0, "humanAgent": {"x": 0, "y": 0}},
+    ]}],
+}
+
+
+def test_a_broken_file_reports_every_problem_with_its_path(tmp_path: Path) -> None:
+    path = tmp_path / "broken.json"
+    path.write_text(json.dumps(BROKEN))
+    run = subprocess.run([sys.executable, "-m", "server.cli", "validate", str(path)],
+                         capture_output=True, text=True, cwd=REPO)
+    assert run.returncode == 2
+    lines = run.stdout.strip().splitlines()
+    paths = [line.split(": ")[1] for line in lines]
+    assert paths == [
+        "shuffleBlocks",
+        "blocks[0].trials[0].width",
+        "blocks[0].trials[1].stimulusType",
+        "blocks[0].trials[2].questions[0]",
+        "blocks[0].trials[3].stimulusType",
+        "blocks[0].trials[4]",
+    ]
+    assert all(line.startswith(f"{path}: ") for line in lines)
+    assert "outside the 3 x 3 grid" in lines[-1]
+    assert "unknown stimulus type 'gridworld'" in lines[2]
+
+
+def test_invalid_json_names_line_and_column(tmp_path: Path) -> None:
+    path = tmp_path / "bad.json"
+    path.write_text('{"blocks": [\n  {"trials": [}\n]}')
+    with pytest.raises(ExperimentFileError) as caught:
+        load_experiment(path)
+    assert "line 2 column" in str(caught.value)
+
+
+def test_a_broken_file_is_never_served(tmp_path: Path) -> None:
+    path = tmp_path / "broken.json"
+    path.write_text(json.dumps(BROKEN))
+    run = subprocess.run([sys.executable, "-m", "server.cli", "serve", str(path), "--port", "1"],
+                         capture_output=True, text=True, cwd=REPO, timeout=60)
+    assert run.returncode == 2
+    assert "blocks[0].trials[0].width" in run.stderr
+
+
+def test_version_ignores_formatting_but_not_content() -> None:
+    document = json.loads(DEMO.read_text())
+    a = parse_experiment(document, "a")
+    b = parse_experiment(json.loads(json.dumps(document, indent=7, sort_keys=True)), "b")
+    document["blocks"][0]["shuffleTrials"] = not document["blocks"][0]["shuffleTrials"]
+    c = parse_experiment(document, "c")
+    assert a.version == b.version != c.version
+
+
+def test_condition_of_a_block_must_be_declared() -> None:
+    document = {"conditions": ["a"], "blocks": [
+        {"conditions": ["b"], "trials": [{"stimulusType": "text-display", "text": "x"}]}]}
+    with pytest.raises(ExperimentFileError) as caught:
+        parse_experiment(document, "x")
+    assert caught.value.problems == [("blocks[0].conditions", "condition 'b' is not listed in 'conditions'")]
+
+
+def test_json_schema_covers_every_stimulus_type() -> None:
+    from stimuli.specs import REGISTRY
+
+    schema = experiment_json_schema()
+    consts = {ref["$ref"].rsplit("/", 1)[1] for ref in schema["$defs"]["Trial"]["oneOf"]}
+    assert consts == {entry.spec.__name__ for entry in REGISTRY.values()}
+    assert schema["properties"]["blocks"]["items"]["$ref"] == "#/$defs/Block"
+    run = subprocess.run([sys.executable, "-m", "server.cli", "schema"], capture_output=True,
+                         text=True, cwd=REPO)
+    assert json.loads(run.stdout)["title"] == "RemoteHRI Experiment.json"

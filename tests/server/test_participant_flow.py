@@ -1,0 +1,234 @@
+"""The participant flow against a real server process, on SQLite and PostgreSQL."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import zipfile
+from pathlib import Path
+from typing import Any
+
+import httpx
+import pytest
+
+from tests.server.flow_fixtures import write_experiment
+from tests.support import ADMIN_HEADERS, Participant, running_server
+
+
+def _answer(trial: dict[str, Any]) -> Any:
+    kind = trial["trial_type"]
+    if kind == "consent":
+        return {"agreed": True}
+    if kind == "survey":
+        return {"answers": {"age": 33}}
+    if trial["active"]:
+        return {"skipped": True}
+    return {}
+
+
+def _finish(p: Participant) -> dict[str, Any]:
+    state = p.state()
+    while state["status"] == "active":
+        reply = p.post(state["trial"], _answer(state["trial"]))
+        assert reply.status_code == 200, reply.text
+        state = reply.json()
+    return state
+
+
+def _export(base_url: str, slug: str, fmt: str = "csv") -> dict[str, str]:
+    reply = httpx.get(f"{base_url}/api/admin/experiments/{slug}/export", params={"format": fmt},
+                      headers=ADMIN_HEADERS, timeout=30)
+    assert reply.status_code == 200, reply.text
+    archive = zipfile.ZipFile(io.BytesIO(reply.content))
+    return {name: archive.read(name).decode("utf-8") for name in archive.namelist()}
+
+
+def _rows(text: str) -> list[dict[str, str]]:
+    assert text.startswith("\ufeff")
+    csv.field_size_limit(1 << 30)  # multi-MB response cells
+    return list(csv.DictReader(io.StringIO(text.removeprefix("\ufeff"))))
+
+
+def test_a_participant_goes_through_and_every_answer_is_stored(tmp_path: Path, database_url: str) -> None:
+    path = write_experiment(tmp_path)
+    with running_server([path], database_url) as server:
+        p = Participant(server.url, "flow", {"PROLIFIC_PID": "pid-1", "STUDY_ID": "s1",
+                                             "SESSION_ID": "x1", "utm_source": "not recorded"})
+        assert p.start().status_code == 200
+        state = p.state()
+        assert state["trial_index"] == 0 and state["trial_count"] == 6
+        assert state["trial"]["trial_type"] == "consent"
+        assert state["completion"] is None
+        seen = []
+        while state["status"] == "active":
+            trial = state["trial"]
+            seen.append(trial["trial_id"])
+            if trial["trial_id"] == "blocks[0].trials[1]":
+                assert trial["spec"]["custom"] == {"kept": True}
+            assert state["completion"] is None  # never shown before the last result is stored
+            state = p.post(trial, _answer(trial)).json()
+        assert state["status"] == "completed"
+        assert state["completion"] == {"code": "CODE-123", "redirect_url": "https://example.org/done",
+                                       "message": "Thank you! Your answers have been saved."}
+        assert seen[:2] == ["preExperiment[0]", "blocks[0].preTrials[0]"]
+        assert seen[-1] == "blocks[0].postTrials[0]"
+
+        files = _export(server.url, "flow")
+        trials = _rows(files["trials.csv"])
+        assert [r["trial_id"] for r in trials] == seen
+        assert [r["trial_index"] for r in trials] == [str(i) for i in range(6)]
+        assert {r["prolific_pid"] for r in trials} == {"pid-1"}
+        survey = next(r for r in trials if r["trial_type"] == "survey")
+        assert json.loads(survey["response"]) == {"answers": {"age": 33}}
+        assert float(survey["rt"]) == 500.0
+        assert all(r["experiment_version"] == trials[0]["experiment_version"] for r in trials)
+        elapsed = [float(r["time_elapsed"]) for r in trials]
+        assert elapsed == sorted(elapsed)
+        sessions = _rows(files["sessions.csv"])
+        assert len(sessions) == 1 and sessions[0]["status"] == "completed"
+        assert json.loads(sessions[0]["url_params"]) == {"PROLIFIC_PID": "pid-1", "STUDY_ID": "s1",
+                                                         "SESSION_ID": "x1"}
+        assert sessions[0]["study_id"] == "s1" and sessions[0]["prolific_session_id"] == "x1"
+
+        # The same person cannot start again.
+        again = Participant(server.url, "flow", {"PROLIFIC_PID": "pid-1"}).start()
+        assert again.status_code == 409
+        assert again.json()["detail"]["code"] == "already_participated"
+
+
+def test_results_are_idempotent_and_ordered(tmp_path: Path, database_url: str) -> None:
+    path = write_experiment(tmp_path)
+    with running_server([path], database_url) as server:
+        p = Participant(server.url, "flow")
+        p.start()
+        first = p.state()["trial"]
+        after = p.post(first, {"agreed": True}).json()
+        # A retried post of the same trial stores nothing and returns the current state.
+        for _ in range(3):
+            retry = p.post(first, {"agreed": True})
+            assert retry.status_code == 200 and retry.json()["trial_index"] == 1
+        ahead = dict(after["trial"], trial_index=3)
+        reply = p.post(ahead, {})
+        assert reply.status_code == 409 and reply.json()["detail"]["code"] == "out_of_order"
+        wrong = dict(after["trial"], trial_id="blocks[0].trials[0]")
+        reply = p.post(wrong, {})
+        assert reply.status_code == 409
+        assert reply.json()["detail"]["errors"][0]["path"] == "trial_id"
+        files = _export(server.url, "flow")
+        assert len(_rows(files["trials.csv"])) == 1
+
+
+def test_invalid_responses_are_refused_with_paths_and_nothing_is_lost(tmp_path: Path, database_url: str) -> None:
+    path = write_experiment(tmp_path, shuffleBlocks=False)
+    with running_server([path], database_url) as server:
+        p = Participant(server.url, "flow")
+        p.start()
+        state = p.post(p.state()["trial"], {"agreed": True}).json()
+        state = p.post(state["trial"], {}).json()
+        while state["trial"]["trial_type"] != "survey":
+            state = p.post(state["trial"], _answer(state["trial"])).json()
+        reply = p.post(state["trial"], {"answers": {"age": 5, "colour": "red"}})
+        assert reply.status_code == 422
+        detail = reply.json()["detail"]
+        assert detail["code"] == "invalid_response"
+        assert [e["path"] for e in detail["errors"]] == ["response.answers.colour", "response.answers.age"]
+        assert p.state()["trial_index"] == state["trial_index"]
+        bad_body = p.http.post(f"/api/sessions/{p.session_id}/results", headers=p.headers,
+                               json={"trial_index": "x"})
+        assert bad_body.status_code == 422
+        assert {e["path"] for e in bad_body.json()["detail"]["errors"]} == {"body.trial_index", "body.trial_id"}
+        assert len(_rows(_export(server.url, "flow")["trials.csv"])) == state["trial_index"]
+
+
+def test_resume_after_reload_and_from_another_browser(tmp_path: Path, database_url: str) -> None:
+    path = write_experiment(tmp_path)
+    with running_server([path], database_url) as server:
+        p = Participant(server.url, "flow", {"PROLIFIC_PID": "pid-r"})
+        p.start()
+        state = p.post(p.state()["trial"], {"agreed": True}).json()
+        state = p.post(state["trial"], {}).json()
+        session_id, token = p.session_id, p.token
+        # Reload: the client sends its stored credentials.
+        reload = p.start(resume=True)
+        assert reload.json() == {"session_id": session_id, "token": token, "resumed": True}
+        assert p.state()["trial"] == state["trial"]
+        # Another browser with the same Prolific id gets the session with a new token.
+        other = Participant(server.url, "flow", {"PROLIFIC_PID": "pid-r"})
+        reply = other.start()
+        assert reply.json()["session_id"] == session_id and reply.json()["resumed"]
+        assert other.token != token
+        assert other.state()["trial"] == state["trial"]
+        stale = p.http.get(f"/api/sessions/{session_id}", headers={"Authorization": f"Bearer {token}"})
+        assert stale.status_code == 401
+        assert stale.json()["detail"]["code"] == "unauthorized"
+
+
+def test_restart_and_block_policies(tmp_path: Path, database_url: str) -> None:
+    restart = write_experiment(tmp_path / "r", slug="restart", resumePolicy="restart")
+    block = write_experiment(tmp_path / "b", slug="block", resumePolicy="block")
+    with running_server([restart, block], database_url) as server:
+        p = Participant(server.url, "restart", {"workerId": "w1"})
+        p.start()
+        p.post(p.state()["trial"], {"agreed": True})
+        old = p.session_id
+        again = p.start(resume=True)
+        assert again.status_code == 200 and not again.json()["resumed"]
+        assert p.session_id != old and p.state()["trial_index"] == 0
+        sessions = _rows(_export(server.url, "restart")["sessions.csv"])
+        assert sorted(s["status"] for s in sessions) == ["abandoned", "active"]
+
+        b = Participant(server.url, "block", {"workerId": "w1"})
+        b.start()
+        refused = b.start(resume=True)
+        assert refused.status_code == 409 and refused.json()["detail"]["code"] == "resume_blocked"
+        assert Participant(server.url, "block", {"workerId": "w1"}).start().status_code == 409
+
+
+def test_declining_consent_ends_the_session(tmp_path: Path, database_url: str) -> None:
+    path = write_experiment(tmp_path)
+    with running_server([path], database_url) as server:
+        p = Participant(server.url, "flow")
+        p.start()
+        consent = p.state()["trial"]
+        state = p.post(consent, {"agreed": False}).json()
+        assert state["status"] == "declined" and state["trial"] is None
+        assert state["completion"] == {"code": None, "redirect_url": None, "message": "Declined, thanks."}
+        assert p.post(consent, {"agreed": False}).status_code == 200  # retry is harmless
+        nxt = p.post(dict(consent, trial_index=1, trial_id="blocks[0].preTrials[0]"), {})
+        assert nxt.status_code == 409 and nxt.json()["detail"]["code"] == "session_ended"
+
+
+def test_large_bodies_are_accepted(tmp_path: Path, database_url: str) -> None:
+    path = write_experiment(tmp_path)
+    with running_server([path], database_url) as server:
+        p = Participant(server.url, "flow")
+        p.start()
+        state = p.post(p.state()["trial"], {"agreed": True}).json()
+        log = [{"t": i, "key": "ArrowUp", "x": i * 0.5} for i in range(120_000)]  # about 4 MB
+        reply = p.post(state["trial"], {"log": log})
+        assert reply.status_code == 200, reply.text[:300]
+        trials = _rows(_export(server.url, "flow")["trials.csv"])
+        assert len(json.loads(trials[1]["response"])["log"]) == 120_000
+
+
+def test_unknown_experiment_and_bad_tokens(tmp_path: Path) -> None:
+    path = write_experiment(tmp_path)
+    with running_server([path], f"sqlite:///{tmp_path / 'db.sqlite3'}") as server:
+        http = httpx.Client(base_url=server.url)
+        missing = http.post("/api/experiments/nope/sessions", json={})
+        assert missing.status_code == 404 and missing.json()["detail"]["code"] == "not_found"
+        assert http.get("/api/sessions/abc").status_code == 401
+        assert http.get("/api/admin/experiments/flow/export").status_code == 401
+        assert http.get("/api/nothing").status_code == 404
+
+
+@pytest.mark.parametrize("count", [30])
+def test_conditions_are_balanced(tmp_path: Path, count: int) -> None:
+    path = write_experiment(tmp_path, conditions=["assist", "manual", "mixed"])
+    with running_server([path], f"sqlite:///{tmp_path / 'db.sqlite3'}") as server:
+        for i in range(count):
+            Participant(server.url, "flow", {"PROLIFIC_PID": f"c{i}"}).start()
+        sessions = _rows(_export(server.url, "flow")["sessions.csv"])
+        counts = {c: sum(s["condition"] == c for s in sessions) for c in ("assist", "manual", "mixed")}
+        assert counts == {"assist": 10, "manual": 10, "mixed": 10}

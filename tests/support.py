@@ -1,0 +1,164 @@
+"""Helpers the tests share: databases, real server processes, an HTTP participant."""
+
+from __future__ import annotations
+
+import os
+import secrets
+import signal
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import httpx
+
+REPO = Path(__file__).resolve().parents[1]
+SHARED_EXPERIMENTS = REPO.parent / "shared" / "remotehri-experiments"
+DEMO = REPO / "experiments" / "demo" / "Experiment.json"
+POSTGRES_ADMIN_URL = os.environ.get("REMOTEHRI_TEST_POSTGRES_URL")
+
+
+def remotehri_files() -> list[Path]:
+    files = sorted(SHARED_EXPERIMENTS.glob("*.json"))
+    assert files, f"no RemoteHRI experiment files in {SHARED_EXPERIMENTS}"
+    return files
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port: int = s.getsockname()[1]
+        return port
+
+
+def new_postgres_database() -> str:
+    """A fresh, empty database on the test PostgreSQL server; its URL."""
+    import psycopg
+
+    assert POSTGRES_ADMIN_URL, "REMOTEHRI_TEST_POSTGRES_URL is not set (make test sets it)"
+    name = f"t_{secrets.token_hex(6)}"
+    with psycopg.connect(POSTGRES_ADMIN_URL, autocommit=True) as conn:
+        conn.execute(f'CREATE DATABASE "{name}"')
+    return POSTGRES_ADMIN_URL.rsplit("/", 1)[0] + f"/{name}"
+
+
+@dataclass
+class ServerProcess:
+    """``remotehri serve`` in its own process on loopback."""
+
+    experiments: list[Path]
+    database_url: str
+    port: int = field(default_factory=free_port)
+    env: dict[str, str] = field(default_factory=dict)
+    process: subprocess.Popen[bytes] | None = None
+
+    @property
+    def url(self) -> str:
+        return f"http://127.0.0.1:{self.port}"
+
+    def start(self, timeout: float = 30.0) -> ServerProcess:
+        command = [sys.executable, "-m", "server.cli", "serve", *map(str, self.experiments),
+                   "--port", str(self.port), "--database", self.database_url]
+        env = {**os.environ, "REMOTEHRI_ADMIN_TOKEN": "test-admin-token-0123456789", **self.env}
+        self.process = subprocess.Popen(command, cwd=REPO, env=env, stdout=subprocess.PIPE,
+                                        stderr=subprocess.STDOUT)
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if self.process.poll() is not None:
+                output = self.process.stdout.read().decode() if self.process.stdout else ""
+                raise RuntimeError(f"server exited with {self.process.returncode}:\n{output}")
+            try:
+                if httpx.get(f"{self.url}/api/health", timeout=1).status_code == 200:
+                    return self
+            except httpx.HTTPError:
+                pass
+            time.sleep(0.1)
+        self.stop()
+        raise RuntimeError("server did not come up")
+
+    def kill(self) -> None:
+        """SIGKILL: no shutdown handlers, no flushing."""
+        if self.process and self.process.poll() is None:
+            self.process.send_signal(signal.SIGKILL)
+            self.process.wait(10)
+
+    def stop(self) -> None:
+        if self.process and self.process.poll() is None:
+            self.process.terminate()
+            try:
+                self.process.wait(10)
+            except subprocess.TimeoutExpired:
+                self.kill()
+
+
+@contextmanager
+def running_server(experiments: list[Path], database_url: str, **kw: Any) -> Iterator[ServerProcess]:
+    server = ServerProcess(experiments, database_url, **kw).start()
+    try:
+        yield server
+    finally:
+        server.stop()
+
+
+ADMIN_HEADERS = {"Authorization": "Bearer test-admin-token-0123456789"}
+
+
+class Participant:
+    """A participant talking to the participant API like the browser client does."""
+
+    def __init__(self, base_url: str, slug: str, url_params: dict[str, str] | None = None) -> None:
+        self.http = httpx.Client(base_url=base_url, timeout=30)
+        self.slug = slug
+        self.url_params = url_params or {}
+        self.session_id = ""
+        self.token = ""
+
+    def start(self, resume: bool = False) -> httpx.Response:
+        body: dict[str, Any] = {"url_params": self.url_params}
+        if resume and self.session_id:
+            body["resume"] = {"session_id": self.session_id, "token": self.token}
+        response = self.http.post(f"/api/experiments/{self.slug}/sessions", json=body)
+        if response.status_code == 200:
+            self.session_id = response.json()["session_id"]
+            self.token = response.json()["token"]
+        return response
+
+    @property
+    def headers(self) -> dict[str, str]:
+        return {"Authorization": f"Bearer {self.token}"}
+
+    def state(self) -> dict[str, Any]:
+        response = self.http.get(f"/api/sessions/{self.session_id}", headers=self.headers)
+        response.raise_for_status()
+        data: dict[str, Any] = response.json()
+        return data
+
+    def post(self, trial: dict[str, Any], response: Any, rt_ms: float = 500.0) -> httpx.Response:
+        return self.http.post(
+            f"/api/sessions/{self.session_id}/results", headers=self.headers,
+            json={"trial_index": trial["trial_index"], "trial_id": trial["trial_id"],
+                  "response": response, "rt_ms": rt_ms},
+        )
+
+    def answer_current(self) -> dict[str, Any]:
+        """Answer the current trial plausibly; return the next state."""
+        from server.simulate import plausible_response
+
+        state = self.state()
+        trial = state["trial"]
+        assert trial is not None, state
+        result = self.post(trial, plausible_response(trial, _rng()))
+        assert result.status_code == 200, result.text
+        data: dict[str, Any] = result.json()
+        return data
+
+
+def _rng() -> Any:
+    import random
+
+    return random.Random(0)
