@@ -17,8 +17,12 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     if POSTGRES_ADMIN_URL:
         return
     if os.environ.get("REMOTEHRI_REQUIRE_POSTGRES"):
-        raise pytest.UsageError("REMOTEHRI_REQUIRE_POSTGRES is set but REMOTEHRI_TEST_POSTGRES_URL is not")
-    skip = pytest.mark.skip(reason="REMOTEHRI_TEST_POSTGRES_URL is not set (make test starts PostgreSQL)")
+        raise pytest.UsageError(
+            "REMOTEHRI_REQUIRE_POSTGRES is set but REMOTEHRI_TEST_POSTGRES_URL is not"
+        )
+    skip = pytest.mark.skip(
+        reason="REMOTEHRI_TEST_POSTGRES_URL is not set (make test starts PostgreSQL)"
+    )
     for item in items:
         if "postgres" in item.keywords:
             item.add_marker(skip)

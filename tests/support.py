@@ -62,11 +62,21 @@ class ServerProcess:
         return f"http://127.0.0.1:{self.port}"
 
     def start(self, timeout: float = 30.0) -> ServerProcess:
-        command = [sys.executable, "-m", "server.cli", "serve", *map(str, self.experiments),
-                   "--port", str(self.port), "--database", self.database_url]
+        command = [
+            sys.executable,
+            "-m",
+            "server.cli",
+            "serve",
+            *map(str, self.experiments),
+            "--port",
+            str(self.port),
+            "--database",
+            self.database_url,
+        ]
         env = {**os.environ, "REMOTEHRI_ADMIN_TOKEN": "test-admin-token-0123456789", **self.env}
-        self.process = subprocess.Popen(command, cwd=REPO, env=env, stdout=subprocess.PIPE,
-                                        stderr=subprocess.STDOUT)
+        self.process = subprocess.Popen(
+            command, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT
+        )
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             if self.process.poll() is not None:
@@ -97,7 +107,9 @@ class ServerProcess:
 
 
 @contextmanager
-def running_server(experiments: list[Path], database_url: str, **kw: Any) -> Iterator[ServerProcess]:
+def running_server(
+    experiments: list[Path], database_url: str, **kw: Any
+) -> Iterator[ServerProcess]:
     server = ServerProcess(experiments, database_url, **kw).start()
     try:
         yield server
@@ -140,9 +152,14 @@ class Participant:
 
     def post(self, trial: dict[str, Any], response: Any, rt_ms: float = 500.0) -> httpx.Response:
         return self.http.post(
-            f"/api/sessions/{self.session_id}/results", headers=self.headers,
-            json={"trial_index": trial["trial_index"], "trial_id": trial["trial_id"],
-                  "response": response, "rt_ms": rt_ms},
+            f"/api/sessions/{self.session_id}/results",
+            headers=self.headers,
+            json={
+                "trial_index": trial["trial_index"],
+                "trial_id": trial["trial_id"],
+                "response": response,
+                "rt_ms": rt_ms,
+            },
         )
 
     def answer_current(self) -> dict[str, Any]:

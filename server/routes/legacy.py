@@ -10,6 +10,7 @@ from datetime import UTC, datetime
 from typing import Annotated, Any
 
 from fastapi import APIRouter, Cookie, Header, Request, Response
+from starlette.concurrency import run_in_threadpool
 
 from server.routes.deps import CatalogDep, Flow, SettingsDep
 from server.services.errors import FlowError
@@ -38,7 +39,7 @@ def _js_truthy(value: Any) -> bool:
     return value not in (None, False, 0, "")
 
 
-def _stimulus(flow: ParticipantFlow, state: SessionState, participant: str) -> dict[str, Any]:
+def _stimulus(state: SessionState, participant: str) -> dict[str, Any]:
     if state.trial is None:
         return {"Data": "Done"}
     return {
@@ -105,8 +106,6 @@ async def get_next_stimulus(
 async def _next(
     flow: ParticipantFlow, session_id: str, token: str, body: dict[str, Any]
 ) -> dict[str, Any]:
-    from starlette.concurrency import run_in_threadpool
-
     answer = body.get("answer")
     index = body.get("trialIndex")
     if index is None and isinstance(answer, dict):
@@ -118,42 +117,30 @@ async def _next(
             "trialIndex must be a whole number",
             [("trialIndex", "must be a whole number")],
         )
+    progress = True
     if body.get("dumpQuery"):
+        progress = not _js_truthy(answer)
         if answer is not None:
             # Bound to the trial it names, so a batch that arrives after its trial's answer is
             # still filed under that trial (RemoteHRI filed it under the next one).
             await run_in_threadpool(flow.add_event, session_id, token, "keypresses", answer, index)
-        state = await run_in_threadpool(flow.state, session_id, token)
-        progress = not _js_truthy(answer)
-    elif not _js_truthy(answer):
-        state = await run_in_threadpool(flow.state, session_id, token)
-        progress = True
-    else:
-        current = await run_in_threadpool(flow.state, session_id, token)
-        trial_index = current.trial_index if index is None else index
+    elif _js_truthy(answer):
+        _, session = await run_in_threadpool(flow.load, session_id, token)
+        trial_index = session.current_index if index is None else index
+        order = session.trial_order
         latency = body.get("latency")
         submission = ResultSubmission(
             trial_index=trial_index,
-            trial_id=_trial_id(flow, current, trial_index),
+            trial_id=order[trial_index]["trial_id"] if 0 <= trial_index < len(order) else "",
             response=answer,
             rt_ms=float(latency) * 1000.0
             if isinstance(latency, int | float) and not isinstance(latency, bool) and latency >= 0
             else None,
             client={k: body[k] for k in ("clockTime", "latency") if k in body},
         )
-        state = await run_in_threadpool(flow.record, session_id, token, submission, False)
-        progress = True
-    participant = f"P{session_id[:8]}"
-    return {"data": _stimulus(flow, state, participant), "progress": progress}
-
-
-def _trial_id(flow: ParticipantFlow, state: SessionState, index: int) -> str:
-    if state.trial is not None and state.trial.trial_index == index:
-        return state.trial.trial_id
-    with flow.database.reader() as db:
-        session = flow._find(db, state.session_id)
-        order = session.trial_order if session else []
-    return str(order[index]["trial_id"]) if 0 <= index < len(order) else ""
+        await run_in_threadpool(flow.record, session_id, token, submission, False)
+    state, session = await run_in_threadpool(flow.load, session_id, token)
+    return {"data": _stimulus(state, f"P{session.pk}"), "progress": progress}
 
 
 @router.get("/endExperiment")

@@ -19,6 +19,7 @@ from sqlalchemy.orm import Session
 from server.core.db import Database
 from server.persistence.models import ParticipantSession, SessionEvent, TrialResult
 from server.services.catalog import Catalog
+from server.services.participants import REMOTEHRI_FORM_PARAMETERS
 
 ExportFormat = Literal["csv", "json", "remotehri"]
 
@@ -230,7 +231,7 @@ def remotehri_documents(
             "EndTime": _iso(s.ended_at),
             "CurrentStimulus": s.current_index,
             "Status": s.status,
-            **s.url_params,
+            **{REMOTEHRI_FORM_PARAMETERS.get(k, k): v for k, v in s.url_params.items()},
             "Stimuli": stimuli,
         }
         name = re.sub(r"[^A-Za-z0-9._ -]+", "_", experiment.name)

@@ -34,6 +34,15 @@ from server.services.views import (
 from stimuli.specs import REGISTRY
 
 MAX_PARAM_LENGTH = 200
+# RemoteHRI's pre-experiment form sends age, sex, hand and race as a, s, h, r.
+REMOTEHRI_FORM_PARAMETERS = {
+    "a": "Age",
+    "s": "Sex",
+    "h": "Hand",
+    "r": "Race",
+    "c": "Coursework",
+    "l": "Language",
+}
 _COLUMN_FOR_PARAM = {
     "PROLIFIC_PID": "prolific_pid",
     "STUDY_ID": "study_id",
@@ -86,7 +95,7 @@ class ParticipantFlow:
             experiment = self.catalog.get(slug)
         except UnknownExperiment:
             raise FlowError(404, "not_found", f"no experiment is served under {slug!r}") from None
-        params = self._recorded_params(experiment, url_params)
+        params = self._recorded_params(experiment, url_params, via)
         external_id = next((params[k] for k in PARTICIPANT_ID_PARAMETERS if params.get(k)), None)
         for attempt in range(2):
             try:
@@ -100,9 +109,11 @@ class ParticipantFlow:
         raise AssertionError("unreachable")
 
     def _recorded_params(
-        self, experiment: Experiment, url_params: dict[str, str]
+        self, experiment: Experiment, url_params: dict[str, str], via: str
     ) -> dict[str, str]:
         wanted = set(experiment.model.recordUrlParameters) | set(PARTICIPANT_ID_PARAMETERS)
+        if via == "remotehri":
+            wanted |= set(REMOTEHRI_FORM_PARAMETERS)
         problems = [
             (f"url_params.{k}", f"is longer than {MAX_PARAM_LENGTH} characters")
             for k, v in url_params.items()
@@ -110,7 +121,7 @@ class ParticipantFlow:
         ]
         if problems:
             raise FlowError(422, "invalid_request", "a URL parameter is too long", problems)
-        return {k: v for k, v in url_params.items() if k in wanted}
+        return {k: v for k, v in url_params.items() if k in wanted and v != ""}
 
     def _start(
         self,
@@ -277,9 +288,13 @@ class ParticipantFlow:
         return session
 
     def state(self, session_id: str, token: str | None) -> SessionState:
+        return self.load(session_id, token)[0]
+
+    def load(self, session_id: str, token: str | None) -> tuple[SessionState, ParticipantSession]:
+        """The participant's view and the stored session row (detached, read-only use)."""
         with self.database.reader() as db:
             session = self.authenticate(db, session_id, token)
-            return self.describe(db, session)
+            return self.describe(db, session), session
 
     def describe(self, db: Session, session: ParticipantSession) -> SessionState:
         """The participant's view of their session (current trial or completion)."""

@@ -14,20 +14,34 @@ def write_experiment(folder: Path, slug: str = "flow", **settings: Any) -> Path:
         "slug": slug,
         "completionCode": "CODE-123",
         "completionRedirectUrl": "https://example.org/done",
-        "preExperiment": [{"stimulusType": "consent", "text": "<p>ok?</p>",
-                           "declineMessage": "Declined, thanks."}],
-        "blocks": [{
-            "blockName": "main", "shuffleTrials": True,
-            "preTrials": [{"stimulusType": "text-display", "text": "start"}],
-            "trials": [
-                {"stimulusType": "survey", "questions": [
-                    {"id": "age", "type": "number", "text": "Age", "min": 18, "max": 99}]},
-                {"stimulusType": "text-display", "text": "middle", "custom": {"kept": True}},
-                {"stimulusType": "grid-world", "width": 3, "height": 3, "goalLocationX": 2,
-                 "goalLocationY": 2, "humanAgent": {"x": 0, "y": 0}},
-            ],
-            "postTrials": [{"stimulusType": "text-display", "text": "end"}],
-        }],
+        "preExperiment": [
+            {"stimulusType": "consent", "text": "<p>ok?</p>", "declineMessage": "Declined, thanks."}
+        ],
+        "blocks": [
+            {
+                "blockName": "main",
+                "shuffleTrials": True,
+                "preTrials": [{"stimulusType": "text-display", "text": "start"}],
+                "trials": [
+                    {
+                        "stimulusType": "survey",
+                        "questions": [
+                            {"id": "age", "type": "number", "text": "Age", "min": 18, "max": 99}
+                        ],
+                    },
+                    {"stimulusType": "text-display", "text": "middle", "custom": {"kept": True}},
+                    {
+                        "stimulusType": "grid-world",
+                        "width": 3,
+                        "height": 3,
+                        "goalLocationX": 2,
+                        "goalLocationY": 2,
+                        "humanAgent": {"x": 0, "y": 0},
+                    },
+                ],
+                "postTrials": [{"stimulusType": "text-display", "text": "end"}],
+            }
+        ],
         **settings,
     }
     folder.mkdir(parents=True, exist_ok=True)

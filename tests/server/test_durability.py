@@ -46,7 +46,9 @@ def test_sigkill_mid_experiment_loses_nothing_and_the_participant_resumes(
 
 
 @pytest.mark.postgres
-def test_two_server_processes_on_one_postgres_start_on_one_finish_on_the_other(tmp_path: Path) -> None:
+def test_two_server_processes_on_one_postgres_start_on_one_finish_on_the_other(
+    tmp_path: Path,
+) -> None:
     path = write_experiment(tmp_path)
     url = new_postgres_database()
     a = ServerProcess([path], url).start()

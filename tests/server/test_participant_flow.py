@@ -37,8 +37,12 @@ def _finish(p: Participant) -> dict[str, Any]:
 
 
 def _export(base_url: str, slug: str, fmt: str = "csv") -> dict[str, str]:
-    reply = httpx.get(f"{base_url}/api/admin/experiments/{slug}/export", params={"format": fmt},
-                      headers=ADMIN_HEADERS, timeout=30)
+    reply = httpx.get(
+        f"{base_url}/api/admin/experiments/{slug}/export",
+        params={"format": fmt},
+        headers=ADMIN_HEADERS,
+        timeout=30,
+    )
     assert reply.status_code == 200, reply.text
     archive = zipfile.ZipFile(io.BytesIO(reply.content))
     return {name: archive.read(name).decode("utf-8") for name in archive.namelist()}
@@ -50,11 +54,21 @@ def _rows(text: str) -> list[dict[str, str]]:
     return list(csv.DictReader(io.StringIO(text.removeprefix("\ufeff"))))
 
 
-def test_a_participant_goes_through_and_every_answer_is_stored(tmp_path: Path, database_url: str) -> None:
+def test_a_participant_goes_through_and_every_answer_is_stored(
+    tmp_path: Path, database_url: str
+) -> None:
     path = write_experiment(tmp_path)
     with running_server([path], database_url) as server:
-        p = Participant(server.url, "flow", {"PROLIFIC_PID": "pid-1", "STUDY_ID": "s1",
-                                             "SESSION_ID": "x1", "utm_source": "not recorded"})
+        p = Participant(
+            server.url,
+            "flow",
+            {
+                "PROLIFIC_PID": "pid-1",
+                "STUDY_ID": "s1",
+                "SESSION_ID": "x1",
+                "utm_source": "not recorded",
+            },
+        )
         assert p.start().status_code == 200
         state = p.state()
         assert state["trial_index"] == 0 and state["trial_count"] == 6
@@ -69,8 +83,11 @@ def test_a_participant_goes_through_and_every_answer_is_stored(tmp_path: Path, d
             assert state["completion"] is None  # never shown before the last result is stored
             state = p.post(trial, _answer(trial)).json()
         assert state["status"] == "completed"
-        assert state["completion"] == {"code": "CODE-123", "redirect_url": "https://example.org/done",
-                                       "message": "Thank you! Your answers have been saved."}
+        assert state["completion"] == {
+            "code": "CODE-123",
+            "redirect_url": "https://example.org/done",
+            "message": "Thank you! Your answers have been saved.",
+        }
         assert seen[:2] == ["preExperiment[0]", "blocks[0].preTrials[0]"]
         assert seen[-1] == "blocks[0].postTrials[0]"
 
@@ -87,8 +104,11 @@ def test_a_participant_goes_through_and_every_answer_is_stored(tmp_path: Path, d
         assert elapsed == sorted(elapsed)
         sessions = _rows(files["sessions.csv"])
         assert len(sessions) == 1 and sessions[0]["status"] == "completed"
-        assert json.loads(sessions[0]["url_params"]) == {"PROLIFIC_PID": "pid-1", "STUDY_ID": "s1",
-                                                         "SESSION_ID": "x1"}
+        assert json.loads(sessions[0]["url_params"]) == {
+            "PROLIFIC_PID": "pid-1",
+            "STUDY_ID": "s1",
+            "SESSION_ID": "x1",
+        }
         assert sessions[0]["study_id"] == "s1" and sessions[0]["prolific_session_id"] == "x1"
 
         # The same person cannot start again.
@@ -119,7 +139,9 @@ def test_results_are_idempotent_and_ordered(tmp_path: Path, database_url: str) -
         assert len(_rows(files["trials.csv"])) == 1
 
 
-def test_invalid_responses_are_refused_with_paths_and_nothing_is_lost(tmp_path: Path, database_url: str) -> None:
+def test_invalid_responses_are_refused_with_paths_and_nothing_is_lost(
+    tmp_path: Path, database_url: str
+) -> None:
     path = write_experiment(tmp_path, shuffleBlocks=False)
     with running_server([path], database_url) as server:
         p = Participant(server.url, "flow")
@@ -132,12 +154,19 @@ def test_invalid_responses_are_refused_with_paths_and_nothing_is_lost(tmp_path: 
         assert reply.status_code == 422
         detail = reply.json()["detail"]
         assert detail["code"] == "invalid_response"
-        assert [e["path"] for e in detail["errors"]] == ["response.answers.colour", "response.answers.age"]
+        assert [e["path"] for e in detail["errors"]] == [
+            "response.answers.colour",
+            "response.answers.age",
+        ]
         assert p.state()["trial_index"] == state["trial_index"]
-        bad_body = p.http.post(f"/api/sessions/{p.session_id}/results", headers=p.headers,
-                               json={"trial_index": "x"})
+        bad_body = p.http.post(
+            f"/api/sessions/{p.session_id}/results", headers=p.headers, json={"trial_index": "x"}
+        )
         assert bad_body.status_code == 422
-        assert {e["path"] for e in bad_body.json()["detail"]["errors"]} == {"body.trial_index", "body.trial_id"}
+        assert {e["path"] for e in bad_body.json()["detail"]["errors"]} == {
+            "body.trial_index",
+            "body.trial_id",
+        }
         assert len(_rows(_export(server.url, "flow")["trials.csv"])) == state["trial_index"]
 
 
@@ -159,7 +188,9 @@ def test_resume_after_reload_and_from_another_browser(tmp_path: Path, database_u
         assert reply.json()["session_id"] == session_id and reply.json()["resumed"]
         assert other.token != token
         assert other.state()["trial"] == state["trial"]
-        stale = p.http.get(f"/api/sessions/{session_id}", headers={"Authorization": f"Bearer {token}"})
+        stale = p.http.get(
+            f"/api/sessions/{session_id}", headers={"Authorization": f"Bearer {token}"}
+        )
         assert stale.status_code == 401
         assert stale.json()["detail"]["code"] == "unauthorized"
 
@@ -193,7 +224,11 @@ def test_declining_consent_ends_the_session(tmp_path: Path, database_url: str) -
         consent = p.state()["trial"]
         state = p.post(consent, {"agreed": False}).json()
         assert state["status"] == "declined" and state["trial"] is None
-        assert state["completion"] == {"code": None, "redirect_url": None, "message": "Declined, thanks."}
+        assert state["completion"] == {
+            "code": None,
+            "redirect_url": None,
+            "message": "Declined, thanks.",
+        }
         assert p.post(consent, {"agreed": False}).status_code == 200  # retry is harmless
         nxt = p.post(dict(consent, trial_index=1, trial_id="blocks[0].preTrials[0]"), {})
         assert nxt.status_code == 409 and nxt.json()["detail"]["code"] == "session_ended"
@@ -230,5 +265,7 @@ def test_conditions_are_balanced(tmp_path: Path, count: int) -> None:
         for i in range(count):
             Participant(server.url, "flow", {"PROLIFIC_PID": f"c{i}"}).start()
         sessions = _rows(_export(server.url, "flow")["sessions.csv"])
-        counts = {c: sum(s["condition"] == c for s in sessions) for c in ("assist", "manual", "mixed")}
+        counts = {
+            c: sum(s["condition"] == c for s in sessions) for c in ("assist", "manual", "mixed")
+        }
         assert counts == {"assist": 10, "manual": 10, "mixed": 10}

@@ -28,8 +28,12 @@ def test_every_remotehri_file_loads(path: Path) -> None:
 
 def test_cli_validates_every_remotehri_file() -> None:
     files = [str(p) for p in remotehri_files()]
-    run = subprocess.run([sys.executable, "-m", "server.cli", "validate", *files],
-                         capture_output=True, text=True, cwd=REPO)
+    run = subprocess.run(
+        [sys.executable, "-m", "server.cli", "validate", *files],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+    )
     assert run.returncode == 0, run.stdout + run.stderr
     assert run.stdout.count(": ok (") == len(files)
 
@@ -60,23 +64,44 @@ def test_unknown_keys_are_kept_and_passed_through() -> None:
 
 BROKEN = {
     "shuffleBlocks": "maybe",
-    "blocks": [{"blockName": "b", "trials": [
-        {"stimulusType": "grid-world", "width": "five", "height": 5, "goalLocationX": 0,
-         "goalLocationY": 0, "humanAgent": {"x": 0, "y": 0}},
-        {"stimulusType": "gridworld"},
-        {"stimulusType": "survey", "questions": [{"type": "select", "text": "?"}]},
-        {"text": "no type"},
-        {"stimulusType": "grid-world", "width": 3, "height": 3, "goalLocationX": 9,
-         "goalLocationY": 0, "humanAgent": {"x": 0, "y": 0}},
-    ]}],
+    "blocks": [
+        {
+            "blockName": "b",
+            "trials": [
+                {
+                    "stimulusType": "grid-world",
+                    "width": "five",
+                    "height": 5,
+                    "goalLocationX": 0,
+                    "goalLocationY": 0,
+                    "humanAgent": {"x": 0, "y": 0},
+                },
+                {"stimulusType": "gridworld"},
+                {"stimulusType": "survey", "questions": [{"type": "select", "text": "?"}]},
+                {"text": "no type"},
+                {
+                    "stimulusType": "grid-world",
+                    "width": 3,
+                    "height": 3,
+                    "goalLocationX": 9,
+                    "goalLocationY": 0,
+                    "humanAgent": {"x": 0, "y": 0},
+                },
+            ],
+        }
+    ],
 }
 
 
 def test_a_broken_file_reports_every_problem_with_its_path(tmp_path: Path) -> None:
     path = tmp_path / "broken.json"
     path.write_text(json.dumps(BROKEN))
-    run = subprocess.run([sys.executable, "-m", "server.cli", "validate", str(path)],
-                         capture_output=True, text=True, cwd=REPO)
+    run = subprocess.run(
+        [sys.executable, "-m", "server.cli", "validate", str(path)],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+    )
     assert run.returncode == 2
     lines = run.stdout.strip().splitlines()
     paths = [line.split(": ")[1] for line in lines]
@@ -104,8 +129,13 @@ def test_invalid_json_names_line_and_column(tmp_path: Path) -> None:
 def test_a_broken_file_is_never_served(tmp_path: Path) -> None:
     path = tmp_path / "broken.json"
     path.write_text(json.dumps(BROKEN))
-    run = subprocess.run([sys.executable, "-m", "server.cli", "serve", str(path), "--port", "1"],
-                         capture_output=True, text=True, cwd=REPO, timeout=60)
+    run = subprocess.run(
+        [sys.executable, "-m", "server.cli", "serve", str(path), "--port", "1"],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=60,
+    )
     assert run.returncode == 2
     assert "blocks[0].trials[0].width" in run.stderr
 
@@ -120,11 +150,17 @@ def test_version_ignores_formatting_but_not_content() -> None:
 
 
 def test_condition_of_a_block_must_be_declared() -> None:
-    document = {"conditions": ["a"], "blocks": [
-        {"conditions": ["b"], "trials": [{"stimulusType": "text-display", "text": "x"}]}]}
+    document = {
+        "conditions": ["a"],
+        "blocks": [
+            {"conditions": ["b"], "trials": [{"stimulusType": "text-display", "text": "x"}]}
+        ],
+    }
     with pytest.raises(ExperimentFileError) as caught:
         parse_experiment(document, "x")
-    assert caught.value.problems == [("blocks[0].conditions", "condition 'b' is not listed in 'conditions'")]
+    assert caught.value.problems == [
+        ("blocks[0].conditions", "condition 'b' is not listed in 'conditions'")
+    ]
 
 
 def test_json_schema_covers_every_stimulus_type() -> None:
@@ -134,6 +170,7 @@ def test_json_schema_covers_every_stimulus_type() -> None:
     consts = {ref["$ref"].rsplit("/", 1)[1] for ref in schema["$defs"]["Trial"]["oneOf"]}
     assert consts == {entry.spec.__name__ for entry in REGISTRY.values()}
     assert schema["properties"]["blocks"]["items"]["$ref"] == "#/$defs/Block"
-    run = subprocess.run([sys.executable, "-m", "server.cli", "schema"], capture_output=True,
-                         text=True, cwd=REPO)
+    run = subprocess.run(
+        [sys.executable, "-m", "server.cli", "schema"], capture_output=True, text=True, cwd=REPO
+    )
     assert json.loads(run.stdout)["title"] == "RemoteHRI Experiment.json"

@@ -5,10 +5,9 @@ from __future__ import annotations
 import math
 from itertools import pairwise
 
-from server.core.experiment_file import parse_experiment
+from server.core.experiment_file import load_experiment, parse_experiment
 from server.services.ordering import build_order
 from tests.support import remotehri_files
-from server.core.experiment_file import load_experiment
 
 
 def _text(label: str) -> dict[str, str]:
@@ -16,29 +15,57 @@ def _text(label: str) -> dict[str, str]:
 
 
 def _experiment(shuffle_blocks: bool = True, shuffle_trials: bool = True) -> object:
-    return parse_experiment({
-        "shuffleBlocks": shuffle_blocks,
-        "preExperiment": [_text("pre0"), _text("pre1")],
-        "blocks": [
-            {"blockName": "A", "shuffleTrials": shuffle_trials, "preTrials": [_text("Apre")],
-             "trials": [_text("A0"), _text("A1"), _text("A2")], "postTrials": [_text("Apost")]},
-            {"blockName": "B", "shuffleTrials": False, "trials": [_text("B0"), _text("B1")]},
-            {"blockName": "C", "shuffleTrials": shuffle_trials, "trials": [_text("C0"), _text("C1")],
-             "postTrials": [_text("Cpost0"), _text("Cpost1")]},
-        ],
-        "postExperiment": [_text("end")],
-    }, "test")
+    return parse_experiment(
+        {
+            "shuffleBlocks": shuffle_blocks,
+            "preExperiment": [_text("pre0"), _text("pre1")],
+            "blocks": [
+                {
+                    "blockName": "A",
+                    "shuffleTrials": shuffle_trials,
+                    "preTrials": [_text("Apre")],
+                    "trials": [_text("A0"), _text("A1"), _text("A2")],
+                    "postTrials": [_text("Apost")],
+                },
+                {"blockName": "B", "shuffleTrials": False, "trials": [_text("B0"), _text("B1")]},
+                {
+                    "blockName": "C",
+                    "shuffleTrials": shuffle_trials,
+                    "trials": [_text("C0"), _text("C1")],
+                    "postTrials": [_text("Cpost0"), _text("Cpost1")],
+                },
+            ],
+            "postExperiment": [_text("end")],
+        },
+        "test",
+    )
 
 
 def _labels(experiment: object, seed: int) -> list[str]:
-    return [experiment.trials[t["trial_id"]].raw["text"]  # type: ignore[attr-defined]
-            for t in build_order(experiment, seed)]  # type: ignore[arg-type]
+    return [
+        experiment.trials[t["trial_id"]].raw["text"]  # type: ignore[attr-defined]
+        for t in build_order(experiment, seed)
+    ]  # type: ignore[arg-type]
 
 
 def test_without_shuffles_the_order_is_the_file_order() -> None:
     experiment = _experiment(False, False)
-    assert _labels(experiment, 1) == ["pre0", "pre1", "Apre", "A0", "A1", "A2", "Apost",
-                                      "B0", "B1", "C0", "C1", "Cpost0", "Cpost1", "end"]
+    assert _labels(experiment, 1) == [
+        "pre0",
+        "pre1",
+        "Apre",
+        "A0",
+        "A1",
+        "A2",
+        "Apost",
+        "B0",
+        "B1",
+        "C0",
+        "C1",
+        "Cpost0",
+        "Cpost1",
+        "end",
+    ]
     order = build_order(experiment, 1)  # type: ignore[arg-type]
     assert [t["block_name"] for t in order[:4]] == [None, None, "A", "A"]
     assert order[0]["trial_id"] == "preExperiment[0]"
@@ -88,14 +115,17 @@ def test_every_permutation_is_reachable_and_roughly_uniform() -> None:
 
 
 def test_conditions_select_blocks() -> None:
-    experiment = parse_experiment({
-        "conditions": ["assist", "manual"],
-        "blocks": [
-            {"blockName": "intro", "trials": [_text("i")]},
-            {"blockName": "assisted", "conditions": ["assist"], "trials": [_text("a")]},
-            {"blockName": "manual", "conditions": ["manual"], "trials": [_text("m")]},
-        ],
-    }, "x")
+    experiment = parse_experiment(
+        {
+            "conditions": ["assist", "manual"],
+            "blocks": [
+                {"blockName": "intro", "trials": [_text("i")]},
+                {"blockName": "assisted", "conditions": ["assist"], "trials": [_text("a")]},
+                {"blockName": "manual", "conditions": ["manual"], "trials": [_text("m")]},
+            ],
+        },
+        "x",
+    )
     assert [t["block_name"] for t in build_order(experiment, 0, "assist")] == ["intro", "assisted"]
     assert [t["block_name"] for t in build_order(experiment, 0, "manual")] == ["intro", "manual"]
 

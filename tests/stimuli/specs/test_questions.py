@@ -14,8 +14,11 @@ def survey(*questions: dict[str, object]) -> SurveySpec:
 
 
 def test_remotehri_question_types_are_mapped() -> None:
-    spec = survey({"type": 0, "text": "a"}, {"type": "1", "text": "b", "options": ["x", "y"]},
-                  {"type": "slider", "text": "c", "min": 1, "max": 9})
+    spec = survey(
+        {"type": 0, "text": "a"},
+        {"type": "1", "text": "b", "options": ["x", "y"]},
+        {"type": "slider", "text": "c", "min": 1, "max": 9},
+    )
     assert [q.type for q in spec.questions] == ["text", "dropdown", "slider"]
     assert [q.id for q in spec.questions] == ["q1", "q2", "q3"]
     assert spec.questions[2].initial == 5  # RemoteHRI: floor((min + max) / 2)
@@ -30,11 +33,26 @@ def test_required_answers_and_paths() -> None:
         {"id": "agree", "type": "likert", "text": "Agree", "points": 7},
         {"id": "grid", "type": "likert-matrix", "text": "Grid", "items": ["one", "two"]},
     )
-    ok = {"answers": {"name": "Ann", "age": 30, "pick": ["a"], "agree": 7,
-                      "grid": {"item1": 1, "item2": 5}}}
+    ok = {
+        "answers": {
+            "name": "Ann",
+            "age": 30,
+            "pick": ["a"],
+            "agree": 7,
+            "grid": {"item1": 1, "item2": 5},
+        }
+    }
     assert spec.validate_response(ok) == []
-    bad = {"answers": {"name": "", "age": 17, "pick": ["a", "a"], "agree": 8,
-                       "grid": {"item1": 1}, "extra": 1}}
+    bad = {
+        "answers": {
+            "name": "",
+            "age": 17,
+            "pick": ["a", "a"],
+            "agree": 8,
+            "grid": {"item1": 1},
+            "extra": 1,
+        }
+    }
     assert spec.validate_response(bad) == [
         ("response.answers.extra", "is not a question of this trial"),
         ("response.answers.name", "this question is required"),
@@ -47,21 +65,26 @@ def test_required_answers_and_paths() -> None:
 
 
 def test_booleans_are_not_numbers_and_options_must_be_offered() -> None:
-    spec = survey({"id": "n", "type": "number", "text": "n"},
-                  {"id": "s", "type": "single", "text": "s", "options": ["x"]})
+    spec = survey(
+        {"id": "n", "type": "number", "text": "n"},
+        {"id": "s", "type": "single", "text": "s", "options": ["x"]},
+    )
     assert spec.validate_response({"answers": {"n": True, "s": "y"}}) == [
         ("response.answers.n", "must be a number"),
         ("response.answers.s", "must be one of the options offered"),
     ]
 
 
-@pytest.mark.parametrize("question", [
-    {"type": "single", "text": "no options"},
-    {"type": "likert", "text": "t", "points": 5, "anchors": ["a", "b"]},
-    {"type": "likert-matrix", "text": "no items"},
-    {"type": "number", "text": "t", "min": 5, "max": 1},
-    {"type": "likert", "text": "t", "points": 6},
-])
+@pytest.mark.parametrize(
+    "question",
+    [
+        {"type": "single", "text": "no options"},
+        {"type": "likert", "text": "t", "points": 5, "anchors": ["a", "b"]},
+        {"type": "likert-matrix", "text": "no items"},
+        {"type": "number", "text": "t", "min": 5, "max": 1},
+        {"type": "likert", "text": "t", "points": 6},
+    ],
+)
 def test_malformed_questions_are_rejected(question: dict[str, object]) -> None:
     with pytest.raises(ValidationError):
         survey(question)
@@ -76,10 +99,13 @@ def test_consent_decline_ends_the_session() -> None:
     consent = REGISTRY["consent"].spec.model_validate({"stimulusType": "consent", "text": "ok?"})
     assert consent.ends_session({"agreed": False})
     assert not consent.ends_session({"agreed": True})
-    assert consent.validate_response({"agreed": "no"}) == [("response.agreed", "must be true or false")]
+    assert consent.validate_response({"agreed": "no"}) == [
+        ("response.agreed", "must be true or false")
+    ]
 
 
 def test_post_experiment_questionnaire_has_remotehri_defaults() -> None:
     spec = REGISTRY["post-experiment-questionnaire"].spec.model_validate(
-        {"stimulusType": "post-experiment-questionnaire"})
+        {"stimulusType": "post-experiment-questionnaire"}
+    )
     assert [q.id for q in spec.questions] == ["td1", "td2", "iwr1", "iwr2", "iwr3", "iwr4"]  # type: ignore[attr-defined]

@@ -1,0 +1,948 @@
+"""``remotehri simulate``: bot participants that take an experiment through the real HTTP API.
+
+Each bot starts a session with its own ``PROLIFIC_PID``/``STUDY_ID``/``SESSION_ID``, then loops
+GET state -> think (a short, bounded random delay) -> POST result until the session ends. To
+exercise idempotency a bot sometimes re-posts a result it already stored (after the first
+answer, or concurrently with it) and sometimes "reloads the page": it starts again with its
+stored credentials in ``resume`` and reads the state. Neither may store anything twice.
+
+Afterwards the stored data is checked against what the bots were told was stored: every
+completed session must hold exactly one trial row per trial index ``0..trial_count-1``. In
+``--database`` and temporary mode the database is read directly; with ``--server`` the admin
+export endpoint is used when ``REMOTEHRI_ADMIN_TOKEN`` is set.
+
+Bots only talk to loopback servers: they create real sessions.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import io
+import ipaddress
+import json
+import math
+import os
+import random
+import secrets
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+import zipfile
+from collections import Counter, defaultdict
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+from urllib.parse import urlsplit
+
+import httpx
+
+from server.core.experiment_file import ExperimentFileError, load_experiment
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+
+ACTIVE_TRIAL_TYPES = frozenset(
+    {
+        "grid-world",
+        "grid-world-modes",
+        "grid-world-se2-modes",
+        "continuous-world",
+        "continuous-world-dynamic",
+        "robot-arm",
+    }
+)
+# How often an optional question is left unanswered.
+OMIT_OPTIONAL_PROBABILITY = 0.3
+# The endpoints whose latencies are reported, in table order.
+ENDPOINTS = ("experiment", "start", "resume", "state", "result")
+MAX_PARTICIPANTS = 100_000
+
+_WORDS = ("robot", "smooth", "slow", "fast", "helpful", "clear", "moved", "goal", "easy", "hard")
+
+
+class SimulationError(Exception):
+    """The simulation cannot run (bad arguments, a non-loopback server, a server that fails)."""
+
+
+# -- plausible answers --------------------------------------------------------------------------
+
+
+def _text(rng: random.Random, words: int) -> str:
+    return " ".join(rng.choice(_WORDS) for _ in range(words)).capitalize() + "."
+
+
+def _number(question: dict[str, Any], rng: random.Random) -> int | float:
+    """A number within ``min``..``max`` on the ``step`` grid (based at ``min``, else 0)."""
+    given_min: float | None = question.get("min")
+    given_max: float | None = question.get("max")
+    step = question.get("step")
+    initial = question.get("initial")
+    if given_min is not None and given_max is not None:
+        low, high = float(given_min), float(given_max)
+    elif given_min is not None:
+        low = float(given_min)
+        high = low + 100.0
+    elif given_max is not None:
+        high = float(given_max)
+        low = high - 100.0
+    else:
+        low = float(initial) if initial is not None else 0.0
+        high = low + 100.0
+    if step is None or step <= 0:
+        # Sliders and number fields move in whole units unless the range is narrower than one.
+        step = 1.0 if high - low >= 1 else None
+    if step is None:
+        value = round(rng.uniform(low, high), 6)
+    else:
+        base = float(given_min) if given_min is not None else 0.0
+        first = math.ceil((low - base) / step - 1e-9)
+        last = math.floor((high - base) / step + 1e-9)
+        value = low if first > last else round(base + rng.randint(first, last) * step, 10)
+    value = min(max(value, low), high)
+    return int(value) if value.is_integer() else value
+
+
+def plausible_answer(question: dict[str, Any], rng: random.Random) -> Any:
+    """An answer to one normalised question that its ``check_answer`` accepts."""
+    kind = question.get("type", "text")
+    options: list[Any] = list(question.get("options") or [])
+    points = int(question.get("points") or 5)
+    if kind == "text":
+        return _text(rng, rng.randint(1, 3))
+    if kind == "textarea":
+        return _text(rng, rng.randint(4, 12))
+    if kind in ("number", "slider"):
+        return _number(question, rng)
+    if kind in ("dropdown", "single"):
+        return rng.choice(options)
+    if kind == "multiple":
+        chosen = set(rng.sample(range(len(options)), rng.randint(1, len(options))))
+        return [option for i, option in enumerate(options) if i in chosen]
+    if kind == "likert":
+        return rng.randint(1, points)
+    if kind == "likert-matrix":
+        return {str(item["id"]): rng.randint(1, points) for item in question.get("items") or []}
+    return _text(rng, 2)
+
+
+def plausible_answers(questions: list[dict[str, Any]], rng: random.Random) -> dict[str, Any]:
+    """``answers`` for a question list: every required question, optional ones only sometimes."""
+    answers: dict[str, Any] = {}
+    for question in questions:
+        if not question.get("required", True) and rng.random() < OMIT_OPTIONAL_PROBABILITY:
+            continue
+        answers[str(question["id"])] = plausible_answer(question, rng)
+    return answers
+
+
+def active_trial_response(trial: dict[str, Any], rng: random.Random) -> dict[str, Any]:
+    """The response to an active (robot-world) trial: for now the bot skips it.
+
+    Live trials run over a websocket (a later issue); this is the one function to replace with
+    a bot that drives the world.
+    """
+    return {"skipped": True}
+
+
+def plausible_response(trial: dict[str, Any], rng: random.Random) -> Any:
+    """A response to ``trial`` (the ``trial`` object of SessionState) the server accepts.
+
+    Consent is agreed to, text is read (``{}``), questions get ``plausible_answers``, media
+    responses say the media played to the end, active trials are skipped.
+    """
+    spec: dict[str, Any] = trial.get("spec") or {}
+    kind = str(trial.get("trial_type") or spec.get("stimulusType") or "")
+    if kind in ACTIVE_TRIAL_TYPES:
+        return active_trial_response(trial, rng)
+    if kind == "consent":
+        return {"agreed": True}
+    if kind == "text-display":
+        return {}
+    response: dict[str, Any] = {"answers": plausible_answers(spec.get("questions") or [], rng)}
+    if kind in ("audio", "video"):
+        response["media"] = {"ended": True, "played_s": round(rng.uniform(1.0, 30.0), 2)}
+    return response
+
+
+# -- the bots ------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class BotBehaviour:
+    """How the bots behave: think time, how often they retry and reload, request limits."""
+
+    think_s: tuple[float, float] = (0.0, 0.02)
+    retry_probability: float = 0.15
+    concurrent_retry_share: float = 0.4
+    reload_probability: float = 0.1
+    max_attempts: int = 4
+    request_timeout_s: float = 30.0
+
+
+@dataclass
+class BotRecord:
+    """What one bot did and what the server acknowledged to it."""
+
+    number: int
+    url_params: dict[str, str]
+    session_id: str | None = None
+    token: str | None = None
+    status: str = "waiting"
+    trial_count: int | None = None
+    posted: dict[int, tuple[str, Any]] = field(default_factory=dict)
+    retries: int = 0
+    reloads: int = 0
+    failure: str | None = None
+    anomalies: list[str] = field(default_factory=list)
+
+    @property
+    def external_id(self) -> str:
+        return self.url_params["PROLIFIC_PID"]
+
+
+@dataclass
+class Metrics:
+    """Request counts, latencies (seconds) by endpoint and HTTP errors by status and code."""
+
+    requests: int = 0
+    latencies: dict[str, list[float]] = field(default_factory=lambda: defaultdict(list))
+    http_errors: Counter[str] = field(default_factory=Counter)
+
+
+@dataclass
+class Verification:
+    """The stored data compared with what the bots were told was stored."""
+
+    source: str
+    sessions: int = 0
+    trial_rows: int = 0
+    lost: int = 0
+    duplicated: int = 0
+    altered: int = 0
+    problems: list[str] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return not self.problems and not (self.lost or self.duplicated or self.altered)
+
+    def line(self) -> str:
+        """``verified: N sessions, M trial rows, 0 lost, 0 duplicated`` (or NOT verified …)."""
+        head = "verified" if self.ok else "NOT verified"
+        text = (
+            f"{head}: {self.sessions} sessions, {self.trial_rows} trial rows, "
+            f"{self.lost} lost, {self.duplicated} duplicated"
+        )
+        return text + (f", {self.altered} altered" if self.altered else "") + f" ({self.source})"
+
+
+def percentile(values: list[float], q: float) -> float:
+    """The ``q``-th percentile (0..100) of ``values`` by linear interpolation; nan when empty."""
+    if not values:
+        return math.nan
+    ordered = sorted(values)
+    position = (len(ordered) - 1) * q / 100.0
+    below = math.floor(position)
+    above = min(below + 1, len(ordered) - 1)
+    return ordered[below] + (ordered[above] - ordered[below]) * (position - below)
+
+
+@dataclass
+class SimulationReport:
+    """The outcome of a simulation: counts, latencies, problems seen, and the verification."""
+
+    slug: str
+    base_url: str
+    backend: str
+    seed: int
+    participants: int
+    concurrency: int
+    duration_s: float
+    timed_out: bool
+    metrics: Metrics
+    bots: list[BotRecord]
+    verification: Verification | None = None
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def started(self) -> int:
+        return sum(bot.session_id is not None for bot in self.bots)
+
+    @property
+    def completed(self) -> int:
+        return sum(bot.status == "completed" for bot in self.bots)
+
+    @property
+    def results_posted(self) -> int:
+        return sum(len(bot.posted) for bot in self.bots)
+
+    @property
+    def retries(self) -> int:
+        return sum(bot.retries for bot in self.bots)
+
+    @property
+    def reloads(self) -> int:
+        return sum(bot.reloads for bot in self.bots)
+
+    @property
+    def requests_per_s(self) -> float:
+        return self.metrics.requests / self.duration_s if self.duration_s > 0 else math.nan
+
+    def latency_ms(self, endpoint: str, q: float) -> float:
+        """The ``q``-th percentile latency of ``endpoint`` in milliseconds."""
+        return percentile(self.metrics.latencies.get(endpoint, []), q) * 1000.0
+
+    @property
+    def problems(self) -> list[str]:
+        """Everything that went wrong during the run (not the verification)."""
+        found: list[str] = []
+        if self.timed_out:
+            found.append(f"the run hit its time limit after {self.duration_s:.1f} s")
+        for bot in self.bots:
+            who = f"participant {bot.number} ({bot.session_id or 'no session'})"
+            found += [f"{who}: {anomaly}" for anomaly in bot.anomalies]
+            if bot.failure:
+                found.append(f"{who} failed: {bot.failure}")
+            elif bot.status != "completed":
+                found.append(
+                    f"{who} did not complete: {bot.status} after {len(bot.posted)} of "
+                    f"{bot.trial_count if bot.trial_count is not None else '?'} trials"
+                )
+        if self.metrics.http_errors:
+            errors = ", ".join(f"{k}: {n}" for k, n in sorted(self.metrics.http_errors.items()))
+            found.append(f"unexpected HTTP errors ({errors})")
+        return found
+
+    @property
+    def ok(self) -> bool:
+        """No problems in the run and, when verified, nothing lost, duplicated or altered."""
+        return not self.problems and (self.verification is None or self.verification.ok)
+
+    def summary(self) -> str:
+        """The summary table printed by ``remotehri simulate``."""
+        errors = (
+            ", ".join(f"{k}: {n}" for k, n in sorted(self.metrics.http_errors.items())) or "none"
+        )
+        lines = [
+            f"remotehri simulate: {self.slug} on {self.backend} at {self.base_url} "
+            f"(seed {self.seed})",
+            f"  participants  {self.started} started, {self.completed} completed "
+            f"of {self.participants} (concurrency {self.concurrency})",
+            f"  results       {self.results_posted} posted, {self.retries} retries, "
+            f"{self.reloads} reloads",
+            f"  requests      {self.metrics.requests} in {self.duration_s:.2f} s "
+            f"= {self.requests_per_s:.1f} requests/s",
+            f"  HTTP errors   {errors}",
+            "",
+            f"  {'endpoint':<12}{'requests':>9}{'p50 ms':>9}{'p90 ms':>9}{'p99 ms':>9}",
+        ]
+        for endpoint in ENDPOINTS:
+            samples = self.metrics.latencies.get(endpoint, [])
+            if samples:
+                lines.append(
+                    f"  {endpoint:<12}{len(samples):>9}"
+                    + "".join(f"{self.latency_ms(endpoint, q):>9.1f}" for q in (50, 90, 99))
+                )
+        return "\n".join(lines)
+
+
+class _BotFailure(Exception):
+    """A bot cannot go on (an unexpected answer from the server)."""
+
+
+def _error_code(response: httpx.Response) -> str:
+    try:
+        detail = response.json().get("detail")
+    except (ValueError, AttributeError):
+        return ""
+    return str(detail.get("code", "")) if isinstance(detail, dict) else ""
+
+
+def _ok(response: httpx.Response, what: str) -> dict[str, Any]:
+    """The JSON body of a 200 response, or a bot failure that describes the answer."""
+    if response.status_code != 200:
+        raise _BotFailure(f"{what}: HTTP {response.status_code} {response.text[:400]}")
+    data: dict[str, Any] = response.json()
+    return data
+
+
+class _Run:
+    """One simulation against one base URL: the HTTP client, the metrics and the bots' loop."""
+
+    def __init__(
+        self,
+        client: httpx.AsyncClient,
+        slug: str,
+        run_id: str,
+        behaviour: BotBehaviour,
+        concurrency: int,
+    ) -> None:
+        self.client = client
+        self.slug = slug
+        self.run_id = run_id
+        self.behaviour = behaviour
+        self.metrics = Metrics()
+        self.slots = asyncio.Semaphore(concurrency)
+        self.reloads_allowed = True
+
+    async def call(
+        self,
+        endpoint: str,
+        method: str,
+        path: str,
+        body: Any = None,
+        token: str | None = None,
+    ) -> httpx.Response:
+        """One request, timed; transport errors and 5xx answers are retried a few times."""
+        headers = {"Authorization": f"Bearer {token}"} if token else {}
+        last = ""
+        for attempt in range(self.behaviour.max_attempts):
+            began = time.perf_counter()
+            self.metrics.requests += 1
+            try:
+                response = await self.client.request(method, path, json=body, headers=headers)
+            except httpx.TransportError as error:
+                self.metrics.http_errors[type(error).__name__] += 1
+                last = f"{type(error).__name__}: {error}"
+            else:
+                self.metrics.latencies[endpoint].append(time.perf_counter() - began)
+                if response.status_code >= 400:
+                    key = f"{response.status_code} {_error_code(response)}".strip()
+                    self.metrics.http_errors[key] += 1
+                if response.status_code < 500:
+                    return response
+                last = f"HTTP {response.status_code} {response.text[:300]}"
+            await asyncio.sleep(min(1.0, 0.05 * 2**attempt))
+        raise _BotFailure(
+            f"{method} {path} failed {self.behaviour.max_attempts} times; last: {last}"
+        )
+
+    async def experiment_policy(self) -> str:
+        """The experiment's resume policy (bots reload only under ``resume``)."""
+        response = await self.call("experiment", "GET", f"/api/experiments/{self.slug}")
+        if response.status_code == 404:
+            raise SimulationError(f"the server does not serve an experiment {self.slug!r}")
+        if response.status_code != 200:
+            raise SimulationError(f"GET /api/experiments/{self.slug}: HTTP {response.status_code}")
+        return str(response.json().get("resume_policy", "resume"))
+
+    async def bot(self, record: BotRecord, rng: random.Random) -> None:
+        """Run one bot to the end of its session; failures are kept in ``record``."""
+        async with self.slots:
+            try:
+                await self._participate(record, rng)
+            except _BotFailure as failure:
+                record.status = "failed"
+                record.failure = str(failure)
+            except asyncio.CancelledError:
+                if record.status not in ("completed", "failed"):
+                    record.status = "timed out"
+                raise
+
+    async def _state(self, record: BotRecord) -> dict[str, Any]:
+        response = await self.call(
+            "state", "GET", f"/api/sessions/{record.session_id}", token=record.token
+        )
+        return _ok(response, "GET state")
+
+    async def _participate(self, record: BotRecord, rng: random.Random) -> None:
+        response = await self.call(
+            "start",
+            "POST",
+            f"/api/experiments/{self.slug}/sessions",
+            {"url_params": record.url_params, "resume": None},
+        )
+        started = _ok(response, "start")
+        record.session_id, record.token = started["session_id"], started["token"]
+        record.status = "active"
+        if started.get("resumed"):
+            record.anomalies.append("the first start with a new PROLIFIC_PID says resumed=true")
+        state = await self._state(record)
+        trial_count = int(state["trial_count"])
+        record.trial_count = trial_count
+        limit = 2 * trial_count + 5
+        for _step in range(limit):
+            if state["status"] != "active":
+                break
+            trial = state.get("trial")
+            if trial is None:
+                raise _BotFailure(f"state of an active session has no trial: {state}")
+            await asyncio.sleep(rng.uniform(*self.behaviour.think_s))
+            response_value = plausible_response(trial, rng)
+            body = {
+                "trial_index": trial["trial_index"],
+                "trial_id": trial["trial_id"],
+                "response": response_value,
+                "rt_ms": round(rng.uniform(300.0, 5000.0), 1),
+                "client": {"simulated": True, "bot": record.number, "run": self.run_id},
+            }
+            after = await self._post_result(record, body, rng)
+            record.posted[int(trial["trial_index"])] = (str(trial["trial_id"]), response_value)
+            if self.reloads_allowed and rng.random() < self.behaviour.reload_probability:
+                await self._reload(record)
+            state = await self._state(record)
+            if (state["trial_index"], state["status"]) != (after["trial_index"], after["status"]):
+                record.anomalies.append(
+                    f"after trial {trial['trial_index']} POST said trial {after['trial_index']} "
+                    f"({after['status']}) but GET state says {state['trial_index']} "
+                    f"({state['status']})"
+                )
+        else:
+            if state["status"] == "active":
+                raise _BotFailure(f"no progress after {limit} steps (at {state['trial_index']})")
+        record.status = str(state["status"])
+        if record.status == "completed" and state["trial_index"] != trial_count:
+            record.anomalies.append(
+                f"completed at trial index {state['trial_index']} of {trial_count}"
+            )
+
+    async def _post(self, record: BotRecord, body: dict[str, Any]) -> dict[str, Any]:
+        response = await self.call(
+            "result", "POST", f"/api/sessions/{record.session_id}/results", body, record.token
+        )
+        return _ok(response, f"POST result of trial {body['trial_index']}")
+
+    async def _post_result(
+        self, record: BotRecord, body: dict[str, Any], rng: random.Random
+    ) -> dict[str, Any]:
+        """Post a result; sometimes twice at once, sometimes again afterwards (a retry)."""
+        roll = rng.random()
+        retry = self.behaviour.retry_probability
+        if roll < retry * self.behaviour.concurrent_retry_share:
+            outcomes = await asyncio.gather(
+                self._post(record, body), self._post(record, body), return_exceptions=True
+            )
+            record.retries += 1
+            for outcome in outcomes:
+                if isinstance(outcome, BaseException):
+                    raise outcome
+            first, second = outcomes
+            assert isinstance(first, dict) and isinstance(second, dict)
+            if (first["trial_index"], first["status"]) != (second["trial_index"], second["status"]):
+                record.anomalies.append(
+                    f"two concurrent posts of trial {body['trial_index']} answered trial "
+                    f"{first['trial_index']} and {second['trial_index']}"
+                )
+            return max(first, second, key=lambda s: int(s["trial_index"]))
+        after = await self._post(record, body)
+        if roll < retry:
+            record.retries += 1
+            again = await self._post(record, body)
+            if (again["trial_index"], again["status"]) != (after["trial_index"], after["status"]):
+                record.anomalies.append(
+                    f"re-posting trial {body['trial_index']} moved the session from trial "
+                    f"{after['trial_index']} ({after['status']}) to {again['trial_index']} "
+                    f"({again['status']})"
+                )
+        return after
+
+    async def _reload(self, record: BotRecord) -> None:
+        """Start again with the stored credentials, as a reloaded browser tab does."""
+        response = await self.call(
+            "resume",
+            "POST",
+            f"/api/experiments/{self.slug}/sessions",
+            {
+                "url_params": record.url_params,
+                "resume": {"session_id": record.session_id, "token": record.token},
+            },
+        )
+        data = _ok(response, "reload (start with resume)")
+        record.reloads += 1
+        if data["session_id"] != record.session_id or not data["resumed"]:
+            raise _BotFailure(
+                f"reloading session {record.session_id} with its credentials gave session "
+                f"{data['session_id']} (resumed={data['resumed']})"
+            )
+        record.token = data["token"]
+
+
+async def simulate_async(
+    base_url: str,
+    slug: str,
+    participants: int = 10,
+    concurrency: int = 10,
+    seed: int | None = None,
+    timeout_s: float = 600.0,
+    behaviour: BotBehaviour | None = None,
+    backend: str | None = None,
+) -> SimulationReport:
+    """Run ``participants`` bots (``concurrency`` at a time) against a server; no verification.
+
+    ``base_url`` must be a loopback URL. The run stops after ``timeout_s``: bots still going
+    are cancelled and reported as timed out.
+    """
+    base_url = check_loopback(base_url)
+    if not 1 <= participants <= MAX_PARTICIPANTS:
+        raise SimulationError(f"participants must be between 1 and {MAX_PARTICIPANTS}")
+    if concurrency < 1:
+        raise SimulationError("concurrency must be at least 1")
+    concurrency = min(concurrency, participants)
+    behaviour = behaviour or BotBehaviour()
+    seed = secrets.randbits(32) if seed is None else seed
+    master = random.Random(seed)
+    run_id = secrets.token_hex(4)
+    limits = httpx.Limits(max_connections=2 * concurrency + 4, max_keepalive_connections=None)
+    async with httpx.AsyncClient(
+        base_url=base_url,
+        timeout=behaviour.request_timeout_s,
+        limits=limits,
+        headers={"User-Agent": "remotehri-simulate/1"},
+    ) as client:
+        try:
+            health = await client.get("/api/health")
+        except httpx.TransportError as error:
+            raise SimulationError(f"no server answers at {base_url}: {error}") from error
+        if backend is None:
+            backend = str(health.json().get("database", "?")) if health.status_code == 200 else "?"
+        run = _Run(client, slug, run_id, behaviour, concurrency)
+        policy = await run.experiment_policy()
+        run.reloads_allowed = policy == "resume"
+        bots = [
+            BotRecord(
+                number=n,
+                url_params={
+                    "PROLIFIC_PID": f"sim-{run_id}-{n:05d}",
+                    "STUDY_ID": f"sim-study-{run_id}",
+                    "SESSION_ID": f"sim-{run_id}-{n:05d}-{secrets.token_hex(3)}",
+                },
+            )
+            for n in range(participants)
+        ]
+        began = time.perf_counter()
+        tasks = [
+            asyncio.create_task(run.bot(bot, random.Random(master.getrandbits(64)))) for bot in bots
+        ]
+        _done, pending = await asyncio.wait(tasks, timeout=timeout_s)
+        for task in pending:
+            task.cancel()
+        await asyncio.gather(*pending, return_exceptions=True)
+        duration = time.perf_counter() - began
+    report = SimulationReport(
+        slug=slug,
+        base_url=base_url,
+        backend=backend,
+        seed=seed,
+        participants=participants,
+        concurrency=concurrency,
+        duration_s=duration,
+        timed_out=bool(pending),
+        metrics=run.metrics,
+        bots=bots,
+    )
+    if not run.reloads_allowed:
+        report.notes.append(f"resume policy {policy!r}: the bots did not reload")
+    return report
+
+
+# -- verification -------------------------------------------------------------------------------
+
+
+def verify_rows(
+    bots: list[BotRecord],
+    sessions: list[dict[str, Any]],
+    trials: list[dict[str, Any]],
+    source: str,
+) -> Verification:
+    """Compare session and trial rows (export rows) with what the bots were told was stored.
+
+    A completed session must hold exactly one row per index ``0..trial_count-1``; every result
+    a bot got a 200 for must be stored with the response it sent; a bot's PROLIFIC_PID must
+    have exactly one (non-abandoned) session.
+    """
+    check = Verification(source)
+    by_id = {str(row["session_id"]): row for row in sessions}
+    per_external = Counter(
+        row.get("external_id") for row in sessions if row.get("status") != "abandoned"
+    )
+    rows_of: dict[str, list[dict[str, Any]]] = defaultdict(list)
+    for row in trials:
+        rows_of[str(row["session_id"])].append(row)
+    for bot in bots:
+        if bot.session_id is None:
+            continue
+        session = by_id.get(bot.session_id)
+        if session is None:
+            check.lost += max(len(bot.posted), 1)
+            check.problems.append(f"session {bot.session_id} (participant {bot.number}) is missing")
+            continue
+        check.sessions += 1
+        sessions_of_person = per_external[bot.external_id]
+        if sessions_of_person != 1:
+            check.duplicated += max(sessions_of_person - 1, 0)
+            check.problems.append(
+                f"PROLIFIC_PID {bot.external_id} has {sessions_of_person} sessions, expected 1"
+            )
+        rows = rows_of.get(bot.session_id, [])
+        check.trial_rows += len(rows)
+        counts = Counter(int(row["trial_index"]) for row in rows)
+        for index, count in sorted(counts.items()):
+            if count > 1:
+                check.duplicated += count - 1
+                check.problems.append(f"session {bot.session_id}: trial {index} stored {count}x")
+        trial_count = int(session["trial_count"])
+        completed = session["status"] == "completed"
+        if bot.status == "completed" and not completed:
+            check.problems.append(
+                f"session {bot.session_id} was completed for the bot but is {session['status']}"
+            )
+        if bot.trial_count is not None and bot.trial_count != trial_count:
+            check.problems.append(
+                f"session {bot.session_id}: the bot saw {bot.trial_count} trials, "
+                f"the data has {trial_count}"
+            )
+        expected = set(range(trial_count)) if completed or bot.status == "completed" else set()
+        expected |= set(bot.posted)
+        missing = sorted(expected - set(counts))
+        if missing:
+            check.lost += len(missing)
+            check.problems.append(f"session {bot.session_id}: no row for trial(s) {missing}")
+        extra = sorted(i for i in counts if not 0 <= i < trial_count)
+        if extra:
+            check.duplicated += len(extra)
+            check.problems.append(f"session {bot.session_id}: rows beyond the session {extra}")
+        stored = {int(row["trial_index"]): row for row in rows}
+        for index, (trial_id, response) in sorted(bot.posted.items()):
+            found = stored.get(index)
+            if found is not None and (
+                found["trial_id"] != trial_id or found["response"] != response
+            ):
+                check.altered += 1
+                check.problems.append(
+                    f"session {bot.session_id}: trial {index} stored {found['trial_id']} "
+                    f"{found['response']!r}, the bot sent {trial_id} {response!r}"
+                )
+    return check
+
+
+def verify_in_database(database_url: str, slug: str, bots: list[BotRecord]) -> Verification:
+    """Read the experiment's session and trial rows from the database and ``verify_rows``."""
+    from server.core.db import Database
+    from server.services.export import session_rows, trial_rows
+
+    ids = {bot.session_id for bot in bots if bot.session_id}
+    externals = {bot.external_id for bot in bots}
+    database = Database(database_url)
+    try:
+        with database.reader() as db:
+            sessions = [
+                row
+                for row in session_rows(db, slug)
+                if row["session_id"] in ids or row["external_id"] in externals
+            ]
+            trials = [row for row in trial_rows(db, slug) if row["session_id"] in ids]
+    finally:
+        database.dispose()
+    return verify_rows(bots, sessions, trials, "database")
+
+
+def verify_through_export(
+    base_url: str, slug: str, admin_token: str, bots: list[BotRecord]
+) -> Verification:
+    """Download the JSON export through the admin endpoint and ``verify_rows`` its tables."""
+    try:
+        response = httpx.get(
+            f"{check_loopback(base_url)}/api/admin/experiments/{slug}/export",
+            params={"format": "json"},
+            headers={"Authorization": f"Bearer {admin_token}"},
+            timeout=300,
+        )
+    except httpx.TransportError as error:
+        return Verification("export", problems=[f"the export request failed: {error}"])
+    if response.status_code != 200:
+        return Verification(
+            "export",
+            problems=[f"the export endpoint answered HTTP {response.status_code}: {response.text}"],
+        )
+    with zipfile.ZipFile(io.BytesIO(response.content)) as archive:
+        sessions = json.loads(archive.read("sessions.json"))
+        trials = json.loads(archive.read("trials.json"))
+    return verify_rows(bots, sessions, trials, "admin export")
+
+
+# -- servers ------------------------------------------------------------------------------------
+
+
+def check_loopback(url: str) -> str:
+    """``url`` without a trailing slash if its host is loopback; otherwise a SimulationError."""
+    parts = urlsplit(url)
+    host = parts.hostname
+    if parts.scheme not in ("http", "https") or not host:
+        raise SimulationError(
+            f"the server must be an http:// URL such as http://127.0.0.1:8000, not {url!r}"
+        )
+    loopback = host.lower() == "localhost"
+    if not loopback:
+        try:
+            loopback = ipaddress.ip_address(host).is_loopback
+        except ValueError:
+            loopback = False
+    if not loopback:
+        raise SimulationError(
+            f"refusing to simulate against {host}: bots create real sessions, so they only talk "
+            "to a server on this machine (127.0.0.0/8, localhost or ::1)"
+        )
+    return url.rstrip("/")
+
+
+def _free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port: int = probe.getsockname()[1]
+        return port
+
+
+@contextmanager
+def serving(experiment: Path, database_url: str, timeout_s: float = 60.0) -> Iterator[str]:
+    """Run ``remotehri serve`` for ``experiment`` on ``database_url`` on loopback; yield its URL.
+
+    The server is a subprocess on a free port; it is stopped when the block ends.
+    """
+    port = _free_port()
+    command = [
+        sys.executable,
+        "-m",
+        "server.cli",
+        "serve",
+        str(experiment.resolve()),
+        "--host",
+        "127.0.0.1",
+        "--port",
+        str(port),
+        "--database",
+        database_url,
+        "--log-level",
+        "warning",
+    ]
+    python_path = os.pathsep.join(p for p in (str(REPO_ROOT), os.environ.get("PYTHONPATH")) if p)
+    env = {**os.environ, "PYTHONPATH": python_path}
+    url = f"http://127.0.0.1:{port}"
+    with tempfile.TemporaryFile() as output:
+        process = subprocess.Popen(command, env=env, stdout=output, stderr=subprocess.STDOUT)
+
+        def log() -> str:
+            output.seek(0)
+            return output.read().decode(errors="replace")[-4000:]
+
+        try:
+            deadline = time.monotonic() + timeout_s
+            while True:
+                if process.poll() is not None:
+                    raise SimulationError(
+                        f"the server exited with code {process.returncode}:\n{log()}"
+                    )
+                try:
+                    if httpx.get(f"{url}/api/health", timeout=1).status_code == 200:
+                        break
+                except httpx.TransportError:
+                    pass
+                if time.monotonic() > deadline:
+                    raise SimulationError(
+                        f"the server did not come up in {timeout_s:g} s:\n{log()}"
+                    )
+                time.sleep(0.1)
+            yield url
+        finally:
+            if process.poll() is None:
+                process.terminate()
+                try:
+                    process.wait(15)
+                except subprocess.TimeoutExpired:
+                    process.kill()
+                    process.wait(10)
+
+
+def _backend_name(database_url: str) -> str:
+    from sqlalchemy.engine import make_url
+
+    return make_url(database_url).get_backend_name()
+
+
+def simulate(
+    experiment: Path,
+    participants: int = 10,
+    concurrency: int = 10,
+    database: str | None = None,
+    server: str | None = None,
+    seed: int | None = None,
+    *,
+    timeout_s: float = 600.0,
+    behaviour: BotBehaviour | None = None,
+    admin_token: str | None = None,
+    verify: bool = True,
+) -> SimulationReport:
+    """Run the bots and verify the stored data; return the report.
+
+    With ``server`` the bots use that running (loopback) server, and the data is verified
+    through the admin export when ``admin_token`` (default: ``REMOTEHRI_ADMIN_TOKEN``) is set.
+    Otherwise a server is started on ``database`` (a temporary SQLite file when None) and the
+    database is read afterwards.
+    """
+    if database and server:
+        raise SimulationError("give either a database or a server, not both")
+    try:
+        slug = load_experiment(Path(experiment)).slug
+    except ExperimentFileError as error:
+        raise SimulationError("\n".join(error.lines())) from error
+    seed = secrets.randbits(32) if seed is None else seed
+    options: dict[str, Any] = {
+        "participants": participants,
+        "concurrency": concurrency,
+        "seed": seed,
+        "timeout_s": timeout_s,
+        "behaviour": behaviour,
+    }
+    if server:
+        base_url = check_loopback(server)
+        report = asyncio.run(simulate_async(base_url, slug, **options))
+        token = admin_token if admin_token is not None else os.environ.get("REMOTEHRI_ADMIN_TOKEN")
+        if verify and token:
+            report.verification = verify_through_export(base_url, slug, token, report.bots)
+        elif verify:
+            report.notes.append("not verified: set REMOTEHRI_ADMIN_TOKEN to verify via the export")
+        return report
+    with tempfile.TemporaryDirectory(prefix="remotehri-simulate-") as folder:
+        temporary = database is None
+        url = database or f"sqlite:///{Path(folder) / 'simulate.sqlite3'}"
+        backend = _backend_name(url) + (" (temporary file)" if temporary else "")
+        with serving(Path(experiment), url) as base_url:
+            report = asyncio.run(simulate_async(base_url, slug, backend=backend, **options))
+        if verify:
+            report.verification = verify_in_database(url, slug, report.bots)
+    return report
+
+
+def run_simulation(
+    experiment: Path,
+    participants: int,
+    concurrency: int,
+    database: str | None,
+    server: str | None,
+    seed: int | None,
+) -> int:
+    """``remotehri simulate``: run, print the summary and the verification; the exit code.
+
+    0 when every bot completed without surprises and nothing was lost or duplicated, 1 with
+    the discrepancies, 2 when the simulation could not run.
+    """
+    try:
+        report = simulate(experiment, participants, concurrency, database, server, seed)
+    except SimulationError as error:
+        print(f"remotehri simulate: {error}", file=sys.stderr)
+        return 2
+    print(report.summary())
+    print()
+    for note in report.notes:
+        print(note)
+    problems = report.problems
+    for problem in problems[:50]:
+        print(f"problem: {problem}")
+    if len(problems) > 50:
+        print(f"... and {len(problems) - 50} more problems")
+    if report.verification is not None:
+        print(report.verification.line())
+        for problem in report.verification.problems[:50]:
+            print(f"  {problem}")
+    return 0 if report.ok else 1
