@@ -1,4 +1,4 @@
-import type { ReactNode } from "react";
+import type { CSSProperties, ReactNode } from "react";
 import type { Question } from "../api/types";
 import { likertPoints, sliderBounds, type DraftValue } from "./answers";
 
@@ -212,7 +212,7 @@ export function QuestionField({ question: q, domId, value, error, onChange, disa
       const points = range(likertPoints(q));
       return (
         <Group q={q} domId={domId} error={error} className="likert">
-          <div className="likert-row" style={{ gridTemplateColumns: `repeat(${points.length}, minmax(0, 1fr))` }}>
+          <div className="likert-row" style={{ "--points": points.length } as CSSProperties}>
             {points.map((p) => {
               const anchor = anchorFor(q, p);
               return (
@@ -233,8 +233,11 @@ export function QuestionField({ question: q, domId, value, error, onChange, disa
       const matrix = typeof value === "object" && value !== null && !Array.isArray(value) ? value : {};
       return (
         <Group q={q} domId={domId} error={error} className="likert-matrix">
+          <p className="matrix-key" aria-hidden="true">
+            {points.map((p) => `${p}${anchorFor(q, p) ? ` ${anchorFor(q, p)}` : ""}`).join(" · ")}
+          </p>
           <div className="matrix-scroll">
-            <table className="matrix">
+            <table className="matrix" style={{ "--points": points.length } as CSSProperties}>
               <thead>
                 <tr>
                   <td />
@@ -253,7 +256,7 @@ export function QuestionField({ question: q, domId, value, error, onChange, disa
                     <tr key={item.id} className={missing ? "missing" : undefined} data-item-id={item.id}>
                       <th scope="row">{item.text}</th>
                       {points.map((p) => (
-                        <td key={p}>
+                        <td key={p} data-point={p}>
                           <input
                             type="radio"
                             name={`${inputId}-${item.id}`}
