@@ -168,4 +168,17 @@ describe("SessionRunner", () => {
     fireEvent.click(screen.getByTestId("continue"));
     await waitFor(() => expect(calls.post[0]?.response).toEqual({ skipped: true }));
   });
+
+  it("continues an image with durationMs by itself, resolving its src against files_base", async () => {
+    const image = trial(0, { stimulusType: "image", src: "media/robot.png", alt: "A robot", durationMs: 50 });
+    const { api, calls } = fakeApi({ get: async () => state(image), post: async () => state(textTrial) });
+    render(<SessionRunner slug="demo" search="" api={api} />);
+    const img = await screen.findByTestId("stimulus-image");
+    expect(img.getAttribute("src")).toBe("/files/demo/media/robot.png");
+    expect(screen.queryByTestId("continue")).toBeNull();
+    await screen.findByText("Next");
+    expect(calls.post).toHaveLength(1);
+    expect(calls.post[0]?.response).toEqual({ answers: {} });
+    expect(calls.post[0]?.rt_ms).toBeGreaterThanOrEqual(40);
+  });
 });
