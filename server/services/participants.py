@@ -142,6 +142,8 @@ class ParticipantFlow:
                 found is not None
                 and found.experiment_slug == experiment.slug
                 and hmac.compare_digest(found.token_hash, _hash(resume[1]))
+                # A browser shared by two people: the link names someone else.
+                and (external_id is None or found.external_id in (None, external_id))
             ):
                 previous, token = found, resume[1]
         if previous is None and external_id is not None:

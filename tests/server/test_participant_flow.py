@@ -193,6 +193,12 @@ def test_resume_after_reload_and_from_another_browser(tmp_path: Path, database_u
         )
         assert stale.status_code == 401
         assert stale.json()["detail"]["code"] == "unauthorized"
+        # A second person on the same browser (stored credentials, another Prolific id) gets
+        # their own session.
+        shared = Participant(server.url, "flow", {"PROLIFIC_PID": "pid-other"})
+        shared.session_id, shared.token = other.session_id, other.token
+        fresh = shared.start(resume=True).json()
+        assert fresh["session_id"] != session_id and not fresh["resumed"]
 
 
 def test_restart_and_block_policies(tmp_path: Path, database_url: str) -> None:

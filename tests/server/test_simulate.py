@@ -1,0 +1,239 @@
+"""``remotehri simulate``: plausible answers pass the server's validation; bots lose nothing."""
+
+from __future__ import annotations
+
+import csv
+import random
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from server.core.db import Database
+from server.core.experiment_file import load_experiment
+from server.services.catalog import Catalog
+from server.services.export import session_rows, trial_rows, write_export
+from server.simulate import (
+    BotRecord,
+    SimulationError,
+    check_loopback,
+    plausible_response,
+    run_simulation,
+    simulate,
+    verify_rows,
+)
+from stimuli.specs import REGISTRY
+from tests.support import ADMIN_HEADERS, DEMO, remotehri_files, running_server
+
+ADMIN_TOKEN = ADMIN_HEADERS["Authorization"].removeprefix("Bearer ")
+
+QUESTIONS: list[dict[str, Any]] = [
+    {"id": "text", "type": "text"},
+    {"id": "text_optional", "type": "text", "required": False},
+    {"id": "textarea", "type": "textarea"},
+    {"id": "number_unbounded", "type": "number"},
+    {"id": "number_range", "type": "number", "min": 1, "max": 9},
+    {"id": "number_min_only", "type": "number", "min": -5},
+    {"id": "number_max_step", "type": "number", "max": 3, "step": 0.5},
+    {"id": "number_fine_step", "type": "number", "min": 0.1, "max": 0.35, "step": 0.05},
+    {"id": "number_narrow", "type": "number", "min": 0.2, "max": 0.4},
+    {"id": "slider_default", "type": "slider"},
+    {"id": "slider_unit", "type": "slider", "min": 0, "max": 1},
+    {"id": "slider_point", "type": "slider", "min": 10, "max": 10},
+    {"id": "slider_tlx", "type": "slider", "min": 0, "max": 100, "step": 5, "initial": 50},
+    {"id": "slider_odd_step", "type": "slider", "min": 3, "max": 20, "step": 7},
+    {"id": "dropdown", "type": "dropdown", "options": ["a", "b", "c"]},
+    {"id": "single", "type": "single", "options": ["yes", "no"]},
+    {"id": "multiple_one", "type": "multiple", "options": ["only"]},
+    {"id": "multiple", "type": "multiple", "options": ["x", "y", "z"], "required": False},
+    {"id": "likert5", "type": "likert"},
+    {"id": "likert7", "type": "likert", "points": 7},
+    {"id": "matrix", "type": "likert-matrix", "items": ["first", "second"]},
+    {
+        "id": "matrix_optional",
+        "type": "likert-matrix",
+        "points": 7,
+        "required": False,
+        "items": [{"id": "a", "text": "A"}, {"id": "b", "text": "B"}],
+    },
+    {"id": "legacy_text", "type": "0"},
+    {"id": "legacy_select", "type": "1", "options": ["one", "two"]},
+    {"id": "legacy_slider", "type": "2", "min": 1, "max": 7},
+]
+
+PASSIVE_SPECS: list[dict[str, Any]] = [
+    {"stimulusType": "consent", "text": "<p>Agree?</p>"},
+    {"stimulusType": "text-display", "text": "<p>Hello</p>"},
+    {"stimulusType": "image", "src": "a.png", "questions": QUESTIONS},
+    {"stimulusType": "image", "src": "a.png"},
+    {"stimulusType": "audio", "src": "a.wav", "questions": QUESTIONS},
+    {"stimulusType": "video", "videoLink": "v.webm", "questions": QUESTIONS},
+    {"stimulusType": "survey", "questions": QUESTIONS},
+    {"stimulusType": "post-experiment-questionnaire"},
+    {"stimulusType": "post-experiment-questionnaire", "questions": QUESTIONS[:5]},
+]
+
+
+def _view(spec: Any, index: int = 0) -> dict[str, Any]:
+    """The ``trial`` object of SessionState for a validated spec."""
+    return {
+        "trial_index": index,
+        "trial_id": f"trials[{index}]",
+        "trial_type": spec.stimulusType,
+        "block_name": None,
+        "active": REGISTRY[spec.stimulusType].active,
+        "spec": spec.model_dump(mode="json", exclude_none=True),
+    }
+
+
+def _active_specs() -> list[Any]:
+    """One spec of every active stimulus type, taken from RemoteHRI's files."""
+    found: dict[str, Any] = {}
+    for path in remotehri_files():
+        for definition in load_experiment(path).trials.values():
+            if REGISTRY[definition.trial_type].active:
+                found.setdefault(definition.trial_type, definition.spec)
+    missing = {t for t, entry in REGISTRY.items() if entry.active} - set(found)
+    assert not missing, f"no RemoteHRI file has a trial of {missing}"
+    return list(found.values())
+
+
+def test_plausible_response_passes_the_server_validation_of_every_type() -> None:
+    specs = [REGISTRY[raw["stimulusType"]].spec.model_validate(raw) for raw in PASSIVE_SPECS]
+    specs += _active_specs()
+    assert {spec.stimulusType for spec in specs} == set(REGISTRY)
+    rng = random.Random(7)
+    omitted: set[str] = set()
+    for spec in specs:
+        trial = _view(spec)
+        for _ in range(40):
+            response = plausible_response(trial, rng)
+            assert spec.validate_response(response) == [], (spec.stimulusType, response)
+            assert not spec.ends_session(response)
+            if spec.stimulusType in ("audio", "video"):
+                assert response["media"]["ended"] is True
+            for question in trial["spec"].get("questions", []):
+                answer = response["answers"].get(question["id"])
+                if answer is None:
+                    assert not question["required"], question
+                    omitted.add(question["id"])
+                elif question.get("step"):
+                    base = question.get("min", 0)
+                    steps = (answer - base) / question["step"]
+                    assert abs(steps - round(steps)) < 1e-6, (question, answer)
+    # Optional questions are sometimes left out.
+    assert {"text_optional", "multiple", "matrix_optional"} <= omitted
+
+
+def test_plausible_response_passes_for_every_trial_of_the_experiment_files() -> None:
+    rng = random.Random(3)
+    for path in [DEMO, *remotehri_files()]:
+        for definition in load_experiment(path).trials.values():
+            trial = _view(definition.spec)
+            for _ in range(5):
+                response = plausible_response(trial, rng)
+                assert definition.spec.validate_response(response) == [], (path, trial, response)
+
+
+def test_bots_refuse_servers_that_are_not_loopback(capsys: pytest.CaptureFixture[str]) -> None:
+    for url in (
+        "http://127.0.0.1:8000",
+        "http://127.3.2.1",
+        "http://[::1]:80/",
+        "http://localhost",
+    ):
+        assert check_loopback(url) == url.rstrip("/")
+    for url in (
+        "http://10.0.0.1:8000",
+        "https://example.org",
+        "http://[::2]:80",
+        "ftp://127.0.0.1",
+    ):
+        with pytest.raises(SimulationError):
+            check_loopback(url)
+    code = run_simulation(DEMO, 1, 1, None, "http://192.168.1.20:8000", 0)
+    assert code == 2
+    assert "192.168.1.20" in capsys.readouterr().err
+
+
+def test_verification_reports_lost_and_duplicated_rows() -> None:
+    bot = BotRecord(0, {"PROLIFIC_PID": "p0"}, session_id="s0", status="completed", trial_count=3)
+    bot.posted = {0: ("t0", {}), 1: ("t1", {"answers": {"q": 1}}), 2: ("t2", {})}
+    session = {"session_id": "s0", "external_id": "p0", "status": "completed", "trial_count": 3}
+
+    def row(index: int) -> dict[str, Any]:
+        return {"session_id": "s0", "trial_index": index, "trial_id": f"t{index}", "response": {}}
+
+    good = [row(0), {**row(1), "response": {"answers": {"q": 1}}}, row(2)]
+    assert verify_rows([bot], [session], good, "test").ok
+    lost = verify_rows([bot], [session], good[:2], "test")
+    assert (lost.lost, lost.duplicated, lost.ok) == (1, 0, False)
+    doubled = verify_rows([bot], [session, {**session, "session_id": "s1"}], [*good, row(2)], "x")
+    assert (doubled.lost, doubled.duplicated) == (0, 2)
+    altered = verify_rows([bot], [session], [row(0), row(1), row(2)], "test")
+    assert altered.altered == 1 and not altered.ok
+
+
+def _trial_count_of_completed(database: Database, slug: str) -> tuple[int, int]:
+    """(sum of trial counts of completed sessions, trial rows) of one experiment."""
+    with database.reader() as db:
+        sessions = list(session_rows(db, slug))
+        rows = sum(1 for _ in trial_rows(db, slug))
+    return sum(s["trial_count"] for s in sessions if s["status"] == "completed"), rows
+
+
+def test_fifty_concurrent_participants_lose_and_duplicate_nothing(
+    database_url: str, tmp_path: Path
+) -> None:
+    report = simulate(DEMO, participants=50, concurrency=50, database=database_url, seed=11)
+    assert report.problems == []
+    assert report.verification is not None and report.verification.ok, report.verification
+    assert (report.started, report.completed) == (50, 50)
+    assert report.retries > 0 and report.reloads > 0
+    assert report.verification.line().startswith(
+        f"verified: 50 sessions, {report.results_posted} trial rows, 0 lost, 0 duplicated"
+    )
+
+    experiment = load_experiment(DEMO)
+    database = Database(database_url)
+    try:
+        catalog = Catalog(database, [experiment])
+        write_export(database, catalog, experiment.slug, "csv", tmp_path / "export")
+        expected, stored = _trial_count_of_completed(database, experiment.slug)
+    finally:
+        database.dispose()
+    with (tmp_path / "export" / "trials.csv").open(encoding="utf-8-sig", newline="") as f:
+        csv_rows = list(csv.DictReader(f))
+    with (tmp_path / "export" / "sessions.csv").open(encoding="utf-8-sig", newline="") as f:
+        sessions = list(csv.DictReader(f))
+    assert len(sessions) == 50
+    assert len(csv_rows) == expected == stored == report.results_posted
+    pairs = {(r["session_id"], r["trial_index"]) for r in csv_rows}
+    assert len(pairs) == len(csv_rows)
+
+
+def test_bots_take_every_remotehri_file_through_a_running_server(database_url: str) -> None:
+    files = remotehri_files()
+    with running_server(files, database_url) as server:
+        reports = [
+            simulate(
+                path,
+                participants=4,
+                concurrency=4,
+                server=server.url,
+                seed=i,
+                admin_token=ADMIN_TOKEN,
+            )
+            for i, path in enumerate(files)
+        ]
+    database = Database(database_url)
+    try:
+        for path, report in zip(files, reports, strict=True):
+            assert report.problems == [], (path, report.problems)
+            assert report.verification is not None and report.verification.ok, report.verification
+            assert report.verification.source == "admin export"
+            assert report.completed == 4
+            expected, stored = _trial_count_of_completed(database, report.slug)
+            assert stored == expected == report.results_posted, path
+    finally:
+        database.dispose()
