@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Awaitable, Callable
 from pathlib import Path
+from typing import Any
 
 from fastapi import FastAPI, Request, Response
 from fastapi.exceptions import RequestValidationError
@@ -18,6 +19,7 @@ from server.routes import admin, experiments, files, legacy, sessions
 from server.services.catalog import Catalog, load_all
 from server.services.errors import FlowError
 from server.services.participants import ParticipantFlow
+from stimuli.specs import REGISTRY
 
 
 def create_app(settings: Settings, loaded: list[Experiment] | None = None) -> FastAPI:
@@ -63,7 +65,55 @@ def create_app(settings: Settings, loaded: list[Experiment] | None = None) -> Fa
         return {"status": "ok", "database": database.engine.dialect.name}
 
     _mount_client(app, settings.client_dist)
+    _publish_spec_schemas(app)
     return app
+
+
+def _publish_spec_schemas(app: FastAPI) -> None:
+    """Type ``TrialView.spec`` in the OpenAPI document as the union of every stimulus spec.
+
+    At run time the spec is served as a plain JSON object (unknown keys of the file kept, unset
+    keys omitted); the document tells the client, whose TypeScript types are generated from it,
+    exactly which keys each ``stimulusType`` has.
+    """
+    plain = app.openapi
+
+    def openapi() -> dict[str, Any]:
+        if app.openapi_schema:
+            return app.openapi_schema
+        schema = plain()
+        components = schema.setdefault("components", {}).setdefault("schemas", {})
+        mapping = {}
+        for kind, entry in REGISTRY.items():
+            spec = entry.spec.model_json_schema(
+                ref_template="#/components/schemas/{model}", mode="serialization"
+            )
+            for nested in spec.pop("$defs", {}).values():
+                components[nested["title"]] = _omit_null_defaults(nested)
+            _omit_null_defaults(spec)
+            spec["properties"]["stimulusType"] = {"const": kind, "type": "string"}
+            spec["required"] = sorted({*spec.get("required", []), "stimulusType"})
+            components[entry.spec.__name__] = spec
+            mapping[kind] = f"#/components/schemas/{entry.spec.__name__}"
+        components["TrialView"]["properties"]["spec"] = {
+            "oneOf": [{"$ref": ref} for ref in mapping.values()],
+            "discriminator": {"propertyName": "stimulusType", "mapping": mapping},
+        }
+        app.openapi_schema = schema
+        return schema
+
+    app.openapi = openapi  # type: ignore[method-assign]
+
+
+def _omit_null_defaults(schema: dict[str, Any]) -> dict[str, Any]:
+    # Specs are served with None values left out, so a key whose default is None is optional.
+    properties = schema.get("properties", {})
+    schema["required"] = [
+        key
+        for key in schema.get("required", [])
+        if not ("default" in properties.get(key, {}) and properties[key]["default"] is None)
+    ]
+    return schema
 
 
 def _mount_client(app: FastAPI, dist: Path) -> None:
