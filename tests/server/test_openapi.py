@@ -10,8 +10,13 @@ from tests.support import REPO
 
 
 def test_client_openapi_document_is_current() -> None:
-    run = subprocess.run([sys.executable, "-m", "server.cli", "openapi"], capture_output=True,
-                         text=True, cwd=REPO, check=True)
+    run = subprocess.run(
+        [sys.executable, "-m", "server.cli", "openapi"],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        check=True,
+    )
     committed = (REPO / "client" / "openapi.json").read_text()
     assert json.loads(run.stdout) == json.loads(committed), "run `make openapi` and commit"
 

@@ -264,6 +264,29 @@ def test_unknown_experiment_and_bad_tokens(tmp_path: Path) -> None:
         assert http.get("/api/nothing").status_code == 404
 
 
+def test_each_order_is_the_recorded_seeds_order(tmp_path: Path, database_url: str) -> None:
+    from server.core.experiment_file import load_experiment
+    from server.services.ordering import build_order
+
+    path = write_experiment(tmp_path, shuffleBlocks=True)
+    experiment = load_experiment(path)
+    with running_server([path], database_url) as server:
+        served: dict[str, list[str]] = {}
+        for i in range(12):
+            p = Participant(server.url, "flow", {"PROLIFIC_PID": f"o{i}"})
+            p.start()
+            state, ids = p.state(), []
+            while state["status"] == "active":
+                ids.append(state["trial"]["trial_id"])
+                state = p.post(state["trial"], _answer(state["trial"])).json()
+            served[p.session_id] = ids
+        sessions = _rows(_export(server.url, "flow")["sessions.csv"])
+    for row in sessions:
+        expected = [t["trial_id"] for t in build_order(experiment, int(row["seed"]), None)]
+        assert served[row["session_id"]] == expected
+    assert len({tuple(ids) for ids in served.values()}) > 1  # shuffled per participant
+
+
 @pytest.mark.parametrize("count", [30])
 def test_conditions_are_balanced(tmp_path: Path, count: int) -> None:
     path = write_experiment(tmp_path, conditions=["assist", "manual", "mixed"])

@@ -174,3 +174,7 @@ def test_json_schema_covers_every_stimulus_type() -> None:
         [sys.executable, "-m", "server.cli", "schema"], capture_output=True, text=True, cwd=REPO
     )
     assert json.loads(run.stdout)["title"] == "RemoteHRI Experiment.json"
+    published = json.loads((REPO / "docs" / "experiment.schema.json").read_text())
+    assert published == json.loads(run.stdout), (
+        "regenerate: remotehri schema > docs/experiment.schema.json"
+    )
