@@ -25,6 +25,7 @@ import os
 import random
 import secrets
 import socket
+import ssl
 import subprocess
 import sys
 import tempfile
@@ -305,6 +306,8 @@ class SimulationReport:
             found += [f"{who}: {anomaly}" for anomaly in bot.anomalies]
             if bot.failure:
                 found.append(f"{who} failed: {bot.failure}")
+            elif bot.session_id is None:
+                found.append(f"participant {bot.number} never started ({bot.status})")
             elif bot.status != "completed":
                 found.append(
                     f"{who} did not complete: {bot.status} after {len(bot.posted)} of "
@@ -369,26 +372,38 @@ def _ok(response: httpx.Response, what: str) -> dict[str, Any]:
 
 
 class _Run:
-    """One simulation against one base URL: the HTTP client, the metrics and the bots' loop."""
+    """One simulation against one base URL: settings and metrics shared by all its bots."""
 
     def __init__(
-        self,
-        client: httpx.AsyncClient,
-        slug: str,
-        run_id: str,
-        behaviour: BotBehaviour,
-        concurrency: int,
+        self, base_url: str, slug: str, run_id: str, behaviour: BotBehaviour, concurrency: int
     ) -> None:
-        self.client = client
+        self.base_url = base_url
         self.slug = slug
         self.run_id = run_id
         self.behaviour = behaviour
         self.metrics = Metrics()
         self.slots = asyncio.Semaphore(concurrency)
         self.reloads_allowed = True
+        # One TLS context for every client: building one per client costs tens of ms.
+        self._tls = ssl.create_default_context()
+
+    def client(self) -> httpx.AsyncClient:
+        """An HTTP client of its own for one bot (one small pool, like one browser).
+
+        A single shared pool gets slow with many connections (httpcore scans every connection
+        for every request), which would measure the client instead of the server.
+        """
+        return httpx.AsyncClient(
+            base_url=self.base_url,
+            timeout=self.behaviour.request_timeout_s,
+            limits=httpx.Limits(max_connections=4, max_keepalive_connections=2),
+            headers={"User-Agent": "remotehri-simulate/1"},
+            verify=self._tls,
+        )
 
     async def call(
         self,
+        client: httpx.AsyncClient,
         endpoint: str,
         method: str,
         path: str,
@@ -402,7 +417,7 @@ class _Run:
             began = time.perf_counter()
             self.metrics.requests += 1
             try:
-                response = await self.client.request(method, path, json=body, headers=headers)
+                response = await client.request(method, path, json=body, headers=headers)
             except httpx.TransportError as error:
                 self.metrics.http_errors[type(error).__name__] += 1
                 last = f"{type(error).__name__}: {error}"
@@ -421,7 +436,8 @@ class _Run:
 
     async def experiment_policy(self) -> str:
         """The experiment's resume policy (bots reload only under ``resume``)."""
-        response = await self.call("experiment", "GET", f"/api/experiments/{self.slug}")
+        async with self.client() as client:
+            response = await self.call(client, "experiment", "GET", f"/api/experiments/{self.slug}")
         if response.status_code == 404:
             raise SimulationError(f"the server does not serve an experiment {self.slug!r}")
         if response.status_code != 200:
@@ -430,9 +446,9 @@ class _Run:
 
     async def bot(self, record: BotRecord, rng: random.Random) -> None:
         """Run one bot to the end of its session; failures are kept in ``record``."""
-        async with self.slots:
+        async with self.slots, self.client() as client:
             try:
-                await self._participate(record, rng)
+                await _Bot(self, client, record, rng).participate()
             except _BotFailure as failure:
                 record.status = "failed"
                 record.failure = str(failure)
@@ -441,25 +457,44 @@ class _Run:
                     record.status = "timed out"
                 raise
 
-    async def _state(self, record: BotRecord) -> dict[str, Any]:
-        response = await self.call(
-            "state", "GET", f"/api/sessions/{record.session_id}", token=record.token
-        )
+
+class _Bot:
+    """One bot participant: its HTTP client, its answers' random source and its record."""
+
+    def __init__(
+        self, run: _Run, client: httpx.AsyncClient, record: BotRecord, rng: random.Random
+    ) -> None:
+        self.run = run
+        self.client = client
+        self.record = record
+        self.rng = rng
+
+    async def _call(
+        self, endpoint: str, method: str, path: str, body: Any = None, auth: bool = True
+    ) -> httpx.Response:
+        token = self.record.token if auth else None
+        return await self.run.call(self.client, endpoint, method, path, body, token)
+
+    async def _state(self) -> dict[str, Any]:
+        response = await self._call("state", "GET", f"/api/sessions/{self.record.session_id}")
         return _ok(response, "GET state")
 
-    async def _participate(self, record: BotRecord, rng: random.Random) -> None:
-        response = await self.call(
+    async def participate(self) -> None:
+        """Start a session and answer trial after trial until the session is no longer active."""
+        record, rng, behaviour = self.record, self.rng, self.run.behaviour
+        response = await self._call(
             "start",
             "POST",
-            f"/api/experiments/{self.slug}/sessions",
+            f"/api/experiments/{self.run.slug}/sessions",
             {"url_params": record.url_params, "resume": None},
+            auth=False,
         )
         started = _ok(response, "start")
         record.session_id, record.token = started["session_id"], started["token"]
         record.status = "active"
         if started.get("resumed"):
             record.anomalies.append("the first start with a new PROLIFIC_PID says resumed=true")
-        state = await self._state(record)
+        state = await self._state()
         trial_count = int(state["trial_count"])
         record.trial_count = trial_count
         limit = 2 * trial_count + 5
@@ -469,20 +504,20 @@ class _Run:
             trial = state.get("trial")
             if trial is None:
                 raise _BotFailure(f"state of an active session has no trial: {state}")
-            await asyncio.sleep(rng.uniform(*self.behaviour.think_s))
+            await asyncio.sleep(rng.uniform(*behaviour.think_s))
             response_value = plausible_response(trial, rng)
             body = {
                 "trial_index": trial["trial_index"],
                 "trial_id": trial["trial_id"],
                 "response": response_value,
                 "rt_ms": round(rng.uniform(300.0, 5000.0), 1),
-                "client": {"simulated": True, "bot": record.number, "run": self.run_id},
+                "client": {"simulated": True, "bot": record.number, "run": self.run.run_id},
             }
-            after = await self._post_result(record, body, rng)
+            after = await self._post_result(body)
             record.posted[int(trial["trial_index"])] = (str(trial["trial_id"]), response_value)
-            if self.reloads_allowed and rng.random() < self.behaviour.reload_probability:
-                await self._reload(record)
-            state = await self._state(record)
+            if self.run.reloads_allowed and rng.random() < behaviour.reload_probability:
+                await self._reload()
+            state = await self._state()
             if (state["trial_index"], state["status"]) != (after["trial_index"], after["status"]):
                 record.anomalies.append(
                     f"after trial {trial['trial_index']} POST said trial {after['trial_index']} "
@@ -498,21 +533,19 @@ class _Run:
                 f"completed at trial index {state['trial_index']} of {trial_count}"
             )
 
-    async def _post(self, record: BotRecord, body: dict[str, Any]) -> dict[str, Any]:
-        response = await self.call(
-            "result", "POST", f"/api/sessions/{record.session_id}/results", body, record.token
-        )
+    async def _post(self, body: dict[str, Any]) -> dict[str, Any]:
+        path = f"/api/sessions/{self.record.session_id}/results"
+        response = await self._call("result", "POST", path, body)
         return _ok(response, f"POST result of trial {body['trial_index']}")
 
-    async def _post_result(
-        self, record: BotRecord, body: dict[str, Any], rng: random.Random
-    ) -> dict[str, Any]:
+    async def _post_result(self, body: dict[str, Any]) -> dict[str, Any]:
         """Post a result; sometimes twice at once, sometimes again afterwards (a retry)."""
-        roll = rng.random()
-        retry = self.behaviour.retry_probability
-        if roll < retry * self.behaviour.concurrent_retry_share:
+        record = self.record
+        roll = self.rng.random()
+        retry = self.run.behaviour.retry_probability
+        if roll < retry * self.run.behaviour.concurrent_retry_share:
             outcomes = await asyncio.gather(
-                self._post(record, body), self._post(record, body), return_exceptions=True
+                self._post(body), self._post(body), return_exceptions=True
             )
             record.retries += 1
             for outcome in outcomes:
@@ -526,10 +559,10 @@ class _Run:
                     f"{first['trial_index']} and {second['trial_index']}"
                 )
             return max(first, second, key=lambda s: int(s["trial_index"]))
-        after = await self._post(record, body)
+        after = await self._post(body)
         if roll < retry:
             record.retries += 1
-            again = await self._post(record, body)
+            again = await self._post(body)
             if (again["trial_index"], again["status"]) != (after["trial_index"], after["status"]):
                 record.anomalies.append(
                     f"re-posting trial {body['trial_index']} moved the session from trial "
@@ -538,16 +571,18 @@ class _Run:
                 )
         return after
 
-    async def _reload(self, record: BotRecord) -> None:
+    async def _reload(self) -> None:
         """Start again with the stored credentials, as a reloaded browser tab does."""
-        response = await self.call(
+        record = self.record
+        response = await self._call(
             "resume",
             "POST",
-            f"/api/experiments/{self.slug}/sessions",
+            f"/api/experiments/{self.run.slug}/sessions",
             {
                 "url_params": record.url_params,
                 "resume": {"session_id": record.session_id, "token": record.token},
             },
+            auth=False,
         )
         data = _ok(response, "reload (start with resume)")
         record.reloads += 1
@@ -584,42 +619,36 @@ async def simulate_async(
     seed = secrets.randbits(32) if seed is None else seed
     master = random.Random(seed)
     run_id = secrets.token_hex(4)
-    limits = httpx.Limits(max_connections=2 * concurrency + 4, max_keepalive_connections=None)
-    async with httpx.AsyncClient(
-        base_url=base_url,
-        timeout=behaviour.request_timeout_s,
-        limits=limits,
-        headers={"User-Agent": "remotehri-simulate/1"},
-    ) as client:
+    run = _Run(base_url, slug, run_id, behaviour, concurrency)
+    async with run.client() as client:
         try:
             health = await client.get("/api/health")
         except httpx.TransportError as error:
             raise SimulationError(f"no server answers at {base_url}: {error}") from error
-        if backend is None:
-            backend = str(health.json().get("database", "?")) if health.status_code == 200 else "?"
-        run = _Run(client, slug, run_id, behaviour, concurrency)
-        policy = await run.experiment_policy()
-        run.reloads_allowed = policy == "resume"
-        bots = [
-            BotRecord(
-                number=n,
-                url_params={
-                    "PROLIFIC_PID": f"sim-{run_id}-{n:05d}",
-                    "STUDY_ID": f"sim-study-{run_id}",
-                    "SESSION_ID": f"sim-{run_id}-{n:05d}-{secrets.token_hex(3)}",
-                },
-            )
-            for n in range(participants)
-        ]
-        began = time.perf_counter()
-        tasks = [
-            asyncio.create_task(run.bot(bot, random.Random(master.getrandbits(64)))) for bot in bots
-        ]
-        _done, pending = await asyncio.wait(tasks, timeout=timeout_s)
-        for task in pending:
-            task.cancel()
-        await asyncio.gather(*pending, return_exceptions=True)
-        duration = time.perf_counter() - began
+    if backend is None:
+        backend = str(health.json().get("database", "?")) if health.status_code == 200 else "?"
+    policy = await run.experiment_policy()
+    run.reloads_allowed = policy == "resume"
+    bots = [
+        BotRecord(
+            number=n,
+            url_params={
+                "PROLIFIC_PID": f"sim-{run_id}-{n:05d}",
+                "STUDY_ID": f"sim-study-{run_id}",
+                "SESSION_ID": f"sim-{run_id}-{n:05d}-{secrets.token_hex(3)}",
+            },
+        )
+        for n in range(participants)
+    ]
+    began = time.perf_counter()
+    tasks = [
+        asyncio.create_task(run.bot(bot, random.Random(master.getrandbits(64)))) for bot in bots
+    ]
+    _done, pending = await asyncio.wait(tasks, timeout=timeout_s)
+    for task in pending:
+        task.cancel()
+    await asyncio.gather(*pending, return_exceptions=True)
+    duration = time.perf_counter() - began
     report = SimulationReport(
         slug=slug,
         base_url=base_url,
