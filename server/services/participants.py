@@ -23,6 +23,7 @@ from server.core.experiment_file import PARTICIPANT_ID_PARAMETERS, Experiment
 from server.persistence.models import ParticipantSession, SessionEvent, TrialResult
 from server.services.catalog import Catalog, UnknownExperiment
 from server.services.errors import FlowError
+from server.services.json_values import unstorable
 from server.services.ordering import build_order
 from server.services.views import (
     Completion,
@@ -111,6 +112,9 @@ class ParticipantFlow:
     def _recorded_params(
         self, experiment: Experiment, url_params: dict[str, str], via: str
     ) -> dict[str, str]:
+        problems = unstorable(url_params, "url_params")
+        if problems:
+            raise FlowError(422, "invalid_request", "a URL parameter cannot be stored", problems)
         wanted = set(experiment.model.recordUrlParameters) | set(PARTICIPANT_ID_PARAMETERS)
         if via == "remotehri":
             wanted |= set(REMOTEHRI_FORM_PARAMETERS)
@@ -377,6 +381,11 @@ class ParticipantFlow:
     ) -> None:
         index = submission.trial_index
         order = session.trial_order
+        problems = unstorable(submission.response, "response") + unstorable(
+            submission.client, "client"
+        )
+        if problems:
+            raise FlowError(422, "invalid_request", "the result cannot be stored", problems)
         if index < session.current_index:
             return  # already stored: idempotent retry
         if session.status != "active":

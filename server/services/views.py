@@ -58,9 +58,9 @@ class StartResponse(BaseModel):
 
 class ResultSubmission(BaseModel):
     trial_index: int = Field(ge=0)
-    trial_id: str = Field(max_length=200)
+    trial_id: str = Field(max_length=200, pattern=r"^[^\x00]*$")
     response: Any = None
-    rt_ms: float | None = Field(default=None, ge=0)
+    rt_ms: float | None = Field(default=None, ge=0, allow_inf_nan=False)
     client: dict[str, Any] = Field(default_factory=dict)
 
 

@@ -298,3 +298,42 @@ def test_conditions_are_balanced(tmp_path: Path, count: int) -> None:
             c: sum(s["condition"] == c for s in sessions) for c in ("assist", "manual", "mixed")
         }
         assert counts == {"assist": 10, "manual": 10, "mixed": 10}
+
+
+def test_values_no_backend_can_store_are_refused_with_paths(
+    tmp_path: Path, database_url: str
+) -> None:
+    path = write_experiment(tmp_path)
+    with running_server([path], database_url) as server:
+        p = Participant(server.url, "flow")
+        p.start()
+        trial = p.state()["trial"]
+        url = f"/api/sessions/{p.session_id}/results"
+        body = (
+            '{"trial_index":0,"trial_id":"preExperiment[0]","response":{"agreed":true,'
+            '"x":"a\\u0000b","y":[1,NaN]},"client":{"k":Infinity}}'
+        )
+        reply = p.http.post(
+            url, headers={**p.headers, "content-type": "application/json"}, content=body
+        )
+        assert reply.status_code == 422, reply.text
+        assert [e["path"] for e in reply.json()["detail"]["errors"]] == [
+            "response.x",
+            "response.y[1]",
+            "client.k",
+        ]
+        huge = p.http.post(
+            url,
+            headers={**p.headers, "content-type": "application/json"},
+            content='{"trial_index":0,"trial_id":"preExperiment[0]",'
+            '"response":{"agreed":true},"rt_ms":1e309}',
+        )
+        assert (
+            huge.status_code == 422 and huge.json()["detail"]["errors"][0]["path"] == "body.rt_ms"
+        )
+        start = p.http.post(
+            "/api/experiments/flow/sessions", json={"url_params": {"PROLIFIC_PID": "a\x00"}}
+        )
+        assert start.status_code == 422
+        assert start.json()["detail"]["errors"][0]["path"] == "url_params.PROLIFIC_PID"
+        assert p.post(trial, {"agreed": True}).status_code == 200  # nothing was half-stored
