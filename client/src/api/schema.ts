@@ -268,6 +268,111 @@ export interface paths {
 export type webhooks = Record<string, never>;
 export interface components {
     schemas: {
+        /**
+         * ArmGoal
+         * @description The reach target: position in ``unit`` (percent of the workspace or pixels), angle in rad.
+         */
+        ArmGoal: {
+            /**
+             * Theta
+             * @default 0
+             */
+            theta: number;
+            /**
+             * Unit
+             * @default percent
+             * @enum {string}
+             */
+            unit: "percent" | "pixels" | "pixel" | "px";
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        } & {
+            [key: string]: unknown;
+        };
+        /**
+         * ArmLink
+         * @description One link of the planar arm.
+         */
+        ArmLink: {
+            /**
+             * Color
+             * @default gray
+             */
+            color: string;
+            /**
+             * Length
+             * @default null
+             */
+            length: number | null;
+        } & {
+            [key: string]: unknown;
+        };
+        /**
+         * AudioSpec
+         * @description ``audio``: a recording, then its questions.
+         */
+        AudioSpec: {
+            /**
+             * Autoplay
+             * @default false
+             */
+            autoplay: boolean;
+            /**
+             * Blockname
+             * @description Set by RemoteHRI's server; ignored.
+             * @default null
+             */
+            blockName: string | null;
+            /**
+             * Continuelabel
+             * @default Continue
+             */
+            continueLabel: string;
+            /**
+             * Continuewith
+             * @default button
+             * @enum {string}
+             */
+            continueWith: "button" | "anyKey";
+            /**
+             * Instructions
+             * @default null
+             */
+            instructions: string | null;
+            /**
+             * Mustcomplete
+             * @default true
+             */
+            mustComplete: boolean;
+            /**
+             * Posttext
+             * @default null
+             */
+            postText: string | null;
+            /** Questions */
+            questions?: components["schemas"]["Question"][];
+            /** Src */
+            src: string;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            stimulusType: "audio";
+            /**
+             * Submitlabel
+             * @default Continue
+             */
+            submitLabel: string;
+            /**
+             * Title
+             * @default null
+             */
+            title: string | null;
+        } & {
+            [key: string]: unknown;
+        };
         /** Completion */
         Completion: {
             /** Code */
@@ -276,6 +381,303 @@ export interface components {
             message: string;
             /** Redirect Url */
             redirect_url: string | null;
+        };
+        /**
+         * ConsentSpec
+         * @description ``consent``: agreeing continues; declining ends the session with ``declineMessage``.
+         */
+        ConsentSpec: {
+            /**
+             * Agreelabel
+             * @default I agree
+             */
+            agreeLabel: string;
+            /**
+             * Blockname
+             * @description Set by RemoteHRI's server; ignored.
+             * @default null
+             */
+            blockName: string | null;
+            /**
+             * Continuelabel
+             * @default Continue
+             */
+            continueLabel: string;
+            /**
+             * Continuewith
+             * @default button
+             * @enum {string}
+             */
+            continueWith: "button" | "anyKey";
+            /**
+             * Declinelabel
+             * @default I do not agree
+             */
+            declineLabel: string;
+            /**
+             * Declinemessage
+             * @default You declined to take part. Thank you for your time; you may close this page.
+             */
+            declineMessage: string;
+            /**
+             * Instructions
+             * @default null
+             */
+            instructions: string | null;
+            /**
+             * Posttext
+             * @default null
+             */
+            postText: string | null;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            stimulusType: "consent";
+            /** Text */
+            text: string;
+            /**
+             * Title
+             * @default null
+             */
+            title: string | null;
+        } & {
+            [key: string]: unknown;
+        };
+        /**
+         * ContinuousAgent
+         * @description A differential-drive robot in world pixels; speeds in px/s and deg/s.
+         */
+        ContinuousAgent: {
+            /**
+             * Angle
+             * @default 0
+             */
+            angle: number;
+            /**
+             * Angularacceleration
+             * @default null
+             */
+            angularAcceleration: number | null;
+            /**
+             * Angularvelocity
+             * @default null
+             */
+            angularVelocity: number | null;
+            /**
+             * Height
+             * @default 50
+             */
+            height: number;
+            /**
+             * Linearacceleration
+             * @default null
+             */
+            linearAcceleration: number | null;
+            /**
+             * Linearmu
+             * @default null
+             */
+            linearMu: number | null;
+            /**
+             * Maxangularvelocity
+             * @default null
+             */
+            maxAngularVelocity: number | null;
+            /**
+             * Maxlinearvelocity
+             * @default null
+             */
+            maxLinearVelocity: number | null;
+            /**
+             * Rotationmu
+             * @default null
+             */
+            rotationMu: number | null;
+            /**
+             * Velocity
+             * @default null
+             */
+            velocity: number | null;
+            /**
+             * Width
+             * @default 50
+             */
+            width: number;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        } & {
+            [key: string]: unknown;
+        };
+        /**
+         * ContinuousWorldDynamicSpec
+         * @description ``continuous-world-dynamic``: accelerations, friction (``linearMu``, ``rotationMu``), limits.
+         */
+        ContinuousWorldDynamicSpec: {
+            /** @default null */
+            autonomousAgent: components["schemas"]["ContinuousAgent"] | null;
+            /**
+             * Blockname
+             * @description Set by RemoteHRI's server; ignored.
+             * @default null
+             */
+            blockName: string | null;
+            /**
+             * Continuelabel
+             * @default Continue
+             */
+            continueLabel: string;
+            /**
+             * Continuewith
+             * @default anyKey
+             * @enum {string}
+             */
+            continueWith: "button" | "anyKey";
+            /**
+             * Fps
+             * @default 60
+             */
+            fps: number;
+            /**
+             * Goalheight
+             * @default 100
+             */
+            goalHeight: number;
+            /**
+             * Goallocationangle
+             * @default null
+             */
+            goalLocationAngle: number | null;
+            /** Goallocationx */
+            goalLocationX: number;
+            /** Goallocationy */
+            goalLocationY: number;
+            /**
+             * Goalwidth
+             * @default 100
+             */
+            goalWidth: number;
+            /**
+             * Gridapproximation
+             * @default 3
+             */
+            gridApproximation: number;
+            /** @default null */
+            humanAgent: components["schemas"]["ContinuousAgent"] | null;
+            /**
+             * Instructions
+             * @default null
+             */
+            instructions: string | null;
+            /** Obstacles */
+            obstacles?: components["schemas"]["RectObstacle"][];
+            /**
+             * Posttext
+             * @default null
+             */
+            postText: string | null;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            stimulusType: "continuous-world-dynamic";
+            /**
+             * Title
+             * @default null
+             */
+            title: string | null;
+            /** Worldheight */
+            worldHeight: number;
+            /** Worldwidth */
+            worldWidth: number;
+        } & {
+            [key: string]: unknown;
+        };
+        /**
+         * ContinuousWorldSpec
+         * @description ``continuous-world``: kinematic differential drive among rectangular obstacles.
+         */
+        ContinuousWorldSpec: {
+            /** @default null */
+            autonomousAgent: components["schemas"]["ContinuousAgent"] | null;
+            /**
+             * Blockname
+             * @description Set by RemoteHRI's server; ignored.
+             * @default null
+             */
+            blockName: string | null;
+            /**
+             * Continuelabel
+             * @default Continue
+             */
+            continueLabel: string;
+            /**
+             * Continuewith
+             * @default anyKey
+             * @enum {string}
+             */
+            continueWith: "button" | "anyKey";
+            /**
+             * Fps
+             * @default 60
+             */
+            fps: number;
+            /**
+             * Goalheight
+             * @default 100
+             */
+            goalHeight: number;
+            /**
+             * Goallocationangle
+             * @default null
+             */
+            goalLocationAngle: number | null;
+            /** Goallocationx */
+            goalLocationX: number;
+            /** Goallocationy */
+            goalLocationY: number;
+            /**
+             * Goalwidth
+             * @default 100
+             */
+            goalWidth: number;
+            /**
+             * Gridapproximation
+             * @default 3
+             */
+            gridApproximation: number;
+            /** @default null */
+            humanAgent: components["schemas"]["ContinuousAgent"] | null;
+            /**
+             * Instructions
+             * @default null
+             */
+            instructions: string | null;
+            /** Obstacles */
+            obstacles?: components["schemas"]["RectObstacle"][];
+            /**
+             * Posttext
+             * @default null
+             */
+            postText: string | null;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            stimulusType: "continuous-world";
+            /**
+             * Title
+             * @default null
+             */
+            title: string | null;
+            /** Worldheight */
+            worldHeight: number;
+            /** Worldwidth */
+            worldWidth: number;
+        } & {
+            [key: string]: unknown;
         };
         /** ErrorBody */
         ErrorBody: {
@@ -330,10 +732,417 @@ export interface components {
             /** Version */
             version: string;
         };
+        /**
+         * GridCell
+         * @description An agent's cell; ``angle`` (degrees) only matters in the SE(2) grid world.
+         */
+        GridCell: {
+            /**
+             * Angle
+             * @default null
+             */
+            angle: number | null;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        } & {
+            [key: string]: unknown;
+        };
+        /**
+         * GridObstacle
+         * @description A grid obstacle; a non-zero ``deltaX``/``deltaY`` moves it every ``tickTime`` (wrapping).
+         */
+        GridObstacle: {
+            /**
+             * Deltax
+             * @default 0
+             */
+            deltaX: number;
+            /**
+             * Deltay
+             * @default 0
+             */
+            deltaY: number;
+            /** Locationx */
+            locationX: number;
+            /** Locationy */
+            locationY: number;
+        } & {
+            [key: string]: unknown;
+        };
+        /**
+         * GridWorldModesSpec
+         * @description ``grid-world-modes``: movement restricted to the current control mode (``numModes`` modes).
+         */
+        GridWorldModesSpec: {
+            /** @default null */
+            autonomousAgent: components["schemas"]["GridCell"] | null;
+            /**
+             * Blockname
+             * @description Set by RemoteHRI's server; ignored.
+             * @default null
+             */
+            blockName: string | null;
+            /**
+             * Continuelabel
+             * @default Continue
+             */
+            continueLabel: string;
+            /**
+             * Continuewith
+             * @default anyKey
+             * @enum {string}
+             */
+            continueWith: "button" | "anyKey";
+            /**
+             * Currentmode
+             * @default 1
+             */
+            currentMode: number;
+            /** Goallocationx */
+            goalLocationX: number;
+            /** Goallocationy */
+            goalLocationY: number;
+            /** Height */
+            height: number;
+            /** @default null */
+            humanAgent: components["schemas"]["GridCell"] | null;
+            /**
+             * Instructions
+             * @default null
+             */
+            instructions: string | null;
+            /**
+             * Nummodes
+             * @default 2
+             */
+            numModes: number;
+            /** Obstacles */
+            obstacles?: components["schemas"]["GridObstacle"][];
+            /**
+             * Posttext
+             * @default null
+             */
+            postText: string | null;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            stimulusType: "grid-world-modes";
+            /**
+             * Ticktime
+             * @description ms between obstacle moves
+             * @default null
+             */
+            tickTime: number | null;
+            /**
+             * Title
+             * @default null
+             */
+            title: string | null;
+            /**
+             * Visualizegridlines
+             * @default true
+             */
+            visualizeGridLines: boolean;
+            /** Width */
+            width: number;
+        } & {
+            [key: string]: unknown;
+        };
+        /**
+         * GridWorldSE2ModesSpec
+         * @description ``grid-world-se2-modes``: grid position plus heading; the goal has an angle too.
+         */
+        GridWorldSE2ModesSpec: {
+            /** @default null */
+            autonomousAgent: components["schemas"]["GridCell"] | null;
+            /**
+             * Blockname
+             * @description Set by RemoteHRI's server; ignored.
+             * @default null
+             */
+            blockName: string | null;
+            /**
+             * Continuelabel
+             * @default Continue
+             */
+            continueLabel: string;
+            /**
+             * Continuewith
+             * @default anyKey
+             * @enum {string}
+             */
+            continueWith: "button" | "anyKey";
+            /**
+             * Currentmode
+             * @default 1
+             */
+            currentMode: number;
+            /**
+             * Goalangle
+             * @default 0
+             */
+            goalAngle: number;
+            /** Goallocationx */
+            goalLocationX: number;
+            /** Goallocationy */
+            goalLocationY: number;
+            /** Height */
+            height: number;
+            /** @default null */
+            humanAgent: components["schemas"]["GridCell"] | null;
+            /**
+             * Instructions
+             * @default null
+             */
+            instructions: string | null;
+            /**
+             * Nummodes
+             * @default 3
+             */
+            numModes: number;
+            /** Obstacles */
+            obstacles?: components["schemas"]["GridObstacle"][];
+            /**
+             * Posttext
+             * @default null
+             */
+            postText: string | null;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            stimulusType: "grid-world-se2-modes";
+            /**
+             * Ticktime
+             * @description ms between obstacle moves
+             * @default null
+             */
+            tickTime: number | null;
+            /**
+             * Title
+             * @default null
+             */
+            title: string | null;
+            /**
+             * Visualizegridlines
+             * @default true
+             */
+            visualizeGridLines: boolean;
+            /** Width */
+            width: number;
+        } & {
+            [key: string]: unknown;
+        };
+        /**
+         * GridWorldSpec
+         * @description ``grid-world``: RemoteHRI's discrete grid with a human agent and optional autonomous agent.
+         */
+        GridWorldSpec: {
+            /** @default null */
+            autonomousAgent: components["schemas"]["GridCell"] | null;
+            /**
+             * Blockname
+             * @description Set by RemoteHRI's server; ignored.
+             * @default null
+             */
+            blockName: string | null;
+            /**
+             * Continuelabel
+             * @default Continue
+             */
+            continueLabel: string;
+            /**
+             * Continuewith
+             * @default anyKey
+             * @enum {string}
+             */
+            continueWith: "button" | "anyKey";
+            /** Goallocationx */
+            goalLocationX: number;
+            /** Goallocationy */
+            goalLocationY: number;
+            /** Height */
+            height: number;
+            /** @default null */
+            humanAgent: components["schemas"]["GridCell"] | null;
+            /**
+             * Instructions
+             * @default null
+             */
+            instructions: string | null;
+            /** Obstacles */
+            obstacles?: components["schemas"]["GridObstacle"][];
+            /**
+             * Posttext
+             * @default null
+             */
+            postText: string | null;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            stimulusType: "grid-world";
+            /**
+             * Ticktime
+             * @description ms between obstacle moves
+             * @default null
+             */
+            tickTime: number | null;
+            /**
+             * Title
+             * @default null
+             */
+            title: string | null;
+            /**
+             * Visualizegridlines
+             * @default true
+             */
+            visualizeGridLines: boolean;
+            /** Width */
+            width: number;
+        } & {
+            [key: string]: unknown;
+        };
         /** HTTPValidationError */
         HTTPValidationError: {
             /** Detail */
             detail?: components["schemas"]["ValidationError"][];
+        };
+        /**
+         * ImageSpec
+         * @description ``image``: a picture, optional questions, optional auto-continue after ``durationMs``.
+         */
+        ImageSpec: {
+            /**
+             * Alt
+             * @default
+             */
+            alt: string;
+            /**
+             * Blockname
+             * @description Set by RemoteHRI's server; ignored.
+             * @default null
+             */
+            blockName: string | null;
+            /**
+             * Caption
+             * @default null
+             */
+            caption: string | null;
+            /**
+             * Continuelabel
+             * @default Continue
+             */
+            continueLabel: string;
+            /**
+             * Continuewith
+             * @default button
+             * @enum {string}
+             */
+            continueWith: "button" | "anyKey";
+            /**
+             * Durationms
+             * @default null
+             */
+            durationMs: number | null;
+            /**
+             * Instructions
+             * @default null
+             */
+            instructions: string | null;
+            /**
+             * Posttext
+             * @default null
+             */
+            postText: string | null;
+            /** Questions */
+            questions?: components["schemas"]["Question"][];
+            /** Src */
+            src: string;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            stimulusType: "image";
+            /**
+             * Submitlabel
+             * @default Continue
+             */
+            submitLabel: string;
+            /**
+             * Title
+             * @default null
+             */
+            title: string | null;
+        } & {
+            [key: string]: unknown;
+        };
+        /**
+         * MatrixItem
+         * @description One row of a Likert matrix.
+         */
+        MatrixItem: {
+            /** Id */
+            id: string;
+            /** Text */
+            text: string;
+        } & {
+            [key: string]: unknown;
+        };
+        /**
+         * PostExperimentQuestionnaireSpec
+         * @description ``post-experiment-questionnaire``: RemoteHRI's closing questionnaire (defaults when empty).
+         */
+        PostExperimentQuestionnaireSpec: {
+            /**
+             * Blockname
+             * @description Set by RemoteHRI's server; ignored.
+             * @default null
+             */
+            blockName: string | null;
+            /**
+             * Continuelabel
+             * @default Continue
+             */
+            continueLabel: string;
+            /**
+             * Continuewith
+             * @default button
+             * @enum {string}
+             */
+            continueWith: "button" | "anyKey";
+            /**
+             * Instructions
+             * @default null
+             */
+            instructions: string | null;
+            /**
+             * Posttext
+             * @default null
+             */
+            postText: string | null;
+            /** Questions */
+            questions?: components["schemas"]["Question"][];
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            stimulusType: "post-experiment-questionnaire";
+            /**
+             * Submitlabel
+             * @default Submit
+             */
+            submitLabel: string;
+            /**
+             * Title
+             * @default null
+             */
+            title: string | null;
+        } & {
+            [key: string]: unknown;
         };
         /** ProblemItem */
         ProblemItem: {
@@ -341,6 +1150,106 @@ export interface components {
             message: string;
             /** Path */
             path: string;
+        };
+        /**
+         * Question
+         * @description One survey question (normalised: every question has an ``id`` and a modern ``type``).
+         */
+        Question: {
+            /**
+             * Anchors
+             * @default null
+             */
+            anchors: string[] | null;
+            /**
+             * Id
+             * @default
+             */
+            id: string;
+            /**
+             * Initial
+             * @default null
+             */
+            initial: number | null;
+            /**
+             * Items
+             * @default null
+             */
+            items: components["schemas"]["MatrixItem"][] | null;
+            /**
+             * Max
+             * @default null
+             */
+            max: number | null;
+            /**
+             * Maxdescription
+             * @default null
+             */
+            maxDescription: string | null;
+            /**
+             * Min
+             * @default null
+             */
+            min: number | null;
+            /**
+             * Mindescription
+             * @default null
+             */
+            minDescription: string | null;
+            /**
+             * Options
+             * @default null
+             */
+            options: string[] | null;
+            /**
+             * Placeholder
+             * @default null
+             */
+            placeholder: string | null;
+            /**
+             * Points
+             * @default null
+             */
+            points: (5 | 7) | null;
+            /**
+             * Required
+             * @default true
+             */
+            required: boolean;
+            /**
+             * Step
+             * @default null
+             */
+            step: number | null;
+            /**
+             * Text
+             * @default
+             */
+            text: string;
+            /**
+             * Type
+             * @default text
+             * @enum {string}
+             */
+            type: "text" | "textarea" | "number" | "slider" | "dropdown" | "single" | "multiple" | "likert" | "likert-matrix";
+        } & {
+            [key: string]: unknown;
+        };
+        /**
+         * RectObstacle
+         * @description An axis-aligned wall: top-left corner and size in world pixels.
+         */
+        RectObstacle: {
+            /** Height */
+            height: number;
+            /** Locationx */
+            locationX: number;
+            /** Locationy */
+            locationY: number;
+            /** Width */
+            width: number;
+        } & {
+            [key: string]: unknown;
         };
         /** ResultSubmission */
         ResultSubmission: {
@@ -356,6 +1265,104 @@ export interface components {
             trial_id: string;
             /** Trial Index */
             trial_index: number;
+        };
+        /**
+         * RobotArmSpec
+         * @description ``robot-arm``: RemoteHRI's planar N-link arm with joint mode and hand (Cartesian) mode.
+         */
+        RobotArmSpec: {
+            /**
+             * Blockname
+             * @description Set by RemoteHRI's server; ignored.
+             * @default null
+             */
+            blockName: string | null;
+            /**
+             * Constraintsvisible
+             * @default false
+             */
+            constraintsVisible: boolean;
+            /**
+             * Continuelabel
+             * @default Continue
+             */
+            continueLabel: string;
+            /**
+             * Continuewith
+             * @default anyKey
+             * @enum {string}
+             */
+            continueWith: "button" | "anyKey";
+            goal: components["schemas"]["ArmGoal"];
+            /**
+             * Handcolor
+             * @default pink
+             */
+            handColor: string;
+            /**
+             * Handvelocity
+             * @default 5
+             */
+            handVelocity: number;
+            /**
+             * Instructions
+             * @default null
+             */
+            instructions: string | null;
+            /**
+             * Jointangularvelocity
+             * @default 0.03
+             */
+            jointAngularVelocity: number;
+            /**
+             * Linkheight
+             * @default 100
+             */
+            linkHeight: number;
+            /**
+             * Linkradius
+             * @default 10
+             */
+            linkRadius: number;
+            /**
+             * Linkwidth
+             * @default 25
+             */
+            linkWidth: number;
+            /** Links */
+            links: components["schemas"]["ArmLink"][];
+            /**
+             * Posttext
+             * @default null
+             */
+            postText: string | null;
+            /**
+             * Robota
+             * @default 75
+             */
+            robotA: number;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            stimulusType: "robot-arm";
+            /**
+             * Title
+             * @default null
+             */
+            title: string | null;
+            /**
+             * Wallwidth
+             * @default 50
+             */
+            wallWidth: number;
+            /**
+             * Winpositionthreshold
+             * @default 0.95
+             */
+            winPositionThreshold: number;
+        } & {
+            [key: string]: unknown;
         };
         /** SessionCredentials */
         SessionCredentials: {
@@ -398,6 +1405,108 @@ export interface components {
             /** Token */
             token: string;
         };
+        /**
+         * SurveySpec
+         * @description ``survey``: questions only (RemoteHRI's text/select/slider and the modern types).
+         */
+        SurveySpec: {
+            /**
+             * Blockname
+             * @description Set by RemoteHRI's server; ignored.
+             * @default null
+             */
+            blockName: string | null;
+            /**
+             * Continuelabel
+             * @default Continue
+             */
+            continueLabel: string;
+            /**
+             * Continuewith
+             * @default button
+             * @enum {string}
+             */
+            continueWith: "button" | "anyKey";
+            /**
+             * Instructions
+             * @default null
+             */
+            instructions: string | null;
+            /**
+             * Posttext
+             * @default null
+             */
+            postText: string | null;
+            /** Questions */
+            questions?: components["schemas"]["Question"][];
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            stimulusType: "survey";
+            /**
+             * Submitlabel
+             * @default Submit
+             */
+            submitLabel: string;
+            /**
+             * Title
+             * @default null
+             */
+            title: string | null;
+        } & {
+            [key: string]: unknown;
+        };
+        /**
+         * TextDisplaySpec
+         * @description ``text-display``: researcher HTML and a continuation.
+         */
+        TextDisplaySpec: {
+            /**
+             * Blockname
+             * @description Set by RemoteHRI's server; ignored.
+             * @default null
+             */
+            blockName: string | null;
+            /**
+             * Continuelabel
+             * @default Continue
+             */
+            continueLabel: string;
+            /**
+             * Continuewith
+             * @default button
+             * @enum {string}
+             */
+            continueWith: "button" | "anyKey";
+            /**
+             * Instructions
+             * @default null
+             */
+            instructions: string | null;
+            /**
+             * Posttext
+             * @default null
+             */
+            postText: string | null;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            stimulusType: "text-display";
+            /**
+             * Text
+             * @default
+             */
+            text: string;
+            /**
+             * Title
+             * @default null
+             */
+            title: string | null;
+        } & {
+            [key: string]: unknown;
+        };
         /** TrialView */
         TrialView: {
             /**
@@ -407,10 +1516,7 @@ export interface components {
             active: boolean;
             /** Block Name */
             block_name: string | null;
-            /** Spec */
-            spec: {
-                [key: string]: unknown;
-            };
+            spec: components["schemas"]["TextDisplaySpec"] | components["schemas"]["ConsentSpec"] | components["schemas"]["ImageSpec"] | components["schemas"]["AudioSpec"] | components["schemas"]["VideoSpec"] | components["schemas"]["SurveySpec"] | components["schemas"]["PostExperimentQuestionnaireSpec"] | components["schemas"]["GridWorldSpec"] | components["schemas"]["GridWorldModesSpec"] | components["schemas"]["GridWorldSE2ModesSpec"] | components["schemas"]["ContinuousWorldSpec"] | components["schemas"]["ContinuousWorldDynamicSpec"] | components["schemas"]["RobotArmSpec"];
             /**
              * Trial Id
              * @description JSON path of the trial in the experiment file.
@@ -433,6 +1539,70 @@ export interface components {
             msg: string;
             /** Error Type */
             type: string;
+        };
+        /**
+         * VideoSpec
+         * @description ``video``: a video, then its questions (RemoteHRI's ``videoLink`` is accepted).
+         */
+        VideoSpec: {
+            /**
+             * Autoplay
+             * @default false
+             */
+            autoplay: boolean;
+            /**
+             * Blockname
+             * @description Set by RemoteHRI's server; ignored.
+             * @default null
+             */
+            blockName: string | null;
+            /**
+             * Continuelabel
+             * @default Continue
+             */
+            continueLabel: string;
+            /**
+             * Continuewith
+             * @default button
+             * @enum {string}
+             */
+            continueWith: "button" | "anyKey";
+            /**
+             * Instructions
+             * @default null
+             */
+            instructions: string | null;
+            /**
+             * Mustcomplete
+             * @default true
+             */
+            mustComplete: boolean;
+            /**
+             * Posttext
+             * @default null
+             */
+            postText: string | null;
+            /** Questions */
+            questions?: components["schemas"]["Question"][];
+            /** Src */
+            src: string;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            stimulusType: "video";
+            /**
+             * Submitlabel
+             * @default Continue
+             */
+            submitLabel: string;
+            /**
+             * Title
+             * @default null
+             */
+            title: string | null;
+        } & {
+            [key: string]: unknown;
         };
     };
     responses: never;

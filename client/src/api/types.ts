@@ -1,11 +1,9 @@
 /**
  * Types of the participant API (docs/participant-api.md).
  *
- * Everything the server describes in its OpenAPI document comes from the generated
- * `schema.ts` (`npm run gen:api` after the server's `client/openapi.json` changed).
- * The server leaves a trial's `spec` free-form (`{[key: string]: unknown}`); the
- * contract's keys of a spec and of its questions are described here as what the client
- * reads from that object.
+ * Every server type comes from the generated `schema.ts` (`npm run gen:api` after the
+ * server's `client/openapi.json` changed); nothing here restates a server type. A trial's
+ * `spec` is the union of the server's spec models, discriminated by `stimulusType`.
  */
 import type { components } from "./schema";
 
@@ -31,52 +29,64 @@ type GeneratedTrial = Schemas["TrialView"];
 type GeneratedState = Schemas["SessionState"];
 type GeneratedResult = Schemas["ResultSubmission"];
 
-// --- the contract's keys of the free-form `spec` ---
+// --- a spec as it is served ---
 
-export type QuestionType =
-  | "text"
-  | "textarea"
-  | "number"
-  | "slider"
-  | "dropdown"
-  | "single"
-  | "multiple"
-  | "likert"
-  | "likert-matrix";
+/** `K` unless it is an index signature's key (`string`, `number`). */
+export type Declared<K> = string extends K ? never : number extends K ? never : K;
+type NullableKeys<T> = keyof { [K in keyof T as Declared<K> extends never ? never : null extends T[K] ? K : never]: 0 };
 
-export interface QuestionItem {
-  id: string;
-  text: string;
-}
+/**
+ * A spec object as the server sends it: the server drops every `null` value of a spec
+ * (`model_dump(exclude_none=True)`, nested objects too), so a key whose type allows `null`
+ * is optional and never `null`. The generated types list those keys as required `T | null`
+ * (openapi-typescript's `defaultNonNullable` turns every key with a `default`, even
+ * `default: null`, into a required key). Keys of the experiment file the server does not
+ * know stay in the index signature (`unknown`). Once the OpenAPI document marks those keys
+ * optional and non-null, this is the identity.
+ */
+export type Served<T> = T extends readonly (infer E)[]
+  ? Served<E>[]
+  : T extends object
+    ? { [K in keyof T as K extends NullableKeys<T> ? K : never]?: Served<Exclude<T[K], null>> } & {
+        [K in keyof T as K extends NullableKeys<T> ? never : K]: Served<T[K]>;
+      }
+    : T;
 
-/** A question as it arrives (normalised by the server). */
-export interface Question {
-  id: string;
-  type: QuestionType | (string & {});
-  text: string;
-  required: boolean;
-  options?: string[] | null;
-  min?: number | null;
-  max?: number | null;
-  step?: number | null;
-  initial?: number | null;
-  minDescription?: string | null;
-  maxDescription?: string | null;
-  points?: number | null;
-  anchors?: string[] | null;
-  items?: QuestionItem[] | null;
-  placeholder?: string | null;
-}
+/** A trial's `spec`: one of the server's spec models (`TextDisplaySpec` … `RobotArmSpec`). */
+export type TrialSpec = Served<GeneratedTrial["spec"]>;
+export type StimulusType = TrialSpec["stimulusType"];
+/** The spec of one `stimulusType`. */
+export type SpecOf<K extends StimulusType> = Extract<TrialSpec, { stimulusType: K }>;
 
-/** A trial's `spec`: the common keys, and the stimulus' own keys (read with lib/spec.ts). */
-export type TrialSpec = GeneratedTrial["spec"] & {
-  stimulusType: string;
-  title?: string | null;
-  instructions?: string | null;
-  postText?: string | null;
-  continueWith?: "button" | "anyKey" | null;
-  continueLabel?: string | null;
-};
+export type TextDisplaySpec = Served<Schemas["TextDisplaySpec"]>;
+export type ConsentSpec = Served<Schemas["ConsentSpec"]>;
+export type ImageSpec = Served<Schemas["ImageSpec"]>;
+export type AudioSpec = Served<Schemas["AudioSpec"]>;
+export type VideoSpec = Served<Schemas["VideoSpec"]>;
+export type SurveySpec = Served<Schemas["SurveySpec"]>;
+export type PostExperimentQuestionnaireSpec = Served<Schemas["PostExperimentQuestionnaireSpec"]>;
+export type GridWorldSpec = Served<Schemas["GridWorldSpec"]>;
+export type GridWorldModesSpec = Served<Schemas["GridWorldModesSpec"]>;
+export type GridWorldSE2ModesSpec = Served<Schemas["GridWorldSE2ModesSpec"]>;
+export type ContinuousWorldSpec = Served<Schemas["ContinuousWorldSpec"]>;
+export type ContinuousWorldDynamicSpec = Served<Schemas["ContinuousWorldDynamicSpec"]>;
+export type RobotArmSpec = Served<Schemas["RobotArmSpec"]>;
+
+export type GridCell = Served<Schemas["GridCell"]>;
+export type GridObstacle = Served<Schemas["GridObstacle"]>;
+export type ContinuousAgent = Served<Schemas["ContinuousAgent"]>;
+export type RectObstacle = Served<Schemas["RectObstacle"]>;
+export type ArmLink = Served<Schemas["ArmLink"]>;
+export type ArmGoal = Served<Schemas["ArmGoal"]>;
+
+/** A question as it arrives (normalised by the server: `id`, `type`, `text`, `required` always set). */
+export type Question = Served<Schemas["Question"]>;
+export type QuestionType = Question["type"];
+/** A row of a `likert-matrix` question. */
+export type MatrixItem = Served<Schemas["MatrixItem"]>;
+
+/** The specs whose response is `{"answers": …}` from their `questions`. */
+export type QuestionsSpec = SpecOf<"image" | "audio" | "video" | "survey" | "post-experiment-questionnaire">;
 
 export type Trial = Omit<GeneratedTrial, "spec"> & { spec: TrialSpec };
 

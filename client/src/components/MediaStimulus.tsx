@@ -1,17 +1,13 @@
-import { useCallback, useMemo, useRef, useState } from "react";
+import { useCallback, useRef, useState } from "react";
+import type { AudioSpec, VideoSpec } from "../api/types";
 import { Content } from "./Content";
 import { Continuation } from "./Continuation";
 import { MissingAnswersNotice, QuestionList } from "../questions/QuestionList";
 import { useAnswerForm } from "../questions/useAnswerForm";
 import { playedSeconds } from "../lib/media";
-import { bool, continueLabel, continueMode, questionsOf, str } from "../lib/spec";
+import { continueLabel, passthroughText, questionsOf } from "../lib/spec";
 import { resolveMediaUrl } from "../lib/urls";
 import type { StimulusProps } from "../stimuli/types";
-
-interface MediaStimulusProps extends StimulusProps {
-  kind: "audio" | "video";
-  src: string;
-}
 
 /**
  * An HTML5 audio or video element with optional questions. With `mustComplete`
@@ -19,15 +15,17 @@ interface MediaStimulusProps extends StimulusProps {
  * cannot be loaded says so and lets the participant continue.
  * Response `{"answers": {…}, "media": {"ended": bool, "played_s": number}}`.
  */
-export function MediaStimulus({ kind, src, spec, filesBase, submit, busy, rejection }: MediaStimulusProps) {
-  const questions = useMemo(() => questionsOf(spec), [spec]);
+export function MediaStimulus({ spec, filesBase, submit, busy, rejection }: StimulusProps<AudioSpec | VideoSpec>) {
+  const kind = spec.stimulusType;
+  const questions = questionsOf(spec);
   const form = useAnswerForm(questions, rejection?.errors ?? null);
   const mediaRef = useRef<HTMLMediaElement | null>(null);
   const [ended, setEnded] = useState(false);
   const [failed, setFailed] = useState(false);
-  const mustComplete = bool(spec, "mustComplete", true);
-  const autoplay = bool(spec, "autoplay", false);
-  const url = resolveMediaUrl(src, filesBase);
+  const { mustComplete, autoplay } = spec;
+  const url = resolveMediaUrl(spec.src, filesBase);
+  // Not a key of the server's audio/video specs: an experiment file's own `caption` passes through.
+  const caption = passthroughText(spec, "caption");
   const blocked = mustComplete && !ended && !failed;
   const noun = kind === "video" ? "video" : "recording";
 
@@ -63,7 +61,7 @@ export function MediaStimulus({ kind, src, spec, filesBase, submit, busy, reject
       notice={<MissingAnswersNotice count={Object.keys(form.errors).length} />}
       continuation={
         <Continuation
-          mode={questions.length > 0 ? "button" : continueMode(spec)}
+          mode={questions.length > 0 ? "button" : spec.continueWith}
           label={continueLabel(spec)}
           disabled={busy || blocked}
           hint={blocked ? `Please ${kind === "video" ? "watch the video" : "listen to the recording"} to the end to continue.` : null}
@@ -87,7 +85,7 @@ export function MediaStimulus({ kind, src, spec, filesBase, submit, busy, reject
           Your browser cannot play this recording.
         </audio>
       )}
-      {str(spec, "caption") ? <p className="caption">{str(spec, "caption")}</p> : null}
+      {caption ? <p className="caption">{caption}</p> : null}
       <QuestionList questions={questions} form={form} disabled={busy} />
     </Content>
   );

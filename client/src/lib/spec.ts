@@ -1,39 +1,24 @@
-import type { Question, TrialSpec } from "../api/types";
+import type { Question, QuestionsSpec, TrialSpec } from "../api/types";
 
-/** Typed readers for a spec's keys, which arrive as "any key of the file". */
+/** A label of the spec, or `fallback` when the researcher left it blank. */
+export function labelOr(label: string | undefined, fallback: string): string {
+  return label !== undefined && label.trim() ? label : fallback;
+}
 
-export function str(spec: TrialSpec, key: string): string | null {
+/** The label of a spec's continue button (`continueLabel`, "Continue" when blank). */
+export function continueLabel(spec: TrialSpec, fallback = "Continue"): string {
+  return labelOr(spec.continueLabel, fallback);
+}
+
+const NO_QUESTIONS: readonly Question[] = [];
+
+/** The spec's questions (the server always sends the list; one empty array for all specs without). */
+export function questionsOf(spec: QuestionsSpec): readonly Question[] {
+  return spec.questions ?? NO_QUESTIONS;
+}
+
+/** A key of the experiment file that the server's spec model does not declare (passed through as is). */
+export function passthroughText(spec: TrialSpec, key: string): string | null {
   const v = spec[key];
   return typeof v === "string" ? v : null;
-}
-
-export function num(spec: TrialSpec, key: string): number | null {
-  const v = spec[key];
-  return typeof v === "number" && Number.isFinite(v) ? v : null;
-}
-
-export function bool(spec: TrialSpec, key: string, fallback: boolean): boolean {
-  const v = spec[key];
-  return typeof v === "boolean" ? v : fallback;
-}
-
-function isRecord(v: unknown): v is Record<string, unknown> {
-  return typeof v === "object" && v !== null && !Array.isArray(v);
-}
-
-/** The spec's `questions` (already normalised by the server); malformed entries are dropped. */
-export function questionsOf(spec: TrialSpec): Question[] {
-  const raw = spec["questions"];
-  if (!Array.isArray(raw)) return [];
-  return raw.filter(
-    (q): q is Question => isRecord(q) && typeof q["id"] === "string" && typeof q["type"] === "string",
-  ).map((q) => ({ ...q, text: typeof q.text === "string" ? q.text : "", required: q.required === true }));
-}
-
-export function continueLabel(spec: TrialSpec, fallback = "Continue"): string {
-  return spec.continueLabel && spec.continueLabel.trim() ? spec.continueLabel : fallback;
-}
-
-export function continueMode(spec: TrialSpec): "button" | "anyKey" {
-  return spec.continueWith === "anyKey" ? "anyKey" : "button";
 }

@@ -11,8 +11,9 @@ import {
   validateAnswers,
   validateQuestion,
 } from "./answers";
+import { makeQuestion } from "../test/specs";
 
-const q = (over: Partial<Question> & Pick<Question, "id" | "type">): Question => ({ text: over.id, required: true, ...over });
+const q = (keys: Pick<Question, "id" | "type"> & Partial<Question>): Question => makeQuestion({ text: keys.id, ...keys });
 
 describe("initial drafts", () => {
   it("starts a slider at initial, clamped to its bounds", () => {
@@ -69,7 +70,7 @@ describe("validation", () => {
     expect(validateQuestion(l, null)).toMatch(/choose/);
     expect(validateQuestion(l, 7)).toBeNull();
     expect(validateQuestion(l, 8)).toMatch(/scale/);
-    expect(validateQuestion({ ...l, points: null }, 6)).toMatch(/scale/); // 5 points by default
+    expect(validateQuestion({ ...l, points: undefined }, 6)).toMatch(/scale/); // 5 points without `points`
   });
 
   it("wants every row of a required matrix, any rows of an optional one", () => {

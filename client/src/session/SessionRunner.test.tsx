@@ -5,15 +5,16 @@ import { ApiError, NetworkError } from "../api/errors";
 import type { Question } from "../api/types";
 import { loadPending } from "../lib/storage";
 import { fakeApi, state, trial } from "../test/fakeApi";
+import { makeQuestion, makeSpec } from "../test/specs";
 import { SessionRunner } from "./SessionRunner";
 
 const questions: Question[] = [
-  { id: "name", type: "text", text: "Your name", required: false },
-  { id: "mood", type: "single", text: "Mood", required: true, options: ["good", "bad"] },
-  { id: "agree", type: "likert", text: "I like robots", required: true, points: 5, anchors: ["SD", "D", "N", "A", "SA"] },
+  makeQuestion({ id: "name", type: "text", text: "Your name", required: false }),
+  makeQuestion({ id: "mood", type: "single", text: "Mood", options: ["good", "bad"] }),
+  makeQuestion({ id: "agree", type: "likert", text: "I like robots", points: 5, anchors: ["SD", "D", "N", "A", "SA"] }),
 ];
-const surveyTrial = trial(0, { stimulusType: "survey", title: "About you", questions, submitLabel: "Send" });
-const textTrial = trial(1, { stimulusType: "text-display", text: "<p>Next</p>", continueLabel: "Onwards" });
+const surveyTrial = trial(0, makeSpec("survey", { title: "About you", questions, submitLabel: "Send" }));
+const textTrial = trial(1, makeSpec("text-display", { text: "<p>Next</p>", continueLabel: "Onwards" }));
 
 beforeEach(() => localStorage.clear());
 afterEach(cleanup);
@@ -99,7 +100,7 @@ describe("SessionRunner", () => {
   });
 
   it("posts {agreed:false} on decline and shows the completion message", async () => {
-    const consent = trial(0, { stimulusType: "consent", text: "<p>Consent?</p>", agreeLabel: "Yes", declineLabel: "No" });
+    const consent = trial(0, makeSpec("consent", { text: "<p>Consent?</p>", agreeLabel: "Yes", declineLabel: "No" }));
     const { api, calls } = fakeApi({
       get: async () => state(consent),
       post: async () => state(null, { status: "declined", completion: { code: null, redirect_url: null, message: "You declined." } }),
@@ -121,7 +122,7 @@ describe("SessionRunner", () => {
   });
 
   it("keeps the continue button of a media trial disabled until the media ended", async () => {
-    const video = trial(0, { stimulusType: "video", src: "media/robot.webm", questions: [] });
+    const video = trial(0, makeSpec("video", { src: "media/robot.webm" }));
     const { api, calls } = fakeApi({ get: async () => state(video), post: async () => state(textTrial) });
     render(<SessionRunner slug="demo" search="" api={api} />);
     const button = (await screen.findByTestId("continue")) as HTMLButtonElement;
@@ -136,7 +137,7 @@ describe("SessionRunner", () => {
   });
 
   it("lets the participant continue when a video fails to load", async () => {
-    const video = trial(0, { stimulusType: "video", videoLink: "missing.mp4" });
+    const video = trial(0, makeSpec("video", { src: "missing.mp4" }));
     const { api, calls } = fakeApi({ get: async () => state(video), post: async () => state(textTrial) });
     render(<SessionRunner slug="demo" search="" api={api} />);
     const button = (await screen.findByTestId("continue")) as HTMLButtonElement;
@@ -149,7 +150,7 @@ describe("SessionRunner", () => {
   });
 
   it("continues an anyKey trial on a key press", async () => {
-    const anyKey = trial(0, { stimulusType: "text-display", text: "Press", continueWith: "anyKey" });
+    const anyKey = trial(0, makeSpec("text-display", { text: "Press", continueWith: "anyKey" }));
     const { api, calls } = fakeApi({ get: async () => state(anyKey), post: async () => state(textTrial) });
     render(<SessionRunner slug="demo" search="" api={api} />);
     expect((await screen.findByTestId("continue")).textContent).toMatch(/Press any key/);
@@ -161,7 +162,7 @@ describe("SessionRunner", () => {
   });
 
   it("says plainly that an active trial cannot be simulated yet and skips it", async () => {
-    const active = trial(0, { stimulusType: "grid-world" }, { active: true });
+    const active = trial(0, makeSpec("grid-world", { width: 5, height: 5, goalLocationX: 4, goalLocationY: 4, humanAgent: { x: 0, y: 0 } }), { active: true });
     const { api, calls } = fakeApi({ get: async () => state(active), post: async () => state(textTrial) });
     render(<SessionRunner slug="demo" search="" api={api} />);
     expect((await screen.findByTestId("active-placeholder")).textContent).toMatch(/not available yet in this build/);
@@ -170,7 +171,7 @@ describe("SessionRunner", () => {
   });
 
   it("continues an image with durationMs by itself, resolving its src against files_base", async () => {
-    const image = trial(0, { stimulusType: "image", src: "media/robot.png", alt: "A robot", durationMs: 50 });
+    const image = trial(0, makeSpec("image", { src: "media/robot.png", alt: "A robot", durationMs: 50 }));
     const { api, calls } = fakeApi({ get: async () => state(image), post: async () => state(textTrial) });
     render(<SessionRunner slug="demo" search="" api={api} />);
     const img = await screen.findByTestId("stimulus-image");

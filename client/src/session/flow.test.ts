@@ -3,10 +3,11 @@ import { beforeEach, describe, expect, it } from "vitest";
 import { ApiError } from "../api/errors";
 import { loadCredentials, loadPending, pendingKey, savePending, credentialsKey } from "../lib/storage";
 import { fakeApi, state, trial } from "../test/fakeApi";
+import { makeSpec } from "../test/specs";
 import { startOrResume, stopFromError } from "./flow";
 
 const direct = <T,>(fn: () => Promise<T>) => fn();
-const survey = trial(1, { stimulusType: "survey", questions: [] });
+const survey = trial(1, makeSpec("survey", {}));
 
 beforeEach(() => localStorage.clear());
 

@@ -1,4 +1,4 @@
-import type { Trial } from "../api/types";
+import type { SpecOf, StimulusType, Trial, TrialSpec } from "../api/types";
 import { activeStimuli } from "./active";
 import { ActivePlaceholder } from "./active/ActivePlaceholder";
 import { AudioStimulus } from "./audio/AudioStimulus";
@@ -11,8 +11,11 @@ import type { StimulusComponent } from "./types";
 import { VideoStimulus } from "./video/VideoStimulus";
 import { UnknownStimulus } from "./UnknownStimulus";
 
+/** One component per `stimulusType` of the server, each typed with that type's spec. */
+export type Registry = { [K in StimulusType]: StimulusComponent<SpecOf<K>> };
+
 /** stimulusType → component. Adding a type: its folder under stimuli/, and one line here. */
-export const registry: Readonly<Record<string, StimulusComponent>> = {
+export const registry: Readonly<Registry> = {
   "text-display": TextDisplay,
   consent: Consent,
   image: ImageStimulus,
@@ -23,13 +26,22 @@ export const registry: Readonly<Record<string, StimulusComponent>> = {
   ...activeStimuli,
 };
 
+export function isStimulusType(type: string): type is StimulusType {
+  return Object.prototype.hasOwnProperty.call(registry, type);
+}
+
+/** The component of `type`, typed to take that type's spec. */
+function lookup<K extends StimulusType>(type: K): StimulusComponent<SpecOf<K>> {
+  return registry[type];
+}
+
 export function stimulusTypeOf(trial: Trial): string {
   return trial.spec.stimulusType || trial.trial_type;
 }
 
-export function componentFor(trial: Trial): StimulusComponent {
-  const type = stimulusTypeOf(trial);
-  const known = Object.prototype.hasOwnProperty.call(registry, type) ? registry[type] : undefined;
-  if (known) return known;
+export function componentFor(trial: Trial): StimulusComponent<TrialSpec> {
+  // A server newer than this build may send a type it does not know yet.
+  const type: string = trial.spec.stimulusType;
+  if (isStimulusType(type)) return lookup(type);
   return trial.active ? ActivePlaceholder : UnknownStimulus;
 }

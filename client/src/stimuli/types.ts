@@ -1,10 +1,10 @@
 import type { ComponentType } from "react";
 import type { ErrorItem, JsonValue, Trial, TrialSpec } from "../api/types";
 
-/** What every stimulus component gets from the trial host. */
-export interface StimulusProps {
+/** What every stimulus component gets from the trial host; `spec` is `trial.spec`, narrowed to the component's types. */
+export interface StimulusProps<S extends TrialSpec = TrialSpec> {
   trial: Trial;
-  spec: TrialSpec;
+  spec: S;
   /** The experiment's folder (`/files/<slug>/`): relative media resolve against it. */
   filesBase: string;
   /** Sends the trial's response; ignored while a result is already being sent. */
@@ -15,4 +15,4 @@ export interface StimulusProps {
   rejection: { message: string; errors: ErrorItem[] } | null;
 }
 
-export type StimulusComponent = ComponentType<StimulusProps>;
+export type StimulusComponent<S extends TrialSpec = TrialSpec> = ComponentType<StimulusProps<S>>;

@@ -1,3 +1,4 @@
+import type { SpecOf } from "../../api/types";
 import type { StimulusComponent } from "../types";
 import { ActivePlaceholder } from "./ActivePlaceholder";
 
@@ -11,8 +12,10 @@ export const ACTIVE_TYPES = [
   "robot-arm",
 ] as const;
 
+export type ActiveType = (typeof ACTIVE_TYPES)[number];
+
 /** Until the live renderer lands, every active type renders the placeholder. */
-export const activeStimuli: Record<(typeof ACTIVE_TYPES)[number], StimulusComponent> = {
+export const activeStimuli: { [K in ActiveType]: StimulusComponent<SpecOf<K>> } = {
   "grid-world": ActivePlaceholder,
   "grid-world-modes": ActivePlaceholder,
   "grid-world-se2-modes": ActivePlaceholder,

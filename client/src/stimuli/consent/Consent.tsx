@@ -1,15 +1,16 @@
+import type { ConsentSpec } from "../../api/types";
 import { Content } from "../../components/Content";
 import { SafeHtml } from "../../components/SafeHtml";
-import { str } from "../../lib/spec";
+import { labelOr } from "../../lib/spec";
 import type { StimulusProps } from "../types";
 
 /**
  * `consent`: the consent text with agree / decline. Response `{"agreed": bool}`;
  * declining ends the session and the server's completion message is shown.
  */
-export function Consent({ spec, filesBase, submit, busy }: StimulusProps) {
-  const agree = str(spec, "agreeLabel") || "I agree";
-  const decline = str(spec, "declineLabel") || "I do not agree";
+export function Consent({ spec, filesBase, submit, busy }: StimulusProps<ConsentSpec>) {
+  const agree = labelOr(spec.agreeLabel, "I agree");
+  const decline = labelOr(spec.declineLabel, "I do not agree");
   return (
     <Content
       spec={spec}
@@ -25,7 +26,7 @@ export function Consent({ spec, filesBase, submit, busy }: StimulusProps) {
         </div>
       }
     >
-      <SafeHtml html={str(spec, "text") ?? ""} filesBase={filesBase} className="consent-text" testId="consent-text" />
+      <SafeHtml html={spec.text} filesBase={filesBase} className="consent-text" testId="consent-text" />
     </Content>
   );
 }

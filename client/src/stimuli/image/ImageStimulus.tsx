@@ -1,9 +1,10 @@
-import { useEffect, useMemo, useState } from "react";
+import { useEffect, useState } from "react";
+import type { ImageSpec } from "../../api/types";
 import { Content } from "../../components/Content";
 import { Continuation } from "../../components/Continuation";
 import { MissingAnswersNotice, QuestionList } from "../../questions/QuestionList";
 import { useAnswerForm } from "../../questions/useAnswerForm";
-import { continueLabel, continueMode, num, questionsOf, str } from "../../lib/spec";
+import { continueLabel, questionsOf } from "../../lib/spec";
 import { resolveMediaUrl } from "../../lib/urls";
 import type { StimulusProps } from "../types";
 
@@ -12,13 +13,12 @@ import type { StimulusProps } from "../types";
  * shown for that long: without questions the trial then continues by itself, with
  * questions the picture is hidden and the questions stay. Response `{"answers": {…}}`.
  */
-export function ImageStimulus({ spec, filesBase, submit, busy, rejection }: StimulusProps) {
-  const questions = useMemo(() => questionsOf(spec), [spec]);
+export function ImageStimulus({ spec, filesBase, submit, busy, rejection }: StimulusProps<ImageSpec>) {
+  const questions = questionsOf(spec);
   const form = useAnswerForm(questions, rejection?.errors ?? null);
-  const src = resolveMediaUrl(str(spec, "src") ?? "", filesBase);
-  const caption = str(spec, "caption");
-  const durationMs = num(spec, "durationMs");
-  const timed = durationMs !== null && durationMs > 0;
+  const src = resolveMediaUrl(spec.src, filesBase);
+  const { caption, durationMs } = spec;
+  const timed = durationMs !== undefined && durationMs > 0;
   const [expired, setExpired] = useState(false);
   const [failed, setFailed] = useState(false);
 
@@ -44,7 +44,7 @@ export function ImageStimulus({ spec, filesBase, submit, busy, rejection }: Stim
       filesBase={filesBase}
       notice={<MissingAnswersNotice count={Object.keys(form.errors).length} />}
       continuation={
-        autoContinue ? null : <Continuation mode={continueMode(spec)} label={continueLabel(spec)} disabled={busy} onContinue={onContinue} />
+        autoContinue ? null : <Continuation mode={spec.continueWith} label={continueLabel(spec)} disabled={busy} onContinue={onContinue} />
       }
     >
       {timed && expired ? null : (
@@ -54,7 +54,7 @@ export function ImageStimulus({ spec, filesBase, submit, busy, rejection }: Stim
               The picture could not be loaded.
             </p>
           ) : (
-            <img className="stimulus-image" src={src} alt={str(spec, "alt") ?? ""} onError={() => setFailed(true)} data-testid="stimulus-image" />
+            <img className="stimulus-image" src={src} alt={spec.alt} onError={() => setFailed(true)} data-testid="stimulus-image" />
           )}
           {caption ? <figcaption>{caption}</figcaption> : null}
         </figure>

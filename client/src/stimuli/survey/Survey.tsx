@@ -1,16 +1,16 @@
-import { useMemo } from "react";
+import type { PostExperimentQuestionnaireSpec, SurveySpec } from "../../api/types";
 import { Content } from "../../components/Content";
 import { Continuation } from "../../components/Continuation";
 import { MissingAnswersNotice, QuestionList } from "../../questions/QuestionList";
 import { useAnswerForm } from "../../questions/useAnswerForm";
-import { continueMode, questionsOf, str } from "../../lib/spec";
+import { labelOr, questionsOf } from "../../lib/spec";
 import type { StimulusProps } from "../types";
 
 /** `survey`: questions and a submit button (`submitLabel`). Response `{"answers": {…}}`. */
-export function Survey({ spec, filesBase, submit, busy, rejection }: StimulusProps) {
-  const questions = useMemo(() => questionsOf(spec), [spec]);
+export function Survey({ spec, filesBase, submit, busy, rejection }: StimulusProps<SurveySpec | PostExperimentQuestionnaireSpec>) {
+  const questions = questionsOf(spec);
   const form = useAnswerForm(questions, rejection?.errors ?? null);
-  const label = str(spec, "submitLabel") || spec.continueLabel || "Submit";
+  const label = labelOr(spec.submitLabel, labelOr(spec.continueLabel, "Submit"));
 
   const onContinue = () => {
     const answers = form.collect();
@@ -22,7 +22,7 @@ export function Survey({ spec, filesBase, submit, busy, rejection }: StimulusPro
       spec={spec}
       filesBase={filesBase}
       notice={<MissingAnswersNotice count={Object.keys(form.errors).length} />}
-      continuation={<Continuation mode={questions.length > 0 ? "button" : continueMode(spec)} label={label} disabled={busy} onContinue={onContinue} />}
+      continuation={<Continuation mode={questions.length > 0 ? "button" : spec.continueWith} label={label} disabled={busy} onContinue={onContinue} />}
     >
       <QuestionList questions={questions} form={form} disabled={busy} />
     </Content>
