@@ -106,13 +106,25 @@ def _publish_spec_schemas(app: FastAPI) -> None:
 
 
 def _omit_null_defaults(schema: dict[str, Any]) -> dict[str, Any]:
-    # Specs are served with None values left out, so a key whose default is None is optional.
-    properties = schema.get("properties", {})
-    schema["required"] = [
-        key
-        for key in schema.get("required", [])
-        if not ("default" in properties.get(key, {}) and properties[key]["default"] is None)
-    ]
+    """Describe a spec as served: None values left out, every other key always present.
+
+    A key whose default is None becomes optional and non-null; every other key is required
+    (it has a value or a default that is sent).
+    """
+    properties: dict[str, Any] = schema.get("properties", {})
+    required = []
+    for key, prop in properties.items():
+        if "default" in prop and prop["default"] is None:
+            del prop["default"]
+            branches = [b for b in prop.get("anyOf", []) if b != {"type": "null"}]
+            if "anyOf" in prop and len(branches) == 1:
+                del prop["anyOf"]
+                prop.update(branches[0])
+            elif "anyOf" in prop:
+                prop["anyOf"] = branches
+        else:
+            required.append(key)
+    schema["required"] = required
     return schema
 
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Any, Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from stimuli.specs.base import SpecModel, TrialSpec
 
@@ -185,7 +185,12 @@ class ArmGoal(SpecModel):
     x: float
     y: float
     theta: float = 0.0
-    unit: Literal["percent", "pixels", "pixel", "px"] = "percent"
+    unit: Literal["percent", "pixels"] = "percent"
+
+    @field_validator("unit", mode="before")
+    @classmethod
+    def _unit_spellings(cls, value: Any) -> Any:
+        return "pixels" if value in ("pixel", "px") else value
 
 
 class RobotArmSpec(TrialSpec):

@@ -40,8 +40,6 @@ class ConsentSpec(TrialSpec):
 class QuestionsTrialSpec(TrialSpec, WithQuestions):
     """A trial whose response is ``{"answers": {question_id: value}}``."""
 
-    submitLabel: str = "Continue"
-
     def validate_response(self, response: Any) -> list[tuple[str, str]]:
         return check_answers(self.questions, response)
 
@@ -60,6 +58,7 @@ class MediaSpec(QuestionsTrialSpec):
     """Shared by audio and video: the participant may continue once the media ended."""
 
     src: str = Field(validation_alias=AliasChoices("src", "videoLink", "videoUrl", "audioLink"))
+    caption: str | None = None
     mustComplete: bool = True
     autoplay: bool = False
 

@@ -283,7 +283,7 @@ export interface components {
              * @default percent
              * @enum {string}
              */
-            unit: "percent" | "pixels" | "pixel" | "px";
+            unit: "percent" | "pixels";
             /** X */
             x: number;
             /** Y */
@@ -301,11 +301,8 @@ export interface components {
              * @default gray
              */
             color: string;
-            /**
-             * Length
-             * @default null
-             */
-            length: number | null;
+            /** Length */
+            length?: number;
         } & {
             [key: string]: unknown;
         };
@@ -322,9 +319,10 @@ export interface components {
             /**
              * Blockname
              * @description Set by RemoteHRI's server; ignored.
-             * @default null
              */
-            blockName: string | null;
+            blockName?: string;
+            /** Caption */
+            caption?: string;
             /**
              * Continuelabel
              * @default Continue
@@ -336,23 +334,17 @@ export interface components {
              * @enum {string}
              */
             continueWith: "button" | "anyKey";
-            /**
-             * Instructions
-             * @default null
-             */
-            instructions: string | null;
+            /** Instructions */
+            instructions?: string;
             /**
              * Mustcomplete
              * @default true
              */
             mustComplete: boolean;
-            /**
-             * Posttext
-             * @default null
-             */
-            postText: string | null;
+            /** Posttext */
+            postText?: string;
             /** Questions */
-            questions?: components["schemas"]["Question"][];
+            questions: components["schemas"]["Question"][];
             /** Src */
             src: string;
             /**
@@ -360,16 +352,8 @@ export interface components {
              * @enum {string}
              */
             stimulusType: "audio";
-            /**
-             * Submitlabel
-             * @default Continue
-             */
-            submitLabel: string;
-            /**
-             * Title
-             * @default null
-             */
-            title: string | null;
+            /** Title */
+            title?: string;
         } & {
             [key: string]: unknown;
         };
@@ -395,9 +379,8 @@ export interface components {
             /**
              * Blockname
              * @description Set by RemoteHRI's server; ignored.
-             * @default null
              */
-            blockName: string | null;
+            blockName?: string;
             /**
              * Continuelabel
              * @default Continue
@@ -419,16 +402,10 @@ export interface components {
              * @default You declined to take part. Thank you for your time; you may close this page.
              */
             declineMessage: string;
-            /**
-             * Instructions
-             * @default null
-             */
-            instructions: string | null;
-            /**
-             * Posttext
-             * @default null
-             */
-            postText: string | null;
+            /** Instructions */
+            instructions?: string;
+            /** Posttext */
+            postText?: string;
             /**
              * @description discriminator enum property added by openapi-typescript
              * @enum {string}
@@ -436,11 +413,8 @@ export interface components {
             stimulusType: "consent";
             /** Text */
             text: string;
-            /**
-             * Title
-             * @default null
-             */
-            title: string | null;
+            /** Title */
+            title?: string;
         } & {
             [key: string]: unknown;
         };
@@ -454,51 +428,27 @@ export interface components {
              * @default 0
              */
             angle: number;
-            /**
-             * Angularacceleration
-             * @default null
-             */
-            angularAcceleration: number | null;
-            /**
-             * Angularvelocity
-             * @default null
-             */
-            angularVelocity: number | null;
+            /** Angularacceleration */
+            angularAcceleration?: number;
+            /** Angularvelocity */
+            angularVelocity?: number;
             /**
              * Height
              * @default 50
              */
             height: number;
-            /**
-             * Linearacceleration
-             * @default null
-             */
-            linearAcceleration: number | null;
-            /**
-             * Linearmu
-             * @default null
-             */
-            linearMu: number | null;
-            /**
-             * Maxangularvelocity
-             * @default null
-             */
-            maxAngularVelocity: number | null;
-            /**
-             * Maxlinearvelocity
-             * @default null
-             */
-            maxLinearVelocity: number | null;
-            /**
-             * Rotationmu
-             * @default null
-             */
-            rotationMu: number | null;
-            /**
-             * Velocity
-             * @default null
-             */
-            velocity: number | null;
+            /** Linearacceleration */
+            linearAcceleration?: number;
+            /** Linearmu */
+            linearMu?: number;
+            /** Maxangularvelocity */
+            maxAngularVelocity?: number;
+            /** Maxlinearvelocity */
+            maxLinearVelocity?: number;
+            /** Rotationmu */
+            rotationMu?: number;
+            /** Velocity */
+            velocity?: number;
             /**
              * Width
              * @default 50
@@ -516,14 +466,12 @@ export interface components {
          * @description ``continuous-world-dynamic``: accelerations, friction (``linearMu``, ``rotationMu``), limits.
          */
         ContinuousWorldDynamicSpec: {
-            /** @default null */
-            autonomousAgent: components["schemas"]["ContinuousAgent"] | null;
+            autonomousAgent?: components["schemas"]["ContinuousAgent"];
             /**
              * Blockname
              * @description Set by RemoteHRI's server; ignored.
-             * @default null
              */
-            blockName: string | null;
+            blockName?: string;
             /**
              * Continuelabel
              * @default Continue
@@ -545,11 +493,8 @@ export interface components {
              * @default 100
              */
             goalHeight: number;
-            /**
-             * Goallocationangle
-             * @default null
-             */
-            goalLocationAngle: number | null;
+            /** Goallocationangle */
+            goalLocationAngle?: number;
             /** Goallocationx */
             goalLocationX: number;
             /** Goallocationy */
@@ -564,30 +509,20 @@ export interface components {
              * @default 3
              */
             gridApproximation: number;
-            /** @default null */
-            humanAgent: components["schemas"]["ContinuousAgent"] | null;
-            /**
-             * Instructions
-             * @default null
-             */
-            instructions: string | null;
+            humanAgent?: components["schemas"]["ContinuousAgent"];
+            /** Instructions */
+            instructions?: string;
             /** Obstacles */
-            obstacles?: components["schemas"]["RectObstacle"][];
-            /**
-             * Posttext
-             * @default null
-             */
-            postText: string | null;
+            obstacles: components["schemas"]["RectObstacle"][];
+            /** Posttext */
+            postText?: string;
             /**
              * @description discriminator enum property added by openapi-typescript
              * @enum {string}
              */
             stimulusType: "continuous-world-dynamic";
-            /**
-             * Title
-             * @default null
-             */
-            title: string | null;
+            /** Title */
+            title?: string;
             /** Worldheight */
             worldHeight: number;
             /** Worldwidth */
@@ -600,14 +535,12 @@ export interface components {
          * @description ``continuous-world``: kinematic differential drive among rectangular obstacles.
          */
         ContinuousWorldSpec: {
-            /** @default null */
-            autonomousAgent: components["schemas"]["ContinuousAgent"] | null;
+            autonomousAgent?: components["schemas"]["ContinuousAgent"];
             /**
              * Blockname
              * @description Set by RemoteHRI's server; ignored.
-             * @default null
              */
-            blockName: string | null;
+            blockName?: string;
             /**
              * Continuelabel
              * @default Continue
@@ -629,11 +562,8 @@ export interface components {
              * @default 100
              */
             goalHeight: number;
-            /**
-             * Goallocationangle
-             * @default null
-             */
-            goalLocationAngle: number | null;
+            /** Goallocationangle */
+            goalLocationAngle?: number;
             /** Goallocationx */
             goalLocationX: number;
             /** Goallocationy */
@@ -648,30 +578,20 @@ export interface components {
              * @default 3
              */
             gridApproximation: number;
-            /** @default null */
-            humanAgent: components["schemas"]["ContinuousAgent"] | null;
-            /**
-             * Instructions
-             * @default null
-             */
-            instructions: string | null;
+            humanAgent?: components["schemas"]["ContinuousAgent"];
+            /** Instructions */
+            instructions?: string;
             /** Obstacles */
-            obstacles?: components["schemas"]["RectObstacle"][];
-            /**
-             * Posttext
-             * @default null
-             */
-            postText: string | null;
+            obstacles: components["schemas"]["RectObstacle"][];
+            /** Posttext */
+            postText?: string;
             /**
              * @description discriminator enum property added by openapi-typescript
              * @enum {string}
              */
             stimulusType: "continuous-world";
-            /**
-             * Title
-             * @default null
-             */
-            title: string | null;
+            /** Title */
+            title?: string;
             /** Worldheight */
             worldHeight: number;
             /** Worldwidth */
@@ -737,11 +657,8 @@ export interface components {
          * @description An agent's cell; ``angle`` (degrees) only matters in the SE(2) grid world.
          */
         GridCell: {
-            /**
-             * Angle
-             * @default null
-             */
-            angle: number | null;
+            /** Angle */
+            angle?: number;
             /** X */
             x: number;
             /** Y */
@@ -776,14 +693,12 @@ export interface components {
          * @description ``grid-world-modes``: movement restricted to the current control mode (``numModes`` modes).
          */
         GridWorldModesSpec: {
-            /** @default null */
-            autonomousAgent: components["schemas"]["GridCell"] | null;
+            autonomousAgent?: components["schemas"]["GridCell"];
             /**
              * Blockname
              * @description Set by RemoteHRI's server; ignored.
-             * @default null
              */
-            blockName: string | null;
+            blockName?: string;
             /**
              * Continuelabel
              * @default Continue
@@ -806,25 +721,18 @@ export interface components {
             goalLocationY: number;
             /** Height */
             height: number;
-            /** @default null */
-            humanAgent: components["schemas"]["GridCell"] | null;
-            /**
-             * Instructions
-             * @default null
-             */
-            instructions: string | null;
+            humanAgent?: components["schemas"]["GridCell"];
+            /** Instructions */
+            instructions?: string;
             /**
              * Nummodes
              * @default 2
              */
             numModes: number;
             /** Obstacles */
-            obstacles?: components["schemas"]["GridObstacle"][];
-            /**
-             * Posttext
-             * @default null
-             */
-            postText: string | null;
+            obstacles: components["schemas"]["GridObstacle"][];
+            /** Posttext */
+            postText?: string;
             /**
              * @description discriminator enum property added by openapi-typescript
              * @enum {string}
@@ -833,14 +741,10 @@ export interface components {
             /**
              * Ticktime
              * @description ms between obstacle moves
-             * @default null
              */
-            tickTime: number | null;
-            /**
-             * Title
-             * @default null
-             */
-            title: string | null;
+            tickTime?: number;
+            /** Title */
+            title?: string;
             /**
              * Visualizegridlines
              * @default true
@@ -856,14 +760,12 @@ export interface components {
          * @description ``grid-world-se2-modes``: grid position plus heading; the goal has an angle too.
          */
         GridWorldSE2ModesSpec: {
-            /** @default null */
-            autonomousAgent: components["schemas"]["GridCell"] | null;
+            autonomousAgent?: components["schemas"]["GridCell"];
             /**
              * Blockname
              * @description Set by RemoteHRI's server; ignored.
-             * @default null
              */
-            blockName: string | null;
+            blockName?: string;
             /**
              * Continuelabel
              * @default Continue
@@ -891,25 +793,18 @@ export interface components {
             goalLocationY: number;
             /** Height */
             height: number;
-            /** @default null */
-            humanAgent: components["schemas"]["GridCell"] | null;
-            /**
-             * Instructions
-             * @default null
-             */
-            instructions: string | null;
+            humanAgent?: components["schemas"]["GridCell"];
+            /** Instructions */
+            instructions?: string;
             /**
              * Nummodes
              * @default 3
              */
             numModes: number;
             /** Obstacles */
-            obstacles?: components["schemas"]["GridObstacle"][];
-            /**
-             * Posttext
-             * @default null
-             */
-            postText: string | null;
+            obstacles: components["schemas"]["GridObstacle"][];
+            /** Posttext */
+            postText?: string;
             /**
              * @description discriminator enum property added by openapi-typescript
              * @enum {string}
@@ -918,14 +813,10 @@ export interface components {
             /**
              * Ticktime
              * @description ms between obstacle moves
-             * @default null
              */
-            tickTime: number | null;
-            /**
-             * Title
-             * @default null
-             */
-            title: string | null;
+            tickTime?: number;
+            /** Title */
+            title?: string;
             /**
              * Visualizegridlines
              * @default true
@@ -941,14 +832,12 @@ export interface components {
          * @description ``grid-world``: RemoteHRI's discrete grid with a human agent and optional autonomous agent.
          */
         GridWorldSpec: {
-            /** @default null */
-            autonomousAgent: components["schemas"]["GridCell"] | null;
+            autonomousAgent?: components["schemas"]["GridCell"];
             /**
              * Blockname
              * @description Set by RemoteHRI's server; ignored.
-             * @default null
              */
-            blockName: string | null;
+            blockName?: string;
             /**
              * Continuelabel
              * @default Continue
@@ -966,20 +855,13 @@ export interface components {
             goalLocationY: number;
             /** Height */
             height: number;
-            /** @default null */
-            humanAgent: components["schemas"]["GridCell"] | null;
-            /**
-             * Instructions
-             * @default null
-             */
-            instructions: string | null;
+            humanAgent?: components["schemas"]["GridCell"];
+            /** Instructions */
+            instructions?: string;
             /** Obstacles */
-            obstacles?: components["schemas"]["GridObstacle"][];
-            /**
-             * Posttext
-             * @default null
-             */
-            postText: string | null;
+            obstacles: components["schemas"]["GridObstacle"][];
+            /** Posttext */
+            postText?: string;
             /**
              * @description discriminator enum property added by openapi-typescript
              * @enum {string}
@@ -988,14 +870,10 @@ export interface components {
             /**
              * Ticktime
              * @description ms between obstacle moves
-             * @default null
              */
-            tickTime: number | null;
-            /**
-             * Title
-             * @default null
-             */
-            title: string | null;
+            tickTime?: number;
+            /** Title */
+            title?: string;
             /**
              * Visualizegridlines
              * @default true
@@ -1024,14 +902,10 @@ export interface components {
             /**
              * Blockname
              * @description Set by RemoteHRI's server; ignored.
-             * @default null
              */
-            blockName: string | null;
-            /**
-             * Caption
-             * @default null
-             */
-            caption: string | null;
+            blockName?: string;
+            /** Caption */
+            caption?: string;
             /**
              * Continuelabel
              * @default Continue
@@ -1043,23 +917,14 @@ export interface components {
              * @enum {string}
              */
             continueWith: "button" | "anyKey";
-            /**
-             * Durationms
-             * @default null
-             */
-            durationMs: number | null;
-            /**
-             * Instructions
-             * @default null
-             */
-            instructions: string | null;
-            /**
-             * Posttext
-             * @default null
-             */
-            postText: string | null;
+            /** Durationms */
+            durationMs?: number;
+            /** Instructions */
+            instructions?: string;
+            /** Posttext */
+            postText?: string;
             /** Questions */
-            questions?: components["schemas"]["Question"][];
+            questions: components["schemas"]["Question"][];
             /** Src */
             src: string;
             /**
@@ -1067,16 +932,8 @@ export interface components {
              * @enum {string}
              */
             stimulusType: "image";
-            /**
-             * Submitlabel
-             * @default Continue
-             */
-            submitLabel: string;
-            /**
-             * Title
-             * @default null
-             */
-            title: string | null;
+            /** Title */
+            title?: string;
         } & {
             [key: string]: unknown;
         };
@@ -1100,9 +957,8 @@ export interface components {
             /**
              * Blockname
              * @description Set by RemoteHRI's server; ignored.
-             * @default null
              */
-            blockName: string | null;
+            blockName?: string;
             /**
              * Continuelabel
              * @default Continue
@@ -1114,18 +970,12 @@ export interface components {
              * @enum {string}
              */
             continueWith: "button" | "anyKey";
-            /**
-             * Instructions
-             * @default null
-             */
-            instructions: string | null;
-            /**
-             * Posttext
-             * @default null
-             */
-            postText: string | null;
+            /** Instructions */
+            instructions?: string;
+            /** Posttext */
+            postText?: string;
             /** Questions */
-            questions?: components["schemas"]["Question"][];
+            questions: components["schemas"]["Question"][];
             /**
              * @description discriminator enum property added by openapi-typescript
              * @enum {string}
@@ -1136,11 +986,8 @@ export interface components {
              * @default Submit
              */
             submitLabel: string;
-            /**
-             * Title
-             * @default null
-             */
-            title: string | null;
+            /** Title */
+            title?: string;
         } & {
             [key: string]: unknown;
         };
@@ -1156,71 +1003,41 @@ export interface components {
          * @description One survey question (normalised: every question has an ``id`` and a modern ``type``).
          */
         Question: {
-            /**
-             * Anchors
-             * @default null
-             */
-            anchors: string[] | null;
+            /** Anchors */
+            anchors?: string[];
             /**
              * Id
              * @default
              */
             id: string;
-            /**
-             * Initial
-             * @default null
-             */
-            initial: number | null;
-            /**
-             * Items
-             * @default null
-             */
-            items: components["schemas"]["MatrixItem"][] | null;
-            /**
-             * Max
-             * @default null
-             */
-            max: number | null;
-            /**
-             * Maxdescription
-             * @default null
-             */
-            maxDescription: string | null;
-            /**
-             * Min
-             * @default null
-             */
-            min: number | null;
-            /**
-             * Mindescription
-             * @default null
-             */
-            minDescription: string | null;
-            /**
-             * Options
-             * @default null
-             */
-            options: string[] | null;
-            /**
-             * Placeholder
-             * @default null
-             */
-            placeholder: string | null;
+            /** Initial */
+            initial?: number;
+            /** Items */
+            items?: components["schemas"]["MatrixItem"][];
+            /** Max */
+            max?: number;
+            /** Maxdescription */
+            maxDescription?: string;
+            /** Min */
+            min?: number;
+            /** Mindescription */
+            minDescription?: string;
+            /** Options */
+            options?: string[];
+            /** Placeholder */
+            placeholder?: string;
             /**
              * Points
-             * @default null
+             * @enum {integer}
              */
-            points: (5 | 7) | null;
+            points?: 5 | 7;
             /**
              * Required
              * @default true
              */
             required: boolean;
-            /**
-             * Step
-             * @default null
-             */
-            step: number | null;
+            /** Step */
+            step?: number;
             /**
              * Text
              * @default
@@ -1274,9 +1091,8 @@ export interface components {
             /**
              * Blockname
              * @description Set by RemoteHRI's server; ignored.
-             * @default null
              */
-            blockName: string | null;
+            blockName?: string;
             /**
              * Constraintsvisible
              * @default false
@@ -1304,11 +1120,8 @@ export interface components {
              * @default 5
              */
             handVelocity: number;
-            /**
-             * Instructions
-             * @default null
-             */
-            instructions: string | null;
+            /** Instructions */
+            instructions?: string;
             /**
              * Jointangularvelocity
              * @default 0.03
@@ -1331,11 +1144,8 @@ export interface components {
             linkWidth: number;
             /** Links */
             links: components["schemas"]["ArmLink"][];
-            /**
-             * Posttext
-             * @default null
-             */
-            postText: string | null;
+            /** Posttext */
+            postText?: string;
             /**
              * Robota
              * @default 75
@@ -1346,11 +1156,8 @@ export interface components {
              * @enum {string}
              */
             stimulusType: "robot-arm";
-            /**
-             * Title
-             * @default null
-             */
-            title: string | null;
+            /** Title */
+            title?: string;
             /**
              * Wallwidth
              * @default 50
@@ -1413,9 +1220,8 @@ export interface components {
             /**
              * Blockname
              * @description Set by RemoteHRI's server; ignored.
-             * @default null
              */
-            blockName: string | null;
+            blockName?: string;
             /**
              * Continuelabel
              * @default Continue
@@ -1427,18 +1233,12 @@ export interface components {
              * @enum {string}
              */
             continueWith: "button" | "anyKey";
-            /**
-             * Instructions
-             * @default null
-             */
-            instructions: string | null;
-            /**
-             * Posttext
-             * @default null
-             */
-            postText: string | null;
+            /** Instructions */
+            instructions?: string;
+            /** Posttext */
+            postText?: string;
             /** Questions */
-            questions?: components["schemas"]["Question"][];
+            questions: components["schemas"]["Question"][];
             /**
              * @description discriminator enum property added by openapi-typescript
              * @enum {string}
@@ -1449,11 +1249,8 @@ export interface components {
              * @default Submit
              */
             submitLabel: string;
-            /**
-             * Title
-             * @default null
-             */
-            title: string | null;
+            /** Title */
+            title?: string;
         } & {
             [key: string]: unknown;
         };
@@ -1465,9 +1262,8 @@ export interface components {
             /**
              * Blockname
              * @description Set by RemoteHRI's server; ignored.
-             * @default null
              */
-            blockName: string | null;
+            blockName?: string;
             /**
              * Continuelabel
              * @default Continue
@@ -1479,16 +1275,10 @@ export interface components {
              * @enum {string}
              */
             continueWith: "button" | "anyKey";
-            /**
-             * Instructions
-             * @default null
-             */
-            instructions: string | null;
-            /**
-             * Posttext
-             * @default null
-             */
-            postText: string | null;
+            /** Instructions */
+            instructions?: string;
+            /** Posttext */
+            postText?: string;
             /**
              * @description discriminator enum property added by openapi-typescript
              * @enum {string}
@@ -1499,11 +1289,8 @@ export interface components {
              * @default
              */
             text: string;
-            /**
-             * Title
-             * @default null
-             */
-            title: string | null;
+            /** Title */
+            title?: string;
         } & {
             [key: string]: unknown;
         };
@@ -1553,9 +1340,10 @@ export interface components {
             /**
              * Blockname
              * @description Set by RemoteHRI's server; ignored.
-             * @default null
              */
-            blockName: string | null;
+            blockName?: string;
+            /** Caption */
+            caption?: string;
             /**
              * Continuelabel
              * @default Continue
@@ -1567,23 +1355,17 @@ export interface components {
              * @enum {string}
              */
             continueWith: "button" | "anyKey";
-            /**
-             * Instructions
-             * @default null
-             */
-            instructions: string | null;
+            /** Instructions */
+            instructions?: string;
             /**
              * Mustcomplete
              * @default true
              */
             mustComplete: boolean;
-            /**
-             * Posttext
-             * @default null
-             */
-            postText: string | null;
+            /** Posttext */
+            postText?: string;
             /** Questions */
-            questions?: components["schemas"]["Question"][];
+            questions: components["schemas"]["Question"][];
             /** Src */
             src: string;
             /**
@@ -1591,16 +1373,8 @@ export interface components {
              * @enum {string}
              */
             stimulusType: "video";
-            /**
-             * Submitlabel
-             * @default Continue
-             */
-            submitLabel: string;
-            /**
-             * Title
-             * @default null
-             */
-            title: string | null;
+            /** Title */
+            title?: string;
         } & {
             [key: string]: unknown;
         };

@@ -13,7 +13,7 @@ type Without<S, D> = { [K in keyof S as K extends D ? never : K]: S[K] };
 
 const PASSIVE = { continueWith: "button", continueLabel: "Continue" } as const;
 const ACTIVE = { continueWith: "anyKey", continueLabel: "Continue" } as const;
-const QUESTIONS = { ...PASSIVE, submitLabel: "Continue", questions: [] };
+const QUESTIONS = { ...PASSIVE, questions: [] };
 const GRID = { ...ACTIVE, obstacles: [], visualizeGridLines: true };
 const CONTINUOUS = { ...ACTIVE, fps: 60, gridApproximation: 3, obstacles: [], goalWidth: 100, goalHeight: 100 };
 
