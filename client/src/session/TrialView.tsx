@@ -1,4 +1,4 @@
-import { useCallback, useEffect, useRef, useState } from "react";
+import { useCallback, useLayoutEffect, useRef, useState } from "react";
 import type { JsonValue, Trial } from "../api/types";
 import { componentFor, stimulusTypeOf } from "../stimuli/registry";
 import type { StimulusProps } from "../stimuli/types";
@@ -20,7 +20,9 @@ export function TrialView({ trial, filesBase, busy, rejection, onSubmit }: Trial
   const latest = useRef({ trial, onSubmit, busy });
   latest.current = { trial, onSubmit, busy };
 
-  useEffect(() => {
+  // A layout effect runs before the trial can be interacted with, so it never takes focus back
+  // from a field the participant (or a validation message) already moved it to.
+  useLayoutEffect(() => {
     // A new trial starts at the top, and screen readers move on with it.
     if (typeof window.scrollTo === "function") window.scrollTo({ top: 0 });
     rootRef.current?.focus({ preventScroll: true });
