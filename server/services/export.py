@@ -117,7 +117,7 @@ def trial_rows(db: Session, slug: str) -> Iterator[dict[str, Any]]:
         .order_by(ParticipantSession.pk, TrialResult.trial_index)
         .execution_options(yield_per=500)
     )
-    for result, s in db.execute(query).tuples():
+    for result, s in db.execute(query):
         yield {
             "session_id": s.id,
             **{c: getattr(s, c) for c in EXTERNAL_COLUMNS},
@@ -144,7 +144,7 @@ def event_rows(db: Session, slug: str) -> Iterator[dict[str, Any]]:
         .order_by(SessionEvent.pk)
         .execution_options(yield_per=500)
     )
-    for event, session_id in db.execute(query).tuples():
+    for event, session_id in db.execute(query):
         yield {
             "session_id": session_id,
             "trial_index": event.trial_index,
