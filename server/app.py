@@ -15,9 +15,10 @@ from server.core.db import Database
 from server.core.experiment_file import Experiment, json_path
 from server.core.settings import Settings
 from server.persistence.schema import upgrade
-from server.routes import admin, experiments, files, legacy, sessions
+from server.routes import admin, experiments, files, legacy, live, sessions
 from server.services.catalog import Catalog, load_all
 from server.services.errors import FlowError
+from server.services.live.trials import LiveTrials
 from server.services.participants import ParticipantFlow
 from stimuli.specs import REGISTRY
 
@@ -33,6 +34,7 @@ def create_app(settings: Settings, loaded: list[Experiment] | None = None) -> Fa
     app.state.settings = settings
     app.state.catalog = catalog
     app.state.flow = ParticipantFlow(database, catalog)
+    app.state.live = LiveTrials(app.state.flow)
 
     @app.exception_handler(FlowError)
     async def _flow_error(_request: Request, error: FlowError) -> JSONResponse:
@@ -56,7 +58,7 @@ def create_app(settings: Settings, loaded: list[Experiment] | None = None) -> Fa
             return JSONResponse({"detail": error.body()}, status_code=413)
         return await call_next(request)
 
-    for module in (experiments, sessions, admin, legacy, files):
+    for module in (experiments, sessions, admin, legacy, live, files):
         app.include_router(module.router)
 
     @app.get("/api/health", tags=["health"])

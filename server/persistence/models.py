@@ -124,3 +124,41 @@ class SessionEvent(Base):
     kind: Mapped[str] = mapped_column(String(32))
     payload: Mapped[Any]
     created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utcnow)
+
+
+class TrialStep(Base):
+    """One tick of a live trial: time, world snapshot, input, command, mode and events."""
+
+    __tablename__ = "trial_steps"
+    __table_args__ = (
+        UniqueConstraint("session_pk", "trial_index", "tick", name="uq_step_per_tick"),
+    )
+
+    pk: Mapped[int] = mapped_column(
+        BigInteger().with_variant(Integer, "sqlite"), primary_key=True, autoincrement=True
+    )
+    session_pk: Mapped[int] = mapped_column(ForeignKey("participant_sessions.pk"))
+    trial_index: Mapped[int] = mapped_column(Integer)
+    tick: Mapped[int] = mapped_column(Integer)
+    t: Mapped[float] = mapped_column(Float)
+    snapshot: Mapped[dict[str, Any]]
+    input: Mapped[dict[str, Any]]
+    command: Mapped[dict[str, Any]]
+    mode: Mapped[str | None] = mapped_column(String(64))
+    events: Mapped[list[Any]]
+
+
+class LiveRun(Base):
+    """Who runs a live trial now: a reconnect bumps ``generation`` and the older loop stops.
+
+    It works across server processes because every flush of the older loop checks the
+    generation inside its own transaction.
+    """
+
+    __tablename__ = "live_runs"
+
+    session_pk: Mapped[int] = mapped_column(ForeignKey("participant_sessions.pk"), primary_key=True)
+    trial_index: Mapped[int] = mapped_column(Integer, primary_key=True)
+    generation: Mapped[int] = mapped_column(Integer, default=0)
+    seed: Mapped[int] = mapped_column(BigInteger)
+    connected_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utcnow)

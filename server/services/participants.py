@@ -370,15 +370,16 @@ class ParticipantFlow:
         try:
             with self.database.transaction() as db:
                 session = self.authenticate(db, session_id, token, lock=True)
-                self._store(db, session, submission, validate)
+                self.store(db, session, submission, validate)
                 return self.describe(db, session)
         except IntegrityError:
             # A concurrent duplicate of the same post won the race; report what it stored.
             return self.state(session_id, token)
 
-    def _store(
+    def store(
         self, db: Session, session: ParticipantSession, submission: ResultSubmission, validate: bool
     ) -> None:
+        """Store ``submission`` for ``session`` inside the caller's transaction (see ``record``)."""
         index = submission.trial_index
         order = session.trial_order
         problems = unstorable(submission.response, "response") + unstorable(

@@ -6,7 +6,9 @@ line in ``REGISTRY``.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 from stimuli.specs.active import (
     ContinuousWorldDynamicSpec,
@@ -17,6 +19,7 @@ from stimuli.specs.active import (
     RobotArmSpec,
 )
 from stimuli.specs.base import TrialSpec
+from stimuli.worlds.base import World
 from stimuli.specs.passive import (
     AudioSpec,
     ConsentSpec,
@@ -32,13 +35,14 @@ from stimuli.specs.passive import (
 class StimulusEntry:
     """What the platform knows of one stimulus type.
 
-    ``active`` stimuli are simulated on the server during a live trial; ``renderer`` names the
-    client component that draws them.
+    ``active`` stimuli are simulated on the server during a live trial by the world that
+    ``world`` builds from the spec; ``renderer`` names the client component that draws them.
     """
 
     spec: type[TrialSpec]
     active: bool
     renderer: str
+    world: Callable[[Any], World] | None = None
 
 
 REGISTRY: dict[str, StimulusEntry] = {

@@ -1,0 +1,341 @@
+"""One live trial over one websocket: receive input, tick the world on the server's clock,
+send the latest snapshot, log every tick.
+
+Three tasks share the connection: the receiver (validates and applies input), the ticker
+(deadline-scheduled at the trial's rate; a slow client never stalls it) and the sender (sends
+only the newest snapshot, so a slow client skips frames instead of queueing them).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import json
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+from pydantic import ValidationError
+from starlette.concurrency import run_in_threadpool
+from starlette.websockets import WebSocket, WebSocketDisconnect, WebSocketState
+
+from server.core.experiment_file import json_path
+from server.services.errors import FlowError
+from server.services.live.protocol import (
+    MAX_MESSAGE_BYTES,
+    CloseCode,
+    Control,
+    Done,
+    Error,
+    Hello,
+    Input,
+    Ping,
+    Pong,
+    Snapshot,
+    Visibility,
+    Welcome,
+    client_message,
+)
+from server.services.live.trials import LiveTrials, OpenedTrial, Replaced, StepRow
+
+HELLO_TIMEOUT_S = 5.0
+STALE_INPUT_S = 0.25
+FLUSH_EVERY_TICKS = 15
+MAX_MESSAGES_PER_S = 240.0
+
+
+@dataclass
+class InputState:
+    """The latest input, as the receiver leaves it for the ticker."""
+
+    keys: list[str] = field(default_factory=list)
+    pressed: list[str] = field(default_factory=list)
+    seq: int = -1
+    received_at: float = 0.0
+    hidden: bool = False
+    raw: dict[str, Any] = field(default_factory=dict)
+
+    def apply(self, message: Input, now: float) -> None:
+        if message.seq <= self.seq:
+            return  # out of order or repeated: the newer input already applies
+        self.seq = message.seq
+        self.keys = list(message.keys)
+        self.pressed += [e.key for e in message.events if e.down]
+        self.received_at = now
+        self.raw = {
+            k: v
+            for k, v in (
+                ("axes", message.axes),
+                ("buttons", message.buttons),
+                ("pressure", message.pressure),
+            )
+            if v is not None
+        }
+
+    def take_pressed(self) -> list[str]:
+        pressed, self.pressed = self.pressed, []
+        return pressed
+
+
+@dataclass
+class TickStats:
+    """Tick lateness and cost (seconds), for the benchmark and the logs."""
+
+    lateness: list[float] = field(default_factory=list)
+    cost: list[float] = field(default_factory=list)
+
+
+class LiveConnection:
+    """Runs one websocket connection of a live trial to its end."""
+
+    def __init__(
+        self, trials: LiveTrials, websocket: WebSocket, session_id: str, trial_index: int
+    ) -> None:
+        self.trials = trials
+        self.ws = websocket
+        self.session_id = session_id
+        self.trial_index = trial_index
+        self.input = InputState()
+        self.send_lock = asyncio.Lock()
+        self.latest: Snapshot | None = None
+        self.new_frame = asyncio.Event()
+        self.stats = TickStats()
+        self._allowance = MAX_MESSAGES_PER_S
+        self._allowance_at = time.monotonic()
+
+    async def send(self, message: Any) -> None:
+        async with self.send_lock:
+            if self.ws.client_state == WebSocketState.CONNECTED:
+                await self.ws.send_text(message.model_dump_json())
+
+    async def close(self, code: int, reason: str = "") -> None:
+        if self.ws.client_state == WebSocketState.CONNECTED:
+            with contextlib.suppress(RuntimeError, WebSocketDisconnect):
+                await self.ws.close(code, reason[:120])
+
+    async def fail(self, code: str, message: str, close_code: int, path: str | None = None) -> None:
+        with contextlib.suppress(RuntimeError, WebSocketDisconnect):
+            await self.send(Error(code=code, message=message, path=path))
+        await self.close(close_code, message)
+
+    # -- receiving ------------------------------------------------------------------------
+
+    async def receive(self) -> Any | None:
+        """The next valid client message; None after answering an invalid one with an error."""
+        text = await self.ws.receive_text()
+        if not self._within_rate():
+            await self.fail(
+                "flood", f"more than {MAX_MESSAGES_PER_S:g} messages per second", CloseCode.FLOOD
+            )
+            raise WebSocketDisconnect(CloseCode.FLOOD)
+        if len(text.encode()) > MAX_MESSAGE_BYTES:
+            await self.fail(
+                "too_big",
+                f"a message may have at most {MAX_MESSAGE_BYTES} bytes",
+                CloseCode.TOO_BIG,
+            )
+            raise WebSocketDisconnect(CloseCode.TOO_BIG)
+        try:
+            return client_message.validate_json(text)
+        except ValidationError as error:
+            first = error.errors(include_url=False)[0]
+            loc = tuple(first["loc"])
+            if first["type"] == "json_invalid":
+                message = "the message is not JSON"
+            elif first["type"] == "union_tag_invalid" or first["type"] == "union_tag_not_found":
+                message = "expected a message with type hello, input, visibility or ping"
+            else:
+                message = f"{first['msg']} (at {json_path(loc[1:]) or 'the message'})"
+            await self.send(
+                Error(code="bad_message", message=message, path=json_path(loc[1:]) or None)
+            )
+            return None
+
+    def _within_rate(self) -> bool:
+        now = time.monotonic()
+        self._allowance = min(
+            MAX_MESSAGES_PER_S, self._allowance + (now - self._allowance_at) * MAX_MESSAGES_PER_S
+        )
+        self._allowance_at = now
+        if self._allowance < 1.0:
+            return False
+        self._allowance -= 1.0
+        return True
+
+    async def receiver(self) -> None:
+        while True:
+            message = await self.receive()
+            if isinstance(message, Input):
+                self.input.apply(message, time.monotonic())
+            elif isinstance(message, Visibility):
+                self.input.hidden = message.hidden
+            elif isinstance(message, Ping):
+                await self.send(Pong(t=message.t, server_t=time.time()))
+            elif isinstance(message, Hello):
+                await self.send(Error(code="bad_message", message="already authenticated"))
+
+    # -- sending --------------------------------------------------------------------------
+
+    async def sender(self) -> None:
+        while True:
+            await self.new_frame.wait()
+            self.new_frame.clear()
+            frame = self.latest
+            if frame is not None:
+                await self.send(frame)
+
+    # -- ticking --------------------------------------------------------------------------
+
+    def _tick(self, trial: OpenedTrial, period: float) -> tuple[StepRow, bool, bool]:
+        now = time.monotonic()
+        stale = self.input.hidden or now - self.input.received_at > STALE_INPUT_S
+        held = [] if stale else self.input.keys
+        pressed = self.input.take_pressed()
+        if self.input.hidden:
+            pressed = []
+        command = trial.keymap.command(held, pressed)
+        result = trial.world.step(command, period)
+        snapshot = trial.world.snapshot()
+        trial.tick += 1
+        mode = snapshot.get("mode")
+        row = StepRow(
+            tick=trial.tick,
+            t=trial.world.time,
+            snapshot=snapshot,
+            input={
+                "keys": held,
+                "pressed": pressed,
+                "seq": self.input.seq,
+                "stale": stale,
+                **self.input.raw,
+            },
+            command=command.to_json(),
+            mode=None if mode is None else str(mode),
+            events=result.events,
+        )
+        self.latest = Snapshot(
+            tick=trial.tick,
+            t=trial.world.time,
+            ack=self.input.seq,
+            snapshot=snapshot,
+            events=result.events,
+        )
+        self.new_frame.set()
+        return row, result.done, result.success
+
+    async def ticker(self, trial: OpenedTrial) -> tuple[list[StepRow], bool]:
+        """Tick until the world is done; return the unflushed steps and success."""
+        period = 1.0 / trial.tick_hz
+        buffer: list[StepRow] = []
+        flushing: asyncio.Future[None] | None = None
+        deadline = time.monotonic()
+        while True:
+            deadline += period
+            delay = deadline - time.monotonic()
+            if delay > 0:
+                await asyncio.sleep(delay)
+            started = time.monotonic()
+            lateness = started - deadline
+            if lateness > 5 * period:
+                deadline = started  # fell far behind (a stalled process): skip, do not spiral
+            row, done, success = self._tick(trial, period)
+            self.stats.lateness.append(max(0.0, lateness))
+            self.stats.cost.append(time.monotonic() - started)
+            buffer.append(row)
+            if done:
+                if flushing is not None:
+                    await flushing
+                return buffer, success
+            if flushing is not None and flushing.done():
+                flushing.result()  # re-raise Replaced or a database error
+                flushing = None
+            if flushing is None and len(buffer) >= FLUSH_EVERY_TICKS:
+                batch, buffer = buffer, []
+                flushing = asyncio.ensure_future(run_in_threadpool(self.trials.flush, trial, batch))
+
+    # -- the connection -------------------------------------------------------------------
+
+    async def run(self) -> None:
+        await self.ws.accept()
+        try:
+            trial = await self._open()
+        except WebSocketDisconnect:
+            return
+        if trial is None:
+            return
+        await self.send(
+            Welcome(
+                trial_index=trial.trial_index,
+                tick_hz=trial.tick_hz,
+                tick=trial.tick,
+                resumed=trial.resumed,
+                scene=trial.world.scene(),
+                snapshot=trial.world.snapshot(),
+                control=Control(
+                    axes=list(trial.world.control_axes),
+                    actions=list(trial.world.actions),
+                    keys=trial.keymap.describe(),
+                ),
+            )
+        )
+        self.input.received_at = time.monotonic()
+        receiver = asyncio.ensure_future(self.receiver())
+        sender = asyncio.ensure_future(self.sender())
+        ticker = asyncio.ensure_future(self.ticker(trial))
+        try:
+            await asyncio.wait({receiver, ticker}, return_when=asyncio.FIRST_COMPLETED)
+            if ticker.done():
+                await self._finish(trial, ticker)
+            else:
+                ticker.cancel()
+                # The connection is gone: keep what was stepped, the trial resumes from there.
+                with contextlib.suppress(asyncio.CancelledError, Replaced, WebSocketDisconnect):
+                    await ticker
+        finally:
+            for task in (receiver, sender, ticker):
+                task.cancel()
+            await asyncio.gather(receiver, sender, ticker, return_exceptions=True)
+
+    async def _open(self) -> OpenedTrial | None:
+        try:
+            first = await asyncio.wait_for(self.receive(), HELLO_TIMEOUT_S)
+        except TimeoutError:
+            await self.fail(
+                "unauthorized", "send hello with the session token first", CloseCode.UNAUTHORIZED
+            )
+            return None
+        if not isinstance(first, Hello):
+            await self.fail(
+                "unauthorized",
+                "the first message must be hello with the session token",
+                CloseCode.UNAUTHORIZED,
+            )
+            return None
+        try:
+            return await run_in_threadpool(
+                self.trials.open, self.session_id, first.token, self.trial_index
+            )
+        except FlowError as error:
+            close = CloseCode.UNAUTHORIZED if error.status == 401 else CloseCode.NOT_CURRENT
+            await self.fail(error.code, error.message, close)
+            return None
+
+    async def _finish(
+        self, trial: OpenedTrial, ticker: asyncio.Future[tuple[list[StepRow], bool]]
+    ) -> None:
+        try:
+            steps, success = ticker.result()
+            state = await run_in_threadpool(self.trials.finish, trial, steps, trial.world.summary())
+        except Replaced:
+            await self.fail(
+                "replaced", "this trial was opened in another window", CloseCode.REPLACED
+            )
+            return
+        await self.send(
+            Done(
+                success=success,
+                summary=trial.world.summary(),
+                state=json.loads(state.model_dump_json()),
+            )
+        )
+        await self.close(CloseCode.NORMAL, "trial finished")

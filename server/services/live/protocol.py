@@ -1,0 +1,134 @@
+"""The websocket protocol of live trials, version 1: typed messages in both directions.
+
+Client messages are validated as a discriminated union on ``type``; anything else gets an
+``error`` message that says what was expected, and the loop goes on.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, TypeAdapter
+
+PROTOCOL_VERSION = 1
+MAX_MESSAGE_BYTES = 64 * 1024
+MAX_KEYS = 32
+
+KeyName = Annotated[str, Field(min_length=1, max_length=32)]
+
+
+class _Message(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    v: Literal[1] = 1
+
+
+class Hello(_Message):
+    """First message of a connection: the session token (browsers cannot set headers)."""
+
+    type: Literal["hello"]
+    token: str = Field(min_length=1, max_length=200)
+
+
+class KeyEvent(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    key: KeyName
+    down: bool
+    t: float = Field(description="Client time of the event (performance.now(), ms).")
+
+
+class Input(_Message):
+    """The participant's input: held keys plus key transitions since the previous message.
+
+    ``axes``/``buttons`` (joystick) and ``pressure`` (sip-and-puff on an analog axis) are
+    carried for the interface models; the keyboard uses ``keys`` and ``events``.
+    """
+
+    type: Literal["input"]
+    seq: int = Field(ge=0)
+    t: float = Field(description="Client time (performance.now(), ms).")
+    keys: list[KeyName] = Field(default_factory=list, max_length=MAX_KEYS)
+    events: list[KeyEvent] = Field(default_factory=list, max_length=64)
+    axes: list[float] | None = Field(default=None, max_length=16)
+    buttons: list[bool] | None = Field(default=None, max_length=32)
+    pressure: float | None = None
+
+
+class Visibility(_Message):
+    """The page was hidden or shown again (a hidden tab stops the robot)."""
+
+    type: Literal["visibility"]
+    hidden: bool
+
+
+class Ping(_Message):
+    type: Literal["ping"]
+    t: float
+
+
+ClientMessage = Annotated[Hello | Input | Visibility | Ping, Field(discriminator="type")]
+client_message: TypeAdapter[Hello | Input | Visibility | Ping] = TypeAdapter(ClientMessage)
+
+
+class Control(BaseModel):
+    """How the trial is controlled: the world's axes and actions, and the keys that drive them."""
+
+    axes: list[str]
+    actions: list[str]
+    keys: dict[str, str] = Field(description="Key -> what it does, for the on-screen help.")
+
+
+class Welcome(_Message):
+    type: Literal["welcome"] = "welcome"
+    trial_index: int
+    tick_hz: float
+    tick: int
+    resumed: bool
+    scene: dict[str, Any]
+    snapshot: dict[str, Any]
+    control: Control
+
+
+class Snapshot(_Message):
+    type: Literal["snapshot"] = "snapshot"
+    tick: int
+    t: float = Field(description="Trial time in seconds.")
+    ack: int = Field(description="Sequence number of the last input message applied.")
+    snapshot: dict[str, Any]
+    events: list[dict[str, Any]]
+
+
+class Done(_Message):
+    type: Literal["done"] = "done"
+    success: bool
+    summary: dict[str, Any]
+    state: dict[str, Any] = Field(description="The SessionState that follows the stored result.")
+
+
+class Error(_Message):
+    type: Literal["error"] = "error"
+    code: str
+    message: str
+    path: str | None = None
+
+
+class Pong(_Message):
+    type: Literal["pong"] = "pong"
+    t: float
+    server_t: float
+
+
+ServerMessage = Annotated[Welcome | Snapshot | Done | Error | Pong, Field(discriminator="type")]
+
+
+class CloseCode:
+    """Websocket close codes (4xxx are application codes)."""
+
+    NORMAL = 1000
+    TOO_BIG = 1009
+    BAD_REQUEST = 4400
+    UNAUTHORIZED = 4401
+    NOT_CURRENT = 4404
+    REPLACED = 4409
+    FLOOD = 4429

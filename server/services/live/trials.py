@@ -1,0 +1,194 @@
+"""The database side of a live trial: open (authenticate, build or resume the world), flush
+steps in small transactions, and finish (last steps and the result in one transaction)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from server.persistence.models import LiveRun, ParticipantSession, TrialStep
+from server.services.errors import FlowError
+from server.services.participants import ParticipantFlow
+from server.services.views import ResultSubmission, SessionState
+from stimuli.interfaces.keyboard import KeyMap
+from stimuli.specs import REGISTRY
+from stimuli.specs.base import TrialSpec
+from stimuli.worlds.base import World
+
+DEFAULT_TICK_HZ = 60.0
+
+
+class Replaced(Exception):
+    """A newer connection took this live trial over."""
+
+
+@dataclass
+class StepRow:
+    """One logged tick, as it goes into ``trial_steps``."""
+
+    tick: int
+    t: float
+    snapshot: dict[str, Any]
+    input: dict[str, Any]
+    command: dict[str, Any]
+    mode: str | None
+    events: list[Any]
+
+
+@dataclass
+class OpenedTrial:
+    """A live trial ready to run: its world (reset or restored), key map and ownership."""
+
+    session_pk: int
+    session_id: str
+    token: str
+    trial_index: int
+    trial_id: str
+    spec: TrialSpec
+    world: World
+    keymap: KeyMap
+    generation: int
+    tick: int
+    resumed: bool
+    tick_hz: float
+    events_so_far: list[Any] = field(default_factory=list)
+
+
+def trial_seed(session_seed: int, trial_index: int) -> int:
+    """The world's seed: fixed per (session, trial), so a resumed trial keeps its randomness."""
+    return (session_seed * 1_000_003 + trial_index * 7_919) % (2**63)
+
+
+class LiveTrials:
+    """Opening, flushing and finishing live trials over the participant flow's database."""
+
+    def __init__(self, flow: ParticipantFlow) -> None:
+        self.flow = flow
+        self.database = flow.database
+
+    def open(self, session_id: str, token: str, trial_index: int) -> OpenedTrial:
+        """Authenticate, check that ``trial_index`` is the session's current live trial, take
+        ownership (bumping the generation) and build the world, resumed from its last step."""
+        with self.database.transaction() as db:
+            session = self.flow.authenticate(db, session_id, token, lock=True)
+            if session.status != "active" or session.current_index != trial_index:
+                raise FlowError(
+                    409,
+                    "not_current",
+                    f"trial {trial_index} is not the current trial of this session "
+                    f"(current: {session.current_index}, status: {session.status})",
+                )
+            experiment = self.flow.catalog.version(db, session.experiment_version)
+            trial_id = session.trial_order[trial_index]["trial_id"]
+            definition = experiment.trials[trial_id]
+            entry = REGISTRY[definition.trial_type]
+            if entry.world is None:
+                raise FlowError(
+                    409, "not_live", f"a {definition.trial_type} trial is not a live trial"
+                )
+            run = db.get(LiveRun, (session.pk, trial_index), with_for_update=True)
+            if run is None:
+                run = LiveRun(
+                    session_pk=session.pk,
+                    trial_index=trial_index,
+                    generation=0,
+                    seed=trial_seed(session.seed, trial_index),
+                )
+                db.add(run)
+            run.generation += 1
+            world = entry.world(definition.spec)
+            world.reset(seed=run.seed)
+            last = self._last_step(db, session, trial_index)
+            if last is not None:
+                world.restore(last.snapshot)
+            overrides = getattr(definition.spec, "keyMap", None)
+            try:
+                keymap = KeyMap.for_world(
+                    world.control_axes,
+                    world.actions,
+                    overrides if isinstance(overrides, dict) else None,
+                )
+            except ValueError as error:
+                raise FlowError(409, "invalid_trial", str(error)) from None
+            fps = getattr(definition.spec, "fps", None)
+            return OpenedTrial(
+                session_pk=session.pk,
+                session_id=session.id,
+                token=token,
+                trial_index=trial_index,
+                trial_id=trial_id,
+                spec=definition.spec,
+                world=world,
+                keymap=keymap,
+                generation=run.generation,
+                tick=last.tick if last else 0,
+                resumed=last is not None,
+                tick_hz=float(fps) if isinstance(fps, int | float) and fps > 0 else DEFAULT_TICK_HZ,
+            )
+
+    @staticmethod
+    def _last_step(db: Session, session: ParticipantSession, trial_index: int) -> TrialStep | None:
+        return db.scalars(
+            select(TrialStep)
+            .where(TrialStep.session_pk == session.pk, TrialStep.trial_index == trial_index)
+            .order_by(TrialStep.tick.desc())
+            .limit(1)
+        ).first()
+
+    def _own(self, db: Session, trial: OpenedTrial) -> None:
+        run = db.get(
+            LiveRun,
+            (trial.session_pk, trial.trial_index),
+            with_for_update=True,
+            populate_existing=True,
+        )
+        if run is None or run.generation != trial.generation:
+            raise Replaced()
+
+    @staticmethod
+    def _add_steps(db: Session, trial: OpenedTrial, steps: list[StepRow]) -> None:
+        db.add_all(
+            TrialStep(
+                session_pk=trial.session_pk,
+                trial_index=trial.trial_index,
+                tick=s.tick,
+                t=s.t,
+                snapshot=s.snapshot,
+                input=s.input,
+                command=s.command,
+                mode=s.mode,
+                events=s.events,
+            )
+            for s in steps
+        )
+
+    def flush(self, trial: OpenedTrial, steps: list[StepRow]) -> None:
+        """Store a batch of steps in one transaction, if this connection still owns the trial."""
+        if not steps:
+            return
+        with self.database.transaction() as db:
+            self._own(db, trial)
+            self._add_steps(db, trial, steps)
+
+    def finish(
+        self, trial: OpenedTrial, steps: list[StepRow], summary: dict[str, Any]
+    ) -> SessionState:
+        """Store the last steps and the trial's result together; return the next state."""
+        with self.database.transaction() as db:
+            self._own(db, trial)
+            self._add_steps(db, trial, steps)
+            session = self.flow.authenticate(db, trial.session_id, trial.token, lock=True)
+            time_s = summary.get("time_s")
+            submission = ResultSubmission(
+                trial_index=trial.trial_index,
+                trial_id=trial.trial_id,
+                response=summary,
+                rt_ms=float(time_s) * 1000.0 if isinstance(time_s, int | float) else None,
+                client={"live": True, "ticks": steps[-1].tick if steps else trial.tick},
+            )
+            self.flow.store(db, session, submission, validate=False)
+            db.flush()
+            return self.flow.describe(db, session)

@@ -1,0 +1,1 @@
+"""Control interfaces: map interface-level input (keys, axes, puffs) to world commands."""

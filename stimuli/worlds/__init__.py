@@ -1,0 +1,1 @@
+"""Server-side simulations of the active stimuli (plain Python, usable without the server)."""

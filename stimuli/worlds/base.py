@@ -1,0 +1,90 @@
+"""The contract every world keeps: Gymnasium-like ``reset``/``step`` over a ``Command``.
+
+A world receives a command and steps; who produced the command (a keyboard, a sip-and-puff,
+an autonomy policy, a blend of both) is not its business. Time is the caller's: ``step`` is
+called at a fixed ``dt`` by the live loop (or as fast as possible in a simulation study).
+All randomness comes from the ``numpy.random.Generator`` seeded in ``reset``.
+
+JSON in and out: ``scene()`` (what does not change: sizes, walls, goal), ``snapshot()`` (what
+changes: poses, mode, time; small, sent to the client every tick and logged), ``restore`` (the
+inverse of ``snapshot``, so a reconnect resumes from the last logged tick) and ``summary()``
+(the trial result: success, time, path length, mode switches, collisions).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+import numpy as np
+
+JSON = dict[str, Any]
+
+
+@dataclass(frozen=True)
+class Command:
+    """What a world is asked to do during one tick.
+
+    ``velocity`` is in the world's own control space (``World.control_axes``), each component
+    normalised to [-1, 1] of the trial's speed limit for that axis; ``actions`` are discrete
+    requests of this tick from ``World.actions`` (e.g. ``"up"`` for a grid move,
+    ``"mode_next"`` for a mode switch). An empty command means "do nothing": the robot stops.
+    """
+
+    velocity: tuple[float, ...] = ()
+    actions: tuple[str, ...] = ()
+
+    def to_json(self) -> JSON:
+        return {"velocity": list(self.velocity), "actions": list(self.actions)}
+
+
+STOP = Command()
+
+
+@dataclass
+class StepResult:
+    """What happened in one tick: ``events`` are JSON objects with a ``kind`` (``"collision"``,
+    ``"blocked"``, ``"mode_switch"``, ``"goal"``, ...); ``done`` ends the trial."""
+
+    events: list[JSON] = field(default_factory=list)
+    done: bool = False
+    success: bool = False
+
+
+class World(ABC):
+    """Base of every simulated world; subclasses are built from their stimulus spec."""
+
+    #: Names of the continuous control axes, in ``Command.velocity`` order.
+    control_axes: ClassVar[tuple[str, ...]] = ()
+    #: Discrete actions the world understands.
+    actions: ClassVar[tuple[str, ...]] = ()
+
+    def __init__(self) -> None:
+        self.rng = np.random.default_rng()
+        self.time = 0.0
+
+    @abstractmethod
+    def reset(self, seed: int | None = None) -> JSON:
+        """Start the trial over (seeding ``self.rng``); return the first snapshot."""
+
+    @abstractmethod
+    def step(self, command: Command, dt: float) -> StepResult:
+        """Advance by ``dt`` seconds under ``command``."""
+
+    @abstractmethod
+    def scene(self) -> JSON:
+        """The parts of the world that do not change during the trial."""
+
+    @abstractmethod
+    def snapshot(self) -> JSON:
+        """The parts that change (JSON, small): enough to draw the world and to ``restore`` it."""
+
+    @abstractmethod
+    def restore(self, snapshot: JSON) -> None:
+        """Put the world back into the state a ``snapshot`` describes."""
+
+    @abstractmethod
+    def summary(self) -> JSON:
+        """The trial's result: at least ``success``, ``time_s``, ``path_length``,
+        ``mode_switches`` and ``collisions``."""
