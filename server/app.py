@@ -20,7 +20,7 @@ from server.services.catalog import Catalog, load_all
 from server.services.errors import FlowError
 from server.services.live.trials import LiveTrials
 from server.services.participants import ParticipantFlow
-from stimuli.specs import REGISTRY
+from stimuli.registry import REGISTRY
 
 
 def create_app(settings: Settings, loaded: list[Experiment] | None = None) -> FastAPI:
@@ -108,22 +108,23 @@ def _publish_spec_schemas(app: FastAPI) -> None:
 
 
 def _omit_null_defaults(schema: dict[str, Any]) -> dict[str, Any]:
-    """Describe a spec as served: None values left out, every other key always present.
+    """Describe a spec as served: None values are left out, every other key is present.
 
-    A key whose default is None becomes optional and non-null; every other key is required
-    (it has a value or a default that is sent).
+    A key that may be None is optional (and never null when present); every other key is
+    required (it has a value, or a default that is sent).
     """
     properties: dict[str, Any] = schema.get("properties", {})
     required = []
     for key, prop in properties.items():
-        if "default" in prop and prop["default"] is None:
-            del prop["default"]
-            branches = [b for b in prop.get("anyOf", []) if b != {"type": "null"}]
-            if "anyOf" in prop and len(branches) == 1:
+        branches = prop.get("anyOf", [])
+        if {"type": "null"} in branches or prop.get("default", 0) is None:
+            prop.pop("default", None)
+            rest = [b for b in branches if b != {"type": "null"}]
+            if len(rest) == 1:
                 del prop["anyOf"]
-                prop.update(branches[0])
-            elif "anyOf" in prop:
-                prop["anyOf"] = branches
+                prop.update(rest[0])
+            elif rest:
+                prop["anyOf"] = rest
         else:
             required.append(key)
     schema["required"] = required

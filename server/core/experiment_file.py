@@ -15,7 +15,8 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from stimuli.specs import REGISTRY, TrialSpec
+from stimuli.registry import REGISTRY
+from stimuli.specs.base import TrialSpec
 
 RECRUITMENT_PARAMETERS = (
     "PROLIFIC_PID",

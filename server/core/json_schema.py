@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from server.core.experiment_file import ExperimentFile
-from stimuli.specs import REGISTRY
+from stimuli.registry import REGISTRY
 
 
 def experiment_json_schema() -> dict[str, Any]:

@@ -32,7 +32,7 @@ from server.services.views import (
     SessionState,
     TrialView,
 )
-from stimuli.specs import REGISTRY
+from stimuli.registry import REGISTRY
 
 MAX_PARAM_LENGTH = 200
 # RemoteHRI's pre-experiment form sends age, sex, hand and race as a, s, h, r.

@@ -113,6 +113,8 @@ class KeyMap:
 
     def describe(self) -> dict[str, str]:
         """Key -> meaning, for the participant's on-screen help."""
-        out = {key: f"{'+' if sign > 0 else '-'}{self.axes[i]}" for key, (i, sign) in self.held.items()}
+        out = {
+            key: f"{'+' if sign > 0 else '-'}{self.axes[i]}" for key, (i, sign) in self.held.items()
+        }
         out.update(self.pressed)
         return out

@@ -1,68 +1,11 @@
-"""Stimulus registry: one entry per ``stimulusType`` with its spec model and client renderer.
+"""Pydantic models of every ``stimulusType`` (the trial level of Experiment.json)."""
 
-Adding a stimulus type means one spec module here, one renderer folder in the client, and one
-line in ``REGISTRY``.
-"""
-
-from __future__ import annotations
-
-from collections.abc import Callable
-from dataclasses import dataclass
-from typing import Any
-
-from stimuli.specs.active import (
-    ContinuousWorldDynamicSpec,
-    ContinuousWorldSpec,
-    GridWorldModesSpec,
-    GridWorldSE2ModesSpec,
-    GridWorldSpec,
-    RobotArmSpec,
-)
-from stimuli.specs.base import TrialSpec
-from stimuli.worlds.base import World
-from stimuli.specs.passive import (
-    AudioSpec,
-    ConsentSpec,
-    ImageSpec,
-    PostExperimentQuestionnaireSpec,
-    SurveySpec,
-    TextDisplaySpec,
-    VideoSpec,
-)
+# TEMPORARY (removed before this session ends): the registry moved to ``stimuli.registry``.
 
 
-@dataclass(frozen=True)
-class StimulusEntry:
-    """What the platform knows of one stimulus type.
+def __getattr__(name: str) -> object:
+    if name in ("REGISTRY", "StimulusEntry"):
+        import stimuli.registry
 
-    ``active`` stimuli are simulated on the server during a live trial by the world that
-    ``world`` builds from the spec; ``renderer`` names the client component that draws them.
-    """
-
-    spec: type[TrialSpec]
-    active: bool
-    renderer: str
-    world: Callable[[Any], World] | None = None
-
-
-REGISTRY: dict[str, StimulusEntry] = {
-    "text-display": StimulusEntry(TextDisplaySpec, False, "text-display"),
-    "consent": StimulusEntry(ConsentSpec, False, "consent"),
-    "image": StimulusEntry(ImageSpec, False, "image"),
-    "audio": StimulusEntry(AudioSpec, False, "audio"),
-    "video": StimulusEntry(VideoSpec, False, "video"),
-    "survey": StimulusEntry(SurveySpec, False, "survey"),
-    "post-experiment-questionnaire": StimulusEntry(
-        PostExperimentQuestionnaireSpec, False, "post-experiment-questionnaire"
-    ),
-    "grid-world": StimulusEntry(GridWorldSpec, True, "grid-world"),
-    "grid-world-modes": StimulusEntry(GridWorldModesSpec, True, "grid-world-modes"),
-    "grid-world-se2-modes": StimulusEntry(GridWorldSE2ModesSpec, True, "grid-world-se2-modes"),
-    "continuous-world": StimulusEntry(ContinuousWorldSpec, True, "continuous-world"),
-    "continuous-world-dynamic": StimulusEntry(
-        ContinuousWorldDynamicSpec, True, "continuous-world-dynamic"
-    ),
-    "robot-arm": StimulusEntry(RobotArmSpec, True, "robot-arm"),
-}
-
-__all__ = ["REGISTRY", "StimulusEntry", "TrialSpec"]
+        return getattr(stimuli.registry, name)
+    raise AttributeError(name)

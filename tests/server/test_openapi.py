@@ -22,7 +22,7 @@ def test_client_openapi_document_is_current() -> None:
 
 
 def test_trial_specs_are_typed_as_a_union_of_every_stimulus_type() -> None:
-    from stimuli.specs import REGISTRY
+    from stimuli.registry import REGISTRY
 
     document = json.loads((REPO / "client" / "openapi.json").read_text())
     spec = document["components"]["schemas"]["TrialView"]["properties"]["spec"]

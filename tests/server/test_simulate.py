@@ -22,7 +22,7 @@ from server.simulate import (
     simulate,
     verify_rows,
 )
-from stimuli.specs import REGISTRY
+from stimuli.registry import REGISTRY
 from tests.support import ADMIN_HEADERS, DEMO, remotehri_files, running_server
 
 ADMIN_TOKEN = ADMIN_HEADERS["Authorization"].removeprefix("Bearer ")

@@ -599,6 +599,48 @@ export interface components {
         } & {
             [key: string]: unknown;
         };
+        /**
+         * ControlMode
+         * @description One control mode m, a subset of K = {x, y, theta} (Sec. 3.1.2).
+         *
+         *     A bare list of axes (``["x", "y"]``) is accepted for ``{"axes": ["x", "y"]}``.
+         */
+        ControlMode: {
+            /** Axes */
+            axes: ("x" | "y" | "theta")[];
+            /** Name */
+            name?: string;
+        } & {
+            [key: string]: unknown;
+        };
+        /**
+         * Discretisation
+         * @description Grid sizes of the discretised state space the algorithms reason over.
+         *
+         *     Default 10 x 10 x 8 (x, y, theta), as in Sec. 6.7.1 ("discretized into a 10 x 10 x 8 grid
+         *     that represented 10 x 10 x-y grid locations and eight discrete orientations for each
+         *     cell"); the mode is the fourth, exact index. It does not affect the simulation, which stays
+         *     continuous ("this discretization was for the computation of D(s) only", Sec. 6.7.1).
+         */
+        Discretisation: {
+            /**
+             * Ntheta
+             * @default 8
+             */
+            ntheta: number;
+            /**
+             * Nx
+             * @default 10
+             */
+            nx: number;
+            /**
+             * Ny
+             * @default 10
+             */
+            ny: number;
+        } & {
+            [key: string]: unknown;
+        };
         /** ErrorBody */
         ErrorBody: {
             /** Code */
@@ -946,6 +988,144 @@ export interface components {
             id: string;
             /** Text */
             text: string;
+        } & {
+            [key: string]: unknown;
+        };
+        /**
+         * PointGoal
+         * @description A goal pose (position and orientation, Sec. 6.7.3); ``name`` labels it in data and UI.
+         */
+        PointGoal: {
+            /** Name */
+            name?: string;
+            /**
+             * Theta
+             * @default 0
+             */
+            theta: number;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        } & {
+            [key: string]: unknown;
+        };
+        /**
+         * PointRobotModesSpec
+         * @description ``point-robot-modes``: a 3-DoF point robot controlled through control modes (SI units).
+         *
+         *     ``start`` ``None`` draws a start pose from the trial's seed (uniform over the workspace and
+         *     heading, outside every goal's position threshold; Sec. 4.4.3 randomised the start), and
+         *     ``initialMode`` ``None`` draws the first mode from the seed ("The initial control mode was
+         *     selected at random", Sec. 4.4.3). ``targetGoal`` ``None`` lets any goal end the trial; an
+         *     index makes only that goal count (g_true among distractors, Sec. 6.7.3). ``modeSwitching``
+         *     is a hint for the interface (which mode actions to offer, Sec. 3.1.1); the world itself
+         *     executes any mode action it receives.
+         */
+        PointRobotModesSpec: {
+            /**
+             * Anglethreshold
+             * @description rad
+             * @default 0.39269908169872414
+             */
+            angleThreshold: number;
+            /**
+             * Blockname
+             * @description Set by RemoteHRI's server; ignored.
+             */
+            blockName?: string;
+            /**
+             * Continuelabel
+             * @default Continue
+             */
+            continueLabel: string;
+            /**
+             * Continuewith
+             * @default anyKey
+             * @enum {string}
+             */
+            continueWith: "button" | "anyKey";
+            discretisation: components["schemas"]["Discretisation"];
+            /** Goals */
+            goals: components["schemas"]["PointGoal"][];
+            /** Initialmode */
+            initialMode?: number;
+            /** Instructions */
+            instructions?: string;
+            /**
+             * Maxangularspeed
+             * @description rad/s
+             * @default 0.7853981633974483
+             */
+            maxAngularSpeed: number;
+            /**
+             * Maxlinearspeed
+             * @description m/s, per axis
+             * @default 0.2
+             */
+            maxLinearSpeed: number;
+            /**
+             * Modeswitching
+             * @default bidirectional-cyclic
+             * @enum {string}
+             */
+            modeSwitching: "direct" | "unidirectional-cyclic" | "bidirectional-cyclic";
+            /** Modes */
+            modes: components["schemas"]["ControlMode"][];
+            /**
+             * Positionthreshold
+             * @description m
+             * @default 0.05
+             */
+            positionThreshold: number;
+            /** Posttext */
+            postText?: string;
+            start?: components["schemas"]["Pose"];
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            stimulusType: "point-robot-modes";
+            /** Targetgoal */
+            targetGoal?: number;
+            /**
+             * Timelimit
+             * @description s; null for none
+             */
+            timeLimit?: number;
+            /** Title */
+            title?: string;
+            /** Turnlocations */
+            turnLocations: components["schemas"]["TurnLocation"][];
+            /**
+             * Workspaceheight
+             * @description m
+             * @default 1
+             */
+            workspaceHeight: number;
+            /**
+             * Workspacewidth
+             * @description m
+             * @default 1
+             */
+            workspaceWidth: number;
+        } & {
+            [key: string]: unknown;
+        };
+        /**
+         * Pose
+         * @description A pose in the workspace: metres and radians (any angle; worlds wrap it to (-pi, pi]).
+         */
+        Pose: {
+            /**
+             * Theta
+             * @default 0
+             */
+            theta: number;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
         } & {
             [key: string]: unknown;
         };
@@ -1303,7 +1483,7 @@ export interface components {
             active: boolean;
             /** Block Name */
             block_name: string | null;
-            spec: components["schemas"]["TextDisplaySpec"] | components["schemas"]["ConsentSpec"] | components["schemas"]["ImageSpec"] | components["schemas"]["AudioSpec"] | components["schemas"]["VideoSpec"] | components["schemas"]["SurveySpec"] | components["schemas"]["PostExperimentQuestionnaireSpec"] | components["schemas"]["GridWorldSpec"] | components["schemas"]["GridWorldModesSpec"] | components["schemas"]["GridWorldSE2ModesSpec"] | components["schemas"]["ContinuousWorldSpec"] | components["schemas"]["ContinuousWorldDynamicSpec"] | components["schemas"]["RobotArmSpec"];
+            spec: components["schemas"]["TextDisplaySpec"] | components["schemas"]["ConsentSpec"] | components["schemas"]["ImageSpec"] | components["schemas"]["AudioSpec"] | components["schemas"]["VideoSpec"] | components["schemas"]["SurveySpec"] | components["schemas"]["PostExperimentQuestionnaireSpec"] | components["schemas"]["GridWorldSpec"] | components["schemas"]["GridWorldModesSpec"] | components["schemas"]["GridWorldSE2ModesSpec"] | components["schemas"]["ContinuousWorldSpec"] | components["schemas"]["ContinuousWorldDynamicSpec"] | components["schemas"]["RobotArmSpec"] | components["schemas"]["PointRobotModesSpec"];
             /**
              * Trial Id
              * @description JSON path of the trial in the experiment file.
@@ -1313,6 +1493,25 @@ export interface components {
             trial_index: number;
             /** Trial Type */
             trial_type: string;
+        };
+        /**
+         * TurnLocation
+         * @description A waypoint the task requires (the path's turn locations p_1..p_N, Sec. 4.3.1).
+         *
+         *     ``theta`` (rad), when given, must be matched too: the robot has to be rotated to that
+         *     orientation at the corner (Sec. 4.4.3). Same thresholds as the goals.
+         */
+        TurnLocation: {
+            /** Name */
+            name?: string;
+            /** Theta */
+            theta?: number;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        } & {
+            [key: string]: unknown;
         };
         /** ValidationError */
         ValidationError: {

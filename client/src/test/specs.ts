@@ -50,6 +50,17 @@ export const SPEC_DEFAULTS = {
     robotA: 75,
     handColor: "pink",
   },
+  "point-robot-modes": {
+    ...ACTIVE,
+    workspaceWidth: 1,
+    workspaceHeight: 1,
+    positionThreshold: 0.05,
+    angleThreshold: Math.PI / 8,
+    modeSwitching: "bidirectional-cyclic",
+    maxLinearSpeed: 0.2,
+    maxAngularSpeed: Math.PI / 4,
+    turnLocations: [],
+  },
 } satisfies { [K in StimulusType]: Partial<DeclaredOnly<SpecOf<K>>> };
 
 type Defaulted<K extends StimulusType> = keyof (typeof SPEC_DEFAULTS)[K] & keyof SpecOf<K>;
@@ -76,6 +87,7 @@ const BUILDERS: { [K in StimulusType]: (keys: SpecKeys<K>) => SpecOf<K> } = {
   "continuous-world": (keys) => ({ ...defaults("continuous-world"), ...keys, stimulusType: "continuous-world" }),
   "continuous-world-dynamic": (keys) => ({ ...defaults("continuous-world-dynamic"), ...keys, stimulusType: "continuous-world-dynamic" }),
   "robot-arm": (keys) => ({ ...defaults("robot-arm"), ...keys, stimulusType: "robot-arm" }),
+  "point-robot-modes": (keys) => ({ ...defaults("point-robot-modes"), ...keys, stimulusType: "point-robot-modes" }),
 };
 
 /** A `type` spec as the server serves it, e.g. `makeSpec("survey", { questions })`. */

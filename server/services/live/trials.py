@@ -14,7 +14,7 @@ from server.services.errors import FlowError
 from server.services.participants import ParticipantFlow
 from server.services.views import ResultSubmission, SessionState
 from stimuli.interfaces.keyboard import KeyMap
-from stimuli.specs import REGISTRY
+from stimuli.registry import REGISTRY
 from stimuli.specs.base import TrialSpec
 from stimuli.worlds.base import World
 

@@ -164,7 +164,7 @@ def test_condition_of_a_block_must_be_declared() -> None:
 
 
 def test_json_schema_covers_every_stimulus_type() -> None:
-    from stimuli.specs import REGISTRY
+    from stimuli.registry import REGISTRY
 
     schema = experiment_json_schema()
     consts = {ref["$ref"].rsplit("/", 1)[1] for ref in schema["$defs"]["Trial"]["oneOf"]}

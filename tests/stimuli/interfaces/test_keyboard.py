@@ -24,7 +24,9 @@ def test_presses_fire_actions_once_per_tick_and_axes_win_key_conflicts() -> None
 
 
 def test_trial_overrides_and_their_errors() -> None:
-    keys = KeyMap.for_world(("linear", "angular"), ("mode_next",), {"i": "+linear", "w": "mode_next"})
+    keys = KeyMap.for_world(
+        ("linear", "angular"), ("mode_next",), {"i": "+linear", "w": "mode_next"}
+    )
     assert keys.command(["i"], ["w"]).velocity == (1.0, 0.0)
     assert keys.command(["i"], ["w"]).actions == ("mode_next",)
     assert keys.describe()["i"] == "+linear"

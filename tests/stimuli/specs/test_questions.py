@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from pydantic import ValidationError
 
-from stimuli.specs import REGISTRY
+from stimuli.registry import REGISTRY
 from stimuli.specs.passive import SurveySpec
 
 

@@ -10,6 +10,7 @@ export const ACTIVE_TYPES = [
   "continuous-world",
   "continuous-world-dynamic",
   "robot-arm",
+  "point-robot-modes",
 ] as const;
 
 export type ActiveType = (typeof ACTIVE_TYPES)[number];
@@ -22,6 +23,7 @@ export const activeStimuli: { [K in ActiveType]: StimulusComponent<SpecOf<K>> } 
   "continuous-world": ActivePlaceholder,
   "continuous-world-dynamic": ActivePlaceholder,
   "robot-arm": ActivePlaceholder,
+  "point-robot-modes": ActivePlaceholder,
 };
 
 export { ActivePlaceholder };

@@ -1,0 +1,74 @@
+"""Stimulus registry: one entry per ``stimulusType`` with its spec model, world and renderer.
+
+Adding a stimulus type means a spec module in ``stimuli/specs``, a world in ``stimuli/worlds``
+(for active stimuli), a renderer folder in the client, and one line in ``REGISTRY``. The
+registry lives outside both packages so that worlds may import their specs freely.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from stimuli.specs.active import (
+    ContinuousWorldDynamicSpec,
+    ContinuousWorldSpec,
+    GridWorldModesSpec,
+    GridWorldSE2ModesSpec,
+    GridWorldSpec,
+    RobotArmSpec,
+)
+from stimuli.specs.base import TrialSpec
+from stimuli.specs.passive import (
+    AudioSpec,
+    ConsentSpec,
+    ImageSpec,
+    PostExperimentQuestionnaireSpec,
+    SurveySpec,
+    TextDisplaySpec,
+    VideoSpec,
+)
+from stimuli.specs.point_robot import PointRobotModesSpec
+from stimuli.worlds.base import World
+from stimuli.worlds.point_robot import PointRobotModes
+
+
+@dataclass(frozen=True)
+class StimulusEntry:
+    """What the platform knows of one stimulus type.
+
+    ``active`` stimuli are simulated on the server during a live trial by the world that
+    ``world`` builds from the spec; ``renderer`` names the client component that draws them.
+    """
+
+    spec: type[TrialSpec]
+    active: bool
+    renderer: str
+    world: Callable[[Any], World] | None = None
+
+
+REGISTRY: dict[str, StimulusEntry] = {
+    "text-display": StimulusEntry(TextDisplaySpec, False, "text-display"),
+    "consent": StimulusEntry(ConsentSpec, False, "consent"),
+    "image": StimulusEntry(ImageSpec, False, "image"),
+    "audio": StimulusEntry(AudioSpec, False, "audio"),
+    "video": StimulusEntry(VideoSpec, False, "video"),
+    "survey": StimulusEntry(SurveySpec, False, "survey"),
+    "post-experiment-questionnaire": StimulusEntry(
+        PostExperimentQuestionnaireSpec, False, "post-experiment-questionnaire"
+    ),
+    "grid-world": StimulusEntry(GridWorldSpec, True, "grid-world"),
+    "grid-world-modes": StimulusEntry(GridWorldModesSpec, True, "grid-world-modes"),
+    "grid-world-se2-modes": StimulusEntry(GridWorldSE2ModesSpec, True, "grid-world-se2-modes"),
+    "continuous-world": StimulusEntry(ContinuousWorldSpec, True, "continuous-world"),
+    "continuous-world-dynamic": StimulusEntry(
+        ContinuousWorldDynamicSpec, True, "continuous-world-dynamic"
+    ),
+    "robot-arm": StimulusEntry(RobotArmSpec, True, "robot-arm"),
+    "point-robot-modes": StimulusEntry(
+        PointRobotModesSpec, True, "point-robot-modes", PointRobotModes.from_spec
+    ),
+}
+
+__all__ = ["REGISTRY", "StimulusEntry", "TrialSpec"]
