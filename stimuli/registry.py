@@ -31,6 +31,7 @@ from stimuli.specs.passive import (
 )
 from stimuli.specs.point_robot import PointRobotModesSpec
 from stimuli.worlds.base import World
+from stimuli.worlds.grid import GridWorld, GridWorldModes, GridWorldSE2Modes
 from stimuli.worlds.point_robot import PointRobotModes
 
 
@@ -58,9 +59,13 @@ REGISTRY: dict[str, StimulusEntry] = {
     "post-experiment-questionnaire": StimulusEntry(
         PostExperimentQuestionnaireSpec, False, "post-experiment-questionnaire"
     ),
-    "grid-world": StimulusEntry(GridWorldSpec, True, "grid-world"),
-    "grid-world-modes": StimulusEntry(GridWorldModesSpec, True, "grid-world-modes"),
-    "grid-world-se2-modes": StimulusEntry(GridWorldSE2ModesSpec, True, "grid-world-se2-modes"),
+    "grid-world": StimulusEntry(GridWorldSpec, True, "grid-world", GridWorld.from_spec),
+    "grid-world-modes": StimulusEntry(
+        GridWorldModesSpec, True, "grid-world-modes", GridWorldModes.from_spec
+    ),
+    "grid-world-se2-modes": StimulusEntry(
+        GridWorldSE2ModesSpec, True, "grid-world-se2-modes", GridWorldSE2Modes.from_spec
+    ),
     "continuous-world": StimulusEntry(ContinuousWorldSpec, True, "continuous-world"),
     "continuous-world-dynamic": StimulusEntry(
         ContinuousWorldDynamicSpec, True, "continuous-world-dynamic"

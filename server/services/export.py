@@ -17,9 +17,12 @@ from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from server.core.db import Database
-from server.persistence.models import ParticipantSession, SessionEvent, TrialResult
+from server.persistence.models import ParticipantSession, SessionEvent, TrialResult, TrialStep
 from server.services.catalog import Catalog
 from server.services.participants import REMOTEHRI_FORM_PARAMETERS
+from stimuli.registry import REGISTRY
+
+LIVE_TYPES = {kind for kind, entry in REGISTRY.items() if entry.active}
 
 ExportFormat = Literal["csv", "json", "remotehri"]
 
@@ -54,6 +57,8 @@ EXTERNAL_COLUMNS = [
     "assignment_id",
     "hit_id",
 ]
+# A live trial's result summarises the run; these keys of it get columns of their own.
+SUMMARY_COLUMNS = ["success", "time_s", "path_length", "mode_switches", "collisions"]
 TRIAL_COLUMNS = [
     "session_id",
     *EXTERNAL_COLUMNS,
@@ -69,6 +74,7 @@ TRIAL_COLUMNS = [
     "started_at",
     "ended_at",
     "experiment_version",
+    *SUMMARY_COLUMNS,
 ]
 EVENT_COLUMNS = ["session_id", "trial_index", "kind", "payload", "created_at"]
 
@@ -133,6 +139,51 @@ def trial_rows(db: Session, slug: str) -> Iterator[dict[str, Any]]:
             "started_at": _iso(result.started_at),
             "ended_at": _iso(result.ended_at),
             "experiment_version": result.experiment_version,
+            **_summary(result.response if result.trial_type in LIVE_TYPES else None),
+        }
+
+
+def _summary(response: Any) -> dict[str, Any]:
+    summary = response if isinstance(response, dict) else {}
+    return {key: summary.get(key) for key in SUMMARY_COLUMNS}
+
+
+STEP_COLUMNS = [
+    "session_id",
+    "trial_index",
+    "trial_id",
+    "tick",
+    "t",
+    "mode",
+    "snapshot",
+    "input",
+    "command",
+    "events",
+]
+
+
+def step_rows(db: Session, slug: str) -> Iterator[dict[str, Any]]:
+    """One row per logged tick of every live trial, in session, trial and tick order."""
+    sessions = {s.pk: s for s in _sessions(db, slug)}
+    query = (
+        select(TrialStep)
+        .where(TrialStep.session_pk.in_(sessions))
+        .order_by(TrialStep.session_pk, TrialStep.trial_index, TrialStep.tick)
+        .execution_options(yield_per=2000)
+    )
+    for step in db.scalars(query):
+        session = sessions[step.session_pk]
+        yield {
+            "session_id": session.id,
+            "trial_index": step.trial_index,
+            "trial_id": session.trial_order[step.trial_index]["trial_id"],
+            "tick": step.tick,
+            "t": step.t,
+            "mode": step.mode,
+            "snapshot": step.snapshot,
+            "input": step.input,
+            "command": step.command,
+            "events": step.events,
         }
 
 
@@ -158,6 +209,7 @@ TABLES = {
     "sessions": (SESSION_COLUMNS, session_rows),
     "trials": (TRIAL_COLUMNS, trial_rows),
     "events": (EVENT_COLUMNS, event_rows),
+    "steps": (STEP_COLUMNS, step_rows),
 }
 
 

@@ -100,6 +100,8 @@ class LiveConnection:
         self.latest: Snapshot | None = None
         self.new_frame = asyncio.Event()
         self.stats = TickStats()
+        self.buffer: list[StepRow] = []
+        self.flushing: asyncio.Future[None] | None = None
         self._allowance = MAX_MESSAGES_PER_S
         self._allowance_at = time.monotonic()
 
@@ -223,11 +225,10 @@ class LiveConnection:
         self.new_frame.set()
         return row, result.done, result.success
 
-    async def ticker(self, trial: OpenedTrial) -> tuple[list[StepRow], bool]:
-        """Tick until the world is done; return the unflushed steps and success."""
+    async def ticker(self, trial: OpenedTrial) -> bool:
+        """Tick until the world is done; return success. Steps wait in ``self.buffer`` and go
+        to the database every ``FLUSH_EVERY_TICKS`` ticks, one flush at a time."""
         period = 1.0 / trial.tick_hz
-        buffer: list[StepRow] = []
-        flushing: asyncio.Future[None] | None = None
         deadline = time.monotonic()
         while True:
             deadline += period
@@ -241,17 +242,27 @@ class LiveConnection:
             row, done, success = self._tick(trial, period)
             self.stats.lateness.append(max(0.0, lateness))
             self.stats.cost.append(time.monotonic() - started)
-            buffer.append(row)
+            self.buffer.append(row)
             if done:
-                if flushing is not None:
-                    await flushing
-                return buffer, success
-            if flushing is not None and flushing.done():
-                flushing.result()  # re-raise Replaced or a database error
-                flushing = None
-            if flushing is None and len(buffer) >= FLUSH_EVERY_TICKS:
-                batch, buffer = buffer, []
-                flushing = asyncio.ensure_future(run_in_threadpool(self.trials.flush, trial, batch))
+                return success
+            if self.flushing is not None and self.flushing.done():
+                self.flushing.result()  # re-raise Replaced or a database error
+                self.flushing = None
+            if self.flushing is None and len(self.buffer) >= FLUSH_EVERY_TICKS:
+                batch, self.buffer = self.buffer, []
+                self.flushing = asyncio.ensure_future(
+                    run_in_threadpool(self.trials.flush, trial, batch)
+                )
+
+    async def _flush_rest(self, trial: OpenedTrial) -> None:
+        """After a lost connection: store what was stepped, so a reconnect resumes there."""
+        if self.flushing is not None:
+            with contextlib.suppress(Replaced):
+                await self.flushing
+            self.flushing = None
+        batch, self.buffer = self.buffer, []
+        with contextlib.suppress(Replaced):
+            await run_in_threadpool(self.trials.flush, trial, batch)
 
     # -- the connection -------------------------------------------------------------------
 
@@ -288,9 +299,9 @@ class LiveConnection:
                 await self._finish(trial, ticker)
             else:
                 ticker.cancel()
-                # The connection is gone: keep what was stepped, the trial resumes from there.
                 with contextlib.suppress(asyncio.CancelledError, Replaced, WebSocketDisconnect):
                     await ticker
+                await self._flush_rest(trial)
         finally:
             for task in (receiver, sender, ticker):
                 task.cancel()
@@ -320,22 +331,19 @@ class LiveConnection:
             await self.fail(error.code, error.message, close)
             return None
 
-    async def _finish(
-        self, trial: OpenedTrial, ticker: asyncio.Future[tuple[list[StepRow], bool]]
-    ) -> None:
+    async def _finish(self, trial: OpenedTrial, ticker: asyncio.Future[bool]) -> None:
         try:
-            steps, success = ticker.result()
-            state = await run_in_threadpool(self.trials.finish, trial, steps, trial.world.summary())
+            success = ticker.result()
+            if self.flushing is not None:
+                await self.flushing
+            summary = trial.world.summary()
+            state = await run_in_threadpool(self.trials.finish, trial, self.buffer, summary)
         except Replaced:
             await self.fail(
                 "replaced", "this trial was opened in another window", CloseCode.REPLACED
             )
             return
         await self.send(
-            Done(
-                success=success,
-                summary=trial.world.summary(),
-                state=json.loads(state.model_dump_json()),
-            )
+            Done(success=success, summary=summary, state=json.loads(state.model_dump_json()))
         )
         await self.close(CloseCode.NORMAL, "trial finished")

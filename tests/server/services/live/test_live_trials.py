@@ -1,0 +1,197 @@
+"""Live trials end to end: a real server process, a real websocket, the step log."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import time
+from pathlib import Path
+
+import pytest
+from websockets.exceptions import ConnectionClosed
+
+from tests.server.services.live.live_fixtures import LiveClient, write_point_robot_experiment
+from tests.server.test_participant_flow import _export, _rows
+from tests.support import Participant, running_server
+
+pytestmark = pytest.mark.filterwarnings("ignore:connect\\(\\) must be used as a context manager")
+
+
+def _to_live_trial(server_url: str, pid: str) -> Participant:
+    p = Participant(server_url, "live", {"PROLIFIC_PID": pid})
+    p.start()
+    state = p.post(p.state()["trial"], {}).json()
+    assert state["trial"]["active"] and state["trial"]["trial_type"] == "point-robot-modes"
+    return p
+
+
+def test_a_point_robot_trial_runs_live_and_every_tick_is_logged(
+    tmp_path: Path, database_url: str
+) -> None:
+    path = write_point_robot_experiment(tmp_path)
+    with running_server([path], database_url) as server:
+        p = _to_live_trial(server.url, "live-1")
+        client = LiveClient(server.url, p, 1)
+        welcome = client.hello()
+        assert welcome["type"] == "welcome" and not welcome["resumed"]
+        assert welcome["tick_hz"] == 60 and welcome["control"]["axes"] == ["x", "y", "theta"]
+        assert welcome["control"]["keys"]["d"] == "+x"
+        start = welcome["snapshot"]["pose"]
+        # Holding the +y key in the x mode moves nothing (the mode restriction, through the loop).
+        still = client.drive(["w"], 0.3)
+        assert still["type"] == "snapshot" and still["snapshot"]["pose"] == start
+        done = client.drive(["d"], 3.0)
+        assert done["type"] == "done", done
+        assert done["success"] is True
+        assert done["summary"]["success"] is True and done["summary"]["goal_name"] == "mug"
+        assert done["state"]["status"] == "completed"
+        with pytest.raises(ConnectionClosed) as closed:
+            client.recv()
+        assert closed.value.rcvd is not None and closed.value.rcvd.code == 1000
+        assert p.state()["status"] == "completed"
+
+        files = _export(server.url, "live")
+        trials = _rows(files["trials.csv"])
+        live = next(r for r in trials if r["trial_type"] == "point-robot-modes")
+        assert live["success"] == "true"
+        assert 0.9 < float(live["time_s"]) < 3.5
+        steps = _rows(files["steps.csv"])
+        ticks = [int(s["tick"]) for s in steps]
+        assert ticks == list(range(1, len(ticks) + 1))  # every tick, none lost or doubled
+        assert float(steps[-1]["t"]) == pytest.approx(float(live["time_s"]), abs=1e-6)
+        last = json.loads(steps[-1]["snapshot"])
+        assert last["pose"]["x"] == pytest.approx(0.5, abs=0.03)
+        assert json.loads(steps[-1]["events"])[-1]["kind"] == "goal"
+        assert {"keys", "seq", "stale"} <= set(json.loads(steps[len(steps) // 2]["input"]))
+        moving = [s for s in steps if json.loads(s["command"])["velocity"][0] == 1.0]
+        assert moving, "the held key reached the world as a command"
+
+
+def test_stale_input_and_hidden_tabs_stop_the_robot(tmp_path: Path) -> None:
+    path = write_point_robot_experiment(tmp_path)
+    with running_server([path], f"sqlite:///{tmp_path / 'db.sqlite3'}") as server:
+        p = _to_live_trial(server.url, "stale")
+        client = LiveClient(server.url, p, 1)
+        client.hello()
+        client.hold(["d"])  # one input, then silence
+        time.sleep(0.6)
+        client.send({"type": "visibility", "hidden": True})
+        client.drive(["d"], 0.3)  # hidden: held keys do nothing
+        client.close()
+    steps = _rows(_export_after(path, tmp_path)["steps.csv"])
+    stale_after = [json.loads(s["input"]) for s in steps]
+    moving = [i for i, s in enumerate(steps) if json.loads(s["command"])["velocity"][0] != 0]
+    assert moving, "the first input moved the robot"
+    # At 60 Hz, 250 ms of silence is 15 ticks: the robot never moved longer than that (+ slack).
+    assert len(moving) <= 20
+    assert any(i["stale"] for i in stale_after)
+
+
+def _export_after(path: Path, tmp_path: Path) -> dict[str, str]:
+    with running_server([path], f"sqlite:///{tmp_path / 'db.sqlite3'}") as server:
+        return _export(server.url, "live")
+
+
+def test_a_reconnect_resumes_from_the_last_logged_tick(tmp_path: Path, database_url: str) -> None:
+    path = write_point_robot_experiment(tmp_path)
+    with running_server([path], database_url) as server:
+        p = _to_live_trial(server.url, "resume")
+        first = LiveClient(server.url, p, 1)
+        first.hello()
+        moved = first.drive(["d"], 0.4)
+        first.close()
+        time.sleep(0.3)  # the server flushes what it stepped
+        second = LiveClient(server.url, p, 1)
+        welcome = second.hello()
+        assert welcome["resumed"] is True
+        assert welcome["tick"] >= moved["tick"] - 1
+        assert welcome["snapshot"]["pose"]["x"] == pytest.approx(
+            moved["snapshot"]["pose"]["x"], abs=0.02
+        )
+        done = second.drive(["d"], 3.0)
+        assert done["type"] == "done" and done["success"]
+        steps = _rows(_export(server.url, "live")["steps.csv"])
+        ticks = [int(s["tick"]) for s in steps]
+        assert ticks == list(range(1, len(ticks) + 1))
+
+
+def test_protocol_errors_get_clear_answers_and_the_server_keeps_serving(tmp_path: Path) -> None:
+    path = write_point_robot_experiment(tmp_path)
+    with running_server([path], f"sqlite:///{tmp_path / 'db.sqlite3'}") as server:
+        p = _to_live_trial(server.url, "errors")
+        bystander = _to_live_trial(server.url, "bystander")
+        other = LiveClient(server.url, bystander, 1)
+        assert other.hello()["type"] == "welcome"
+
+        wrong_token = LiveClient(server.url, p, 1)
+        wrong_token.token = "nope"
+        error = wrong_token.hello()
+        assert error == {
+            "v": 1,
+            "type": "error",
+            "code": "unauthorized",
+            "message": "unknown session or wrong token",
+            "path": None,
+        }
+        with pytest.raises(ConnectionClosed) as closed:
+            wrong_token.recv()
+        assert closed.value.rcvd is not None and closed.value.rcvd.code == 4401
+
+        not_first = LiveClient(server.url, p, 1)
+        not_first.send({"type": "ping", "t": 1})
+        assert not_first.recv()["code"] == "unauthorized"
+
+        wrong_trial = LiveClient(server.url, p, 0)
+        assert wrong_trial.hello()["code"] == "not_current"
+        with pytest.raises(ConnectionClosed) as closed:
+            wrong_trial.recv()
+        assert closed.value.rcvd is not None and closed.value.rcvd.code == 4404
+
+        client = LiveClient(server.url, p, 1)
+        assert client.hello()["type"] == "welcome"
+        client.send("{not json")
+        assert client.until("error")["message"] == "the message is not JSON"
+        client.send({"type": "teleport"})
+        assert "expected a message with type" in client.until("error")["message"]
+        client.send({"type": "input", "seq": "one", "t": 0})
+        bad = client.until("error")
+        assert bad["path"] == "seq"
+        client.send({"type": "ping", "t": 5})
+        assert client.until("pong")["t"] == 5  # still served after the errors
+
+        client.send("x" * (70 * 1024))
+        with pytest.raises(ConnectionClosed) as closed:
+            client.until("never")
+        assert closed.value.rcvd is not None and closed.value.rcvd.code in (1009, 4400)
+
+        flooder = LiveClient(server.url, p, 1)
+        flooder.hello()
+        with pytest.raises(ConnectionClosed) as closed:
+            for i in range(2000):
+                flooder.send({"type": "ping", "t": i})
+            flooder.until("never")
+        assert closed.value.rcvd is not None and closed.value.rcvd.code == 4429
+
+        # The bystander's trial ran through all of it.
+        assert other.drive(["d"], 3.0)["type"] == "done"
+
+
+def test_a_second_window_takes_the_trial_over(tmp_path: Path) -> None:
+    path = write_point_robot_experiment(tmp_path)
+    with running_server([path], f"sqlite:///{tmp_path / 'db.sqlite3'}") as server:
+        p = _to_live_trial(server.url, "two-windows")
+        old = LiveClient(server.url, p, 1)
+        old.hello()
+        new = LiveClient(server.url, p, 1)
+        assert new.hello()["type"] == "welcome"
+        with pytest.raises(ConnectionClosed) as closed:
+            old.drive(["d"], 2.0)
+            old.until("never", timeout=3)
+        assert closed.value.rcvd is not None and closed.value.rcvd.code == 4409
+        assert new.drive(["d"], 3.0)["type"] == "done"
+        steps = list(
+            csv.DictReader(io.StringIO(_export(server.url, "live")["steps.csv"].lstrip("\ufeff")))
+        )
+        ticks = [int(s["tick"]) for s in steps]
+        assert len(ticks) == len(set(ticks))
