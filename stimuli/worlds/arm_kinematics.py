@@ -1,0 +1,247 @@
+"""Kinematics shared by the arm worlds: damped least squares, joint-limit clamping, quaternions,
+and the 6-joint chain of ``robot-arm-6dof``.
+
+numpy only (no mujoco), so spec modules can import the robot's parameters cheaply.
+
+Resolved-rate control. A Cartesian velocity ``xdot`` of the end effector is turned into joint
+rates with the damped least-squares (DLS) inverse of the Jacobian ``J`` (Wampler 1986;
+Nakamura & Hanafusa 1986):
+
+    qdot = J^T (J J^T + lambda^2 I)^-1 xdot = sum_i sigma_i / (sigma_i^2 + lambda^2) v_i u_i^T xdot
+
+with the singular value decomposition ``J = U diag(sigma) V^T``. The damping is adaptive
+(Nakamura & Hanafusa; Chiaverini 1997, "numerical filtering"):
+
+    lambda^2 = 0                                   if sigma_min >= epsilon
+    lambda^2 = (1 - (sigma_min / epsilon)^2) lambda_max^2   otherwise
+
+so the arm tracks the command exactly away from singularities and joint rates stay bounded
+(by ``|xdot| / (2 lambda_max)``) at them. Joint limits are kept by the clamping loop of
+``resolve_rates``: a joint that would cross a limit during the step is driven exactly onto it
+and removed from the Jacobian, and the remaining joints solve for what is left of ``xdot``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+Vector = NDArray[np.float64]
+Matrix = NDArray[np.float64]
+
+
+def dls_inverse_apply(
+    jacobian: Matrix, xdot: Vector, epsilon: float, max_damping: float
+) -> tuple[Vector, float]:
+    """``qdot = J^+_lambda xdot`` with the adaptive damping of the module docstring.
+
+    Returns ``(qdot, lambda)``. Works for any shape of ``J`` (redundant, square or, once
+    joints are locked at their limits, tall).
+    """
+    cols = jacobian.shape[1]
+    if cols == 0:
+        return np.zeros(0), 0.0
+    u, sigma, vt = np.linalg.svd(jacobian, full_matrices=False)
+    # A tall J has fewer singular values than rows: the missing directions are unreachable
+    # anyway, and sigma_min is the smallest of the min(rows, cols) values.
+    sigma_min = float(sigma[-1]) if sigma.size else 0.0
+    if sigma_min >= epsilon:
+        damping_sq = 0.0
+    else:
+        damping_sq = (1.0 - (sigma_min / epsilon) ** 2) * max_damping**2
+    gains = sigma / (sigma**2 + damping_sq) if damping_sq > 0 else _safe_reciprocal(sigma)
+    qdot = vt.T @ (gains * (u.T @ xdot))
+    return qdot, math.sqrt(damping_sq)
+
+
+def _safe_reciprocal(sigma: Vector) -> Vector:
+    out = np.zeros_like(sigma)
+    nonzero = sigma > 1e-12
+    out[nonzero] = 1.0 / sigma[nonzero]
+    return out
+
+
+@dataclass(frozen=True)
+class RateSolution:
+    """Joint rates for one integration step and what limited them."""
+
+    qdot: Vector
+    #: Joints driven onto a limit in this step (indices).
+    at_limit: tuple[int, ...]
+    #: Common factor (<= 1) applied so that no joint exceeds its rate limit.
+    rate_scale: float
+    #: The DLS damping of the last solve (0 away from singularities).
+    damping: float
+
+
+def resolve_rates(
+    jacobian: Matrix,
+    xdot: Vector,
+    q: Vector,
+    lower: Vector,
+    upper: Vector,
+    h: float,
+    max_rate: float,
+    epsilon: float,
+    max_damping: float,
+) -> RateSolution:
+    """Joint rates that realise ``xdot`` (DLS) for a step of ``h`` seconds within the limits.
+
+    Clamping loop: solve with the free joints; any joint whose ``q + qdot h`` would leave
+    ``[lower, upper]`` is set to land exactly on the limit, its contribution ``J_i qdot_i`` is
+    subtracted from ``xdot``, and the remaining free joints are solved again (at most ``n``
+    rounds). Finally all rates are scaled by one common factor so that ``|qdot_i| <=
+    max_rate``, which keeps the direction of motion (a scaled step stays within the limits,
+    since it lies between ``q`` and the unscaled target).
+    """
+    n = q.size
+    qdot = np.zeros(n)
+    free = np.ones(n, dtype=bool)
+    at_limit: list[int] = []
+    damping = 0.0
+    for _ in range(n):
+        locked = ~free
+        residual = xdot - jacobian[:, locked] @ qdot[locked]
+        solved, damping = dls_inverse_apply(jacobian[:, free], residual, epsilon, max_damping)
+        qdot[free] = solved
+        target = q + qdot * h
+        crossing = free & ((target > upper) | (target < lower))
+        if not crossing.any():
+            break
+        for i in np.flatnonzero(crossing):
+            qdot[i] = (min(max(target[i], lower[i]), upper[i]) - q[i]) / h
+            free[i] = False
+            at_limit.append(int(i))
+        if not free.any():
+            break
+    peak = float(np.max(np.abs(qdot))) if n else 0.0
+    scale = 1.0 if peak <= max_rate else max_rate / peak
+    return RateSolution(qdot * scale, tuple(sorted(at_limit)), scale, damping)
+
+
+# -- quaternions (w, x, y, z), MuJoCo's convention ---------------------------------------------
+
+
+def quat_normalise(q: Vector) -> Vector:
+    norm = float(np.linalg.norm(q))
+    if norm < 1e-12:
+        raise ValueError("a zero quaternion has no orientation")
+    out: Vector = q / norm
+    return out
+
+
+def quat_mul(a: Vector, b: Vector) -> Vector:
+    """The Hamilton product ``a b`` (rotate by ``b``, then by ``a``)."""
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return np.array(
+        [
+            aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+        ]
+    )
+
+
+def quat_conj(q: Vector) -> Vector:
+    return np.array([q[0], -q[1], -q[2], -q[3]])
+
+
+def quat_from_axis_angle(axis: Vector, angle: float) -> Vector:
+    axis = np.asarray(axis, dtype=float)
+    norm = float(np.linalg.norm(axis))
+    if norm < 1e-12:
+        return np.array([1.0, 0.0, 0.0, 0.0])
+    half = 0.5 * angle
+    return np.concatenate(([math.cos(half)], math.sin(half) * axis / norm))
+
+
+def quat_error(target: Vector, current: Vector) -> Vector:
+    """The rotation vector (axis * angle, world frame, |angle| <= pi) that takes ``current``
+    onto ``target``: the orientation part of the "quaternion difference" of Sec. 5.5,
+    footnote 4. A proportional angular velocity along it turns the hand towards ``target``."""
+    delta = quat_mul(target, quat_conj(current))
+    if delta[0] < 0:  # q and -q are the same rotation: take the short way round
+        delta = -delta
+    vec = delta[1:]
+    sin_half = float(np.linalg.norm(vec))
+    if sin_half < 1e-12:
+        return np.zeros(3)
+    angle = 2.0 * math.atan2(sin_half, float(delta[0]))
+    out: Vector = vec / sin_half * angle
+    return out
+
+
+def quat_angle(a: Vector, b: Vector) -> float:
+    """The angle in [0, pi] of the rotation between orientations ``a`` and ``b``."""
+    return float(np.linalg.norm(quat_error(a, b)))
+
+
+def wrap_angle(angle: float) -> float:
+    """``angle`` wrapped to (-pi, pi]."""
+    wrapped = math.remainder(angle, 2.0 * math.pi)
+    return math.pi if wrapped <= -math.pi else wrapped
+
+
+# -- the 6-joint chain of robot-arm-6dof -----------------------------------------------------
+
+
+@dataclass(frozen=True)
+class ChainJoint:
+    """One revolute joint and the link it moves, in the frame of the previous link.
+
+    ``offset`` is where the joint sits in the parent link's frame (m), ``axis`` its rotation
+    axis, ``limits`` its range (rad) and ``length``/``radius`` the capsule drawn from the
+    joint along the link's local +z (m).
+    """
+
+    name: str
+    offset: tuple[float, float, float]
+    axis: tuple[float, float, float]
+    limits: tuple[float, float]
+    length: float
+    radius: float
+    color: str
+
+
+#: A Kinova MICO-sized 6R arm with a spherical wrist (z up, x forward, y left; base on the
+#: table at the origin). Lengths are MICO's: base-to-shoulder D1 = 0.2755 m, upper arm
+#: D2 = 0.29 m, hand D6 = 0.16 m; MICO's forearm D3 = 0.1233 m and its two 60-degree wrist
+#: segments (D4 = D5 = 0.0741 m) are folded into one straight 0.20 m forearm ending in a
+#: spherical wrist (joints 4, 5, 6 meet in one point), which keeps MICO's reach (about
+#: 0.65 m from the shoulder) with a textbook-simple inverse kinematics. MICO's joints 1, 4, 5,
+#: 6 turn without end; here every joint has a finite range: one full turn either way for
+#: the three roll joints 1, 4 and 6 (so crossing the wrist singularity, where joints 4 and 6
+#: spin against each other, does not end at a limit), +-115 degrees for the wrist pitch 5
+#: (the hand does not fold back onto the forearm), and MICO's shoulder and elbow ranges
+#: (47..313 and 19..341 degrees about its zero, i.e. +-133 and +-161 degrees here).
+TURN = 2.0 * math.pi
+ARM6_CHAIN: tuple[ChainJoint, ...] = (
+    ChainJoint(
+        "base_yaw", (0.0, 0.0, 0.10), (0.0, 0.0, 1.0), (-TURN, TURN), 0.1755, 0.045, "#5b6770"
+    ),
+    ChainJoint("shoulder", (0.0, 0.0, 0.1755), (0.0, 1.0, 0.0), (-2.3, 2.3), 0.29, 0.04, "#8a96a0"),
+    ChainJoint("elbow", (0.0, 0.0, 0.29), (0.0, 1.0, 0.0), (-2.8, 2.8), 0.12, 0.035, "#5b6770"),
+    ChainJoint(
+        "forearm_roll", (0.0, 0.0, 0.12), (0.0, 0.0, 1.0), (-TURN, TURN), 0.08, 0.03, "#8a96a0"
+    ),
+    ChainJoint(
+        "wrist_pitch", (0.0, 0.0, 0.08), (0.0, 1.0, 0.0), (-2.0, 2.0), 0.0, 0.035, "#5b6770"
+    ),
+    ChainJoint("hand_roll", (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), (-TURN, TURN), 0.16, 0.03, "#c8ced3"),
+)
+#: The pedestal below joint 1 (m): a cylinder of this height and radius on the table.
+ARM6_PEDESTAL = (0.10, 0.05)
+#: The end-effector point (fingertip centre) in the hand link's frame (m).
+ARM6_EE_OFFSET = (0.0, 0.0, 0.16)
+#: The shoulder (joint 2) in the base frame, and the farthest the end effector gets from it.
+ARM6_SHOULDER = (0.0, 0.0, 0.2755)
+ARM6_REACH = 0.29 + 0.20 + 0.16
+#: The start pose (rad): hand in front of the robot, level and pointing forward (+x), wrist
+#: bent away from its singularity (joint 5 != 0), elbow up.
+ARM6_HOME: tuple[float, ...] = (0.0, 0.5, 1.8, 0.0, -0.7292036732051034, 0.0)
+ARM6_JOINT_NAMES = tuple(joint.name for joint in ARM6_CHAIN)
