@@ -54,7 +54,7 @@ INTEGRATION_STEP = 1.0 / 240.0
 CONTACT_TOLERANCE = 1e-4
 #: Tolerance on tick counting (fractions of a step), for sums of ``dt`` that drift.
 _TICK_EPS = 1e-6
-_BISECTIONS = 12
+_BISECTIONS = 8
 MODE_PREFIX = "mode:"
 
 
@@ -90,7 +90,7 @@ def _direct_mode(action: str) -> int | None:
 def _bisect(
     q: Vector, delta: Vector, violation: Callable[[Vector], float], allowed: float
 ) -> float:
-    """The largest fraction ``s`` in [0, 1] (to 2^-12) with ``violation(q + s delta) <=
+    """The largest fraction ``s`` in [0, 1] (to 2^-8) with ``violation(q + s delta) <=
     allowed``; ``violation(q)`` itself is within ``allowed``."""
     lo, hi = 0.0, 1.0
     for _ in range(_BISECTIONS):

@@ -112,7 +112,7 @@ def test_remotehri_trial_builds() -> None:
     spec = REGISTRY["robot-arm"].spec.model_validate(REMOTEHRI_TRIAL)
     assert isinstance(spec, RobotArmSpec)
     world = PlanarArm.from_spec(spec)
-    scene = world.scene()
+    scene = json.loads(json.dumps(world.scene()))
     assert [link["color"] for link in scene["links"]] == ["red", "blue", "orange"]
     assert scene["links"][0]["length"] == pytest.approx(100 * METRES_PER_PIXEL)
     assert len(scene["joint_limits"]) == 4  # three links and the wrist
@@ -629,7 +629,7 @@ def test_fixed_integration_step_does_not_depend_on_how_time_is_sliced() -> None:
 
 def test_arm6_scene_has_what_a_3d_renderer_needs() -> None:
     world = arm6()
-    scene = world.scene()
+    scene = json.loads(json.dumps(world.scene()))
     assert [link["name"] for link in scene["links"]] == [j.name for j in ARM6_CHAIN]
     assert scene["links"][1]["parent"] == "base_yaw"
     assert [g["name"] for g in scene["goals"]] == ["mug", "box"]
