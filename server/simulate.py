@@ -42,6 +42,7 @@ from urllib.parse import urlsplit
 import httpx
 
 from server.core.experiment_file import ExperimentFileError, load_experiment
+from server.live_bots import can_drive, drive_live_trial
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 
@@ -140,11 +141,9 @@ def plausible_answers(questions: list[dict[str, Any]], rng: random.Random) -> di
 
 
 def active_trial_response(trial: dict[str, Any], rng: random.Random) -> dict[str, Any]:
-    """The response to an active (robot-world) trial: for now the bot skips it.
-
-    Live trials run over a websocket (a later issue); this is the one function to replace with
-    a bot that drives the world.
-    """
+    """The response to an active trial the server does not simulate (RemoteHRI's own client
+    simulates it in the browser): the bot reports it skipped. Live trials are driven by
+    ``server.live_bots`` instead."""
     return {"skipped": True}
 
 
@@ -196,6 +195,7 @@ class BotRecord:
     posted: dict[int, tuple[str, Any]] = field(default_factory=dict)
     retries: int = 0
     reloads: int = 0
+    live_trials: int = 0
     failure: str | None = None
     anomalies: list[str] = field(default_factory=list)
 
@@ -505,6 +505,14 @@ class _Bot:
             if trial is None:
                 raise _BotFailure(f"state of an active session has no trial: {state}")
             await asyncio.sleep(rng.uniform(*behaviour.think_s))
+            if trial.get("active") and can_drive(str(trial["trial_type"])):
+                summary, _ = await drive_live_trial(
+                    self.run.base_url, str(record.session_id), str(record.token), trial, rng
+                )
+                record.posted[int(trial["trial_index"])] = (str(trial["trial_id"]), summary)
+                record.live_trials += 1
+                state = await self._state()
+                continue
             response_value = plausible_response(trial, rng)
             body = {
                 "trial_index": trial["trial_index"],

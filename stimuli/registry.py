@@ -19,6 +19,7 @@ from stimuli.specs.active import (
     GridWorldSpec,
     RobotArmSpec,
 )
+from stimuli.specs.arm6 import Arm6DofSpec
 from stimuli.specs.base import TrialSpec
 from stimuli.specs.passive import (
     AudioSpec,
@@ -30,6 +31,7 @@ from stimuli.specs.passive import (
     VideoSpec,
 )
 from stimuli.specs.point_robot import PointRobotModesSpec
+from stimuli.worlds.arm import Arm6Dof, PlanarArm
 from stimuli.worlds.base import World
 from stimuli.worlds.grid import GridWorld, GridWorldModes, GridWorldSE2Modes
 from stimuli.worlds.point_robot import PointRobotModes
@@ -70,7 +72,8 @@ REGISTRY: dict[str, StimulusEntry] = {
     "continuous-world-dynamic": StimulusEntry(
         ContinuousWorldDynamicSpec, True, "continuous-world-dynamic"
     ),
-    "robot-arm": StimulusEntry(RobotArmSpec, True, "robot-arm"),
+    "robot-arm": StimulusEntry(RobotArmSpec, True, "robot-arm", PlanarArm.from_spec),
+    "robot-arm-6dof": StimulusEntry(Arm6DofSpec, True, "robot-arm-6dof", Arm6Dof.from_spec),
     "point-robot-modes": StimulusEntry(
         PointRobotModesSpec, True, "point-robot-modes", PointRobotModes.from_spec
     ),

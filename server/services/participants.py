@@ -409,6 +409,10 @@ class ParticipantFlow:
         experiment = self.catalog.version(db, session.experiment_version)
         definition = experiment.trials[expected_id]
         if validate:
+            if REGISTRY[definition.trial_type].world is not None:
+                raise FlowError(409, "live_trial",
+                                f"trial {index} runs live: open /ws/sessions/{session.id}/trials/"
+                                f"{index}; its result is stored when it ends")
             problems = definition.spec.validate_response(submission.response)
             if problems:
                 raise FlowError(

@@ -25,7 +25,7 @@ AXIS_KEYS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "yaw": (("q",), ("e",)),
     "roll": (("u",), ("o",)),
     "pitch": (("i",), ("k",)),
-    "joint": (("w", "ArrowUp"), ("s", "ArrowDown")),
+    "joint": (("q",), ("e",)),
 }
 # Pressed keys per action name.
 ACTION_KEYS: dict[str, tuple[str, ...]] = {
@@ -37,7 +37,8 @@ ACTION_KEYS: dict[str, tuple[str, ...]] = {
     "rotate_cw": ("e",),
     "mode_next": (" ", "m"),
     "mode_prev": ("n",),
-    "joint_next": ("Tab",),
+    "joint_next": ("Tab", "]"),
+    "joint_prev": ("[",),
     "gripper": ("g",),
 }
 
@@ -61,7 +62,7 @@ class KeyMap:
         """The default map for a world's axes and actions, then the trial's ``keyMap``.
 
         Axes take their keys first; an action only gets keys no axis uses. ``mode:<k>``
-        actions get the digit keys ``1``..``9``.
+        actions get the digit key ``k`` (0 to 9).
         """
         axes = tuple(axes)
         actions = tuple(actions)
@@ -75,7 +76,7 @@ class KeyMap:
                 held.setdefault(normalise_key(key), (index, -1.0))
         for action in actions:
             keys = ACTION_KEYS.get(action, ())
-            if action.startswith("mode:") and action[5:].isdigit() and 1 <= int(action[5:]) <= 9:
+            if action.startswith("mode:") and action[5:].isdigit() and int(action[5:]) <= 9:
                 keys = (action[5:],)
             for key in keys:
                 key = normalise_key(key)

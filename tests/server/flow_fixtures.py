@@ -8,7 +8,7 @@ from typing import Any
 
 
 def write_experiment(folder: Path, slug: str = "flow", **settings: Any) -> Path:
-    """consent, a text, a 3-trial shuffled block with a survey, a closing text."""
+    """consent, a text, a 3-trial shuffled block (survey, text, image), a closing text."""
     document = {
         "experimentName": f"Flow test {slug}",
         "slug": slug,
@@ -30,14 +30,7 @@ def write_experiment(folder: Path, slug: str = "flow", **settings: Any) -> Path:
                         ],
                     },
                     {"stimulusType": "text-display", "text": "middle", "custom": {"kept": True}},
-                    {
-                        "stimulusType": "grid-world",
-                        "width": 3,
-                        "height": 3,
-                        "goalLocationX": 2,
-                        "goalLocationY": 2,
-                        "humanAgent": {"x": 0, "y": 0},
-                    },
+                    {"stimulusType": "image", "src": "robot.png", "alt": "a robot"},
                 ],
                 "postTrials": [{"stimulusType": "text-display", "text": "end"}],
             }

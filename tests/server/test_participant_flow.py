@@ -22,8 +22,6 @@ def _answer(trial: dict[str, Any]) -> Any:
         return {"agreed": True}
     if kind == "survey":
         return {"answers": {"age": 33}}
-    if trial["active"]:
-        return {"skipped": True}
     return {}
 
 

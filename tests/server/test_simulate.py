@@ -93,8 +93,25 @@ def _active_specs() -> list[Any]:
         for definition in load_experiment(path).trials.values():
             if REGISTRY[definition.trial_type].active:
                 found.setdefault(definition.trial_type, definition.spec)
-    missing = {t for t, entry in REGISTRY.items() if entry.active} - set(found)
+    remotehri_types = {
+        "grid-world",
+        "grid-world-modes",
+        "grid-world-se2-modes",
+        "continuous-world",
+        "continuous-world-dynamic",
+        "robot-arm",
+    }
+    missing = remotehri_types - set(found)
     assert not missing, f"no RemoteHRI file has a trial of {missing}"
+    found["point-robot-modes"] = REGISTRY["point-robot-modes"].spec.model_validate(
+        {"stimulusType": "point-robot-modes", "goals": [{"x": 0.5, "y": 0.5, "theta": 0.0}]}
+    )
+    found["robot-arm-6dof"] = REGISTRY["robot-arm-6dof"].spec.model_validate(
+        {
+            "stimulusType": "robot-arm-6dof",
+            "goals": [{"position": [0.35, 0.0, 0.25], "orientation": [1.0, 0.0, 0.0, 0.0]}],
+        }
+    )
     return list(found.values())
 
 

@@ -12,6 +12,7 @@ import asyncio
 import contextlib
 import json
 import time
+from collections import deque
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -32,6 +33,7 @@ from server.services.live.protocol import (
     Ping,
     Pong,
     Snapshot,
+    TickReport,
     Visibility,
     Welcome,
     client_message,
@@ -42,6 +44,7 @@ HELLO_TIMEOUT_S = 5.0
 STALE_INPUT_S = 0.25
 FLUSH_EVERY_TICKS = 15
 MAX_MESSAGES_PER_S = 240.0
+STATS_WINDOW = 3600  # one minute at 60 Hz
 
 
 @dataclass
@@ -79,10 +82,27 @@ class InputState:
 
 @dataclass
 class TickStats:
-    """Tick lateness and cost (seconds), for the benchmark and the logs."""
+    """Tick lateness and cost (seconds) of the most recent ticks."""
 
-    lateness: list[float] = field(default_factory=list)
-    cost: list[float] = field(default_factory=list)
+    lateness: deque[float] = field(default_factory=lambda: deque(maxlen=STATS_WINDOW))
+    cost: deque[float] = field(default_factory=lambda: deque(maxlen=STATS_WINDOW))
+    ticks: int = 0
+
+    def report(self) -> TickReport | None:
+        if not self.lateness:
+            return None
+
+        def ms(values: deque[float], q: float) -> float:
+            ordered = sorted(values)
+            return 1000.0 * ordered[min(len(ordered) - 1, int(q * len(ordered)))]
+
+        return TickReport(
+            ticks=self.ticks,
+            lateness_p50_ms=ms(self.lateness, 0.5),
+            lateness_p99_ms=ms(self.lateness, 0.99),
+            cost_p50_ms=ms(self.cost, 0.5),
+            cost_p99_ms=ms(self.cost, 0.99),
+        )
 
 
 class LiveConnection:
@@ -172,7 +192,7 @@ class LiveConnection:
             elif isinstance(message, Visibility):
                 self.input.hidden = message.hidden
             elif isinstance(message, Ping):
-                await self.send(Pong(t=message.t, server_t=time.time()))
+                await self.send(Pong(t=message.t, server_t=time.time(), ticks=self.stats.report()))
             elif isinstance(message, Hello):
                 await self.send(Error(code="bad_message", message="already authenticated"))
 
@@ -242,6 +262,7 @@ class LiveConnection:
             row, done, success = self._tick(trial, period)
             self.stats.lateness.append(max(0.0, lateness))
             self.stats.cost.append(time.monotonic() - started)
+            self.stats.ticks += 1
             self.buffer.append(row)
             if done:
                 return success

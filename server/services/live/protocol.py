@@ -113,10 +113,21 @@ class Error(_Message):
     path: str | None = None
 
 
+class TickReport(BaseModel):
+    """How this connection's loop keeps time so far (for diagnostics and the benchmark)."""
+
+    ticks: int
+    lateness_p50_ms: float
+    lateness_p99_ms: float
+    cost_p50_ms: float
+    cost_p99_ms: float
+
+
 class Pong(_Message):
     type: Literal["pong"] = "pong"
     t: float
     server_t: float
+    ticks: TickReport | None = None
 
 
 ServerMessage = Annotated[Welcome | Snapshot | Done | Error | Pong, Field(discriminator="type")]

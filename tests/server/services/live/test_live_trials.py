@@ -195,3 +195,12 @@ def test_a_second_window_takes_the_trial_over(tmp_path: Path) -> None:
         )
         ticks = [int(s["tick"]) for s in steps]
         assert len(ticks) == len(set(ticks))
+
+
+def test_a_live_trial_cannot_be_skipped_over_http(tmp_path: Path) -> None:
+    path = write_point_robot_experiment(tmp_path)
+    with running_server([path], f"sqlite:///{tmp_path / 'db.sqlite3'}") as server:
+        p = _to_live_trial(server.url, "skipper")
+        reply = p.post(p.state()["trial"], {"skipped": True})
+        assert reply.status_code == 409 and reply.json()["detail"]["code"] == "live_trial"
+        assert f"/ws/sessions/{p.session_id}/trials/1" in reply.json()["detail"]["message"]
