@@ -3,6 +3,7 @@ import { createApi, type Api } from "../api/client";
 import { ApiError, isRetryable } from "../api/errors";
 import type { Credentials, JsonValue, ResultRequest, SessionState, Trial } from "../api/types";
 import { NetworkBanner } from "../components/NetworkBanner";
+import { LiveSessionContext, type LiveSession } from "../live/LiveSessionContext";
 import { ProgressBar } from "../components/ProgressBar";
 import { retryUntilAnswered, WakeableSleep } from "../lib/backoff";
 import { clearPending, savePending } from "../lib/storage";
@@ -144,6 +145,29 @@ export function SessionRunner({ slug, search, api = defaultApi }: SessionRunnerP
     [api, slug, withRetry, refresh],
   );
 
+  // What live trials need: the credentials, and a way to the state their `done` brings.
+  const creds = phase.kind === "ready" ? credsRef.current : null;
+  const live = useMemo<LiveSession | null>(
+    () =>
+      creds
+        ? {
+            creds,
+            advance: (next: SessionState) => {
+              if (alive.current) setPhase({ kind: "ready", state: next });
+            },
+            refresh: () => {
+              refresh(creds).catch((error: unknown) => {
+                if (alive.current) setPhase({ kind: "stopped", stop: stopFromError(error) });
+              });
+            },
+            unauthorized: (message: string) => {
+              if (alive.current) setPhase({ kind: "stopped", stop: { code: "unauthorized", title: "Your session could not be verified", message, errors: [], canReload: true } });
+            },
+          }
+        : null,
+    [creds, refresh],
+  );
+
   const bannerView = banner ? <NetworkBanner deadline={banner.deadline} onRetryNow={() => sleeper.wakeNow()} /> : null;
 
   if (phase.kind === "loading") {
@@ -173,14 +197,16 @@ export function SessionRunner({ slug, search, api = defaultApi }: SessionRunnerP
       {ended || trial === null ? (
         <Completion state={state} />
       ) : (
-        <TrialView
+        <LiveSessionContext.Provider value={live}>
+          <TrialView
           key={`${trial.trial_index}:${trial.trial_id}`}
           trial={trial}
           filesBase={state.experiment.files_base}
           busy={busy}
           rejection={rejection && rejection.trialIndex === trial.trial_index ? { message: rejection.message, errors: rejection.errors } : null}
           onSubmit={submit}
-        />
+          />
+        </LiveSessionContext.Provider>
       )}
     </>
   );

@@ -1,4 +1,8 @@
 import type { SpecOf } from "../../api/types";
+import { GridWorld } from "../grid-world/GridWorld";
+import { GridWorldModes } from "../grid-world-modes/GridWorldModes";
+import { GridWorldSE2Modes } from "../grid-world-se2-modes/GridWorldSE2Modes";
+import { PointRobotModes } from "../point-robot-modes/PointRobotModes";
 import type { StimulusComponent } from "../types";
 import { ActivePlaceholder } from "./ActivePlaceholder";
 
@@ -15,15 +19,15 @@ export const ACTIVE_TYPES = [
 
 export type ActiveType = (typeof ACTIVE_TYPES)[number];
 
-/** Until the live renderer lands, every active type renders the placeholder. */
+/** stimulusType -> its live renderer (`ActivePlaceholder` where the server has no world yet). */
 export const activeStimuli: { [K in ActiveType]: StimulusComponent<SpecOf<K>> } = {
-  "grid-world": ActivePlaceholder,
-  "grid-world-modes": ActivePlaceholder,
-  "grid-world-se2-modes": ActivePlaceholder,
+  "grid-world": GridWorld,
+  "grid-world-modes": GridWorldModes,
+  "grid-world-se2-modes": GridWorldSE2Modes,
   "continuous-world": ActivePlaceholder,
   "continuous-world-dynamic": ActivePlaceholder,
   "robot-arm": ActivePlaceholder,
-  "point-robot-modes": ActivePlaceholder,
+  "point-robot-modes": PointRobotModes,
 };
 
 export { ActivePlaceholder };

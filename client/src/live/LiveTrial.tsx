@@ -1,0 +1,525 @@
+import { useCallback, useEffect, useLayoutEffect, useMemo, useRef, useState, type ReactElement } from "react";
+import type { SessionState, TrialSpec } from "../api/types";
+import { Continuation } from "../components/Continuation";
+import { Header } from "../components/Header";
+import { SafeHtml } from "../components/SafeHtml";
+import { continueLabel } from "../lib/spec";
+import { ActivePlaceholder } from "../stimuli/active/ActivePlaceholder";
+import type { StimulusProps } from "../stimuli/types";
+import { computeHud, EMPTY_HUD, sameHud, type Hud } from "./hud";
+import { SnapshotBuffer } from "./interpolate";
+import { keyHelpRows } from "./keyHelp";
+import { HEARTBEAT_MS, heartbeatDue, KeyState, shouldPreventDefault, startsHold } from "./keys";
+import { windowLatencyTracker } from "./latency";
+import { useLiveSession, type LiveSession } from "./LiveSessionContext";
+import { liveTrialUrl, type Control, type DoneMessage, type JsonObject, type WorldEvent } from "./protocol";
+import { modeColour, textOn, type ModeInfo, type WorldRenderer } from "./renderer";
+import { LiveSocket, type LiveStatus } from "./socket";
+import { canvasSize, WorldView } from "./view";
+
+declare global {
+  interface Window {
+    /** The running live trial, for the browser tests and the benchmark. */
+    __remotehriLive?: {
+      trialIndex: number;
+      status: LiveStatus["kind"];
+      resumed: boolean;
+      tick: number;
+      t: number;
+      ack: number;
+      snapshot: JsonObject | null;
+      events: WorldEvent[];
+      done: boolean;
+    };
+  }
+}
+
+/** The canvas is never taller than this fraction of the window. */
+const MAX_HEIGHT_FRACTION = 0.72;
+/** A key press right after the goal does not skip the post-trial text: the continuation waits this long. */
+const CONTINUE_ARM_MS = 600;
+/** Event messages stay this long (ms). */
+const NOTE_MS = 1800;
+
+interface WorldState<Scene> {
+  scene: Scene;
+  control: Control;
+  tickHz: number;
+  resumed: boolean;
+}
+
+/** A live (websocket-driven) stimulus component for one world renderer. */
+export function liveStimulus<Scene, Snap>(renderer: WorldRenderer<Scene, Snap>): (props: StimulusProps<TrialSpec>) => ReactElement {
+  function LiveStimulus(props: StimulusProps): ReactElement {
+    const session = useLiveSession();
+    // Without a session (a component test, a preview) there is nothing to connect to.
+    if (!session) return <ActivePlaceholder {...props} />;
+    return <LiveTrial {...props} session={session} renderer={renderer} />;
+  }
+  return LiveStimulus;
+}
+
+interface LiveTrialProps<Scene, Snap> extends StimulusProps {
+  session: LiveSession;
+  renderer: WorldRenderer<Scene, Snap>;
+  /** Where the websocket goes (default: this page's host). */
+  url?: string;
+}
+
+/**
+ * Hosts one live trial: connects, sends the participant's keys, draws the world on every
+ * animation frame between the last two snapshots, shows mode, key help and progress, and on
+ * `done` the post-trial text and the way on. The server stores the result itself.
+ */
+export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, renderer, url }: LiveTrialProps<Scene, Snap>) {
+  const [status, setStatus] = useState<LiveStatus>({ kind: "connecting", attempt: 0 });
+  const [world, setWorld] = useState<WorldState<Scene> | null>(null);
+  const [hud, setHud] = useState<Hud>(EMPTY_HUD);
+  const [note, setNote] = useState<string | null>(null);
+  const [done, setDone] = useState<DoneMessage | null>(null);
+  const [armed, setArmed] = useState(false);
+  const [problem, setProblem] = useState<string | null>(null);
+  const [serverError, setServerError] = useState<string | null>(null);
+
+  const worldRef = useRef<WorldState<Scene> | null>(null);
+  const buffer = useMemo(() => new SnapshotBuffer<Snap>(1 / 60), []);
+  const keys = useMemo(() => new KeyState(), []);
+  const latency = useMemo(() => windowLatencyTracker(), []);
+  const socketRef = useRef<LiveSocket | null>(null);
+  const lastSentAt = useRef<number | null>(null);
+  const hudRef = useRef<Hud>(EMPTY_HUD);
+  const noteRef = useRef<{ text: string; until: number } | null>(null);
+  const canvasRef = useRef<HTMLCanvasElement | null>(null);
+  const wrapRef = useRef<HTMLDivElement | null>(null);
+  const doneRef = useRef<HTMLDivElement | null>(null);
+  const viewRef = useRef<WorldView | null>(null);
+  const sessionRef = useRef(session);
+  sessionRef.current = session;
+
+  const debug = useCallback(
+    (patch: Partial<NonNullable<Window["__remotehriLive"]>>) => {
+      if (typeof window === "undefined") return;
+      const base = window.__remotehriLive?.trialIndex === trial.trial_index ? window.__remotehriLive : undefined;
+      window.__remotehriLive = {
+        trialIndex: trial.trial_index,
+        status: "connecting",
+        resumed: false,
+        tick: 0,
+        t: 0,
+        ack: -1,
+        snapshot: null,
+        events: [],
+        done: false,
+        ...base,
+        ...patch,
+      };
+    },
+    [trial.trial_index],
+  );
+
+  /** Sends the current input (held keys and transitions) if the connection is up. */
+  const sendInput = useCallback(() => {
+    const socket = socketRef.current;
+    if (!socket || !socket.isOpen) {
+      keys.dropPending();
+      return;
+    }
+    const now = performance.now();
+    const message = keys.nextInput(now);
+    if (socket.send(message)) {
+      latency.inputSent(message.seq, now);
+      lastSentAt.current = now;
+    }
+  }, [keys, latency]);
+
+  const showEvents = useCallback(
+    (events: WorldEvent[], scene: Scene) => {
+      if (!renderer.describeEvent) return;
+      for (const event of events) {
+        const text = renderer.describeEvent(event, scene);
+        if (!text) continue;
+        const now = performance.now();
+        const current = noteRef.current;
+        noteRef.current = { text, until: now + NOTE_MS };
+        if (!current || current.text !== text || current.until < now) setNote(text);
+      }
+    },
+    [renderer],
+  );
+
+  // --- the connection ---
+  useEffect(() => {
+    const target = url ?? liveTrialUrl(window.location, session.creds.session_id, trial.trial_index);
+    const socket = new LiveSocket({
+      url: target,
+      token: session.creds.token,
+      handlers: {
+        onWelcome(message, at) {
+          let scene: Scene;
+          let snap: Snap;
+          try {
+            scene = renderer.scene(message.scene);
+            snap = renderer.snapshot(message.snapshot, scene);
+          } catch (error) {
+            setProblem(`This page cannot draw this robot world (${error instanceof Error ? error.message : String(error)}).`);
+            return;
+          }
+          const tickHz = message.tick_hz > 0 ? message.tick_hz : 60;
+          const state: WorldState<Scene> = { scene, control: message.control, tickHz, resumed: message.resumed };
+          worldRef.current = state;
+          buffer.reset();
+          buffer.setDelay(1 / tickHz);
+          const t = typeof message.snapshot.time === "number" ? message.snapshot.time : message.tick / tickHz;
+          buffer.push({ t, tick: message.tick, ack: -1, snapshot: snap, arrivedAt: at });
+          latency.reset();
+          keys.dropPending(); // presses while disconnected are stale
+          setServerError(null);
+          setWorld(state);
+          const next = computeHud(renderer, scene, snap);
+          hudRef.current = next;
+          setHud(next);
+          debug({ status: "running", resumed: message.resumed, tick: message.tick, t, ack: -1, snapshot: message.snapshot, events: [] });
+          // The server starts from "nothing held": tell it what is held now.
+          lastSentAt.current = null;
+          queueMicrotask(sendInput);
+        },
+        onSnapshot(message, at) {
+          const state = worldRef.current;
+          if (!state) return;
+          let snap: Snap;
+          try {
+            snap = renderer.snapshot(message.snapshot, state.scene);
+          } catch {
+            return;
+          }
+          buffer.push({ t: message.t, tick: message.tick, ack: message.ack, snapshot: snap, arrivedAt: at });
+          const next = computeHud(renderer, state.scene, snap);
+          if (!sameHud(next, hudRef.current)) {
+            hudRef.current = next;
+            setHud(next);
+          }
+          if (message.events.length) showEvents(message.events, state.scene);
+          debug({ tick: message.tick, t: message.t, ack: message.ack, snapshot: message.snapshot, events: message.events });
+        },
+        onDone(message) {
+          keys.releaseAll(performance.now());
+          keys.dropPending();
+          setDone(message);
+          debug({ done: true, status: "finished" });
+        },
+        onError(message) {
+          if (message.code === "bad_message") console.warn("live trial: the server refused a message:", message.message, message.path ?? "");
+          setServerError(message.message);
+        },
+        onStatus(next) {
+          setStatus(next);
+          debug({ status: next.kind });
+        },
+      },
+    });
+    socketRef.current = socket;
+    socket.start();
+    const online = () => socket.reconnectNow();
+    window.addEventListener("online", online);
+    return () => {
+      window.removeEventListener("online", online);
+      socket.stop();
+      socketRef.current = null;
+    };
+    // One connection per mounted trial (the TrialView is keyed by trial index).
+    // eslint-disable-next-line react-hooks/exhaustive-deps
+  }, []);
+
+  // What the session does next when the connection ends without a `done`.
+  useEffect(() => {
+    if (status.kind === "unauthorized") sessionRef.current.unauthorized(status.message || "The session could not be verified.");
+    else if (status.kind === "not_current") sessionRef.current.refresh();
+    else if (status.kind === "finished" && !done) sessionRef.current.refresh();
+  }, [status, done]);
+
+  const running = done === null && status.kind !== "unauthorized" && status.kind !== "not_current" && status.kind !== "stopped";
+
+  // --- the keyboard ---
+  useEffect(() => {
+    if (!running) return;
+    const onKeyDown = (event: KeyboardEvent) => {
+      if (shouldPreventDefault(event)) event.preventDefault();
+      if (event.repeat || !startsHold(event)) return;
+      if (keys.down(event.key, performance.now())) sendInput();
+    };
+    const onKeyUp = (event: KeyboardEvent) => {
+      if (shouldPreventDefault(event)) event.preventDefault();
+      if (keys.up(event.key, performance.now())) sendInput();
+    };
+    const releaseAll = () => {
+      if (keys.releaseAll(performance.now())) sendInput();
+    };
+    const onVisibility = () => {
+      const hidden = document.visibilityState === "hidden";
+      if (hidden) releaseAll();
+      socketRef.current?.send({ v: 1, type: "visibility", hidden });
+    };
+    const heartbeat = setInterval(() => {
+      if (socketRef.current?.isOpen && heartbeatDue(performance.now(), lastSentAt.current)) sendInput();
+    }, HEARTBEAT_MS / 4);
+    window.addEventListener("keydown", onKeyDown);
+    window.addEventListener("keyup", onKeyUp);
+    window.addEventListener("blur", releaseAll);
+    document.addEventListener("visibilitychange", onVisibility);
+    return () => {
+      clearInterval(heartbeat);
+      window.removeEventListener("keydown", onKeyDown);
+      window.removeEventListener("keyup", onKeyUp);
+      window.removeEventListener("blur", releaseAll);
+      document.removeEventListener("visibilitychange", onVisibility);
+    };
+  }, [running, keys, sendInput]);
+
+  // --- canvas size: the container's width, the world's aspect ratio ---
+  const scene = world?.scene ?? null;
+  useLayoutEffect(() => {
+    const wrap = wrapRef.current;
+    const canvas = canvasRef.current;
+    if (!wrap || !canvas || scene === null) return;
+    const bounds = renderer.bounds(scene);
+    const resize = () => {
+      const dpr = window.devicePixelRatio || 1;
+      const size = canvasSize(bounds, wrap.clientWidth, window.innerHeight * MAX_HEIGHT_FRACTION);
+      canvas.style.width = `${size.width}px`;
+      canvas.style.height = `${size.height}px`;
+      const w = Math.max(1, Math.round(size.width * dpr));
+      const h = Math.max(1, Math.round(size.height * dpr));
+      if (canvas.width !== w) canvas.width = w;
+      if (canvas.height !== h) canvas.height = h;
+      viewRef.current = new WorldView(bounds, size, dpr);
+    };
+    resize();
+    const observer = typeof ResizeObserver === "undefined" ? null : new ResizeObserver(resize);
+    observer?.observe(wrap);
+    window.addEventListener("resize", resize);
+    return () => {
+      observer?.disconnect();
+      window.removeEventListener("resize", resize);
+    };
+  }, [scene, renderer]);
+
+  // --- drawing, on every animation frame ---
+  useEffect(() => {
+    if (scene === null) return;
+    const canvas = canvasRef.current;
+    const ctx = canvas?.getContext("2d") ?? null;
+    if (!canvas || !ctx) return;
+    let frame = 0;
+    let lastDescribed = 0;
+    let lastDpr = window.devicePixelRatio || 1;
+    const draw = () => {
+      frame = requestAnimationFrame(draw);
+      const now = performance.now();
+      const view = viewRef.current;
+      const state = worldRef.current;
+      const sample = buffer.sample(now);
+      if (!view || !state || !sample) return;
+      if ((window.devicePixelRatio || 1) !== lastDpr) {
+        lastDpr = window.devicePixelRatio || 1;
+        window.dispatchEvent(new Event("resize"));
+      }
+      try {
+        renderer.draw(ctx, { scene: state.scene, prev: sample.prev.snapshot, next: sample.next.snapshot, alpha: sample.alpha, view });
+      } catch (error) {
+        console.error("live trial: drawing failed", error);
+      }
+      latency.frame(sample.next.ack, sample.alpha >= 1 ? sample.next.ack : sample.prev.ack, performance.now());
+      if (now - lastDescribed > 500) {
+        lastDescribed = now;
+        canvas.setAttribute("aria-label", renderer.describe(state.scene, sample.next.snapshot));
+      }
+      const current = noteRef.current;
+      if (current && current.until < now) {
+        noteRef.current = null;
+        setNote(null);
+      }
+    };
+    frame = requestAnimationFrame(draw);
+    return () => cancelAnimationFrame(frame);
+  }, [scene, renderer, buffer, latency]);
+
+  // --- the end of the trial ---
+  useEffect(() => {
+    if (!done) return;
+    doneRef.current?.focus({ preventScroll: false });
+    const timer = setTimeout(() => setArmed(true), CONTINUE_ARM_MS);
+    return () => clearTimeout(timer);
+  }, [done]);
+
+  const advance = useCallback(() => {
+    if (done) sessionRef.current.advance(done.state as unknown as SessionState);
+  }, [done]);
+
+  const rows = useMemo(() => {
+    if (!world) return [];
+    const { control, scene: s } = world;
+    const keyMap = renderer.hasMeaning
+      ? Object.fromEntries(Object.entries(control.keys).filter(([, meaning]) => renderer.hasMeaning?.(meaning, s) ?? true))
+      : control.keys;
+    return keyHelpRows(keyMap, control.axes, control.actions, (meaning) => renderer.describeMeaning?.(meaning, s) ?? null);
+  }, [world, renderer]);
+  const legend = useMemo(() => (world && renderer.legend ? renderer.legend(world.scene) : []), [world, renderer]);
+  const active = hud.active === null ? null : new Set(hud.active);
+
+  const sidebar = done ? (
+    <div className="live-done" data-testid="live-done" data-success={done.success ? "true" : "false"} ref={doneRef} tabIndex={-1}>
+      <p className={done.success ? "live-outcome success" : "live-outcome"} role="status">
+        {done.success ? "Goal reached!" : outcomeText(done)}
+      </p>
+      {spec.postText ? <SafeHtml html={spec.postText} filesBase={filesBase} className="post-text" /> : null}
+      <div className="continuation">
+        <Continuation mode={spec.continueWith} label={continueLabel(spec)} disabled={!armed} onContinue={advance} />
+      </div>
+    </div>
+  ) : (
+    <>
+      <ModeLabel mode={hud.mode} />
+      {hud.timeLeft !== null ? (
+        <p className="live-time" data-testid="live-time">
+          Time left: <strong>{hud.timeLeft} s</strong>
+        </p>
+      ) : null}
+      {hud.progress ? (
+        <p className="live-progress" data-testid="live-progress">
+          {hud.progress}
+        </p>
+      ) : null}
+      {rows.length ? (
+        <section className="live-keys" aria-label="Keys" data-testid="live-keys">
+          <h2 className="live-keys-title">Keys</h2>
+          <ul className="live-keys-list">
+            {rows.map((row) => (
+              <li key={row.meaning} className={active && !active.has(row.meaning) ? "live-key inactive" : "live-key"} data-meaning={row.meaning}>
+                <span className="live-key-caps">
+                  {row.keys.map((k) => (
+                    <kbd key={k}>{k}</kbd>
+                  ))}
+                </span>
+                <span className="live-key-text">{row.text}</span>
+              </li>
+            ))}
+          </ul>
+          {active ? <p className="live-keys-hint">Greyed keys do nothing in this control mode.</p> : null}
+        </section>
+      ) : null}
+    </>
+  );
+
+  return (
+    <>
+      <Header title={spec.title} instructions={spec.instructions} filesBase={filesBase} />
+      <div className="live-trial" data-testid="live-trial" data-live-status={done ? "done" : status.kind} data-resumed={world?.resumed ? "true" : "false"}>
+        <StatusBanner status={status} serverError={serverError} onReconnect={() => socketRef.current?.reconnectNow()} />
+        {problem ? (
+          <div className="banner banner-error" role="alert" data-testid="live-problem">
+            <p className="banner-text">{problem}</p>
+          </div>
+        ) : null}
+        <div className="live-layout">
+          <aside className="live-side">{sidebar}</aside>
+          <div className="live-main">
+            <div className="live-canvas-wrap" ref={wrapRef}>
+              {world ? null : (
+                <p className="live-connecting" role="status">
+                  Connecting to the robot…
+                </p>
+              )}
+              <canvas ref={canvasRef} className="live-canvas" data-testid="live-canvas" role="img" aria-label="The robot world" hidden={!world} />
+            </div>
+            <p className="live-note" data-testid="live-note" aria-live="polite">
+              {note ?? "\u00a0"}
+            </p>
+            {legend.length ? (
+              <ul className="live-legend" data-testid="live-legend">
+                {legend.map((item) => (
+                  <li key={item.text}>
+                    <span className={`live-swatch ${item.shape}`} style={{ color: item.colour }} aria-hidden="true" />
+                    {item.text}
+                  </li>
+                ))}
+              </ul>
+            ) : null}
+          </div>
+        </div>
+      </div>
+    </>
+  );
+}
+
+function outcomeText(done: DoneMessage): string {
+  if (done.summary.timed_out === true) return "Time is up.";
+  return "This part is over.";
+}
+
+function ModeLabel({ mode }: { mode: ModeInfo | null }) {
+  if (!mode) return null;
+  const colour = modeColour(mode.index);
+  return (
+    <>
+      <div className="live-mode" data-testid="live-mode" data-mode-index={mode.index} style={{ background: colour, color: textOn(colour) }}>
+        <span className="live-mode-caption">Control mode {mode.count > 1 ? `${mode.index + 1} of ${mode.count}` : ""}</span>
+        <span className="live-mode-name">{mode.label}</span>
+      </div>
+      <p className="sr-only" aria-live="assertive" aria-atomic="true">
+        Control mode: {mode.label}
+      </p>
+    </>
+  );
+}
+
+function StatusBanner({ status, serverError, onReconnect }: { status: LiveStatus; serverError: string | null; onReconnect: () => void }) {
+  const [now, setNow] = useState(() => Date.now());
+  const retryAt = status.kind === "reconnecting" ? status.retryAt : null;
+  useEffect(() => {
+    if (retryAt === null) return;
+    const timer = setInterval(() => setNow(Date.now()), 250);
+    return () => clearInterval(timer);
+  }, [retryAt]);
+
+  if (status.kind === "reconnecting" || (status.kind === "connecting" && status.attempt > 0)) {
+    const seconds = retryAt === null ? 0 : Math.max(0, Math.ceil((retryAt - now) / 1000));
+    return (
+      <div className="banner banner-error live-banner" role="alert" data-testid="live-reconnecting">
+        <p className="banner-text">
+          <strong>Connection to the robot lost — reconnecting…</strong> The robot waits where it is; you continue where you left off.{" "}
+          <span>{retryAt === null || seconds === 0 ? "Trying now." : `Next try in ${seconds} s.`}</span>
+        </p>
+        <button type="button" className="btn btn-secondary" onClick={onReconnect} disabled={retryAt === null}>
+          Reconnect now
+        </button>
+      </div>
+    );
+  }
+  if (status.kind === "replaced") {
+    return (
+      <div className="banner banner-error live-banner" role="alert" data-testid="live-replaced">
+        <p className="banner-text">
+          <strong>This part of the study is open in another window or tab.</strong> Continue there, or close the other window and take it back here.
+        </p>
+        <button type="button" className="btn btn-secondary" data-testid="live-take-over" onClick={onReconnect}>
+          Continue here
+        </button>
+      </div>
+    );
+  }
+  if (status.kind === "not_current") {
+    return (
+      <div className="notice-box" role="status" data-testid="live-not-current">
+        <p>This part of the study is already over; loading the next part…</p>
+      </div>
+    );
+  }
+  if (status.kind === "unauthorized") {
+    return (
+      <div className="banner banner-error live-banner" role="alert" data-testid="live-unauthorized">
+        <p className="banner-text">{serverError ?? "Your session could not be verified."}</p>
+      </div>
+    );
+  }
+  return null;
+}

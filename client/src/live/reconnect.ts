@@ -1,0 +1,48 @@
+import { CloseCode } from "./protocol";
+
+/** What a closed live-trial connection means for the page. */
+export type CloseOutcome =
+  /** The trial finished (`done` came, or the server closed normally): move on. */
+  | "finished"
+  /** Bad or unknown session credentials: the session cannot go on in this page. */
+  | "unauthorized"
+  /** This is not the session's current live trial (already finished, or elsewhere): re-read the session. */
+  | "not_current"
+  /** Another window (or tab) took the trial over. */
+  | "replaced"
+  /** Anything else (network loss, server restart, a refused message): reconnect, the server resumes. */
+  | "reconnect";
+
+export function closeOutcome(code: number, doneReceived: boolean): CloseOutcome {
+  if (doneReceived) return "finished";
+  switch (code) {
+    case CloseCode.NORMAL:
+      return "finished";
+    case CloseCode.UNAUTHORIZED:
+      return "unauthorized";
+    case CloseCode.NOT_CURRENT:
+      return "not_current";
+    case CloseCode.REPLACED:
+      return "replaced";
+    default:
+      return "reconnect";
+  }
+}
+
+export const RECONNECT_BASE_MS = 250;
+export const RECONNECT_MAX_MS = 5_000;
+
+/**
+ * Wait before reconnect attempt `attempt` (0-based): 250 ms, 500 ms, 1 s, 2 s, 4 s, then 5 s,
+ * each spread by ±`jitter` (a fraction; `random` in [0, 1)) so that many participants of a
+ * restarted server do not all come back in the same instant.
+ */
+export function reconnectDelayMs(attempt: number, random: () => number = Math.random, jitter = 0.2): number {
+  const n = Number.isFinite(attempt) && attempt > 0 ? Math.min(Math.floor(attempt), 30) : 0;
+  const base = Math.min(RECONNECT_BASE_MS * 2 ** n, RECONNECT_MAX_MS);
+  const spread = 1 + jitter * (2 * random() - 1);
+  return Math.round(base * spread);
+}
+
+/** After this long without a `welcome`, a connection attempt is given up and retried. */
+export const CONNECT_TIMEOUT_MS = 10_000;
