@@ -32,7 +32,6 @@ from server.services.live.protocol import (
     Input,
     Ping,
     Pong,
-    Snapshot,
     TickReport,
     Visibility,
     Welcome,
@@ -42,7 +41,7 @@ from server.services.live.trials import LiveTrials, OpenedTrial, Replaced, StepR
 
 HELLO_TIMEOUT_S = 5.0
 STALE_INPUT_S = 0.25
-FLUSH_EVERY_TICKS = 15
+FLUSH_EVERY_TICKS = 30  # half a second at 60 Hz: what a crash may lose
 MAX_MESSAGES_PER_S = 240.0
 STATS_WINDOW = 3600  # one minute at 60 Hz
 
@@ -117,7 +116,7 @@ class LiveConnection:
         self.trial_index = trial_index
         self.input = InputState()
         self.send_lock = asyncio.Lock()
-        self.latest: Snapshot | None = None
+        self.latest: str | None = None
         self.new_frame = asyncio.Event()
         self.stats = TickStats()
         self.buffer: list[StepRow] = []
@@ -126,9 +125,10 @@ class LiveConnection:
         self._allowance_at = time.monotonic()
 
     async def send(self, message: Any) -> None:
+        text = message if isinstance(message, str) else message.model_dump_json()
         async with self.send_lock:
             if self.ws.client_state == WebSocketState.CONNECTED:
-                await self.ws.send_text(message.model_dump_json())
+                await self.ws.send_text(text)
 
     async def close(self, code: int, reason: str = "") -> None:
         if self.ws.client_state == WebSocketState.CONNECTED:
@@ -235,12 +235,19 @@ class LiveConnection:
             mode=None if mode is None else str(mode),
             events=result.events,
         )
-        self.latest = Snapshot(
-            tick=trial.tick,
-            t=trial.world.time,
-            ack=self.input.seq,
-            snapshot=snapshot,
-            events=result.events,
+        # Serialised with json.dumps: building the pydantic Snapshot model for every frame costs
+        # more than stepping most worlds. The shape is protocol.Snapshot's (a test checks it).
+        self.latest = json.dumps(
+            {
+                "v": 1,
+                "type": "snapshot",
+                "tick": trial.tick,
+                "t": trial.world.time,
+                "ack": self.input.seq,
+                "snapshot": snapshot,
+                "events": result.events,
+            },
+            separators=(",", ":"),
         )
         self.new_frame.set()
         return row, result.done, result.success

@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from sqlalchemy import select
+from sqlalchemy import insert, select
 from sqlalchemy.orm import Session
 
 from server.persistence.models import LiveRun, ParticipantSession, TrialStep
@@ -150,20 +150,26 @@ class LiveTrials:
 
     @staticmethod
     def _add_steps(db: Session, trial: OpenedTrial, steps: list[StepRow]) -> None:
-        db.add_all(
-            TrialStep(
-                session_pk=trial.session_pk,
-                trial_index=trial.trial_index,
-                tick=s.tick,
-                t=s.t,
-                snapshot=s.snapshot,
-                input=s.input,
-                command=s.command,
-                mode=s.mode,
-                events=s.events,
+        # A Core executemany: the ORM's unit of work costs several times more CPU per row, and
+        # this runs in a worker thread that shares the GIL with every live loop.
+        if steps:
+            db.execute(
+                insert(TrialStep),
+                [
+                    {
+                        "session_pk": trial.session_pk,
+                        "trial_index": trial.trial_index,
+                        "tick": s.tick,
+                        "t": s.t,
+                        "snapshot": s.snapshot,
+                        "input": s.input,
+                        "command": s.command,
+                        "mode": s.mode,
+                        "events": s.events,
+                    }
+                    for s in steps
+                ],
             )
-            for s in steps
-        )
 
     def flush(self, trial: OpenedTrial, steps: list[StepRow]) -> None:
         """Store a batch of steps in one transaction, if this connection still owns the trial."""

@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 from websockets.exceptions import ConnectionClosed
 
+from server.services.live.protocol import Snapshot
 from tests.server.services.live.live_fixtures import LiveClient, write_point_robot_experiment
 from tests.server.test_participant_flow import _export, _rows
 from tests.support import Participant, running_server
@@ -41,6 +42,7 @@ def test_a_point_robot_trial_runs_live_and_every_tick_is_logged(
         # Holding the +y key in the x mode moves nothing (the mode restriction, through the loop).
         still = client.drive(["w"], 0.3)
         assert still["type"] == "snapshot" and still["snapshot"]["pose"] == start
+        Snapshot.model_validate(still)  # frames keep the protocol's shape
         done = client.drive(["d"], 3.0)
         assert done["type"] == "done", done
         assert done["success"] is True
