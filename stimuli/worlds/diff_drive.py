@@ -98,9 +98,10 @@ success, when every robot present has reached the goal (RemoteHRI's ``winningSta
 Autonomous agent
 ----------------
 A* over cells of ``gridApproximation`` px around obstacles inflated by the robot's
-circumscribed radius plus one cell (and the human robot, a disc of both radii), shortened to
-straight segments, followed by pure pursuit that turns in place at sharp corners
-(``diff_drive_planning``). It plans at ``reset``, replans (at most every
+circumscribed radius plus one cell (and the human robot, a disc of both radii; moving
+obstacles where they are), searched on blocks of cells first, shortened to straight
+segments, followed by pure pursuit that turns in place at sharp corners
+(``diff_drive_planning``; a plan costs 5-15 ms on Experiment.json's maze). It plans at ``reset``, replans (at most every
 ``REPLAN_INTERVAL_S``) when the human robot or a moving obstacle blocks the rest of its path,
 when pushed off it, or when no path existed; it stops at the goal and turns to
 ``goalLocationAngle`` if one is set. As in RemoteHRI it starts moving with the participant's

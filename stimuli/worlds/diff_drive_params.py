@@ -109,10 +109,10 @@ class DiffDriveParams:
         extra = spec.model_extra or {}
         fps = float(spec.fps)
 
-        def robot(agent: ContinuousAgent | None) -> RobotParams | None:
+        def robot(agent: ContinuousAgent | None, where: str) -> RobotParams | None:
             if agent is None:
                 return None
-            return _robot_params(agent, dynamic=dynamic, fps=fps)
+            return _robot_params(agent, dynamic=dynamic, fps=fps, where=where)
 
         obstacles = []
         for i, o in enumerate(spec.obstacles):
@@ -129,7 +129,8 @@ class DiffDriveParams:
                     (float(vx or 0.0), float(vy or 0.0)),
                 )
             )
-        human, autonomous = robot(spec.humanAgent), robot(spec.autonomousAgent)
+        human = robot(spec.humanAgent, "humanAgent")
+        autonomous = robot(spec.autonomousAgent, "autonomousAgent")
         tolerance = _number(extra, "goalAngleTolerance", "trial")
         if tolerance is not None and not tolerance > 0:
             raise ValueError(f"goalAngleTolerance must be positive, not {tolerance!r}")
@@ -186,7 +187,7 @@ def _first(*values: float | None, default: float) -> float:
     return default
 
 
-def _robot_params(agent: ContinuousAgent, *, dynamic: bool, fps: float) -> RobotParams:
+def _robot_params(agent: ContinuousAgent, *, dynamic: bool, fps: float, where: str) -> RobotParams:
     extra = agent.model_extra or {}
     base = {
         "length_px": float(agent.width),
@@ -207,7 +208,7 @@ def _robot_params(agent: ContinuousAgent, *, dynamic: bool, fps: float) -> Robot
     def per_frame(value: float | None, scale: float, fallback: float) -> float:
         return fallback if value is None else value * fps * scale
 
-    lv = _number(extra, "lv", "humanAgent") or 0.0  # px/frame, RemoteHRI's state
+    lv = _number(extra, "lv", where) or 0.0  # px/frame, RemoteHRI's state
     tv = float(agent.angularVelocity or 0.0)  # rad/frame, RemoteHRI's ``tv``
     return RobotParams(
         **base,

@@ -11,8 +11,13 @@ changes what made that agent fragile:
 
 - the inflation adds one cell (``GridMap`` docstring) so that a straight segment between free
   cell centres keeps the whole robot clear of every obstacle despite the discretisation;
-- the raw 8-connected cell path (no corner cutting, octile heuristic, deterministic ties) is
-  shortened to its visible corners (string pulling), so the robot drives straight lines;
+- the 8-connected search (no corner cutting, octile heuristic, deterministic ties) runs on
+  blocks of k x k cells first when the grid is large (k = 3 for RemoteHRI's 3 px cells and
+  50 px robots: 84 x 84 blocks instead of 250 x 250 cells, a few ms instead of 30-70 ms),
+  falling back to the cells only when a passage is narrower than a block, and answering
+  "no path" at block cost (``coarsen``);
+- the path is shortened to its visible corners (string pulling), so the robot drives
+  straight lines;
 - the controller is pure pursuit along the current segment (the look-ahead point never passes
   the segment's end, so corners are not cut), with braking before a corner it must turn at.
 
@@ -123,21 +128,30 @@ def astar_grid(blocked: Blocked, start: Cell, goal: Cell) -> list[Cell] | None:
     heuristic is consistent, so the path is optimal; equal ``f`` pops first-in first-out,
     so the same grid always gives the same path."""
     ny, nx = blocked.shape
-    flat: list[bool] = blocked.ravel().tolist()
-    s = start[1] * nx + start[0]
-    g = goal[1] * nx + goal[0]
-    if flat[s] or flat[g]:
+    if blocked[start[1], start[0]] or blocked[goal[1], goal[0]]:
         return None
-    gx, gy = goal
-    cost = [math.inf] * (nx * ny)
-    parent = [-1] * (nx * ny)
-    closed = bytearray(nx * ny)
+    # A blocked border spares the bounds checks; cells are flat indices into the padded grid.
+    w = nx + 2
+    padded = np.ones((ny + 2, w), dtype=np.bool_)
+    padded[1:-1, 1:-1] = blocked
+    flat: list[bool] = padded.ravel().tolist()
+    s = (start[1] + 1) * w + start[0] + 1
+    g = (goal[1] + 1) * w + goal[0] + 1
+    gx, gy = goal[0] + 1, goal[1] + 1
+    size = len(flat)
+    cost = [math.inf] * size
+    parent = [-1] * size
+    closed = bytearray(size)
+    straight = ((1, 1.0), (-1, 1.0), (w, 1.0), (-w, 1.0))
+    diagonal = ((1 + w, 1, w), (1 - w, 1, -w), (-1 + w, -1, w), (-1 - w, -1, -w))
+    k2 = _SQRT2 - 2.0
     cost[s] = 0.0
-    dx0, dy0 = abs(start[0] - gx), abs(start[1] - gy)
-    heap: list[tuple[float, int, int]] = [(dx0 + dy0 + (_SQRT2 - 2.0) * min(dx0, dy0), 0, s)]
+    dx0, dy0 = abs(start[0] - goal[0]), abs(start[1] - goal[1])
+    heap: list[tuple[float, int, int]] = [(dx0 + dy0 + k2 * min(dx0, dy0), 0, s)]
     counter = 0
+    push, pop = heapq.heappush, heapq.heappop
     while heap:
-        _, _, k = heapq.heappop(heap)
+        k = pop(heap)[2]
         if closed[k]:
             continue
         if k == g:
@@ -145,27 +159,48 @@ def astar_grid(blocked: Blocked, start: Cell, goal: Cell) -> list[Cell] | None:
             while path[-1] != s:
                 path.append(parent[path[-1]])
             path.reverse()
-            return [(c % nx, c // nx) for c in path]
+            return [(c % w - 1, c // w - 1) for c in path]
         closed[k] = 1
-        x, y = k % nx, k // nx
         base = cost[k]
-        for mx, my, step in _MOVES:
-            xx, yy = x + mx, y + my
-            if not (0 <= xx < nx and 0 <= yy < ny):
-                continue
-            n = yy * nx + xx
+        for offset, step in straight:
+            n = k + offset
             if flat[n] or closed[n]:
-                continue
-            if mx and my and (flat[y * nx + xx] or flat[yy * nx + x]):
                 continue
             new = base + step
             if new < cost[n]:
-                cost[n] = new
-                parent[n] = k
+                cost[n], parent[n] = new, k
                 counter += 1
-                hx, hy = abs(xx - gx), abs(yy - gy)
-                heapq.heappush(heap, (new + hx + hy + (_SQRT2 - 2.0) * min(hx, hy), counter, n))
+                hx, hy = abs(n % w - gx), abs(n // w - gy)
+                push(heap, (new + hx + hy + k2 * (hx if hx < hy else hy), counter, n))
+        for offset, ox, oy in diagonal:
+            n = k + offset
+            if flat[n] or closed[n] or flat[k + ox] or flat[k + oy]:
+                continue
+            new = base + _SQRT2
+            if new < cost[n]:
+                cost[n], parent[n] = new, k
+                counter += 1
+                hx, hy = abs(n % w - gx), abs(n // w - gy)
+                push(heap, (new + hx + hy + k2 * (hx if hx < hy else hy), counter, n))
     return None
+
+
+def coarsen(blocked: Blocked, k: int, *, optimistic: bool = False) -> Blocked:
+    """Blocks of ``k x k`` cells (cells off the grid count as blocked).
+
+    A block is blocked where any of its cells is; then a path of free blocks is a path of
+    free cells (neighbouring blocks' centre cells are joined by free cells, and a diagonal
+    move needs both side blocks free). ``optimistic`` blocks only blocks whose cells all are;
+    then a path of free cells maps onto a path of free blocks (a diagonal step's side cells
+    lie in the side blocks), so no optimistic path means no path at all.
+    """
+    ny, nx = blocked.shape
+    cy, cx = -(-ny // k), -(-nx // k)
+    padded = np.ones((cy * k, cx * k), dtype=np.bool_)
+    padded[:ny, :nx] = blocked
+    blocks = padded.reshape(cy, k, cx, k)
+    coarse: Blocked = np.asarray(blocks.all(axis=(1, 3)) if optimistic else blocks.any(axis=(1, 3)))
+    return coarse
 
 
 def nearest_free(blocked: Blocked, cell: Cell, max_cells: int) -> Cell | None:
@@ -228,6 +263,59 @@ def shorten(grid: GridMap, blocked: Blocked, points: Sequence[Point]) -> list[Po
     return out
 
 
+#: Grids with more cells than this are searched on blocks first (``plan_path``).
+COARSE_ABOVE_CELLS = 10_000
+
+
+def _coarse_factor(grid: GridMap) -> int:
+    """Block side (odd, so a block's centre is a cell's centre): a quarter of the clearance,
+    at most 5 cells, and 1 (no blocks) on small grids."""
+    if grid.nx * grid.ny <= COARSE_ABOVE_CELLS:
+        return 1
+    k = max(1, min(5, int(grid.clearance / grid.cell / 4.0)))
+    return k if k % 2 else k - 1
+
+
+def _anchor(grid: GridMap, blocked: Blocked, coarse: Blocked, k: int, cell: Cell) -> Cell | None:
+    """The free block nearest the free ``cell`` whose centre is in sight of the cell's."""
+    i, j = cell[0] // k, cell[1] // k
+    cy, cx = coarse.shape
+    here = grid.centre_of(cell)
+    candidates = sorted(
+        (math.hypot((ii * k + k // 2) - cell[0], (jj * k + k // 2) - cell[1]), jj, ii)
+        for jj in range(max(0, j - 2), min(cy, j + 3))
+        for ii in range(max(0, i - 2), min(cx, i + 3))
+        if not coarse[jj, ii]
+    )
+    for _, jj, ii in candidates:
+        if grid.line_is_free(blocked, here, grid.centre_of((ii * k + k // 2, jj * k + k // 2))):
+            return (ii, jj)
+    return None
+
+
+def _cell_path(grid: GridMap, blocked: Blocked, start: Cell, goal: Cell) -> list[Point] | None:
+    """Corner points (cell centres) of a free path from cell ``start`` to cell ``goal``:
+    searched on blocks when the grid is large (a few ms instead of tens), on cells only when
+    the blocks find nothing but a path may still exist (a passage narrower than a block)."""
+    k = _coarse_factor(grid)
+    if k > 1:
+        coarse = coarsen(blocked, k)
+        a = _anchor(grid, blocked, coarse, k, start)
+        b = _anchor(grid, blocked, coarse, k, goal)
+        blocks = None if a is None or b is None else astar_grid(coarse, a, b)
+        if blocks is not None:
+            centres = [
+                grid.centre_of((i * k + k // 2, j * k + k // 2)) for i, j in _corners(blocks)
+            ]
+            return [grid.centre_of(start), *centres, grid.centre_of(goal)]
+        # No path of whole free blocks: is there any path at all, through a narrow passage?
+        loose = coarsen(blocked, k, optimistic=True)
+        if astar_grid(loose, (start[0] // k, start[1] // k), (goal[0] // k, goal[1] // k)) is None:
+            return None
+    cells = astar_grid(blocked, start, goal)
+    return None if cells is None else [grid.centre_of(c) for c in _corners(cells)]
+
+
 def plan_path(
     grid: GridMap, blocked: Blocked, start: Point, goal: Point, *, search_cells: int = 40
 ) -> list[Point] | None:
@@ -240,10 +328,9 @@ def plan_path(
     goal_cell = nearest_free(blocked, own_goal, search_cells)
     if start_cell is None or goal_cell is None:
         return None
-    cells = astar_grid(blocked, start_cell, goal_cell)
-    if cells is None:
+    points = _cell_path(grid, blocked, start_cell, goal_cell)
+    if points is None:
         return None
-    points = [grid.centre_of(c) for c in _corners(cells)]
     if goal_cell == own_goal:
         points[-1] = goal
     if start_cell == own_start:

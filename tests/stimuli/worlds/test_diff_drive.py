@@ -194,6 +194,24 @@ def test_the_autonomous_robot_alone_ends_inside_and_oriented(goal_angle: float |
         assert abs((robot.angle - goal_angle + 180) % 360 - 180) <= 10
 
 
+def test_a_dynamic_autonomous_robot_turns_to_an_oriented_goal() -> None:
+    # Experiment_ContDyn_awt.json's "fwr_cw" trial, its robot driven by the autonomy: from
+    # a = -90 (facing up on screen) to the goal on its right, ending at a = 90 (facing down).
+    data = copy.deepcopy(
+        next(d for n, _, d in TRIALS if d.get("trial_type") == "fwr_cw" and n.endswith("awt.json"))
+    )
+    data["autonomousAgent"] = data.pop("humanAgent")
+    world = build(data)
+    for _ in range(round(15 / DT)):
+        if world.step(STOP, DT).done:
+            break
+    robot = world.robots["autonomous"]
+    assert world.done and world.summary()["time_s"] < 10.0
+    assert abs(robot.angle - 90.0) <= 10.0
+    assert robot.x - 25 >= 525 and robot.x + 25 <= 605  # inside the 80 px goal
+    assert abs(robot.v) <= 150 and abs(robot.w) <= 100
+
+
 # -- no tunnelling -----------------------------------------------------------------------------
 
 WALL_X = 400.0
@@ -319,6 +337,16 @@ def test_dynamic_friction_brings_the_robot_to_rest() -> None:
     run(world, STOP, 1.0)
     after = world.snapshot()["human"]
     assert (after["x"], after["y"], after["angle"]) == (rest["x"], rest["y"], rest["angle"])
+
+
+def test_a_wall_stops_the_dynamic_robot() -> None:
+    world = build(wall_trial("continuous-world-dynamic", 150.0, 200.0, 0.0))
+    run(world, FORWARD, 0.7)  # at 150 px/s after 5 ms; the wall is 75 px away
+    r = world.robots["human"]
+    assert r.contact and r.v == 0.0  # the solver's velocity along the heading: none
+    assert r.x + 25 == pytest.approx(400, abs=0.5)
+    run(world, Command(velocity=(-1.0, 0.0)), 0.2)
+    assert world.robots["human"].v < 0 and not world.robots["human"].contact
 
 
 @pytest.mark.parametrize("kind", ["continuous-world", "continuous-world-dynamic"])
@@ -667,6 +695,27 @@ def test_planned_segments_keep_the_robot_clear() -> None:
             assert 0.354 < p[0] < 5.0 - 0.354 and 0.354 < p[1] < 4.0 - 0.354
 
 
+@pytest.mark.parametrize("gap", [0.79, 0.84, 0.70])
+def test_a_passage_narrower_than_a_search_block_is_found_or_refused(gap: float) -> None:
+    # A 4 m x 4 m world on 3 cm cells is searched on 3 x 3 blocks first. A 0.79 m gap leaves
+    # one or two free cells for the robot's centre, no free block: the cell grid finds it.
+    # 0.84 m holds a free block; 0.70 m is narrower than the robot's clearance.
+    radius, y0 = 0.354, 1.6
+    walls = [Rect(2.0, 0.0, 0.1, y0), Rect(2.0, y0 + gap, 0.1, 4.0 - y0 - gap)]
+    grid = GridMap(4.0, 4.0, 0.03, walls, radius=radius)
+    path = plan_path(grid, grid.static, (0.6, 0.6), (3.4, 0.6))
+    if gap < 2 * grid.clearance:  # no free cell in the gap at all
+        assert path is None
+        return
+    assert path is not None
+    crossing = [
+        (a[1] + (b[1] - a[1]) * (2.05 - a[0]) / (b[0] - a[0]))
+        for a, b in itertools.pairwise(path)
+        if (a[0] - 2.05) * (b[0] - 2.05) < 0
+    ]
+    assert len(crossing) == 1 and y0 + radius < crossing[0] < y0 + gap - radius
+
+
 # -- contract details ----------------------------------------------------------------------------
 
 
@@ -678,6 +727,25 @@ def test_scene_reports_the_frame_and_the_scale() -> None:
     assert scene["control_axes"] == ["linear", "angular"] and scene["actions"] == []
     assert ContinuousWorld.control_axes == ("linear", "angular")
     assert ContinuousWorldDynamic.actions == ()
+
+
+def test_from_spec_takes_json_and_refuses_other_specs() -> None:
+    world = ContinuousWorldDynamic.from_spec(
+        trial("continuous-world-dynamic", humanAgent=dynamic_agent())
+    )
+    assert isinstance(world, ContinuousWorldDynamic) and world.kind == "continuous-world-dynamic"
+    grid = REGISTRY["grid-world"].spec.model_validate(
+        {
+            "stimulusType": "grid-world",
+            "width": 3,
+            "height": 3,
+            "goalLocationX": 2,
+            "goalLocationY": 2,
+            "humanAgent": {"x": 0, "y": 0},
+        }
+    )
+    with pytest.raises(TypeError, match="continuous-world"):
+        ContinuousWorld.from_spec(grid)
 
 
 def test_bad_commands_and_keys_are_refused() -> None:
