@@ -2,7 +2,7 @@
 import { act, cleanup, fireEvent, render, screen, waitFor } from "@testing-library/react";
 import { afterEach, beforeEach, describe, expect, it } from "vitest";
 import { ApiError, NetworkError } from "../api/errors";
-import type { Question } from "../api/types";
+import type { Question, Trial } from "../api/types";
 import { loadPending } from "../lib/storage";
 import { fakeApi, state, trial } from "../test/fakeApi";
 import { makeQuestion, makeSpec } from "../test/specs";
@@ -161,8 +161,9 @@ describe("SessionRunner", () => {
     expect(calls.post).toHaveLength(1);
   });
 
-  it("says plainly that an active trial cannot be simulated yet and skips it", async () => {
-    const active = trial(0, makeSpec("grid-world", { width: 5, height: 5, goalLocationX: 4, goalLocationY: 4, humanAgent: { x: 0, y: 0 } }), { active: true });
+  it("says plainly that an active trial of a type this build does not know cannot be simulated, and skips it", async () => {
+    const future = { ...makeSpec("text-display", { text: "" }), stimulusType: "hovercraft-world" } as unknown as Trial["spec"];
+    const active = trial(0, future, { active: true });
     const { api, calls } = fakeApi({ get: async () => state(active), post: async () => state(textTrial) });
     render(<SessionRunner slug="demo" search="" api={api} />);
     expect((await screen.findByTestId("active-placeholder")).textContent).toMatch(/not available yet in this build/);

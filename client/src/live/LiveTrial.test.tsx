@@ -1,0 +1,149 @@
+// @vitest-environment jsdom
+import { act, cleanup, fireEvent, render, screen, waitFor } from "@testing-library/react";
+import { afterEach, beforeEach, describe, expect, it } from "vitest";
+import { SessionRunner } from "../session/SessionRunner";
+import { fakeApi, state, trial } from "../test/fakeApi";
+import { FakeWebSocket } from "../test/fakeWebSocket";
+import { makeSpec } from "../test/specs";
+
+const spec = makeSpec("grid-world-modes", {
+  title: "Modes",
+  width: 4,
+  height: 3,
+  goalLocationX: 3,
+  goalLocationY: 0,
+  humanAgent: { x: 0, y: 0 },
+  postText: "<p>All done here.</p>",
+});
+const live = trial(0, spec, { active: true });
+const next = trial(1, makeSpec("text-display", { text: "<p>Next</p>" }));
+
+const scene = {
+  stimulus_type: "grid-world-modes",
+  width: 4,
+  height: 3,
+  goal: { x: 3, y: 0 },
+  obstacles: [[1, 1]],
+  moving_obstacles: [],
+  gridlines: true,
+  tick_s: 0.6,
+  cell_size_m: 1,
+  has_human: true,
+  has_agent: false,
+  num_modes: 2,
+  modes: [["x"], ["y"]],
+};
+const snap = (x: number, mode: number) => ({ time: 0, human: { x, y: 0 }, agent: null, moving_obstacles: [], mode, started: true, paused: false, done: false, success: false });
+const welcome = {
+  type: "welcome",
+  trial_index: 0,
+  tick_hz: 60,
+  tick: 0,
+  resumed: false,
+  scene,
+  snapshot: snap(0, 1),
+  control: { axes: [], actions: ["up", "down", "left", "right", "mode_next", "mode:1", "mode:2"], keys: { ArrowRight: "right", d: "right", ArrowUp: "up", " ": "mode_next", "1": "mode:1", "2": "mode:2" } },
+};
+
+let restore: () => void;
+beforeEach(() => {
+  localStorage.clear();
+  restore = FakeWebSocket.install();
+  HTMLCanvasElement.prototype.getContext = (() => null) as never;
+});
+afterEach(() => {
+  cleanup();
+  restore();
+});
+
+async function connected() {
+  await waitFor(() => expect(FakeWebSocket.instances).toHaveLength(1));
+  const ws = FakeWebSocket.instances[0] as FakeWebSocket;
+  act(() => ws.open());
+  return ws;
+}
+
+describe("LiveTrial", () => {
+  it("runs a live trial: hello, keys as input, mode on screen, done, and the next trial without posting a result", async () => {
+    const { api, calls } = fakeApi({ get: async () => state(live) });
+    render(<SessionRunner slug="demo" search="" api={api} />);
+    const ws = await connected();
+    expect(ws.url).toMatch(/^ws:\/\/[^/]+\/ws\/sessions\/s1\/trials\/0$/);
+    expect(ws.sent[0]).toEqual({ v: 1, type: "hello", token: "t1" });
+
+    act(() => ws.receive(welcome));
+    expect(screen.getByTestId("live-mode").textContent).toMatch(/left \/ right/);
+    expect(screen.getByTestId("live-keys").textContent).toMatch(/Space/);
+    await waitFor(() => expect(ws.inputs()).toHaveLength(1)); // what is held right after welcome: nothing
+    expect(ws.inputs()[0]).toMatchObject({ seq: 1, keys: [], events: [] });
+
+    // An arrow key is held (and its scrolling prevented); auto-repeat sends nothing new.
+    expect(fireEvent.keyDown(window, { key: "ArrowRight" })).toBe(false);
+    fireEvent.keyDown(window, { key: "ArrowRight", repeat: true });
+    const pressed = ws.inputs();
+    expect(pressed).toHaveLength(2);
+    expect(pressed[1]).toMatchObject({ seq: 2, keys: ["ArrowRight"], events: [{ key: "ArrowRight", down: true }] });
+
+    // The mode switch shows at once, and the keys of the other mode are greyed.
+    act(() => ws.receive({ type: "snapshot", tick: 1, t: 1 / 60, ack: 2, snapshot: snap(1, 2), events: [{ kind: "mode_switch", from: 1, to: 2 }] }));
+    expect(screen.getByTestId("live-mode").textContent).toMatch(/up \/ down/);
+    expect(screen.getByTestId("live-mode").getAttribute("data-mode-index")).toBe("1");
+    expect(document.querySelector('[data-meaning="right"]')?.className).toMatch(/inactive/);
+
+    // Leaving the window releases every key.
+    fireEvent.blur(window);
+    expect(ws.inputs().at(-1)).toMatchObject({ keys: [], events: [{ key: "ArrowRight", down: false }] });
+
+    act(() => ws.receive({ type: "done", success: true, summary: { success: true }, state: state(next) }));
+    act(() => ws.drop(1000));
+    expect(screen.getByTestId("live-done").textContent).toMatch(/Goal reached!/);
+    expect(screen.getByTestId("live-done").textContent).toMatch(/All done here/);
+    const button = screen.getByTestId("continue") as HTMLButtonElement;
+    expect(button.disabled).toBe(true); // a key press right at the goal does not skip the text
+    await waitFor(() => expect(button.disabled).toBe(false), { timeout: 2000 });
+    fireEvent.keyDown(window, { key: "x" });
+    await screen.findByText("Next");
+    expect(calls.post).toHaveLength(0);
+  });
+
+  it("shows a reconnecting banner after an unexpected close and resumes on the new connection", async () => {
+    const { api } = fakeApi({ get: async () => state(live) });
+    render(<SessionRunner slug="demo" search="" api={api} />);
+    const ws = await connected();
+    act(() => ws.receive(welcome));
+    act(() => ws.drop(1006));
+    expect((await screen.findByTestId("live-reconnecting")).textContent).toMatch(/reconnecting/i);
+    await waitFor(() => expect(FakeWebSocket.instances).toHaveLength(2), { timeout: 2000 });
+    const again = FakeWebSocket.instances[1] as FakeWebSocket;
+    act(() => again.open());
+    act(() => again.receive({ ...welcome, resumed: true, tick: 40, snapshot: snap(2, 1) }));
+    await waitFor(() => expect(screen.queryByTestId("live-reconnecting")).toBeNull());
+    expect(screen.getByTestId("live-trial").getAttribute("data-resumed")).toBe("true");
+  });
+
+  it("says so when another window took the trial over, and takes it back on request", async () => {
+    const { api } = fakeApi({ get: async () => state(live) });
+    render(<SessionRunner slug="demo" search="" api={api} />);
+    const ws = await connected();
+    act(() => ws.receive(welcome));
+    act(() => {
+      ws.receive({ type: "error", code: "replaced", message: "this trial was opened in another window" });
+      ws.drop(4409);
+    });
+    expect(screen.getByTestId("live-replaced").textContent).toMatch(/another window/);
+    fireEvent.click(screen.getByTestId("live-take-over"));
+    expect(FakeWebSocket.instances).toHaveLength(2);
+  });
+
+  it("re-reads the session when the trial is not the current one any more", async () => {
+    let reads = 0;
+    const { api } = fakeApi({ get: async () => (reads++ === 0 ? state(live) : state(next)) });
+    render(<SessionRunner slug="demo" search="" api={api} />);
+    const ws = await connected();
+    act(() => {
+      ws.receive({ type: "error", code: "not_current", message: "trial 0 is not the current trial" });
+      ws.drop(4404);
+    });
+    await screen.findByText("Next");
+  });
+});
