@@ -52,7 +52,10 @@ robot; the autonomous robot is driven by its own planner and controller.
   removes the velocity a wall stops (``v`` becomes the solver's velocity along the heading;
   RemoteHRI zeroed everything on a rejected move). Initial ``lv`` (px/frame) and
   ``angularVelocity`` (rad/frame) are RemoteHRI's per-frame state, read as such. Missing
-  parameters default to full speed in 0.5 s and a stop from full speed in 1 s.
+  parameters default to full speed in 0.5 s and a stop from full speed in 1 s. Friction
+  above acceleration holds the robot still: ``Experiment_ContDyn.json``'s second trial
+  (``rotationMu`` 0.3: ``M_w`` = 1031 deg/s^2 > ``A_w`` = 600 deg/s^2) cannot turn (in
+  RemoteHRI its robot shivered at +-17 deg/s with no net turn).
 
 Physics
 -------
@@ -91,8 +94,9 @@ at the goal when its body is inside the region (all four corners; ``goalCriterio
 key, may say ``"centre"`` or ``"overlap"``: RemoteHRI's test was any overlap) and, when
 ``goalLocationAngle`` is given, its heading is within ``goalAngleTolerance`` degrees (extra
 key, default 10) of it. Two robots cannot both lie inside the goals these files give, so with
-both agents present the default criterion is RemoteHRI's ``"overlap"``. A robot that reaches
-the goal stops there (input is ignored, as RemoteHRI cleared its keys); the trial ends, with
+both agents present the default criterion is RemoteHRI's ``"overlap"``. Reaching the goal is
+latched: from then on the robot's input is ignored, as RemoteHRI cleared its keys (so it
+stops; a dynamic robot coasts to rest, an autonomous one brakes), and the trial ends, with
 success, when every robot present has reached the goal (RemoteHRI's ``winningState``).
 
 Autonomous agent
@@ -195,7 +199,6 @@ SLOP_PX = 0.1
 #: Coulomb friction between a robot and what it slides along (product of both shapes').
 CONTACT_FRICTION = 0.5
 
-AGENTS = ("human", "autonomous")
 _SIDES = ("x_min", "x_max", "y_min", "y_max")
 _PX = METRES_PER_PX
 
