@@ -462,18 +462,19 @@ class ContinuousWorld(World):
         p = self.params
         agents: JSON = {}
         for name, r in self.robot_params.items():
+            # Rates back in spec units, rounded: only for display (the SI values are used).
             agent: JSON = {
                 "width": r.length_px,
                 "height": r.breadth_px,
-                "max_speed": r.max_speed / _PX,
-                "max_turn": math.degrees(r.max_turn),
+                "max_speed": round(r.max_speed / _PX, 9),
+                "max_turn": round(math.degrees(r.max_turn), 9),
             }
             if self.dynamic:
                 agent |= {
-                    "acceleration": r.acceleration / _PX,
-                    "turn_acceleration": math.degrees(r.turn_acceleration),
-                    "friction": r.friction / _PX,
-                    "turn_friction": math.degrees(r.turn_friction),
+                    "acceleration": round(r.acceleration / _PX, 9),
+                    "turn_acceleration": round(math.degrees(r.turn_acceleration), 9),
+                    "friction": round(r.friction / _PX, 9),
+                    "turn_friction": round(math.degrees(r.turn_friction), 9),
                 }
             agents[name] = agent
         return {
