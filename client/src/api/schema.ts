@@ -269,6 +269,128 @@ export type webhooks = Record<string, never>;
 export interface components {
     schemas: {
         /**
+         * Arm6DofSpec
+         * @description ``robot-arm-6dof``: reach one of several goal objects with a 6-DoF arm (SI units).
+         *
+         *     ``modes`` overrides the ``interface``'s table and ``modeSwitching`` its default paradigm.
+         *     ``initialMode`` ``null`` draws the first mode from the trial's seed; ``initialJoints``
+         *     ``null`` starts at the home pose, perturbed per joint by a uniform draw in
+         *     ``[-startJitter, startJitter]`` rad. ``targetGoal`` ``null`` lets any goal end the
+         *     trial; an index makes only that goal count. ``restrictToMode`` ``false`` lets every
+         *     dimension of a command act whatever the mode (for an autonomy or a 6-D device).
+         */
+        Arm6DofSpec: {
+            /**
+             * Blockname
+             * @description Set by RemoteHRI's server; ignored.
+             */
+            blockName?: string;
+            /**
+             * Continuelabel
+             * @default Continue
+             */
+            continueLabel: string;
+            /**
+             * Continuewith
+             * @default anyKey
+             * @enum {string}
+             */
+            continueWith: "button" | "anyKey";
+            /** Goals */
+            goals: components["schemas"]["GoalObject"][];
+            /** Initialjoints */
+            initialJoints?: number[];
+            /** Initialmode */
+            initialMode?: number;
+            /** Instructions */
+            instructions?: string;
+            /**
+             * Interface
+             * @default joystick-3axis-3d
+             * @enum {string}
+             */
+            interface: "joystick-2axis" | "head-array" | "joystick-3axis-2d" | "joystick-3axis-3d" | "sip-and-puff" | "full";
+            /**
+             * Maxangularspeed
+             * @description rad/s, per axis
+             * @default 0.6
+             */
+            maxAngularSpeed: number;
+            /**
+             * Maxjointspeed
+             * @description rad/s
+             * @default 1
+             */
+            maxJointSpeed: number;
+            /**
+             * Maxlinearspeed
+             * @description m/s, per axis
+             * @default 0.2
+             */
+            maxLinearSpeed: number;
+            /**
+             * Modeswitching
+             * @enum {string}
+             */
+            modeSwitching?: "direct" | "unidirectional-cyclic" | "bidirectional-cyclic";
+            /** Modes */
+            modes?: components["schemas"]["Arm6Mode"][];
+            /**
+             * Orientationthreshold
+             * @description rad
+             * @default 0.25
+             */
+            orientationThreshold: number;
+            /**
+             * Positionthreshold
+             * @description m
+             * @default 0.03
+             */
+            positionThreshold: number;
+            /** Posttext */
+            postText?: string;
+            /**
+             * Restricttomode
+             * @default true
+             */
+            restrictToMode: boolean;
+            /**
+             * Startjitter
+             * @description rad
+             * @default 0
+             */
+            startJitter: number;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            stimulusType: "robot-arm-6dof";
+            /** Targetgoal */
+            targetGoal?: number;
+            /**
+             * Timelimit
+             * @description s; null for none
+             */
+            timeLimit?: number;
+            /** Title */
+            title?: string;
+            workspace: components["schemas"]["Workspace"];
+        } & {
+            [key: string]: unknown;
+        };
+        /**
+         * Arm6Mode
+         * @description One control mode: an ordered subset of K. A bare list (``["x", "y"]``) is accepted.
+         */
+        Arm6Mode: {
+            /** Axes */
+            axes: ("x" | "y" | "z" | "roll" | "pitch" | "yaw")[];
+            /** Name */
+            name?: string;
+        } & {
+            [key: string]: unknown;
+        };
+        /**
          * ArmGoal
          * @description The reach target: position in ``unit`` (percent of the workspace or pixels), angle in rad.
          */
@@ -693,6 +815,39 @@ export interface components {
             slug: string;
             /** Version */
             version: string;
+        };
+        /**
+         * GoalObject
+         * @description A goal: the end-effector pose that reaches it, and how to draw the object.
+         *
+         *     ``position`` (m) is where the end effector (fingertip centre) must be, ``orientation``
+         *     (quaternion [w, x, y, z], normalised on load) how the hand must be turned there (each
+         *     object has "a pre-specified target orientation", Sec. 5.5). The object is drawn as a
+         *     ``shape`` of outer dimensions ``size`` (m: box edges; a cylinder's [diameter, diameter,
+         *     height]; a sphere's [d, d, d]) centred on ``position``, upright.
+         */
+        GoalObject: {
+            /**
+             * Color
+             * @default green
+             */
+            color: string;
+            /** Name */
+            name?: string;
+            /** Orientation */
+            orientation: number[];
+            /** Position */
+            position: number[];
+            /**
+             * Shape
+             * @default cylinder
+             * @enum {string}
+             */
+            shape: "box" | "cylinder" | "sphere";
+            /** Size */
+            size: number[];
+        } & {
+            [key: string]: unknown;
         };
         /**
          * GridCell
@@ -1483,7 +1638,7 @@ export interface components {
             active: boolean;
             /** Block Name */
             block_name: string | null;
-            spec: components["schemas"]["TextDisplaySpec"] | components["schemas"]["ConsentSpec"] | components["schemas"]["ImageSpec"] | components["schemas"]["AudioSpec"] | components["schemas"]["VideoSpec"] | components["schemas"]["SurveySpec"] | components["schemas"]["PostExperimentQuestionnaireSpec"] | components["schemas"]["GridWorldSpec"] | components["schemas"]["GridWorldModesSpec"] | components["schemas"]["GridWorldSE2ModesSpec"] | components["schemas"]["ContinuousWorldSpec"] | components["schemas"]["ContinuousWorldDynamicSpec"] | components["schemas"]["RobotArmSpec"] | components["schemas"]["PointRobotModesSpec"];
+            spec: components["schemas"]["TextDisplaySpec"] | components["schemas"]["ConsentSpec"] | components["schemas"]["ImageSpec"] | components["schemas"]["AudioSpec"] | components["schemas"]["VideoSpec"] | components["schemas"]["SurveySpec"] | components["schemas"]["PostExperimentQuestionnaireSpec"] | components["schemas"]["GridWorldSpec"] | components["schemas"]["GridWorldModesSpec"] | components["schemas"]["GridWorldSE2ModesSpec"] | components["schemas"]["ContinuousWorldSpec"] | components["schemas"]["ContinuousWorldDynamicSpec"] | components["schemas"]["RobotArmSpec"] | components["schemas"]["Arm6DofSpec"] | components["schemas"]["PointRobotModesSpec"];
             /**
              * Trial Id
              * @description JSON path of the trial in the experiment file.
@@ -1574,6 +1729,19 @@ export interface components {
             stimulusType: "video";
             /** Title */
             title?: string;
+        } & {
+            [key: string]: unknown;
+        };
+        /**
+         * Workspace
+         * @description The box the end effector stays in (m, base frame). ``min[2]`` is the lowest the
+         *     fingertips go above the table top (z = 0); every joint also stays above the table.
+         */
+        Workspace: {
+            /** Max */
+            max: number[];
+            /** Min */
+            min: number[];
         } & {
             [key: string]: unknown;
         };

@@ -169,7 +169,7 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
           worldRef.current = state;
           buffer.reset();
           buffer.setDelay(1 / tickHz);
-          const t = typeof message.snapshot.time === "number" ? message.snapshot.time : message.tick / tickHz;
+          const t = snapshotTime(message.snapshot) ?? message.tick / tickHz;
           buffer.push({ t, tick: message.tick, ack: -1, snapshot: snap, arrivedAt: at });
           latency.reset();
           keys.dropPending(); // presses while disconnected are stale
@@ -449,6 +449,15 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
       </div>
     </>
   );
+}
+
+/** A snapshot's trial time (s): worlds call it `time` or `t`. */
+function snapshotTime(snapshot: JsonObject): number | null {
+  for (const key of ["time", "t"]) {
+    const v = snapshot[key];
+    if (typeof v === "number" && Number.isFinite(v)) return v;
+  }
+  return null;
 }
 
 function outcomeText(done: DoneMessage): string {

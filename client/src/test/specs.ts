@@ -50,6 +50,17 @@ export const SPEC_DEFAULTS = {
     robotA: 75,
     handColor: "pink",
   },
+  "robot-arm-6dof": {
+    ...ACTIVE,
+    interface: "joystick-3axis-3d",
+    maxLinearSpeed: 0.2,
+    maxAngularSpeed: 0.6,
+    maxJointSpeed: 1,
+    positionThreshold: 0.03,
+    orientationThreshold: 0.25,
+    restrictToMode: true,
+    startJitter: 0,
+  },
   "point-robot-modes": {
     ...ACTIVE,
     workspaceWidth: 1,
@@ -87,6 +98,7 @@ const BUILDERS: { [K in StimulusType]: (keys: SpecKeys<K>) => SpecOf<K> } = {
   "continuous-world": (keys) => ({ ...defaults("continuous-world"), ...keys, stimulusType: "continuous-world" }),
   "continuous-world-dynamic": (keys) => ({ ...defaults("continuous-world-dynamic"), ...keys, stimulusType: "continuous-world-dynamic" }),
   "robot-arm": (keys) => ({ ...defaults("robot-arm"), ...keys, stimulusType: "robot-arm" }),
+  "robot-arm-6dof": (keys) => ({ ...defaults("robot-arm-6dof"), ...keys, stimulusType: "robot-arm-6dof" }),
   "point-robot-modes": (keys) => ({ ...defaults("point-robot-modes"), ...keys, stimulusType: "point-robot-modes" }),
 };
 

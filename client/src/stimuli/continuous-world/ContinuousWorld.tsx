@@ -1,0 +1,5 @@
+import { liveStimulus } from "../../live/LiveTrial";
+import { diffDriveRenderer } from "./diffDriveRenderer";
+
+/** `continuous-world`: kinematic differential drive, live. */
+export const ContinuousWorld = liveStimulus(diffDriveRenderer);
