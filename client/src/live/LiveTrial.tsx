@@ -27,9 +27,11 @@ declare global {
       tick: number;
       t: number;
       ack: number;
+      scene: JsonObject | null;
       snapshot: JsonObject | null;
       events: WorldEvent[];
       done: boolean;
+      success: boolean | null;
     };
   }
 }
@@ -107,9 +109,11 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
         tick: 0,
         t: 0,
         ack: -1,
+        scene: null,
         snapshot: null,
         events: [],
         done: false,
+        success: null,
         ...base,
         ...patch,
       };
@@ -178,7 +182,7 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
           const next = computeHud(renderer, scene, snap);
           hudRef.current = next;
           setHud(next);
-          debug({ status: "running", resumed: message.resumed, tick: message.tick, t, ack: -1, snapshot: message.snapshot, events: [] });
+          debug({ status: "running", resumed: message.resumed, tick: message.tick, t, ack: -1, scene: message.scene, snapshot: message.snapshot, events: [] });
           // The server starts from "nothing held": tell it what is held now.
           lastSentAt.current = null;
           queueMicrotask(sendInput);
@@ -205,7 +209,7 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
           keys.releaseAll(performance.now());
           keys.dropPending();
           setDone(message);
-          debug({ done: true, status: "finished" });
+          debug({ done: true, success: message.success, status: "finished" });
         },
         onError(message) {
           if (message.code === "bad_message") console.warn("live trial: the server refused a message:", message.message, message.path ?? "");
