@@ -24,6 +24,21 @@ async function running(page, index) {
       && window.__remotehriLive?.trialIndex === i && window.__remotehriLive?.snapshot !== null;
   }, index, { timeout: 15_000 });
   await page.getByTestId("live-canvas").waitFor();
+  await page.waitForFunction(() => document.querySelector('[data-testid="live-canvas"]')?.width > 0);
+  await page.waitForTimeout(50); // a few animation frames
+  const ink = await painted(page);
+  assert.ok(ink > 0.02, `the world is drawn (${(ink * 100).toFixed(1)} % of the canvas)`);
+}
+
+/** The share of the canvas's pixels that are not background white (the world was drawn). */
+function painted(page) {
+  return page.evaluate(() => {
+    const canvas = document.querySelector('[data-testid="live-canvas"]');
+    const { data } = canvas.getContext("2d").getImageData(0, 0, canvas.width, canvas.height);
+    let ink = 0;
+    for (let i = 0; i < data.length; i += 4) if (data[i] < 240 || data[i + 1] < 240 || data[i + 2] < 240) ink += 1;
+    return ink / (data.length / 4);
+  });
 }
 
 /** Waits for a condition on the newest snapshot (a function of `snapshot`, evaluated in the page). */
@@ -261,6 +276,30 @@ test("a server restart in the middle of a trial shows a reconnecting banner, the
     assert.deepEqual(state.snapshot.human, { x: 1, y: 0 });
     await page.keyboard.press("ArrowRight");
     await until(page, (s) => s.human.x === 2);
+  } finally {
+    await page.close();
+    await server.stop();
+  }
+});
+
+test("the 6-DoF arm is drawn in 3-D and its hand follows the keys of each mode", async () => {
+  const server = await startServer([`${REPO}/tests/e2e/fixtures/live-arm6.json`], sqliteUrl());
+  const page = await browser.newPage({ viewport: { width: 1100, height: 800 } });
+  try {
+    await page.goto(`${server.url}/e/live-arm6?PROLIFIC_PID=e2e-arm6`);
+    await running(page, 0);
+    const mode = page.getByTestId("live-mode");
+    assert.match(await mode.innerText(), /Translation/);
+    const start = (await live(page)).snapshot.hand;
+    await hold(page, "ArrowRight", (s, x0) => s.hand.position[0] > x0 + 0.03, start.position[0]);
+    const moved = (await live(page)).snapshot.hand;
+    assert.ok(Math.abs(moved.position[1] - start.position[1]) < 0.01 && Math.abs(moved.position[2] - start.position[2]) < 0.01, "ArrowRight moved the hand along x only");
+    await page.keyboard.press("1"); // mode:1, direct switching
+    await mode.filter({ hasText: "Rotation" }).waitFor();
+    assert.match(await page.getByTestId("live-keys").innerText(), /counter-clockwise \(seen from above\)/);
+    await hold(page, "q", (s, w) => Math.abs(s.hand.orientation[0] - w) > 0.02, moved.orientation[0]);
+    const turned = (await live(page)).snapshot.hand;
+    assert.ok(Math.hypot(...turned.position.map((v, i) => v - moved.position[i])) < 0.01, "turning keeps the fingertips in place");
   } finally {
     await page.close();
     await server.stop();
