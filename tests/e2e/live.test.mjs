@@ -102,7 +102,7 @@ async function pointRobotTrial(page) {
   await hold(page, "ArrowRight", (s) => s.pose.x > 0.49);
   const pose = await settled(page, (l) => l.snapshot.pose);
   assert.ok(Math.abs(pose.x - 0.5) < 0.02, `stopped near x = 0.5, at ${pose.x}`);
-  await page.waitForTimeout(600); // the server flushes steps every quarter second
+  await page.waitForTimeout(800); // the server flushes logged steps every half second
 
   await page.reload();
   await running(page, 1);
@@ -263,7 +263,7 @@ test("a server restart in the middle of a trial shows a reconnecting banner, the
     await running(page, 0);
     await page.keyboard.press("ArrowRight");
     await until(page, (s) => s.human.x === 1);
-    await page.waitForTimeout(600); // flushed
+    await page.waitForTimeout(800); // the steps are flushed (every half second)
     await server.stop();
     const banner = page.getByTestId("live-reconnecting");
     await banner.waitFor();

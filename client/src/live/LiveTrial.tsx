@@ -185,7 +185,11 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
           debug({ status: "running", resumed: message.resumed, tick: message.tick, t, ack: -1, scene: message.scene, snapshot: message.snapshot, events: [] });
           // The server starts from "nothing held": tell it what is held now.
           lastSentAt.current = null;
-          queueMicrotask(sendInput);
+          queueMicrotask(() => {
+            // A connection made while the tab is in the background starts hidden.
+            if (document.visibilityState === "hidden") socketRef.current?.send({ v: 1, type: "visibility", hidden: true });
+            sendInput();
+          });
         },
         onSnapshot(message, at) {
           const state = worldRef.current;
@@ -398,7 +402,7 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
           <h2 className="live-keys-title">Keys</h2>
           <ul className="live-keys-list">
             {rows.map((row) => (
-              <li key={row.meaning} className={active && !active.has(row.meaning) ? "live-key inactive" : "live-key"} data-meaning={row.meaning}>
+              <li key={row.meaning} className={active && !active.has(row.meaning) && row.meaning !== "mode:*" ? "live-key inactive" : "live-key"} data-meaning={row.meaning}>
                 <span className="live-key-caps">
                   {row.keys.map((k) => (
                     <kbd key={k}>{k}</kbd>
@@ -485,6 +489,9 @@ function ModeLabel({ mode }: { mode: ModeInfo | null }) {
   );
 }
 
+/** Close codes after which the server's last error message says why (a refused message, a flood). */
+const REFUSED = new Set([1009, 4400, 4429]);
+
 function StatusBanner({ status, serverError, onReconnect }: { status: LiveStatus; serverError: string | null; onReconnect: () => void }) {
   const [now, setNow] = useState(() => Date.now());
   const retryAt = status.kind === "reconnecting" ? status.retryAt : null;
@@ -501,6 +508,7 @@ function StatusBanner({ status, serverError, onReconnect }: { status: LiveStatus
         <p className="banner-text">
           <strong>Connection to the robot lost — reconnecting…</strong> The robot waits where it is; you continue where you left off.{" "}
           <span>{retryAt === null || seconds === 0 ? "Trying now." : `Next try in ${seconds} s.`}</span>
+          {serverError && status.kind === "reconnecting" && REFUSED.has(status.code) ? <span className="live-server-error"> (The server said: {serverError})</span> : null}
         </p>
         <button type="button" className="btn btn-secondary" onClick={onReconnect} disabled={retryAt === null}>
           Reconnect now

@@ -258,6 +258,10 @@ export const gridRenderer: WorldRenderer<GridScene, GridSnap> = {
       return dims ? `mode ${k[1]}: ${modeWords(dims)}` : null;
     }
     if (meaning === "pause") return "pause or resume the other robot";
+    // In a mode that turns but does not move along x, left and right turn the robot.
+    const turns = scene.se2 && scene.modes.some((dims) => dims.includes("theta") && !dims.includes("x"));
+    if (turns && meaning === "left") return "move left (turn counter-clockwise in the turn mode)";
+    if (turns && meaning === "right") return "move right (turn clockwise in the turn mode)";
     return null;
   },
 
