@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import sys
 from pathlib import Path
@@ -55,6 +56,19 @@ def _load(targets: list[str]) -> list[object] | None:
         return None
 
 
+def _quiet_garbage_collector() -> None:
+    """Keep the cyclic garbage collector from stalling live loops.
+
+    A full collection walks every object of the process (the ORM, pydantic models, MuJoCo
+    and pymunk bindings): tens of milliseconds, during which no live trial ticks. Freezing
+    what start-up allocated takes it out of every later collection, and higher thresholds make
+    the remaining ones rarer; the loops allocate mostly short-lived dicts freed by refcounting.
+    """
+    gc.collect()
+    gc.freeze()
+    gc.set_threshold(50_000, 50, 100)
+
+
 def _serve(args: argparse.Namespace) -> int:
     import uvicorn
 
@@ -65,6 +79,7 @@ def _serve(args: argparse.Namespace) -> int:
         return 2
     settings = _settings(args, experiments=[Path(t) for t in args.experiments])
     app = create_app(settings, loaded)  # type: ignore[arg-type]
+    _quiet_garbage_collector()
     slugs = ", ".join(f"/e/{e.slug}" for e in app.state.catalog.current.values())
     print(
         f"remotehri: serving {slugs} at http://{args.host}:{args.port} "

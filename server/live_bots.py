@@ -10,6 +10,7 @@ lets a policy plan, e.g. A* in a grid.
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import json
 import math
 import random
@@ -18,9 +19,10 @@ from collections.abc import Callable
 from typing import Any
 
 import websockets
+from websockets.exceptions import ConnectionClosed
 
 from stimuli.registry import REGISTRY
-from stimuli.worlds.base import World
+from stimuli.worlds.base import Command, World
 
 Policy = Callable[[World, dict[str, Any], dict[str, Any]], tuple[list[str], list[str]]]
 INPUT_PERIOD_S = 0.05
@@ -113,6 +115,108 @@ def arm6_policy(
     return (held, []) if held else ([], ["mode_next"])
 
 
+_DRIVE_CHOICES: tuple[tuple[str, ...], ...] = (
+    ("+linear",),
+    ("+linear", "+angular"),
+    ("+linear", "-angular"),
+    ("+angular",),
+    ("-angular",),
+    ("-linear",),
+    (),
+)
+_CELL_PX = 25.0
+
+
+def _free_cells(scene: dict[str, Any], margin: float) -> set[tuple[int, int]]:
+    nx, ny = int(scene["width"] // _CELL_PX) + 1, int(scene["height"] // _CELL_PX) + 1
+    free = set()
+    for i in range(nx):
+        for j in range(ny):
+            cx, cy = (i + 0.5) * _CELL_PX, (j + 0.5) * _CELL_PX
+            inside = (
+                margin <= cx <= scene["width"] - margin and margin <= cy <= scene["height"] - margin
+            )
+            if inside and not any(
+                o["x"] - margin <= cx <= o["x"] + o["width"] + margin
+                and o["y"] - margin <= cy <= o["y"] + o["height"] + margin
+                for o in scene["obstacles"]
+                if not o.get("moving")
+            ):
+                free.add((i, j))
+    return free
+
+
+def _bfs(
+    free: set[tuple[int, int]], start: tuple[int, int], goal: tuple[int, int]
+) -> list[tuple[int, int]]:
+    previous: dict[tuple[int, int], tuple[int, int] | None] = {start: None}
+    frontier = [start]
+    while frontier and goal not in previous:
+        following = []
+        for cx, cy in frontier:
+            for step in ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)):
+                cell = (cx + step[0], cy + step[1])
+                if cell in free and cell not in previous:
+                    previous[cell] = (cx, cy)
+                    following.append(cell)
+        frontier = following
+    if goal not in previous:
+        return [goal]
+    path = [goal]
+    while (before := previous[path[-1]]) is not None:
+        path.append(before)
+    return path[::-1]
+
+
+def drive_policy() -> Policy:
+    """Differential drive: breadth-first search over 25 px cells for a waypoint, then try each
+    key combination on a local copy of the world for 0.25 s and keep the one that ends nearest
+    the waypoint (and, near the goal, closest to its heading). Works for the kinematic and the
+    dynamic robot alike, whatever their conventions."""
+    cache: dict[str, Any] = {}
+
+    def policy(
+        world: World, scene: dict[str, Any], snapshot: dict[str, Any]
+    ) -> tuple[list[str], list[str]]:
+        human = snapshot["human"]
+        goal = scene["goal"]
+        target = (goal["x"] + goal["width"] / 2, goal["y"] + goal["height"] / 2)
+        size = scene["agents"]["human"]
+        if "free" not in cache:
+            cache["free"] = _free_cells(scene, 0.5 * math.hypot(size["width"], size["height"]) + 4)
+        start = (int(human["x"] // _CELL_PX), int(human["y"] // _CELL_PX))
+        end = (int(target[0] // _CELL_PX), int(target[1] // _CELL_PX))
+        path = _bfs(cache["free"] | {start, end}, start, end)
+        way = path[min(len(path) - 1, 4)]
+        waypoint = target if way == end else ((way[0] + 0.5) * _CELL_PX, (way[1] + 0.5) * _CELL_PX)
+        best: tuple[float, tuple[str, ...]] = (math.inf, ())
+        for choice in _DRIVE_CHOICES:
+            world.restore(snapshot)
+            velocity = tuple(
+                1.0 if f"+{axis}" in choice else -1.0 if f"-{axis}" in choice else 0.0
+                for axis in world.control_axes
+            )
+            world.step(Command(velocity), 0.25)
+            after = world.snapshot()["human"]
+            score = math.hypot(after["x"] - waypoint[0], after["y"] - waypoint[1])
+            if (
+                goal.get("angle") is not None
+                and math.hypot(after["x"] - target[0], after["y"] - target[1]) < 60
+            ):
+                score += 2.0 * abs(math.remainder(goal["angle"] - after["angle"], 360.0))
+            score += 50.0 * (after["collisions"] - human["collisions"])
+            if score < best[0]:
+                best = (score, choice)
+        return list(best[1]), []
+
+    return policy
+
+
+POLICY_FACTORIES: dict[str, Callable[[], Policy]] = {
+    "continuous-world": drive_policy,
+    "continuous-world-dynamic": drive_policy,
+}
+
 POLICIES: dict[str, Policy] = {
     "robot-arm": planar_arm_policy,
     "robot-arm-6dof": arm6_policy,
@@ -124,7 +228,8 @@ POLICIES: dict[str, Policy] = {
 
 
 def can_drive(trial_type: str) -> bool:
-    return trial_type in POLICIES and REGISTRY[trial_type].world is not None
+    known = trial_type in POLICIES or trial_type in POLICY_FACTORIES
+    return known and REGISTRY[trial_type].world is not None
 
 
 async def drive_live_trial(
@@ -141,7 +246,7 @@ async def drive_live_trial(
     assert entry.world is not None
     world = entry.world(entry.spec.model_validate(trial["spec"]))
     world.reset(seed=0)
-    policy = POLICIES[kind]
+    policy = POLICY_FACTORIES[kind]() if kind in POLICY_FACTORIES else POLICIES[kind]
     url = base_url.replace("http://", "ws://", 1) + (
         f"/ws/sessions/{session_id}/trials/{trial['trial_index']}"
     )
@@ -152,39 +257,53 @@ async def drive_live_trial(
             raise RuntimeError(f"live trial {trial['trial_index']} refused: {welcome}")
         keys = {meaning: key for key, meaning in welcome["control"]["keys"].items()}
         scene, snapshot = welcome["scene"], welcome["snapshot"]
+        inbox: asyncio.Queue[dict[str, Any] | None] = asyncio.Queue()
+
+        async def read() -> None:
+            # One reader, so no message is lost to a cancelled recv; None marks the close.
+            try:
+                async for text in ws:
+                    await inbox.put(json.loads(text))
+            finally:
+                await inbox.put(None)
+
+        reader = asyncio.ensure_future(read())
         deadline = time.monotonic() + timeout_s
         seq = 0
-        while time.monotonic() < deadline:
-            held, pressed = policy(world, scene, snapshot)
-            seq += 1
-            now = time.monotonic() * 1000
-            await ws.send(
-                json.dumps(
-                    {
-                        "v": 1,
-                        "type": "input",
-                        "seq": seq,
-                        "t": now,
-                        "keys": [keys[m] for m in held if m in keys],
-                        "events": [
-                            {"key": keys[m], "down": True, "t": now} for m in pressed if m in keys
-                        ],
-                    }
-                )
-            )
-            # Read what arrived until the next input is due (a person reacts at that pace too).
-            until = time.monotonic() + INPUT_PERIOD_S * rng.uniform(0.8, 1.5)
-            while (left := until - time.monotonic()) > 0:
-                try:
-                    message = json.loads(await asyncio.wait_for(ws.recv(), left))
-                except TimeoutError:
-                    break
-                if message["type"] == "snapshot":
-                    snapshot = message["snapshot"]
-                elif message["type"] == "done":
-                    return message["summary"], message["state"]
-                elif message["type"] == "error":
-                    raise RuntimeError(f"live trial {trial['trial_index']}: {message}")
+        try:
+            while time.monotonic() < deadline:
+                held, pressed = policy(world, scene, snapshot)
+                seq += 1
+                now = time.monotonic() * 1000
+                message_out = {
+                    "v": 1,
+                    "type": "input",
+                    "seq": seq,
+                    "t": now,
+                    "keys": [keys[m] for m in held if m in keys],
+                    "events": [
+                        {"key": keys[m], "down": True, "t": now} for m in pressed if m in keys
+                    ],
+                }
+                with contextlib.suppress(ConnectionClosed):  # "done" may already be waiting
+                    await ws.send(json.dumps(message_out))
+                # Read what arrives until the next input is due (a person reacts at that pace).
+                until = time.monotonic() + INPUT_PERIOD_S * rng.uniform(0.8, 1.5)
+                while (left := until - time.monotonic()) > 0:
+                    try:
+                        message = await asyncio.wait_for(inbox.get(), left)
+                    except TimeoutError:
+                        break
+                    if message is None:
+                        raise RuntimeError(f"live trial {trial['trial_index']} closed before done")
+                    if message["type"] == "snapshot":
+                        snapshot = message["snapshot"]
+                    elif message["type"] == "done":
+                        return message["summary"], message["state"]
+                    elif message["type"] == "error":
+                        raise RuntimeError(f"live trial {trial['trial_index']}: {message}")
+        finally:
+            reader.cancel()
         raise TimeoutError(
             f"live trial {trial['trial_index']} ({kind}) not done in {timeout_s:g} s"
         )

@@ -506,9 +506,12 @@ class _Bot:
                 raise _BotFailure(f"state of an active session has no trial: {state}")
             await asyncio.sleep(rng.uniform(*behaviour.think_s))
             if trial.get("active") and can_drive(str(trial["trial_type"])):
-                summary, _ = await drive_live_trial(
-                    self.run.base_url, str(record.session_id), str(record.token), trial, rng
-                )
+                try:
+                    summary, _ = await drive_live_trial(
+                        self.run.base_url, str(record.session_id), str(record.token), trial, rng
+                    )
+                except Exception as error:
+                    raise _BotFailure(f"live trial {trial['trial_index']}: {error}") from error
                 record.posted[int(trial["trial_index"])] = (str(trial["trial_id"]), summary)
                 record.live_trials += 1
                 state = await self._state()

@@ -33,6 +33,7 @@ from stimuli.specs.passive import (
 from stimuli.specs.point_robot import PointRobotModesSpec
 from stimuli.worlds.arm import Arm6Dof, PlanarArm
 from stimuli.worlds.base import World
+from stimuli.worlds.diff_drive import ContinuousWorld, ContinuousWorldDynamic
 from stimuli.worlds.grid import GridWorld, GridWorldModes, GridWorldSE2Modes
 from stimuli.worlds.point_robot import PointRobotModes
 
@@ -68,9 +69,14 @@ REGISTRY: dict[str, StimulusEntry] = {
     "grid-world-se2-modes": StimulusEntry(
         GridWorldSE2ModesSpec, True, "grid-world-se2-modes", GridWorldSE2Modes.from_spec
     ),
-    "continuous-world": StimulusEntry(ContinuousWorldSpec, True, "continuous-world"),
+    "continuous-world": StimulusEntry(
+        ContinuousWorldSpec, True, "continuous-world", ContinuousWorld.from_spec
+    ),
     "continuous-world-dynamic": StimulusEntry(
-        ContinuousWorldDynamicSpec, True, "continuous-world-dynamic"
+        ContinuousWorldDynamicSpec,
+        True,
+        "continuous-world-dynamic",
+        ContinuousWorldDynamic.from_spec,
     ),
     "robot-arm": StimulusEntry(RobotArmSpec, True, "robot-arm", PlanarArm.from_spec),
     "robot-arm-6dof": StimulusEntry(Arm6DofSpec, True, "robot-arm-6dof", Arm6Dof.from_spec),
