@@ -410,9 +410,12 @@ class ParticipantFlow:
         definition = experiment.trials[expected_id]
         if validate:
             if REGISTRY[definition.trial_type].world is not None:
-                raise FlowError(409, "live_trial",
-                                f"trial {index} runs live: open /ws/sessions/{session.id}/trials/"
-                                f"{index}; its result is stored when it ends")
+                raise FlowError(
+                    409,
+                    "live_trial",
+                    f"trial {index} runs live: open /ws/sessions/{session.id}/trials/"
+                    f"{index}; its result is stored when it ends",
+                )
             problems = definition.spec.validate_response(submission.response)
             if problems:
                 raise FlowError(

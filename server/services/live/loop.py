@@ -43,7 +43,7 @@ HELLO_TIMEOUT_S = 5.0
 STALE_INPUT_S = 0.25
 FLUSH_EVERY_TICKS = 30  # half a second at 60 Hz: what a crash may lose
 MAX_MESSAGES_PER_S = 240.0
-STATS_WINDOW = 3600  # one minute at 60 Hz
+STATS_WINDOW = 300  # the last five seconds at 60 Hz
 
 
 @dataclass
@@ -217,6 +217,10 @@ class LiveConnection:
             pressed = []
         command = trial.keymap.command(held, pressed)
         result = trial.world.step(command, period)
+        if not result.done and trial.world.time >= trial.time_limit_s:
+            trial.timed_out = True
+            result.done, result.success = True, False
+            result.events.append({"kind": "timeout", "time_limit_s": trial.time_limit_s})
         snapshot = trial.world.snapshot()
         trial.tick += 1
         mode = snapshot.get("mode")
@@ -365,6 +369,8 @@ class LiveConnection:
             if self.flushing is not None:
                 await self.flushing
             summary = trial.world.summary()
+            if trial.timed_out:
+                summary = {**summary, "success": False, "timed_out": True}
             state = await run_in_threadpool(self.trials.finish, trial, self.buffer, summary)
         except Replaced:
             await self.fail(

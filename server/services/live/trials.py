@@ -3,7 +3,7 @@ steps in small transactions, and finish (last steps and the result in one transa
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 from sqlalchemy import insert, select
@@ -19,6 +19,9 @@ from stimuli.specs.base import TrialSpec
 from stimuli.worlds.base import World
 
 DEFAULT_TICK_HZ = 60.0
+# RemoteHRI's worlds have no time limit; a trial nobody can finish (a goal out of reach) must
+# still end. A trial's own ``timeLimit`` (seconds) replaces this.
+DEFAULT_TIME_LIMIT_S = 600.0
 
 
 class Replaced(Exception):
@@ -54,7 +57,8 @@ class OpenedTrial:
     tick: int
     resumed: bool
     tick_hz: float
-    events_so_far: list[Any] = field(default_factory=list)
+    time_limit_s: float
+    timed_out: bool = False
 
 
 def trial_seed(session_seed: int, trial_index: int) -> int:
@@ -114,6 +118,7 @@ class LiveTrials:
             except ValueError as error:
                 raise FlowError(409, "invalid_trial", str(error)) from None
             fps = getattr(definition.spec, "fps", None)
+            limit = getattr(definition.spec, "timeLimit", None)
             return OpenedTrial(
                 session_pk=session.pk,
                 session_id=session.id,
@@ -127,6 +132,9 @@ class LiveTrials:
                 tick=last.tick if last else 0,
                 resumed=last is not None,
                 tick_hz=float(fps) if isinstance(fps, int | float) and fps > 0 else DEFAULT_TICK_HZ,
+                time_limit_s=float(limit)
+                if isinstance(limit, int | float) and limit > 0
+                else DEFAULT_TIME_LIMIT_S,
             )
 
     @staticmethod
