@@ -1,6 +1,6 @@
 """Live-trial cost per world: server cost per tick, and concurrent trials one core sustains.
 
-    .venv/bin/python benchmarks/live_ticks.py [--seconds 6] [--ladder 10,25,50,100,150]
+    .venv/bin/python benchmarks/live_ticks.py [--seconds 7] [--ladder 10,25,50,100,150]
 
 Part 1 steps each world in-process (step + snapshot, the loop's work per tick) and prints the
 median and p99 cost. Part 2 starts ``remotehri serve`` (one process, so one core runs every
@@ -51,10 +51,13 @@ def sample_trials() -> dict[str, dict[str, Any]]:
     return {
         "grid-world": _trial(SHARED / "Experiment.json", "grid-world"),
         "continuous-world": _trial(SHARED / "Experiment.json", "continuous-world"),
-        "continuous-world-dynamic": _trial(SHARED / "Experiment_ContDyn.json", "continuous-world-dynamic"),
+        "continuous-world-dynamic": _trial(
+            SHARED / "Experiment_ContDyn.json", "continuous-world-dynamic"
+        ),
         "robot-arm": _trial(SHARED / "Experiment.json", "robot-arm"),
         "point-robot-modes": {
-            "stimulusType": "point-robot-modes", "start": {"x": 0.2, "y": 0.5, "theta": 0.0},
+            "stimulusType": "point-robot-modes",
+            "start": {"x": 0.2, "y": 0.5, "theta": 0.0},
             "goals": [{"x": 0.8, "y": 0.5, "theta": 0.0}, {"x": 0.5, "y": 0.9, "theta": 1.0}],
             "timeLimit": 600,
         },
@@ -82,15 +85,21 @@ def step_costs(kind: str, trial: dict[str, Any], steps: int = 2000) -> tuple[flo
     return statistics.median(costs), costs[int(0.99 * len(costs))]
 
 
-async def _one_connection(base: str, slug: str, seconds: float, keys: list[str]) -> dict[str, Any] | None:
+async def _one_connection(
+    base: str, slug: str, seconds: float, keys: list[str], ready: asyncio.Barrier
+) -> dict[str, Any] | None:
     async with httpx.AsyncClient(base_url=base, timeout=30) as http:
         started = (await http.post(f"/api/experiments/{slug}/sessions", json={})).json()
         headers = {"Authorization": f"Bearer {started['token']}"}
         state = (await http.get(f"/api/sessions/{started['session_id']}", headers=headers)).json()
-    url = base.replace("http://", "ws://") + f"/ws/sessions/{started['session_id']}/trials/{state['trial_index']}"
+    url = (
+        base.replace("http://", "ws://")
+        + f"/ws/sessions/{started['session_id']}/trials/{state['trial_index']}"
+    )
     async with websockets.connect(url, max_size=2**22) as ws:
         await ws.send(json.dumps({"v": 1, "type": "hello", "token": started["token"]}))
         json.loads(await ws.recv())
+        await ready.wait()  # measure only once every trial runs: openings stall the loop
         seq = 0
         deadline = time.monotonic() + seconds
         rng = random.Random(seq)
@@ -107,8 +116,11 @@ async def _one_connection(base: str, slug: str, seconds: float, keys: list[str])
             while time.monotonic() < deadline:
                 seq += 1
                 held = [rng.choice(keys)] if keys else []
-                await ws.send(json.dumps({"v": 1, "type": "input", "seq": seq, "t": 0, "keys": held,
-                                          "events": []}))
+                await ws.send(
+                    json.dumps(
+                        {"v": 1, "type": "input", "seq": seq, "t": 0, "keys": held, "events": []}
+                    )
+                )
                 await asyncio.sleep(0.05)
             await ws.send(json.dumps({"v": 1, "type": "ping", "t": 0}))
             return await asyncio.wait_for(pong, 10)
@@ -116,17 +128,29 @@ async def _one_connection(base: str, slug: str, seconds: float, keys: list[str])
             reader.cancel()
 
 
-async def load(base: str, slug: str, count: int, seconds: float, keys: list[str]) -> list[dict[str, Any]]:
-    results = await asyncio.gather(*(_one_connection(base, slug, seconds, keys) for _ in range(count)),
-                                   return_exceptions=True)
+async def load(
+    base: str, slug: str, count: int, seconds: float, keys: list[str]
+) -> list[dict[str, Any]]:
+    ready = asyncio.Barrier(count)
+    results = await asyncio.gather(
+        *(_one_connection(base, slug, seconds, keys, ready) for _ in range(count)),
+        return_exceptions=True,
+    )
     return [r for r in results if isinstance(r, dict)]
 
 
-KEYS = {"grid-world": [], "continuous-world": ["w", "a", "d"], "continuous-world-dynamic": ["w", "a", "d"],
-        "robot-arm": ["w", "a", "s", "d"], "point-robot-modes": ["a", "d"]}
+KEYS = {
+    "grid-world": [],
+    "continuous-world": ["w", "a", "d"],
+    "continuous-world-dynamic": ["w", "a", "d"],
+    "robot-arm": ["w", "a", "s", "d"],
+    "point-robot-modes": ["a", "d"],
+}
 
 
-def concurrency(kind: str, trial: dict[str, Any], ladder: list[int], seconds: float) -> list[tuple[int, int, float, float]]:
+def concurrency(
+    kind: str, trial: dict[str, Any], ladder: list[int], seconds: float
+) -> list[tuple[int, int, float, float]]:
     """(K, connections reporting, worst lateness p99 ms, median cost p99 ms) per load."""
     folder = Path(tempfile.mkdtemp(prefix="remotehri-bench-"))
     experiment = folder / f"{kind}.json"
@@ -145,8 +169,15 @@ def concurrency(kind: str, trial: dict[str, Any], ladder: list[int], seconds: fl
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--seconds", type=float, default=6.0)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument(
+        "--seconds",
+        type=float,
+        default=7.0,
+        help="load time per step of the ladder (the server reports its last 5 s)",
+    )
     parser.add_argument("--ladder", default="10,25,50,100,150")
     args = parser.parse_args()
     ladder = [int(x) for x in args.ladder.split(",")]
@@ -160,12 +191,18 @@ def main() -> int:
         print(f"| {kind:26} | {median:9.1f} | {p99:6.1f} |")
 
     print(f"\nConcurrent live trials in one server process at 60 Hz ({args.seconds:g} s each)")
-    print(f"| {'world':26} | trials | reporting | worst lateness p99 ms | loop cost p99 ms | within {LATENESS_BUDGET_MS:g} ms |")
-    print(f"|{'-' * 28}|--------|-----------|-----------------------|------------------|-------------|")
+    print(
+        f"| {'world':26} | trials | reporting | worst lateness p99 ms | loop cost p99 ms | within {LATENESS_BUDGET_MS:g} ms |"
+    )
+    print(
+        f"|{'-' * 28}|--------|-----------|-----------------------|------------------|-------------|"
+    )
     for kind, trial in trials.items():
         for count, reporting, worst, cost in concurrency(kind, trial, ladder, args.seconds):
             ok = "yes" if reporting == count and worst <= LATENESS_BUDGET_MS else "no"
-            print(f"| {kind:26} | {count:6} | {reporting:9} | {worst:21.2f} | {cost:16.3f} | {ok:11} |")
+            print(
+                f"| {kind:26} | {count:6} | {reporting:9} | {worst:21.2f} | {cost:16.3f} | {ok:11} |"
+            )
     return 0
 
 

@@ -2,6 +2,7 @@
 // the export then holds exactly that participant's answers.
 import assert from "node:assert/strict";
 import { after, before, test } from "node:test";
+import { armTrial, driveTrial, gridTrial, pointRobotTrial } from "./drivers.mjs";
 import { REPO, exportFiles, launchBrowser, sqliteUrl, startServer } from "./harness.mjs";
 
 const DEMO = `${REPO}/experiments/demo/Experiment.json`;
@@ -28,7 +29,18 @@ async function finishMedia(page) {
 
 const question = (page, id) => page.getByTestId(`question-${id}`);
 
-async function answerTrial(page, { type }, spec) {
+const LIVE_DRIVERS = {
+  "grid-world": (page, i) => gridTrial(page, i, /grid finished/),
+  "point-robot-modes": (page, i) => pointRobotTrial(page, i, /point robot finished/),
+  "continuous-world": (page, i) => driveTrial(page, i, /drive finished/),
+  "robot-arm": (page, i) => armTrial(page, i, /arm finished/),
+};
+
+async function answerTrial(page, { type, index }, spec) {
+  if (type in LIVE_DRIVERS) {
+    await LIVE_DRIVERS[type](page, index);
+    return;
+  }
   switch (type) {
     case "consent":
       await page.getByTestId("consent-agree").click();
@@ -117,7 +129,7 @@ test("a participant completes the demo with a reload in the middle", async () =>
     }
     await page.getByTestId("completion-code").waitFor();
     assert.match(await page.getByTestId("completion-code").innerText(), /DEMO-2026/);
-    assert.deepEqual(seen.map((t) => t.index), [0, 1, 2, 3, 4, 5, 6, 7, 8]);
+    assert.deepEqual(seen.map((t) => t.index), [...Array(14).keys()]);
     assert.ok(reloaded);
 
     const files = await exportFiles(server.url, "demo");
@@ -126,7 +138,7 @@ test("a participant completes the demo with a reload in the middle", async () =>
     assert.equal(sessions.length, 1);
     assert.equal(sessions[0].status, "completed");
     assert.equal(sessions[0].prolific_pid, "e2e-participant");
-    assert.deepEqual(trials.map((t) => t.trial_index), [0, 1, 2, 3, 4, 5, 6, 7, 8]);
+    assert.deepEqual(trials.map((t) => t.trial_index), [...Array(14).keys()]);
     assert.deepEqual(trials.map((t) => t.trial_type), seen.map((t) => t.type));
     const by = (type, pred = () => true) => trials.filter((t) => t.trial_type === type && pred(t));
     assert.deepEqual(by("consent")[0].response, { agreed: true });
@@ -141,6 +153,14 @@ test("a participant completes the demo with a reload in the middle", async () =>
     const post = by("post-experiment-questionnaire")[0].response.answers;
     assert.deepEqual(post, { td1: 5, td2: 5, iwr1: 5, iwr2: 5, iwr3: 5, iwr4: "Smooth." });
     for (const t of trials) assert.ok(t.rt > 0, `rt of trial ${t.trial_index}`);
+    const robots = trials.filter((t) => t.success !== null && t.success !== undefined);
+    assert.deepEqual(robots.map((t) => [t.trial_type, t.success]), [
+      ["grid-world", true], ["point-robot-modes", true], ["continuous-world", true], ["robot-arm", true]]);
+    const steps = JSON.parse(files["steps.json"]);
+    for (const t of robots) {
+      const ticks = steps.filter((s) => s.trial_index === t.trial_index).map((s) => s.tick);
+      assert.deepEqual(ticks, [...Array(ticks.length).keys()].map((i) => i + 1), `contiguous ticks of ${t.trial_type}`);
+    }
   } finally {
     await page.close();
     await server.stop();

@@ -1,0 +1,172 @@
+// Scripted participants for live trials in the browser, shared by the live and demo tests.
+import assert from "node:assert/strict";
+
+export const live = (page) => page.evaluate(() => window.__remotehriLive ?? null);
+
+/** Waits until trial `index` runs live (welcome received, canvas shown). */
+export async function running(page, index) {
+  await page.waitForFunction((i) => {
+    const trial = document.querySelector('[data-testid="trial"]');
+    const host = document.querySelector('[data-testid="live-trial"]');
+    return trial?.getAttribute("data-trial-index") === String(i) && host?.getAttribute("data-live-status") === "running"
+      && window.__remotehriLive?.trialIndex === i && window.__remotehriLive?.snapshot !== null;
+  }, index, { timeout: 15_000 });
+  await page.getByTestId("live-canvas").waitFor();
+  await page.waitForFunction(() => document.querySelector('[data-testid="live-canvas"]')?.width > 0);
+  await page.waitForTimeout(50); // a few animation frames
+  const ink = await painted(page);
+  assert.ok(ink > 0.02, `the world is drawn (${(ink * 100).toFixed(1)} % of the canvas)`);
+}
+
+/** The share of the canvas's pixels that are not background white (the world was drawn). */
+export function painted(page) {
+  return page.evaluate(() => {
+    const canvas = document.querySelector('[data-testid="live-canvas"]');
+    const { data } = canvas.getContext("2d").getImageData(0, 0, canvas.width, canvas.height);
+    let ink = 0;
+    for (let i = 0; i < data.length; i += 4) if (data[i] < 240 || data[i + 1] < 240 || data[i + 2] < 240) ink += 1;
+    return ink / (data.length / 4);
+  });
+}
+
+/** Waits for a condition on the newest snapshot (a function of `snapshot`, evaluated in the page). */
+export function until(page, predicate, arg, timeout = 10_000) {
+  return page.waitForFunction(([source, a]) => {
+    const s = window.__remotehriLive?.snapshot;
+    // eslint-disable-next-line no-new-func
+    return s ? new Function("s", "a", `return (${source})(s, a)`)(s, a) : false;
+  }, [predicate.toString(), arg], { timeout, polling: 10 });
+}
+
+/** The trial ended with success: the outcome, the post text, then the continuation after its short delay. */
+export async function finish(page, postText) {
+  const done = page.getByTestId("live-done");
+  await done.waitFor({ timeout: 15_000 });
+  assert.equal(await done.getAttribute("data-success"), "true");
+  assert.match(await done.innerText(), /Goal reached!/);
+  assert.match(await done.innerText(), postText);
+  await page.getByTestId("continue").and(page.locator(":enabled")).waitFor();
+  await page.keyboard.press("x"); // continueWith: anyKey
+}
+
+export async function hold(page, key, predicate, arg, timeout) {
+  await page.keyboard.down(key);
+  try {
+    await until(page, predicate, arg, timeout);
+  } finally {
+    await page.keyboard.up(key);
+  }
+}
+
+/** Until the robot stands still: two snapshots 150 ms apart with the same pose. */
+export async function settled(page, read) {
+  for (let i = 0; i < 50; i += 1) {
+    const a = read(await live(page));
+    await page.waitForTimeout(150);
+    const b = read(await live(page));
+    if (JSON.stringify(a) === JSON.stringify(b)) return b;
+  }
+  throw new Error("the robot does not come to rest");
+}
+
+export async function gridTrial(page, index = 0, post = /grid finished/) {
+  await running(page, index);
+  const before = await page.evaluate(() => window.scrollY);
+  await page.keyboard.press("PageDown"); // no meaning in this world, and it must not scroll the page
+  await page.keyboard.press(" ");
+  assert.equal(await page.evaluate(() => window.scrollY), before, "keys do not scroll the page during a live trial");
+  for (const x of [1, 2]) {
+    await page.keyboard.press("ArrowRight");
+    await until(page, (s, a) => s.human.x === a, x);
+  }
+  await page.keyboard.press("ArrowRight");
+  await finish(page, post);
+}
+
+export async function pointRobotTrial(page, index = 1, post = /point robot finished/) {
+  await running(page, index);
+  const mode = page.getByTestId("live-mode");
+  assert.match(await mode.innerText(), /Horizontal/);
+  await hold(page, "ArrowRight", (s) => s.pose.x > 0.49);
+  const pose = await settled(page, (l) => l.snapshot.pose);
+  assert.ok(Math.abs(pose.x - 0.5) < 0.02, `stopped near x = 0.5, at ${pose.x}`);
+  await page.waitForTimeout(800); // the server flushes logged steps every half second
+
+  await page.reload();
+  await running(page, index);
+  const resumed = await live(page);
+  assert.equal(resumed.resumed, true, "the server resumed the trial");
+  assert.equal(await page.getByTestId("live-trial").getAttribute("data-resumed"), "true");
+  for (const axis of ["x", "y", "theta"]) {
+    assert.ok(Math.abs(resumed.snapshot.pose[axis] - pose[axis]) < 1e-3, `${axis} after the reload: ${resumed.snapshot.pose[axis]} (before: ${pose[axis]})`);
+  }
+  assert.equal(resumed.snapshot.mode, 0);
+
+  await page.keyboard.press(" "); // mode_next: Vertical
+  await until(page, (s) => s.mode === 1);
+  await mode.filter({ hasText: "Vertical" }).waitFor();
+  assert.equal(await mode.getAttribute("data-mode-index"), "1");
+  await page.keyboard.down("ArrowUp");
+  try {
+    await finish(page, post);
+  } finally {
+    await page.keyboard.up("ArrowUp");
+  }
+}
+
+export async function driveTrial(page, index = 2, post = /drive finished/) {
+  await running(page, index);
+  await page.keyboard.down("ArrowUp");
+  try {
+    await page.getByTestId("live-done").waitFor({ timeout: 15_000 });
+  } finally {
+    await page.keyboard.up("ArrowUp");
+  }
+  await finish(page, post);
+}
+
+/** The planar arm in hand mode: hold the arrows towards the goal until the hand is on it (a participant's closed loop). */
+export async function armTrial(page, index = 3, post = /arm finished/) {
+  await running(page, index);
+  const { scene } = await live(page);
+  assert.match(await page.getByTestId("live-mode").innerText(), /Rotate joints/);
+  await page.keyboard.press(" ");
+  await until(page, (s) => s.mode === 1);
+  assert.match(await page.getByTestId("live-mode").innerText(), /Move hand/);
+  const held = new Set();
+  const set = async (key, on) => {
+    if (on && !held.has(key)) { held.add(key); await page.keyboard.down(key); }
+    if (!on && held.has(key)) { held.delete(key); await page.keyboard.up(key); }
+  };
+  const deadline = Date.now() + 20_000;
+  try {
+    for (;;) {
+      const state = await live(page);
+      if (state.done) break;
+      assert.ok(Date.now() < deadline, `the hand did not reach the goal: ${JSON.stringify(state.snapshot.hand)}`);
+      const ex = scene.goal.x - state.snapshot.hand.x;
+      const ey = scene.goal.y - state.snapshot.hand.y;
+      const band = 0.002;
+      await set("ArrowRight", ex > band);
+      await set("ArrowLeft", ex < -band);
+      await set("ArrowUp", ey > band);
+      await set("ArrowDown", ey < -band);
+      await page.waitForTimeout(15);
+    }
+  } finally {
+    for (const key of [...held]) await set(key, false);
+  }
+  await finish(page, post);
+}
+
+export function stepsOf(steps, index) {
+  return steps.filter((s) => s.trial_index === index);
+}
+
+export function assertContiguous(steps, index) {
+  const ticks = stepsOf(steps, index).map((s) => s.tick);
+  assert.ok(ticks.length > 0, `trial ${index} logged ticks`);
+  assert.equal(ticks[0], 1, `trial ${index} starts at tick 1`);
+  ticks.forEach((tick, i) => assert.equal(tick, i + 1, `trial ${index}: tick ${i + 1} is logged once, in order`));
+}
+
