@@ -37,7 +37,13 @@ from server.services.live.protocol import (
     Welcome,
     client_message,
 )
-from server.services.live.trials import LiveTrials, OpenedTrial, Replaced, StepRow
+from server.services.live.trials import (
+    LiveTrials,
+    OpenedTrial,
+    Replaced,
+    StepRow,
+    offered_actions,
+)
 
 HELLO_TIMEOUT_S = 5.0
 STALE_INPUT_S = 0.25
@@ -75,8 +81,16 @@ class InputState:
         }
 
     def take_pressed(self) -> list[str]:
-        pressed, self.pressed = self.pressed, []
-        return pressed
+        """The presses of this tick: up to the first repeated key; the rest wait for the next
+        ticks, so two quick presses of one key make two moves."""
+        taken: list[str] = []
+        for i, key in enumerate(self.pressed):
+            if key in taken:
+                self.pressed = self.pressed[i:]
+                return taken
+            taken.append(key)
+        self.pressed = []
+        return taken
 
 
 @dataclass
@@ -314,9 +328,10 @@ class LiveConnection:
                 resumed=trial.resumed,
                 scene=trial.world.scene(),
                 snapshot=trial.world.snapshot(),
+                t=trial.world.time,
                 control=Control(
                     axes=list(trial.world.control_axes),
-                    actions=list(trial.world.actions),
+                    actions=list(offered_actions(trial.world)),
                     keys=trial.keymap.describe(),
                 ),
             )

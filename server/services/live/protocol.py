@@ -84,6 +84,7 @@ class Welcome(_Message):
     trial_index: int
     tick_hz: float
     tick: int
+    t: float = Field(description="Trial time in seconds of the snapshot.")
     resumed: bool
     scene: dict[str, Any]
     snapshot: dict[str, Any]

@@ -61,6 +61,17 @@ class OpenedTrial:
     timed_out: bool = False
 
 
+def offered_actions(world: World) -> tuple[str, ...]:
+    """The world's actions, with mode switches limited to the ones the trial's mode-switching
+    paradigm offers (``scene()["mode_actions"]``: e.g. no ``mode_prev`` in a unidirectional
+    cyclic trial, ``mode:<k>`` only in a direct one)."""
+    offered = world.scene().get("mode_actions")
+    if not isinstance(offered, list | tuple):
+        return world.actions
+    modes = [a for a in offered if a.startswith("mode")]
+    return (*(a for a in world.actions if not a.startswith("mode")), *modes)
+
+
 def trial_seed(session_seed: int, trial_index: int) -> int:
     """The world's seed: fixed per (session, trial), so a resumed trial keeps its randomness."""
     return (session_seed * 1_000_003 + trial_index * 7_919) % (2**63)
@@ -112,7 +123,7 @@ class LiveTrials:
             try:
                 keymap = KeyMap.for_world(
                     world.control_axes,
-                    world.actions,
+                    offered_actions(world),
                     overrides if isinstance(overrides, dict) else None,
                 )
             except ValueError as error:

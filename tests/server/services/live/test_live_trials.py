@@ -20,10 +20,11 @@ pytestmark = pytest.mark.filterwarnings("ignore:connect\\(\\) must be used as a 
 
 
 def _to_live_trial(server_url: str, pid: str) -> Participant:
+    """A participant past the opening text, at the live trial (index 1)."""
     p = Participant(server_url, "live", {"PROLIFIC_PID": pid})
     p.start()
     state = p.post(p.state()["trial"], {}).json()
-    assert state["trial"]["active"] and state["trial"]["trial_type"] == "point-robot-modes"
+    assert state["trial"]["active"] and state["trial"]["trial_index"] == 1
     return p
 
 
@@ -206,3 +207,37 @@ def test_a_live_trial_cannot_be_skipped_over_http(tmp_path: Path) -> None:
         reply = p.post(p.state()["trial"], {"skipped": True})
         assert reply.status_code == 409 and reply.json()["detail"]["code"] == "live_trial"
         assert f"/ws/sessions/{p.session_id}/trials/1" in reply.json()["detail"]["message"]
+
+
+def test_quick_presses_are_queued_not_merged(tmp_path: Path) -> None:
+    path = tmp_path / "grid.json"
+    path.write_text(
+        json.dumps(
+            {
+                "slug": "live",
+                "blocks": [
+                    {
+                        "trials": [
+                            {"stimulusType": "text-display", "text": "go"},
+                            {
+                                "stimulusType": "grid-world",
+                                "width": 6,
+                                "height": 1,
+                                "goalLocationX": 5,
+                                "goalLocationY": 0,
+                                "humanAgent": {"x": 0, "y": 0},
+                            },
+                        ]
+                    }
+                ],
+            }
+        )
+    )
+    with running_server([path], f"sqlite:///{tmp_path / 'db.sqlite3'}") as server:
+        p = _to_live_trial(server.url, "presses")
+        client = LiveClient(server.url, p, 1)
+        welcome = client.hello()
+        assert welcome["t"] == 0.0
+        client.hold([], ["ArrowRight"] * 5)  # five presses in one message: five moves
+        done = client.until("done", timeout=5)
+        assert done["success"] and done["summary"]["moves"] == 5
