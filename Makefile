@@ -54,8 +54,9 @@ openapi: $(PY_STAMP)
 	$(BIN)/remotehri openapi --out client/openapi.json
 	npm run gen:api --silent -w client
 
-reproduce: $(PY_STAMP)
+reproduce: setup build
 	@for script in benchmarks/*.py; do echo "== $$script"; $(BIN)/python $$script || exit 1; done
+	@for script in benchmarks/*.mjs; do echo "== $$script"; node $$script || exit 1; done
 
 clean:
 	rm -rf $(VENV) node_modules client/node_modules client/dist
