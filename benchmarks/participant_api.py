@@ -13,6 +13,7 @@ Exit code 1 when a run lost, duplicated or altered data or a bot failed.
 from __future__ import annotations
 
 import argparse
+import json
 import secrets
 import subprocess
 import sys
@@ -62,10 +63,20 @@ def postgres_database() -> Iterator[str]:
 DATABASES = {"sqlite": sqlite_database, "postgresql": postgres_database}
 
 
+def passive_demo() -> Path:
+    """The demo without its Robots block: this measures the participant API; the live loop has
+    ``live_ticks.py``."""
+    document = json.loads(DEMO.read_text())
+    document["blocks"] = [b for b in document["blocks"] if b.get("blockName") != "Robots"]
+    path = Path(tempfile.mkdtemp(prefix="remotehri-bench-")) / "demo-passive.json"
+    path.write_text(json.dumps(document))
+    return path
+
+
 def run(backend: str, participants: int, concurrency: int, seed: int) -> SimulationReport:
-    """One simulation of the demo experiment on a fresh database of ``backend``."""
+    """One simulation of the (passive) demo experiment on a fresh database of ``backend``."""
     with DATABASES[backend]() as url:
-        return simulate(DEMO, participants, concurrency, database=url, seed=seed)
+        return simulate(passive_demo(), participants, concurrency, database=url, seed=seed)
 
 
 def table(reports: dict[str, SimulationReport]) -> str:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import secrets
 import signal
@@ -21,6 +22,16 @@ REPO = Path(__file__).resolve().parents[1]
 SHARED_EXPERIMENTS = REPO.parent / "shared" / "remotehri-experiments"
 DEMO = REPO / "experiments" / "demo" / "Experiment.json"
 POSTGRES_ADMIN_URL = os.environ.get("REMOTEHRI_TEST_POSTGRES_URL")
+
+
+def passive_demo(folder: Path) -> Path:
+    """The demo without its Robots block: the participant API under load, without the CPU of
+    fifty bots steering live robots (live trials have tests and a benchmark of their own)."""
+    document = json.loads(DEMO.read_text())
+    document["blocks"] = [b for b in document["blocks"] if b.get("blockName") != "Robots"]
+    path = folder / "demo-passive.json"
+    path.write_text(json.dumps(document))
+    return path
 
 
 def remotehri_files() -> list[Path]:

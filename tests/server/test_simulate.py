@@ -24,7 +24,7 @@ from server.simulate import (
     verify_rows,
 )
 from stimuli.registry import REGISTRY
-from tests.support import ADMIN_HEADERS, DEMO, remotehri_files, running_server
+from tests.support import ADMIN_HEADERS, DEMO, passive_demo, remotehri_files, running_server
 
 ADMIN_TOKEN = ADMIN_HEADERS["Authorization"].removeprefix("Bearer ")
 
@@ -203,7 +203,8 @@ def _trial_count_of_completed(database: Database, slug: str) -> tuple[int, int]:
 def test_fifty_concurrent_participants_lose_and_duplicate_nothing(
     database_url: str, tmp_path: Path
 ) -> None:
-    report = simulate(DEMO, participants=50, concurrency=50, database=database_url, seed=11)
+    demo = passive_demo(tmp_path)
+    report = simulate(demo, participants=50, concurrency=50, database=database_url, seed=11)
     assert report.problems == []
     assert report.verification is not None and report.verification.ok, report.verification
     assert (report.started, report.completed) == (50, 50)
@@ -212,7 +213,7 @@ def test_fifty_concurrent_participants_lose_and_duplicate_nothing(
         f"verified: 50 sessions, {report.results_posted} trial rows, 0 lost, 0 duplicated"
     )
 
-    experiment = load_experiment(DEMO)
+    experiment = load_experiment(demo)
     database = Database(database_url)
     try:
         catalog = Catalog(database, [experiment])
