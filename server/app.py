@@ -18,6 +18,7 @@ from server.persistence.schema import upgrade
 from server.routes import admin, experiments, files, legacy, live, sessions
 from server.services.catalog import Catalog, load_all
 from server.services.errors import FlowError
+from server.services.live.protocol import LIVE_CLIENT_MESSAGES, LIVE_SERVER_MESSAGES
 from server.services.live.trials import LiveTrials
 from server.services.participants import ParticipantFlow
 from stimuli.registry import REGISTRY
@@ -97,6 +98,13 @@ def _publish_spec_schemas(app: FastAPI) -> None:
             spec["required"] = sorted({*spec.get("required", []), "stimulusType"})
             components[entry.spec.__name__] = spec
             mapping[kind] = f"#/components/schemas/{entry.spec.__name__}"
+        # The live-trial websocket protocol is not an HTTP route; its messages are published
+        # here too, so the client generates their TypeScript types like every other one.
+        for model in (*LIVE_CLIENT_MESSAGES, *LIVE_SERVER_MESSAGES):
+            message = model.model_json_schema(ref_template="#/components/schemas/{model}")
+            for nested in message.pop("$defs", {}).values():
+                components[nested["title"]] = nested
+            components[model.__name__] = message
         components["TrialView"]["properties"]["spec"] = {
             "oneOf": [{"$ref": ref} for ref in mapping.values()],
             "discriminator": {"propertyName": "stimulusType", "mapping": mapping},

@@ -722,6 +722,23 @@ export interface components {
             [key: string]: unknown;
         };
         /**
+         * Control
+         * @description How the trial is controlled: the world's axes and actions, and the keys that drive them.
+         */
+        Control: {
+            /** Actions */
+            actions: string[];
+            /** Axes */
+            axes: string[];
+            /**
+             * Keys
+             * @description Key -> what it does, for the on-screen help.
+             */
+            keys: {
+                [key: string]: string;
+            };
+        };
+        /**
          * ControlMode
          * @description One control mode m, a subset of K = {x, y, theta} (Sec. 3.1.2).
          *
@@ -762,6 +779,58 @@ export interface components {
             ny: number;
         } & {
             [key: string]: unknown;
+        };
+        /** Done */
+        Done: {
+            /**
+             * State
+             * @description The SessionState that follows the stored result.
+             */
+            state: {
+                [key: string]: unknown;
+            };
+            /** Success */
+            success: boolean;
+            /** Summary */
+            summary: {
+                [key: string]: unknown;
+            };
+            /**
+             * Type
+             * @default done
+             * @constant
+             */
+            type: "done";
+            /**
+             * V
+             * @default 1
+             * @constant
+             */
+            v: 1;
+        };
+        /** Error */
+        Error: {
+            /** Code */
+            code: string;
+            /** Message */
+            message: string;
+            /**
+             * Path
+             * @default null
+             */
+            path: string | null;
+            /**
+             * Type
+             * @default error
+             * @constant
+             */
+            type: "error";
+            /**
+             * V
+             * @default 1
+             * @constant
+             */
+            v: 1;
         };
         /** ErrorBody */
         ErrorBody: {
@@ -1087,6 +1156,25 @@ export interface components {
             detail?: components["schemas"]["ValidationError"][];
         };
         /**
+         * Hello
+         * @description First message of a connection: the session token (browsers cannot set headers).
+         */
+        Hello: {
+            /** Token */
+            token: string;
+            /**
+             * Type
+             * @constant
+             */
+            type: "hello";
+            /**
+             * V
+             * @default 1
+             * @constant
+             */
+            v: 1;
+        };
+        /**
          * ImageSpec
          * @description ``image``: a picture, optional questions, optional auto-continue after ``durationMs``.
          */
@@ -1135,6 +1223,64 @@ export interface components {
             [key: string]: unknown;
         };
         /**
+         * Input
+         * @description The participant's input: held keys plus key transitions since the previous message.
+         *
+         *     ``axes``/``buttons`` (joystick) and ``pressure`` (sip-and-puff on an analog axis) are
+         *     carried for the interface models; the keyboard uses ``keys`` and ``events``.
+         */
+        Input: {
+            /**
+             * Axes
+             * @default null
+             */
+            axes: number[] | null;
+            /**
+             * Buttons
+             * @default null
+             */
+            buttons: boolean[] | null;
+            /** Events */
+            events?: components["schemas"]["KeyEvent"][];
+            /** Keys */
+            keys?: string[];
+            /**
+             * Pressure
+             * @default null
+             */
+            pressure: number | null;
+            /** Seq */
+            seq: number;
+            /**
+             * T
+             * @description Client time (performance.now(), ms).
+             */
+            t: number;
+            /**
+             * Type
+             * @constant
+             */
+            type: "input";
+            /**
+             * V
+             * @default 1
+             * @constant
+             */
+            v: 1;
+        };
+        /** KeyEvent */
+        KeyEvent: {
+            /** Down */
+            down: boolean;
+            /** Key */
+            key: string;
+            /**
+             * T
+             * @description Client time of the event (performance.now(), ms).
+             */
+            t: number;
+        };
+        /**
          * MatrixItem
          * @description One row of a Likert matrix.
          */
@@ -1145,6 +1291,22 @@ export interface components {
             text: string;
         } & {
             [key: string]: unknown;
+        };
+        /** Ping */
+        Ping: {
+            /** T */
+            t: number;
+            /**
+             * Type
+             * @constant
+             */
+            type: "ping";
+            /**
+             * V
+             * @default 1
+             * @constant
+             */
+            v: 1;
         };
         /**
          * PointGoal
@@ -1266,6 +1428,27 @@ export interface components {
             workspaceWidth: number;
         } & {
             [key: string]: unknown;
+        };
+        /** Pong */
+        Pong: {
+            /** Server T */
+            server_t: number;
+            /** T */
+            t: number;
+            /** @default null */
+            ticks: components["schemas"]["TickReport"] | null;
+            /**
+             * Type
+             * @default pong
+             * @constant
+             */
+            type: "pong";
+            /**
+             * V
+             * @default 1
+             * @constant
+             */
+            v: 1;
         };
         /**
          * Pose
@@ -1530,6 +1713,41 @@ export interface components {
             /** Trial Index */
             trial_index: number;
         };
+        /** Snapshot */
+        Snapshot: {
+            /**
+             * Ack
+             * @description Sequence number of the last input message applied.
+             */
+            ack: number;
+            /** Events */
+            events: {
+                [key: string]: unknown;
+            }[];
+            /** Snapshot */
+            snapshot: {
+                [key: string]: unknown;
+            };
+            /**
+             * T
+             * @description Trial time in seconds.
+             */
+            t: number;
+            /** Tick */
+            tick: number;
+            /**
+             * Type
+             * @default snapshot
+             * @constant
+             */
+            type: "snapshot";
+            /**
+             * V
+             * @default 1
+             * @constant
+             */
+            v: 1;
+        };
         /** StartRequest */
         StartRequest: {
             resume?: components["schemas"]["SessionCredentials"] | null;
@@ -1628,6 +1846,22 @@ export interface components {
             title?: string;
         } & {
             [key: string]: unknown;
+        };
+        /**
+         * TickReport
+         * @description How this connection's loop keeps time so far (for diagnostics and the benchmark).
+         */
+        TickReport: {
+            /** Cost P50 Ms */
+            cost_p50_ms: number;
+            /** Cost P99 Ms */
+            cost_p99_ms: number;
+            /** Lateness P50 Ms */
+            lateness_p50_ms: number;
+            /** Lateness P99 Ms */
+            lateness_p99_ms: number;
+            /** Ticks */
+            ticks: number;
         };
         /** TrialView */
         TrialView: {
@@ -1731,6 +1965,62 @@ export interface components {
             title?: string;
         } & {
             [key: string]: unknown;
+        };
+        /**
+         * Visibility
+         * @description The page was hidden or shown again (a hidden tab stops the robot).
+         */
+        Visibility: {
+            /** Hidden */
+            hidden: boolean;
+            /**
+             * Type
+             * @constant
+             */
+            type: "visibility";
+            /**
+             * V
+             * @default 1
+             * @constant
+             */
+            v: 1;
+        };
+        /** Welcome */
+        Welcome: {
+            control: components["schemas"]["Control"];
+            /** Resumed */
+            resumed: boolean;
+            /** Scene */
+            scene: {
+                [key: string]: unknown;
+            };
+            /** Snapshot */
+            snapshot: {
+                [key: string]: unknown;
+            };
+            /**
+             * T
+             * @description Trial time in seconds of the snapshot.
+             */
+            t: number;
+            /** Tick */
+            tick: number;
+            /** Tick Hz */
+            tick_hz: number;
+            /** Trial Index */
+            trial_index: number;
+            /**
+             * Type
+             * @default welcome
+             * @constant
+             */
+            type: "welcome";
+            /**
+             * V
+             * @default 1
+             * @constant
+             */
+            v: 1;
         };
         /**
          * Workspace

@@ -144,3 +144,7 @@ class CloseCode:
     NOT_CURRENT = 4404
     REPLACED = 4409
     FLOOD = 4429
+
+
+LIVE_CLIENT_MESSAGES: tuple[type[BaseModel], ...] = (Hello, Input, Visibility, Ping)
+LIVE_SERVER_MESSAGES: tuple[type[BaseModel], ...] = (Welcome, Snapshot, Done, Error, Pong)
