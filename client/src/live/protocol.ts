@@ -1,108 +1,49 @@
 /**
  * The live-trial websocket protocol, version 1 (docs/live-protocol.md; the server's pydantic
- * models are in server/services/live/protocol.py). The server's messages are not part of the
- * OpenAPI document, so they are restated here; `scene` and `snapshot` are world-specific JSON
- * that each renderer reads (documented in the world modules under stimuli/worlds/).
+ * models are in server/services/live/protocol.py). The message types are generated from the
+ * server's OpenAPI document, which publishes them; `scene` and `snapshot` are world-specific
+ * JSON that each renderer reads (documented in the world modules under stimuli/worlds/).
  */
+
+import type { components } from "../api/schema";
 
 export type Json = string | number | boolean | null | Json[] | { [key: string]: Json };
 export type JsonObject = { [key: string]: Json };
 
 export const PROTOCOL_VERSION = 1;
 
-export interface KeyEventMessage {
-  key: string;
-  down: boolean;
-  /** performance.now() of the transition (ms). */
-  t: number;
-}
+type Schemas = components["schemas"];
+/** The generated type with its free-form JSON fields typed as JSON (the schema says `unknown`). */
+type WithJson<T, K extends keyof T> = Omit<T, K> & { [P in K]: JsonObject };
+/** Fields the server fills in when the client leaves them out. */
+type Optional<T, K extends keyof T> = Omit<T, K> & Partial<Pick<T, K>>;
 
-export interface HelloMessage {
-  v: 1;
-  type: "hello";
-  token: string;
-}
-
-export interface InputMessage {
-  v: 1;
-  type: "input";
-  seq: number;
-  t: number;
-  keys: string[];
-  events: KeyEventMessage[];
-}
-
-export interface VisibilityMessage {
-  v: 1;
-  type: "visibility";
-  hidden: boolean;
-}
-
-export interface PingMessage {
-  v: 1;
-  type: "ping";
-  t: number;
-}
+export type KeyEventMessage = Schemas["KeyEvent"];
+export type HelloMessage = Schemas["Hello"];
+/** The client always sends its held keys and transitions, even when empty. */
+export type InputMessage = Optional<Schemas["Input"], "axes" | "buttons" | "pressure"> &
+  Required<Pick<Schemas["Input"], "keys" | "events">>;
+export type VisibilityMessage = Schemas["Visibility"];
+export type PingMessage = Schemas["Ping"];
 
 export type ClientMessage = HelloMessage | InputMessage | VisibilityMessage | PingMessage;
 
-export interface Control {
-  axes: string[];
-  actions: string[];
-  /** Key (`KeyboardEvent.key`, letters lower case) -> what it does (`+x`, `mode_next`, …). */
-  keys: Record<string, string>;
-}
+/** Key (`KeyboardEvent.key`, letters lower case) -> what it does (`+x`, `mode_next`, …). */
+export type Control = Schemas["Control"];
 
-export interface WelcomeMessage {
-  v: 1;
-  type: "welcome";
-  trial_index: number;
-  tick_hz: number;
-  tick: number;
-  resumed: boolean;
-  scene: JsonObject;
-  snapshot: JsonObject;
-  control: Control;
-}
+export type WelcomeMessage = WithJson<Schemas["Welcome"], "scene" | "snapshot">;
 
 /** A world event (`kind`: `collision`, `blocked`, `mode_switch`, `goal`, …). */
 export type WorldEvent = { kind: string } & JsonObject;
 
-export interface SnapshotMessage {
-  v: 1;
-  type: "snapshot";
-  tick: number;
-  /** Trial time, seconds. */
-  t: number;
-  /** `seq` of the last input applied. */
-  ack: number;
-  snapshot: JsonObject;
-  events: WorldEvent[];
-}
+export type SnapshotMessage = Omit<WithJson<Schemas["Snapshot"], "snapshot">, "events"> & { events: WorldEvent[] };
 
-export interface DoneMessage {
-  v: 1;
-  type: "done";
-  success: boolean;
-  summary: JsonObject;
-  /** The SessionState that follows the stored result. */
-  state: JsonObject;
-}
+/** `state` is the SessionState that follows the stored result. */
+export type DoneMessage = WithJson<Schemas["Done"], "summary" | "state">;
 
-export interface ErrorMessage {
-  v: 1;
-  type: "error";
-  code: string;
-  message: string;
-  path?: string | null;
-}
+export type ErrorMessage = Optional<Schemas["Error"], "path">;
 
-export interface PongMessage {
-  v: 1;
-  type: "pong";
-  t: number;
-  server_t: number;
-}
+export type PongMessage = Optional<Schemas["Pong"], "ticks">;
 
 export type ServerMessage = WelcomeMessage | SnapshotMessage | DoneMessage | ErrorMessage | PongMessage;
 
