@@ -61,12 +61,15 @@ def _quiet_garbage_collector() -> None:
 
     A full collection walks every object of the process (the ORM, pydantic models, MuJoCo
     and pymunk bindings): tens of milliseconds, during which no live trial ticks. Freezing
-    what start-up allocated takes it out of every later collection, and higher thresholds make
-    the remaining ones rarer; the loops allocate mostly short-lived dicts freed by refcounting.
+    what start-up allocated takes it out of every later collection; young collections stay
+    frequent (the default 700), so the cyclic garbage of the worlds (pymunk spaces) dies young
+    and cheaply, while the older generations are collected a thousand times less often.
+    Measured with benchmarks/live_ticks.py: 10 differential-drive trials went from 20 ms to
+    about 3 ms tick-lateness p99.
     """
     gc.collect()
     gc.freeze()
-    gc.set_threshold(50_000, 50, 100)
+    gc.set_threshold(700, 1000, 1000)
 
 
 def _serve(args: argparse.Namespace) -> int:
