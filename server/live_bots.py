@@ -39,6 +39,12 @@ def grid_policy(
     return [], [action] if isinstance(action, str) else []
 
 
+def _hold_along(
+    errors: dict[str, float], tolerance: dict[str, float], axes: list[str]
+) -> list[str]:
+    return [("+" if errors[a] > 0 else "-") + a for a in axes if abs(errors[a]) > tolerance[a]]
+
+
 def point_robot_policy(
     world: World, scene: dict[str, Any], snapshot: dict[str, Any]
 ) -> tuple[list[str], list[str]]:
@@ -56,17 +62,10 @@ def point_robot_policy(
         "y": 0.4 * scene["position_threshold"],
         "theta": 0.4 * scene["angle_threshold"],
     }
-    axes = scene["modes"][snapshot["mode"]]["axes"]
-    held = [("+" if error[a] > 0 else "-") + a for a in axes if abs(error[a]) > tolerance[a]]
+    held = _hold_along(error, tolerance, scene["modes"][snapshot["mode"]]["axes"])
     if held:
         return held, []
     return [], ["mode_next"]
-
-
-def _hold_along(
-    errors: dict[str, float], tolerance: dict[str, float], axes: list[str]
-) -> list[str]:
-    return [("+" if errors[a] > 0 else "-") + a for a in axes if abs(errors[a]) > tolerance[a]]
 
 
 def planar_arm_policy(

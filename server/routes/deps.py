@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hmac
 from typing import Annotated
 
 from fastapi import Depends, Header, Request
@@ -37,8 +38,6 @@ def require_admin(
     settings: Annotated[Settings, Depends(get_settings)],
     token: Annotated[str | None, Depends(bearer_token)],
 ) -> None:
-    import hmac
-
     if not settings.admin_token:
         raise FlowError(
             403,

@@ -47,11 +47,11 @@ box below.
 from __future__ import annotations
 
 import math
-from typing import Annotated, Any, Literal
+from typing import Annotated, Literal
 
 from pydantic import Field, field_validator, model_validator
 
-from stimuli.specs.base import SpecModel, TrialSpec
+from stimuli.specs.base import AxesMode, SpecModel, TrialSpec
 from stimuli.worlds.arm_kinematics import (
     ARM6_CHAIN,
     ARM6_REACH,
@@ -104,25 +104,10 @@ _AXIS_LABELS = {
 }
 
 
-class Arm6Mode(SpecModel):
+class Arm6Mode(AxesMode):
     """One control mode: an ordered subset of K. A bare list (``["x", "y"]``) is accepted."""
 
     axes: list[Arm6Axis] = Field(min_length=1, max_length=6)
-    name: str | None = None
-
-    @model_validator(mode="before")
-    @classmethod
-    def _bare_axes(cls, data: Any) -> Any:
-        if isinstance(data, list | tuple | str):
-            return {"axes": [data] if isinstance(data, str) else list(data)}
-        return data
-
-    @field_validator("axes")
-    @classmethod
-    def _distinct(cls, axes: list[Arm6Axis]) -> list[Arm6Axis]:
-        if len(set(axes)) != len(axes):
-            raise ValueError(f"an axis appears twice in the mode {axes}")
-        return axes
 
     @property
     def label(self) -> str:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 
 class SpecModel(BaseModel):
@@ -39,3 +39,27 @@ class TrialSpec(SpecModel):
     def ends_session(self, response: Any) -> bool:
         """Whether this response ends the participant's session (a declined consent)."""
         return False
+
+
+class AxesMode(SpecModel):
+    """Base of a control mode: a named, ordered subset of the controllable axes.
+
+    Subclasses declare ``axes`` with their own axis names; a bare list (``["x", "y"]``) or a
+    single axis name is accepted for ``{"axes": [...]}``.
+    """
+
+    name: str | None = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _bare_axes(cls, data: Any) -> Any:
+        if isinstance(data, list | tuple | str):
+            return {"axes": [data] if isinstance(data, str) else list(data)}
+        return data
+
+    @field_validator("axes", check_fields=False)
+    @classmethod
+    def _distinct(cls, axes: list[str]) -> list[str]:
+        if len(set(axes)) != len(axes):
+            raise ValueError(f"an axis appears twice in the mode {axes}")
+        return axes

@@ -25,11 +25,11 @@ square (so a default cell is 0.1 m), 0.2 m/s, pi/4 rad/s, 0.05 m (half a cell) a
 from __future__ import annotations
 
 import math
-from typing import Annotated, Any, Literal
+from typing import Annotated, Literal
 
-from pydantic import AliasChoices, Field, field_validator, model_validator
+from pydantic import AliasChoices, Field, model_validator
 
-from stimuli.specs.base import SpecModel, TrialSpec
+from stimuli.specs.base import AxesMode, SpecModel, TrialSpec
 
 #: The controllable dimensions K of the point robot (Sec. 3.1.2), in ``Command.velocity`` order.
 AXES: tuple[str, str, str] = ("x", "y", "theta")
@@ -72,28 +72,13 @@ class TurnLocation(SpecModel):
     name: str | None = None
 
 
-class ControlMode(SpecModel):
+class ControlMode(AxesMode):
     """One control mode m, a subset of K = {x, y, theta} (Sec. 3.1.2).
 
     A bare list of axes (``["x", "y"]``) is accepted for ``{"axes": ["x", "y"]}``.
     """
 
     axes: list[Axis] = Field(min_length=1, max_length=3)
-    name: str | None = None
-
-    @model_validator(mode="before")
-    @classmethod
-    def _bare_axes(cls, data: Any) -> Any:
-        if isinstance(data, list | tuple | str):
-            return {"axes": [data] if isinstance(data, str) else list(data)}
-        return data
-
-    @field_validator("axes")
-    @classmethod
-    def _distinct(cls, axes: list[Axis]) -> list[Axis]:
-        if len(set(axes)) != len(axes):
-            raise ValueError(f"an axis appears twice in the mode {axes}")
-        return axes
 
     @property
     def label(self) -> str:

@@ -58,6 +58,18 @@ _BISECTIONS = 8
 MODE_PREFIX = "mode:"
 
 
+def _checked_command(
+    command: Command, dt: float, axes: tuple[str, ...], actions: tuple[str, ...]
+) -> Vector:
+    """The command's velocity, after checking ``dt``, the velocity and every action."""
+    _check_dt(dt)
+    velocity = _finite_velocity(command, axes)
+    for action in command.actions:
+        if action not in actions:
+            raise ValueError(f"unknown action {action!r}; expected one of {', '.join(actions)}")
+    return velocity
+
+
 def _finite_velocity(command: Command, axes: Sequence[str]) -> Vector:
     if not command.velocity:
         return np.zeros(len(axes))
@@ -411,15 +423,10 @@ class PlanarArm(World):
     # -- dynamics ----------------------------------------------------------------------------
 
     def step(self, command: Command, dt: float) -> StepResult:
-        _check_dt(dt)
         if self.done:
+            _check_dt(dt)
             return StepResult([], True, self.success)
-        velocity = _finite_velocity(command, self.control_axes)
-        for action in command.actions:
-            if action not in self.actions:
-                raise ValueError(
-                    f"unknown action {action!r}; expected one of {', '.join(self.actions)}"
-                )
+        velocity = _checked_command(command, dt, self.control_axes, self.actions)
         events: list[JSON] = []
         new_time = self.time + dt
         n_steps = math.floor(new_time / INTEGRATION_STEP + _TICK_EPS) - self.ticks
@@ -841,15 +848,10 @@ class Arm6Dof(World):
     # -- dynamics ----------------------------------------------------------------------------
 
     def step(self, command: Command, dt: float) -> StepResult:
-        _check_dt(dt)
         if self.done:
+            _check_dt(dt)
             return StepResult([], True, self.success)
-        velocity = _finite_velocity(command, self.control_axes)
-        for action in command.actions:
-            if action not in self.actions:
-                raise ValueError(
-                    f"unknown action {action!r}; expected one of {', '.join(self.actions)}"
-                )
+        velocity = _checked_command(command, dt, self.control_axes, self.actions)
         if self.spec.restrictToMode:
             velocity = np.where(self.mode_masks[self.mode], velocity, 0.0)
         xdot = velocity * self.speed_limits
