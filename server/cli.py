@@ -96,6 +96,9 @@ def _serve(args: argparse.Namespace) -> int:
         log_level=args.log_level,
         workers=1,
         timeout_graceful_shutdown=5,
+        # Snapshots are small JSON at 60 Hz: compressing each costs more CPU than it saves on
+        # loopback or any LAN, and every connection would hold its own zlib contexts.
+        ws_per_message_deflate=False,
     )
     return 0
 

@@ -2,7 +2,7 @@
 // the export then holds exactly that participant's answers.
 import assert from "node:assert/strict";
 import { after, before, test } from "node:test";
-import { armTrial, driveTrial, gridTrial, pointRobotTrial } from "./drivers.mjs";
+import { arm6Trial, armTrial, driveTrial, gridTrial, pointRobotTrial } from "./drivers.mjs";
 import { REPO, exportFiles, launchBrowser, sqliteUrl, startServer } from "./harness.mjs";
 
 const DEMO = `${REPO}/experiments/demo/Experiment.json`;
@@ -33,7 +33,9 @@ const LIVE_DRIVERS = {
   "grid-world": (page, i) => gridTrial(page, i, /grid finished/),
   "point-robot-modes": (page, i) => pointRobotTrial(page, i, /point robot finished/),
   "continuous-world": (page, i) => driveTrial(page, i, /drive finished/),
+  "continuous-world-dynamic": (page, i) => driveTrial(page, i, /inertia finished/),
   "robot-arm": (page, i) => armTrial(page, i, /arm finished/),
+  "robot-arm-6dof": (page, i) => arm6Trial(page, i, /6-DoF arm finished/),
 };
 
 async function answerTrial(page, { type, index }, spec) {
@@ -129,7 +131,7 @@ test("a participant completes the demo with a reload in the middle", async () =>
     }
     await page.getByTestId("completion-code").waitFor();
     assert.match(await page.getByTestId("completion-code").innerText(), /DEMO-2026/);
-    assert.deepEqual(seen.map((t) => t.index), [...Array(14).keys()]);
+    assert.deepEqual(seen.map((t) => t.index), [...Array(16).keys()]);
     assert.ok(reloaded);
 
     const files = await exportFiles(server.url, "demo");
@@ -138,7 +140,7 @@ test("a participant completes the demo with a reload in the middle", async () =>
     assert.equal(sessions.length, 1);
     assert.equal(sessions[0].status, "completed");
     assert.equal(sessions[0].prolific_pid, "e2e-participant");
-    assert.deepEqual(trials.map((t) => t.trial_index), [...Array(14).keys()]);
+    assert.deepEqual(trials.map((t) => t.trial_index), [...Array(16).keys()]);
     assert.deepEqual(trials.map((t) => t.trial_type), seen.map((t) => t.type));
     const by = (type, pred = () => true) => trials.filter((t) => t.trial_type === type && pred(t));
     assert.deepEqual(by("consent")[0].response, { agreed: true });
@@ -155,7 +157,8 @@ test("a participant completes the demo with a reload in the middle", async () =>
     for (const t of trials) assert.ok(t.rt > 0, `rt of trial ${t.trial_index}`);
     const robots = trials.filter((t) => t.success !== null && t.success !== undefined);
     assert.deepEqual(robots.map((t) => [t.trial_type, t.success]), [
-      ["grid-world", true], ["point-robot-modes", true], ["continuous-world", true], ["robot-arm", true]]);
+      ["grid-world", true], ["point-robot-modes", true], ["continuous-world", true], ["continuous-world-dynamic", true],
+      ["robot-arm", true], ["robot-arm-6dof", true]]);
     const steps = JSON.parse(files["steps.json"]);
     for (const t of robots) {
       const ticks = steps.filter((s) => s.trial_index === t.trial_index).map((s) => s.tick);

@@ -159,6 +159,37 @@ export async function armTrial(page, index = 3, post = /arm finished/) {
   await finish(page, post);
 }
 
+/** The 6-DoF arm in its translation mode: hold the keys of each axis towards the target goal until the fingertips are on it. */
+export async function arm6Trial(page, index, post = /6-DoF arm finished/) {
+  await running(page, index);
+  const { scene } = await live(page);
+  assert.match(await page.getByTestId("live-mode").innerText(), /Translation/);
+  const target = scene.goals[scene.target_goal ?? 0].position;
+  const keys = [["ArrowRight", "ArrowLeft"], ["ArrowUp", "ArrowDown"], ["r", "f"]]; // +/- x, y, z
+  const held = new Set();
+  const set = async (key, on) => {
+    if (on && !held.has(key)) { held.add(key); await page.keyboard.down(key); }
+    if (!on && held.has(key)) { held.delete(key); await page.keyboard.up(key); }
+  };
+  const deadline = Date.now() + 20_000;
+  try {
+    for (;;) {
+      const state = await live(page);
+      if (state.done) break;
+      assert.ok(Date.now() < deadline, `the fingertips did not reach the goal: ${JSON.stringify(state.snapshot.hand)}`);
+      for (const [axis, [plus, minus]] of keys.entries()) {
+        const error = target[axis] - state.snapshot.hand.position[axis];
+        await set(plus, error > 0.004);
+        await set(minus, error < -0.004);
+      }
+      await page.waitForTimeout(15);
+    }
+  } finally {
+    for (const key of [...held]) await set(key, false);
+  }
+  await finish(page, post);
+}
+
 export function stepsOf(steps, index) {
   return steps.filter((s) => s.trial_index === index);
 }
