@@ -127,7 +127,8 @@ class SessionEvent(Base):
 
 
 class TrialStep(Base):
-    """One tick of a live trial: time, world snapshot, input, command, mode and events."""
+    """One tick of a live trial: time, world snapshot, input, command, mode and events, and
+    for a shared-control trial the assistance's internals (belief, inferred goal, alpha, ...)."""
 
     __tablename__ = "trial_steps"
     __table_args__ = (
@@ -146,6 +147,7 @@ class TrialStep(Base):
     command: Mapped[dict[str, Any]]
     mode: Mapped[str | None] = mapped_column(String(64))
     events: Mapped[list[Any]]
+    assistance: Mapped[dict[str, Any] | None]
 
 
 class LiveRun(Base):

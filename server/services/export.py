@@ -159,6 +159,9 @@ STEP_COLUMNS = [
     "input",
     "command",
     "events",
+    "inferred_goal",
+    "alpha",
+    "assistance",
 ]
 
 
@@ -184,6 +187,9 @@ def step_rows(db: Session, slug: str) -> Iterator[dict[str, Any]]:
             "input": step.input,
             "command": step.command,
             "events": step.events,
+            "inferred_goal": (step.assistance or {}).get("inferred_goal"),
+            "alpha": (step.assistance or {}).get("alpha"),
+            "assistance": step.assistance,
         }
 
 

@@ -44,6 +44,7 @@ from stimuli.worlds.arm_kinematics import (
     wrap_angle,
 )
 from stimuli.worlds.arm_mjcf import KinematicChain, arm6_xml, planar_arm_xml
+from stimuli.shared_control.task import TaskView
 from stimuli.worlds.base import JSON, Command, StepResult, World
 
 #: The fixed integration step (s): four steps per 60 Hz tick.
@@ -809,6 +810,22 @@ class Arm6Dof(World):
         """The fingertip position (m) and the hand's orientation (quaternion w, x, y, z)."""
         return self.chain.site_position(), self.chain.site_quat()
 
+    def task_view(self) -> TaskView:
+        """The hand and goals for shared control: (x, y, z) translational, (roll, pitch, yaw)
+        rotational (angular velocities about the world axes), quaternions [w, x, y, z]."""
+        position, quat = self.hand_pose()
+        return TaskView(
+            control_axes=self.control_axes,
+            translational=(0, 1, 2),
+            rotational=(3, 4, 5),
+            speed_limits=self.speed_limits,
+            position=position,
+            orientation=quat,
+            goal_positions=self.goal_positions,
+            goal_orientations=self.goal_quats,
+            mode_axes=tuple(int(k) for k in np.flatnonzero(self.mode_masks[self.mode])),
+        )
+
     def goal_errors(self) -> list[tuple[float, float]]:
         """(position error m, orientation error rad) of the hand to each goal."""
         p, quat = self.hand_pose()
@@ -852,7 +869,7 @@ class Arm6Dof(World):
             _check_dt(dt)
             return StepResult([], True, self.success)
         velocity = _checked_command(command, dt, self.control_axes, self.actions)
-        if self.spec.restrictToMode:
+        if self.spec.restrictToMode and not command.all_axes:
             velocity = np.where(self.mode_masks[self.mode], velocity, 0.0)
         xdot = velocity * self.speed_limits
         events: list[JSON] = []

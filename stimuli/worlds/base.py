@@ -30,13 +30,22 @@ class Command:
     normalised to [-1, 1] of the trial's speed limit for that axis; ``actions`` are discrete
     requests of this tick from ``World.actions`` (e.g. ``"up"`` for a grid move,
     ``"mode_next"`` for a mode switch). An empty command means "do nothing": the robot stops.
+
+    ``all_axes`` marks a command that shared control already arbitrated: the human's part was
+    restricted to the active control mode before blending, and the autonomy's part may move any
+    axis (Sec. 5.5: the autonomy "operated in the full 6D Cartesian space"), so a world that
+    restricts motion to the active mode applies every axis of such a command.
     """
 
     velocity: tuple[float, ...] = ()
     actions: tuple[str, ...] = ()
+    all_axes: bool = False
 
     def to_json(self) -> JSON:
-        return {"velocity": list(self.velocity), "actions": list(self.actions)}
+        out: JSON = {"velocity": list(self.velocity), "actions": list(self.actions)}
+        if self.all_axes:
+            out["all_axes"] = True
+        return out
 
 
 STOP = Command()

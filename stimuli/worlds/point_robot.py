@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple
 
 import numpy as np
 
+from stimuli.shared_control.task import TaskView
 from stimuli.worlds.base import JSON, Command, StepResult, World
 
 if TYPE_CHECKING:
@@ -211,6 +212,21 @@ class PointRobotModes(World):
     def pose(self) -> tuple[float, float, float]:
         return (self.x, self.y, self.theta)
 
+    def task_view(self) -> TaskView:
+        """The robot and goals for shared control: (x, y) translational, theta rotational."""
+        goals = self.spec.goals
+        return TaskView(
+            control_axes=AXES,
+            translational=(0, 1),
+            rotational=(2,),
+            speed_limits=np.array(self.speed_limits),
+            position=np.array([self.x, self.y]),
+            orientation=np.array([self.theta]),
+            goal_positions=np.array([[g.x, g.y] for g in goals]),
+            goal_orientations=np.array([[g.theta] for g in goals]),
+            mode_axes=tuple(sorted(self.mode_axes[self.mode])),
+        )
+
     @property
     def discretisation(self) -> JSON:
         """Metadata of ``discrete_state``: grid sizes, cell sizes and provenance."""
@@ -275,7 +291,7 @@ class PointRobotModes(World):
 
         # Motion: only the axes of the active mode (Sec. 4.4.1), saturated to the limits.
         delta = [0.0, 0.0, 0.0]
-        for k in self.mode_axes[self.mode]:
+        for k in range(len(AXES)) if command.all_axes else self.mode_axes[self.mode]:
             delta[k] = min(max(velocity[k], -1.0), 1.0) * self.speed_limits[k] * dt
         x, y = self.x + delta[0], self.y + delta[1]
         cx = min(max(x, 0.0), self.spec.workspaceWidth)

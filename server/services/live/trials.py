@@ -39,6 +39,7 @@ class StepRow:
     command: dict[str, Any]
     mode: str | None
     events: list[Any]
+    assistance: dict[str, Any] | None = None
 
 
 @dataclass
@@ -185,6 +186,7 @@ class LiveTrials:
                         "command": s.command,
                         "mode": s.mode,
                         "events": s.events,
+                        "assistance": s.assistance,
                     }
                     for s in steps
                 ],
