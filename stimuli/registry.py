@@ -31,6 +31,7 @@ from stimuli.specs.passive import (
     VideoSpec,
 )
 from stimuli.specs.point_robot import PointRobotModesSpec
+from stimuli.specs.tuning import AssistanceTuningSpec
 from stimuli.worlds.arm import Arm6Dof, PlanarArm
 from stimuli.worlds.base import World
 from stimuli.worlds.diff_drive import ContinuousWorld, ContinuousWorldDynamic
@@ -62,6 +63,7 @@ REGISTRY: dict[str, StimulusEntry] = {
     "post-experiment-questionnaire": StimulusEntry(
         PostExperimentQuestionnaireSpec, False, "post-experiment-questionnaire"
     ),
+    "assistance-tuning": StimulusEntry(AssistanceTuningSpec, False, "assistance-tuning"),
     "grid-world": StimulusEntry(GridWorldSpec, True, "grid-world", GridWorld.from_spec),
     "grid-world-modes": StimulusEntry(
         GridWorldModesSpec, True, "grid-world-modes", GridWorldModes.from_spec

@@ -52,6 +52,7 @@ from typing import Annotated, Literal
 from pydantic import Field, field_validator, model_validator
 
 from stimuli.specs.base import AxesMode, SpecModel, TrialSpec
+from stimuli.specs.shared_control import SharedControlSpec
 from stimuli.worlds.arm_kinematics import (
     ARM6_CHAIN,
     ARM6_REACH,
@@ -203,6 +204,9 @@ class Arm6DofSpec(TrialSpec):
     orientationThreshold: Finite = Field(default=0.25, gt=0, le=math.pi, description="rad")
     timeLimit: Finite | None = Field(default=120.0, gt=0, description="s; null for none")
     workspace: Workspace = Field(default_factory=Workspace)
+    sharedControl: SharedControlSpec | None = Field(
+        default=None, description="the shared-control back end that assists this trial"
+    )
 
     @model_validator(mode="after")
     def _consistent(self) -> Arm6DofSpec:

@@ -30,6 +30,7 @@ from typing import Annotated, Literal
 from pydantic import AliasChoices, Field, model_validator
 
 from stimuli.specs.base import AxesMode, SpecModel, TrialSpec
+from stimuli.specs.shared_control import SharedControlSpec
 
 #: The controllable dimensions K of the point robot (Sec. 3.1.2), in ``Command.velocity`` order.
 AXES: tuple[str, str, str] = ("x", "y", "theta")
@@ -138,6 +139,9 @@ class PointRobotModesSpec(TrialSpec):
     discretisation: Discretisation = Field(
         default_factory=Discretisation,
         validation_alias=AliasChoices("discretisation", "discretization"),
+    )
+    sharedControl: SharedControlSpec | None = Field(
+        default=None, description="the shared-control back end that assists this trial"
     )
 
     @model_validator(mode="after")

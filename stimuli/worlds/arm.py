@@ -29,6 +29,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from stimuli.shared_control.task import TaskView
 from stimuli.specs.active import RobotArmSpec
 from stimuli.specs.arm6 import Arm6DofSpec
 from stimuli.worlds.arm_kinematics import (
@@ -44,7 +45,6 @@ from stimuli.worlds.arm_kinematics import (
     wrap_angle,
 )
 from stimuli.worlds.arm_mjcf import KinematicChain, arm6_xml, planar_arm_xml
-from stimuli.shared_control.task import TaskView
 from stimuli.worlds.base import JSON, Command, StepResult, World
 
 #: The fixed integration step (s): four steps per 60 Hz tick.

@@ -93,6 +93,11 @@ class InputState:
         return taken
 
 
+def _shown(internals: dict[str, Any]) -> dict[str, Any]:
+    """What the participant's screen may show of the assistance: belief, goal, alpha."""
+    return {k: internals[k] for k in ("belief", "inferred_goal", "alpha") if k in internals}
+
+
 @dataclass
 class TickStats:
     """Tick lateness and cost (seconds) of the most recent ticks."""
@@ -230,6 +235,10 @@ class LiveConnection:
         if self.input.hidden:
             pressed = []
         command = trial.keymap.command(held, pressed)
+        internals = None
+        if trial.assist is not None:
+            assisted = trial.assist.step(trial.assist.view(), command, period)
+            command, internals = assisted.command, assisted.internals
         result = trial.world.step(command, period)
         if not result.done and trial.world.time >= trial.time_limit_s:
             trial.timed_out = True
@@ -252,6 +261,7 @@ class LiveConnection:
             command=command.to_json(),
             mode=None if mode is None else str(mode),
             events=result.events,
+            assistance=internals,
         )
         # Serialised with json.dumps: building the pydantic Snapshot model for every frame costs
         # more than stepping most worlds. The shape is protocol.Snapshot's (a test checks it).
@@ -264,6 +274,7 @@ class LiveConnection:
                 "ack": self.input.seq,
                 "snapshot": snapshot,
                 "events": result.events,
+                **({} if internals is None else {"assistance": _shown(internals)}),
             },
             separators=(",", ":"),
         )
@@ -334,6 +345,7 @@ class LiveConnection:
                     actions=list(offered_actions(trial.world)),
                     keys=trial.keymap.describe(),
                 ),
+                assistance=None if trial.assist is None else trial.assist.describe(),
             )
         )
         self.input.received_at = time.monotonic()
@@ -386,6 +398,8 @@ class LiveConnection:
             summary = trial.world.summary()
             if trial.timed_out:
                 summary = {**summary, "success": False, "timed_out": True}
+            if trial.assist is not None:
+                summary = {**summary, "assistance": trial.assist.describe()}
             state = await run_in_threadpool(self.trials.finish, trial, self.buffer, summary)
         except Replaced:
             await self.fail(

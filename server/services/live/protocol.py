@@ -89,6 +89,11 @@ class Welcome(_Message):
     scene: dict[str, Any]
     snapshot: dict[str, Any]
     control: Control
+    assistance: dict[str, Any] | None = Field(
+        default=None,
+        description="The shared-control back end (inference, autonomy, arbitration) when the "
+        "trial has one; snapshots then carry its belief, inferred goal and alpha.",
+    )
 
 
 class Snapshot(_Message):
@@ -98,6 +103,9 @@ class Snapshot(_Message):
     ack: int = Field(description="Sequence number of the last input message applied.")
     snapshot: dict[str, Any]
     events: list[dict[str, Any]]
+    assistance: dict[str, Any] | None = Field(
+        default=None, description="belief, inferred_goal and alpha of a shared-control trial"
+    )
 
 
 class Done(_Message):

@@ -11,10 +11,12 @@ from sqlalchemy.orm import Session
 
 from server.persistence.models import LiveRun, ParticipantSession, TrialStep
 from server.services.errors import FlowError
+from server.services.live import assistance
 from server.services.participants import ParticipantFlow
 from server.services.views import ResultSubmission, SessionState
 from stimuli.interfaces.keyboard import KeyMap
 from stimuli.registry import REGISTRY
+from stimuli.shared_control.pipeline import SharedControl
 from stimuli.specs.base import TrialSpec
 from stimuli.worlds.base import World
 
@@ -59,6 +61,7 @@ class OpenedTrial:
     resumed: bool
     tick_hz: float
     time_limit_s: float
+    assist: SharedControl | None = None
     timed_out: bool = False
 
 
@@ -129,6 +132,14 @@ class LiveTrials:
                 )
             except ValueError as error:
                 raise FlowError(409, "invalid_trial", str(error)) from None
+            assist = assistance.build(
+                db,
+                session.pk,
+                trial_index,
+                definition.spec,
+                world,
+                last.assistance if last is not None else None,
+            )
             fps = getattr(definition.spec, "fps", None)
             limit = getattr(definition.spec, "timeLimit", None)
             return OpenedTrial(
@@ -147,6 +158,7 @@ class LiveTrials:
                 time_limit_s=float(limit)
                 if isinstance(limit, int | float) and limit > 0
                 else DEFAULT_TIME_LIMIT_S,
+                assist=assist,
             )
 
     @staticmethod

@@ -1,0 +1,80 @@
+"""Build inference schemes and autonomy policies from their JSON parameters.
+
+Experiment.json names parameters in camelCase (``switchProbability``) or snake_case
+(``switch_probability``); both reach the constructor's keyword of the same name. An unknown
+or invalid parameter raises ``ValueError`` naming it, so a bad file is refused when it loads.
+"""
+
+from __future__ import annotations
+
+import inspect
+import re
+from collections.abc import Callable, Mapping
+from typing import Any
+
+from stimuli.shared_control.autonomy.potential_field import PotentialField
+from stimuli.shared_control.inference.base import GoalInference
+from stimuli.shared_control.inference.confidence import ConfidenceBelief, SmoothedConfidence
+from stimuli.shared_control.inference.dynamic_field import DynamicField
+from stimuli.shared_control.inference.memory_based import MemoryBased
+from stimuli.shared_control.inference.recursive_bayes import RecursiveBayes
+
+
+def _confidence(**kwargs: Any) -> ConfidenceBelief:
+    return ConfidenceBelief(SmoothedConfidence(**kwargs))
+
+
+INFERENCE: dict[str, Callable[..., GoalInference]] = {
+    "dynamic-field": DynamicField,
+    "recursive-bayes": RecursiveBayes,
+    "memory-based": MemoryBased,
+    "confidence": _confidence,
+}
+# Parameters the platform sets from the world, not the researcher.
+_RESERVED = {"translational_dims"}
+
+
+def snake_case(name: str) -> str:
+    return re.sub(r"(?<=[a-z0-9])([A-Z])", r"_\1", name).lower()
+
+
+def _keywords(
+    what: str, target: Callable[..., Any], params: Mapping[str, Any], signature_of: Any
+) -> dict[str, Any]:
+    accepted = set(inspect.signature(signature_of).parameters) - _RESERVED
+    out: dict[str, Any] = {}
+    for key, value in params.items():
+        name = snake_case(key)
+        if name not in accepted:
+            raise ValueError(
+                f"{what} has no parameter {key!r}; it takes {', '.join(sorted(accepted)) or 'none'}"
+            )
+        out[name] = value
+    return out
+
+
+def make_inference(kind: str, params: Mapping[str, Any], translational_dims: int) -> GoalInference:
+    """The goal-inference scheme ``kind`` with the researcher's ``params``."""
+    if kind not in INFERENCE:
+        raise ValueError(f"unknown inference {kind!r}; expected one of {', '.join(INFERENCE)}")
+    signature_of: Any = SmoothedConfidence if kind == "confidence" else INFERENCE[kind]
+    kwargs = _keywords(f"inference {kind!r}", INFERENCE[kind], params, signature_of)
+    if kind == "dynamic-field":
+        kwargs["translational_dims"] = translational_dims
+    try:
+        return INFERENCE[kind](**kwargs)
+    except (TypeError, ValueError) as error:
+        raise ValueError(f"inference {kind!r}: {error}") from None
+
+
+def make_potential_field(params: Mapping[str, Any], defaults: Mapping[str, Any]) -> PotentialField:
+    """The potential field of Sec. 5.5 with the researcher's ``params`` over ``defaults`` (the
+    world's speed limits)."""
+    kwargs = {
+        **defaults,
+        **_keywords("autonomy 'potential-field'", PotentialField, params, PotentialField),
+    }
+    try:
+        return PotentialField(**kwargs)
+    except (TypeError, ValueError) as error:
+        raise ValueError(f"autonomy 'potential-field': {error}") from None

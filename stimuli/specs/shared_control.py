@@ -1,0 +1,140 @@
+"""``sharedControl``: which shared-control back end assists a live trial, and its parameters.
+
+A trial of a world with goals (``point-robot-modes``, ``robot-arm-6dof``) may carry
+
+.. code-block:: json
+
+    "sharedControl": {
+      "inference": {"type": "dynamic-field", "tau": 10},
+      "autonomy": {"type": "potential-field"},
+      "arbitration": {"type": "probability", "preset": "chapter5"}
+    }
+
+Every part is optional; a missing part takes the default named in its model. Per tick the live
+loop maps the participant's input to the human command u_h, updates the belief p(t) over the
+trial's goals (``inference``), asks the autonomy for u_a,g for every goal (``autonomy``) and
+blends u_f = alpha u_a,g* + (1 - alpha) u_h (``arbitration``, eq. 5.8 / 7.5). ``interface``
+adds chapter 4's interface-level layer in front: the measured interface-level action phi_m is
+checked against p(a | phi_m) (eq. 4.6) and filtered or corrected (Algorithm 2) before it
+becomes a command. The steps table records the internals of every tick (belief, inferred goal,
+alpha, u_h, u_a, u_f, and p(a | phi_m), entropy and intervention for the interface layer).
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import Field, model_validator
+
+from stimuli.shared_control.factory import make_inference, make_potential_field
+from stimuli.specs.base import SpecModel
+
+Unit = Annotated[float, Field(ge=0.0, le=1.0)]
+
+
+class UserModelSpec(SpecModel):
+    """A user model of chapter 4 (p(phi_i | a) or p(phi_m | phi_i)).
+
+    ``wUniform`` makes the delta-plus-uniform mixture of Sec. 4.3.1 (0: the true mapping, 1:
+    uniform). ``calibration`` names a calibration protocol whose stored answers, earlier in the
+    same session, fit the model instead (Sec. 4.4.2, with ``smoothing`` pseudo-counts); while the
+    participant has no such answers, the mixture with ``wUniform`` is used.
+    """
+
+    wUniform: Unit = 0.1
+    calibration: Literal["internal-model", "input-distortion"] | None = None
+    smoothing: float = Field(default=1.0, ge=0.0, le=1000.0)
+
+
+class InterfaceSpec(SpecModel):
+    """Chapter 4's interface-aware assistance over a discrete interface."""
+
+    device: Literal["sip-and-puff", "head-array"] = "sip-and-puff"
+    assistance: Literal["none", "filtered", "corrective"] = "corrective"
+    entropyThreshold: float | None = Field(
+        default=None, gt=0.0, description="epsilon of Algorithm 2 (nats); null for the default"
+    )
+    internalModel: UserModelSpec = Field(default_factory=UserModelSpec)
+    distortionModel: UserModelSpec = Field(default_factory=UserModelSpec)
+    policyRationality: float = Field(
+        default=0.9,
+        gt=0.0,
+        le=1.0,
+        description="p(a* | s) of the user policy p(a | s); the rest spread over the other actions",
+    )
+
+
+class InferenceSpec(SpecModel):
+    """Goal inference: ``dynamic-field`` (eq. 5.7), ``recursive-bayes`` (Sec. 5.4.3),
+    ``memory-based`` (minimum-cost prediction, Sec. 5.4.3) or ``confidence`` (eq. 7.6-7.7).
+    Parameters beyond ``type`` are passed to the scheme by name (see its docstring)."""
+
+    type: Literal["dynamic-field", "recursive-bayes", "memory-based", "confidence"] = (
+        "dynamic-field"
+    )
+
+    @model_validator(mode="after")
+    def _buildable(self) -> InferenceSpec:
+        # Built once here, so a misspelt or out-of-range parameter is refused when the file
+        # loads rather than when a participant reaches the trial.
+        make_inference(self.type, extra_parameters(self), 2)
+        return self
+
+
+class AutonomySpec(SpecModel):
+    """Goal-directed autonomy u_a,g: the potential field of Sec. 5.5. Parameters beyond
+    ``type`` (``mu``, ``muAngular``, ``maxSpeed``, ...) are passed to it by name; the speed
+    caps default to the trial's speed limits."""
+
+    type: Literal["potential-field"] = "potential-field"
+
+    @model_validator(mode="after")
+    def _buildable(self) -> AutonomySpec:
+        make_potential_field(extra_parameters(self), {})
+        return self
+
+
+class ArbitrationSpec(SpecModel):
+    """alpha from p(g*) (``probability``: rho1, rho2, rho3 of eq. 5.8, chapter 5 or 6 preset) or
+    from the confidence c (``confidence``: theta1..theta3 of fig. 7.1, a preset of Sec. 7.3.2 or
+    ``tuned``: the preset changed by the cues the participant gave in earlier
+    ``assistance-tuning`` trials of the session, table 7.1)."""
+
+    type: Literal["probability", "confidence", "none"] = "probability"
+    preset: Literal["chapter5", "chapter6", "tel", "min", "mid", "max"] | None = None
+    rho: Annotated[list[Unit], Field(min_length=3, max_length=3)] | None = None
+    theta: Annotated[list[Unit], Field(min_length=3, max_length=3)] | None = None
+    tuned: bool = False
+
+    @model_validator(mode="after")
+    def _consistent(self) -> ArbitrationSpec:
+        probability = {"chapter5", "chapter6"}
+        if self.type == "probability":
+            if self.theta is not None or self.tuned:
+                raise ValueError("theta and tuned belong to a confidence arbitration")
+            if self.preset is not None and self.preset not in probability:
+                raise ValueError(f"preset {self.preset!r} is a confidence preset")
+            if self.rho is not None and not self.rho[0] < self.rho[1]:
+                raise ValueError("rho needs rho1 < rho2")
+        if self.type == "confidence":
+            if self.rho is not None:
+                raise ValueError("rho belongs to a probability arbitration")
+            if self.preset in probability:
+                raise ValueError(f"preset {self.preset!r} is a probability preset")
+            if self.theta is not None and not self.theta[0] <= self.theta[1]:
+                raise ValueError("theta needs theta1 <= theta2")
+        return self
+
+
+class SharedControlSpec(SpecModel):
+    """The ``sharedControl`` object of a trial (see the module docstring)."""
+
+    interface: InterfaceSpec | None = None
+    inference: InferenceSpec = Field(default_factory=InferenceSpec)
+    autonomy: AutonomySpec = Field(default_factory=AutonomySpec)
+    arbitration: ArbitrationSpec = Field(default_factory=ArbitrationSpec)
+
+
+def extra_parameters(part: SpecModel) -> dict[str, Any]:
+    """The parameters of an inference or autonomy part: every key but ``type``."""
+    return dict(part.model_extra or {})
