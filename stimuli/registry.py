@@ -21,6 +21,7 @@ from stimuli.specs.active import (
 )
 from stimuli.specs.arm6 import Arm6DofSpec
 from stimuli.specs.base import TrialSpec
+from stimuli.specs.calibration import InterfaceCalibrationSpec
 from stimuli.specs.passive import (
     AudioSpec,
     ConsentSpec,
@@ -64,6 +65,9 @@ REGISTRY: dict[str, StimulusEntry] = {
         PostExperimentQuestionnaireSpec, False, "post-experiment-questionnaire"
     ),
     "assistance-tuning": StimulusEntry(AssistanceTuningSpec, False, "assistance-tuning"),
+    "interface-calibration": StimulusEntry(
+        InterfaceCalibrationSpec, False, "interface-calibration"
+    ),
     "grid-world": StimulusEntry(GridWorldSpec, True, "grid-world", GridWorld.from_spec),
     "grid-world-modes": StimulusEntry(
         GridWorldModesSpec, True, "grid-world-modes", GridWorldModes.from_spec

@@ -21,7 +21,7 @@ relative to 1/n_g, give alpha = rho3.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -33,6 +33,7 @@ from stimuli.shared_control.autonomy.potential_field import PotentialField
 from stimuli.shared_control.factory import make_inference, make_potential_field
 from stimuli.shared_control.inference.base import GoalInference
 from stimuli.shared_control.inference.confidence import ConfidenceBelief, SmoothedConfidence
+from stimuli.shared_control.interface_layer import InterfaceAssist
 from stimuli.shared_control.task import FloatArray, TaskView
 from stimuli.specs.shared_control import ArbitrationSpec, SharedControlSpec, extra_parameters
 from stimuli.worlds.base import Command
@@ -102,10 +103,15 @@ class SharedControl:
         spec: SharedControlSpec,
         view: Callable[[], TaskView],
         theta: Theta | None = None,
+        interface: InterfaceAssist | None = None,
     ) -> None:
-        """``view`` reads the world's current ``TaskView`` (e.g. ``world.task_view``)."""
+        """``view`` reads the world's current ``TaskView`` (e.g. ``world.task_view``);
+        ``theta`` replaces the arbitration's (a tuned theta); ``interface`` is chapter 4's
+        layer in front of the blending, built by the caller (it needs the world's mode
+        paradigm and, for a calibrated user, the session's calibration results)."""
         self.view = view
         self.spec = spec
+        self.interface = interface
         first = view()
         self.n_goals = first.n_goals
         self.trans = list(first.translational)
@@ -136,11 +142,14 @@ class SharedControl:
     def describe(self) -> JSON:
         """The back end's configuration, as sent to the client and stored with the trial."""
         to_json = getattr(self.inference, "to_json", None)
-        return {
+        out: JSON = {
             "inference": to_json() if callable(to_json) else {"type": self.spec.inference.type},
             "autonomy": self.field.to_json(),
             "arbitration": self.arbitration.to_json(),
         }
+        if self.interface is not None:
+            out["interface"] = self.interface.describe()
+        return out
 
     def restore(self, internals: JSON) -> None:
         """Continue from a logged step's belief (a resumed trial). Moving averages and the
@@ -172,8 +181,29 @@ class SharedControl:
         scaled: FloatArray = np.clip(u / self.limits, -1.0, 1.0)
         return scaled
 
-    def step(self, view: TaskView, command: Command, dt: float) -> Assisted:
-        """Arbitrate one tick's command (see the module docstring)."""
+    def step(
+        self,
+        command: Command,
+        dt: float,
+        held: Sequence[str] = (),
+        pressed: Sequence[str] = (),
+        pressure: float | None = None,
+    ) -> Assisted:
+        """Arbitrate one tick: the keyboard's ``command``, or with an interface layer the
+        device action measured from ``held``/``pressed`` keys or ``pressure``."""
+        view = self.view()
+        layer: JSON | None = None
+        if self.interface is not None:
+            phi_m = self.interface.measure(held, pressed, pressure)
+            checked = self.interface.step(view, phi_m, self.inference.belief)
+            command, layer = checked.command, checked.internals
+        assisted = self.blend(view, command, dt)
+        if layer is not None:
+            assisted.internals["interface"] = layer
+        return assisted
+
+    def blend(self, view: TaskView, command: Command, dt: float) -> Assisted:
+        """Steps 1-5 of the module docstring for one tick's command."""
         d = len(view.control_axes)
         raw = np.asarray(command.velocity, dtype=float) if command.velocity else np.zeros(d)
         u_h = raw * view.mode_mask()

@@ -25,7 +25,10 @@ class TaskView:
     ``orientation`` is ``(theta,)`` for a planar robot or ``(w, x, y, z)`` for a 3-D hand, and
     ``goal_orientations`` the same per goal (n_g, 1 or 4). ``translational`` and ``rotational``
     index ``control_axes``; ``mode_axes`` are the axes the human moves in the active control
-    mode (Sec. 3.1.2: |m| <= d).
+    mode (Sec. 3.1.2: |m| <= d), ``mode`` its index and ``modes`` every mode's axes.
+    ``tolerances`` is, per control axis, the error under which that axis counts as done (what
+    a user policy p(a | s) aims for), and ``waypoint`` the (position, orientation) the robot
+    must pass before any goal counts (a turn location of Sec. 4.4.3), if any.
     """
 
     control_axes: tuple[str, ...]
@@ -37,6 +40,10 @@ class TaskView:
     goal_positions: FloatArray
     goal_orientations: FloatArray
     mode_axes: tuple[int, ...]
+    mode: int = 0
+    modes: tuple[tuple[int, ...], ...] = ()
+    tolerances: FloatArray | None = None
+    waypoint: tuple[FloatArray, FloatArray] | None = None
 
     @property
     def n_goals(self) -> int:

@@ -37,13 +37,14 @@ class UserModelSpec(SpecModel):
 
     ``wUniform`` makes the delta-plus-uniform mixture of Sec. 4.3.1 (0: the true mapping, 1:
     uniform). ``calibration`` names a calibration protocol whose stored answers, earlier in the
-    same session, fit the model instead (Sec. 4.4.2, with ``smoothing`` pseudo-counts); while the
+    same session, fit the model instead (Sec. 4.4.2, with ``smoothing`` pseudo-counts, default 0.5:
+    Jeffreys' prior, see ``stimuli.interfaces.calibration``); while the
     participant has no such answers, the mixture with ``wUniform`` is used.
     """
 
     wUniform: Unit = 0.1
     calibration: Literal["internal-model", "input-distortion"] | None = None
-    smoothing: float = Field(default=1.0, ge=0.0, le=1000.0)
+    smoothing: float = Field(default=0.5, ge=0.0, le=1000.0)
 
 
 class InterfaceSpec(SpecModel):
@@ -56,6 +57,11 @@ class InterfaceSpec(SpecModel):
     )
     internalModel: UserModelSpec = Field(default_factory=UserModelSpec)
     distortionModel: UserModelSpec = Field(default_factory=UserModelSpec)
+    target: Literal["task", "interface"] = Field(
+        default="task",
+        description="Algorithm 1's argmax over task-level actions a (as written) or over the "
+        "intended interface-level action phi_i",
+    )
     policyRationality: float = Field(
         default=0.9,
         gt=0.0,

@@ -2,8 +2,9 @@
 
 Everything it needs comes from the database, so any server process can open (or resume) the
 trial: the tuned theta of a ``tuned`` confidence arbitration is replayed from the cues of the
-session's earlier ``assistance-tuning`` results (Sec. 7.2.4), and a resumed trial's belief
-continues from the last logged step.
+session's earlier ``assistance-tuning`` results (Sec. 7.2.4), a calibrated user model is
+fitted from the session's earlier ``interface-calibration`` results (Sec. 4.4.2), and a
+resumed trial's belief continues from the last logged step.
 """
 
 from __future__ import annotations
@@ -13,14 +14,19 @@ from typing import Any
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
-from server.persistence.models import TrialResult
+from server.core.experiment_file import Experiment
+from server.persistence.models import ParticipantSession, TrialResult
+from stimuli.interfaces.calibration import PromptedTrial
 from stimuli.shared_control.arbitration.tuning import Theta, Tuner, preset
+from stimuli.shared_control.interface_layer import InterfaceAssist
 from stimuli.shared_control.pipeline import SharedControl
 from stimuli.specs.base import TrialSpec
+from stimuli.specs.calibration import InterfaceCalibrationSpec
 from stimuli.specs.shared_control import SharedControlSpec
 from stimuli.worlds.base import World
 
 TUNING_TYPE = "assistance-tuning"
+CALIBRATION_TYPE = "interface-calibration"
 
 
 def tuned_theta(db: Session, session_pk: int, before_index: int, start: Theta) -> Tuner:
@@ -42,9 +48,39 @@ def tuned_theta(db: Session, session_pk: int, before_index: int, start: Theta) -
     return tuner
 
 
+def calibration_trials(
+    db: Session,
+    session: ParticipantSession,
+    experiment: Experiment,
+    before_index: int,
+    device: str,
+) -> dict[str, list[PromptedTrial]]:
+    """Every prompted trial of the session's earlier ``interface-calibration`` results for
+    ``device``, per protocol, in the order given."""
+    out: dict[str, list[PromptedTrial]] = {"internal-model": [], "input-distortion": []}
+    results = db.scalars(
+        select(TrialResult)
+        .where(
+            TrialResult.session_pk == session.pk,
+            TrialResult.trial_type == CALIBRATION_TYPE,
+            TrialResult.trial_index < before_index,
+        )
+        .order_by(TrialResult.trial_index)
+    )
+    for result in results:
+        spec = experiment.trials[result.trial_id].spec
+        if not isinstance(spec, InterfaceCalibrationSpec) or spec.device != device:
+            continue
+        response = result.response if isinstance(result.response, dict) else {}
+        for trial in response.get("trials", []):
+            out[spec.protocol].append(PromptedTrial(trial["prompt"], trial.get("response")))
+    return out
+
+
 def build(
     db: Session,
-    session_pk: int,
+    session: ParticipantSession,
+    experiment: Experiment,
     trial_index: int,
     spec: TrialSpec,
     world: World,
@@ -55,6 +91,7 @@ def build(
     task_view = getattr(world, "task_view", None)
     if not isinstance(config, SharedControlSpec) or task_view is None:
         return None
+    session_pk = session.pk
     theta: Theta | None = None
     arbitration = config.arbitration
     if arbitration.type == "confidence" and arbitration.tuned:
@@ -64,7 +101,21 @@ def build(
             else preset(arbitration.preset or "mid")
         )
         theta = tuned_theta(db, session_pk, trial_index, start).theta
-    assist = SharedControl(config, task_view, theta)
+    interface = None
+    if config.interface is not None:
+        view = task_view()
+        calibration = calibration_trials(
+            db, session, experiment, trial_index, config.interface.device
+        )
+        interface = InterfaceAssist(
+            config.interface,
+            len(view.modes),
+            world.scene()["mode_switching"],
+            getattr(spec, "targetGoal", None),
+            calibration["internal-model"],
+            calibration["input-distortion"],
+        )
+    assist = SharedControl(config, task_view, theta, interface)
     if last_assistance is not None:
         assist.restore(last_assistance)
     return assist

@@ -237,7 +237,14 @@ class LiveConnection:
         command = trial.keymap.command(held, pressed)
         internals = None
         if trial.assist is not None:
-            assisted = trial.assist.step(trial.assist.view(), command, period)
+            pressure = self.input.raw.get("pressure")
+            assisted = trial.assist.step(
+                command,
+                period,
+                held=held,
+                pressed=pressed,
+                pressure=None if stale else pressure,
+            )
             command, internals = assisted.command, assisted.internals
         result = trial.world.step(command, period)
         if not result.done and trial.world.time >= trial.time_limit_s:
@@ -343,7 +350,9 @@ class LiveConnection:
                 control=Control(
                     axes=list(trial.world.control_axes),
                     actions=list(offered_actions(trial.world)),
-                    keys=trial.keymap.describe(),
+                    keys=trial.assist.interface.keys()
+                    if trial.assist is not None and trial.assist.interface is not None
+                    else trial.keymap.describe(),
                 ),
                 assistance=None if trial.assist is None else trial.assist.describe(),
             )

@@ -134,7 +134,8 @@ class LiveTrials:
                 raise FlowError(409, "invalid_trial", str(error)) from None
             assist = assistance.build(
                 db,
-                session.pk,
+                session,
+                experiment,
                 trial_index,
                 definition.spec,
                 world,
