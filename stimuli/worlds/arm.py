@@ -824,6 +824,12 @@ class Arm6Dof(World):
             goal_positions=self.goal_positions,
             goal_orientations=self.goal_quats,
             mode_axes=tuple(int(k) for k in np.flatnonzero(self.mode_masks[self.mode])),
+            mode=self.mode,
+            modes=tuple(tuple(int(k) for k in np.flatnonzero(m)) for m in self.mode_masks),
+            tolerances=np.array(
+                [self.spec.positionThreshold / math.sqrt(3.0)] * 3
+                + [self.spec.orientationThreshold / math.sqrt(3.0)] * 3
+            ),
         )
 
     def goal_errors(self) -> list[tuple[float, float]]:

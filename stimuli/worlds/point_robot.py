@@ -215,6 +215,7 @@ class PointRobotModes(World):
     def task_view(self) -> TaskView:
         """The robot and goals for shared control: (x, y) translational, theta rotational."""
         goals = self.spec.goals
+        position = self.spec.positionThreshold
         return TaskView(
             control_axes=AXES,
             translational=(0, 1),
@@ -225,7 +226,19 @@ class PointRobotModes(World):
             goal_positions=np.array([[g.x, g.y] for g in goals]),
             goal_orientations=np.array([[g.theta] for g in goals]),
             mode_axes=tuple(sorted(self.mode_axes[self.mode])),
+            mode=self.mode,
+            modes=tuple(tuple(sorted(axes)) for axes in self.mode_axes),
+            tolerances=np.array([position / math.sqrt(2.0)] * 2 + [self.spec.angleThreshold]),
+            waypoint=self._next_turn(),
         )
+
+    def _next_turn(self) -> tuple[np.ndarray, np.ndarray] | None:
+        turns = self.spec.turnLocations
+        if self.waypoints_visited >= len(turns):
+            return None
+        turn = turns[self.waypoints_visited]
+        theta = self.theta if turn.theta is None else turn.theta
+        return np.array([turn.x, turn.y]), np.array([theta])
 
     @property
     def discretisation(self) -> JSON:
