@@ -41,16 +41,8 @@ from stimuli.interfaces.calibration import (
     fit_distortion_model,
     fit_internal_model,
 )
-from stimuli.interfaces.devices import (
-    HARD_PUFF,
-    HARD_SIP,
-    HEAD_BACK,
-    HEAD_LEFT,
-    HEAD_RIGHT,
-    SOFT_PUFF,
-    SOFT_SIP,
-    default_mapping,
-)
+from stimuli.interfaces.devices import HARD_PUFF, HARD_SIP, SOFT_PUFF, SOFT_SIP, default_mapping
+from stimuli.interfaces.emulation import HELD_KEYS, LABELS, PRESSED_KEYS, emulation_keys
 from stimuli.interfaces.mapping import MOVE_NEG, MOVE_POS, NONE, ControlMapping
 from stimuli.interfaces.modes import ModeSwitching, Paradigm
 from stimuli.interfaces.sip_and_puff import SipPuffClassifier
@@ -70,31 +62,6 @@ from stimuli.specs.shared_control import InterfaceSpec, UserModelSpec
 from stimuli.worlds.base import Command
 
 JSON = dict[str, Any]
-
-#: Keyboard emulation of each device: held keys -> a continuous action, pressed keys -> a
-#: discrete one. The arrows mirror the keyboard's own motion keys; Space is the mode key.
-HELD_KEYS: dict[str, dict[str, str]] = {
-    "sip-and-puff": {"ArrowUp": SOFT_PUFF, "w": SOFT_PUFF, "ArrowDown": SOFT_SIP, "s": SOFT_SIP},
-    "head-array": {
-        "ArrowLeft": HEAD_LEFT,
-        "a": HEAD_LEFT,
-        "ArrowRight": HEAD_RIGHT,
-        "d": HEAD_RIGHT,
-    },
-}
-PRESSED_KEYS: dict[str, dict[str, str]] = {
-    "sip-and-puff": {" ": HARD_PUFF, "PageUp": HARD_PUFF, "n": HARD_SIP, "PageDown": HARD_SIP},
-    "head-array": {" ": HEAD_BACK, "b": HEAD_BACK},
-}
-LABELS = {
-    SOFT_PUFF: "soft puff",
-    SOFT_SIP: "soft sip",
-    HARD_PUFF: "hard puff",
-    HARD_SIP: "hard sip",
-    HEAD_LEFT: "left switch",
-    HEAD_RIGHT: "right switch",
-    HEAD_BACK: "back switch",
-}
 
 
 def axis_errors(view: TaskView, goal: int) -> FloatArray:
@@ -231,7 +198,7 @@ class InterfaceAssist:
     def keys(self) -> dict[str, str]:
         """Key -> what it emulates, for the on-screen help (only the device's actions f uses)."""
         used = set(self.mapping.interface_actions)
-        table = {**HELD_KEYS[self.device], **PRESSED_KEYS[self.device]}
+        table = emulation_keys(self.device)
         return {key: LABELS[phi] for key, phi in table.items() if phi in used}
 
     def measure(self, held: Sequence[str], pressed: Sequence[str], pressure: float | None) -> str:

@@ -20,9 +20,10 @@ from __future__ import annotations
 
 from typing import Any, Literal
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from stimuli.interfaces.devices import HEAD_ARRAY_ACTIONS, SIP_AND_PUFF_ACTIONS
+from stimuli.interfaces.emulation import LABELS, emulation_keys
 from stimuli.interfaces.mapping import MOVE_NEG, MOVE_POS
 from stimuli.interfaces.modes import MODE_NEXT, MODE_PREV
 from stimuli.specs.base import TrialSpec
@@ -42,6 +43,15 @@ DEVICE_TASK_ACTIONS: dict[str, tuple[str, ...]] = {
 }
 
 
+DEFAULT_LABELS: dict[str, str] = {
+    **LABELS,
+    MOVE_POS: "move in the positive direction",
+    MOVE_NEG: "move in the negative direction",
+    MODE_NEXT: "switch to the next mode",
+    MODE_PREV: "switch to the previous mode",
+}
+
+
 class InterfaceCalibrationSpec(TrialSpec):
     """``interface-calibration``: prompted trials of one Sec. 4.4.2 protocol."""
 
@@ -53,8 +63,37 @@ class InterfaceCalibrationSpec(TrialSpec):
     labels: dict[str, str] = Field(
         default_factory=dict, description="display text per action name (a or phi)"
     )
+    keys: dict[str, str] = Field(
+        default_factory=dict,
+        description="key -> interface-level action for producing phi through the keyboard "
+        "(input distortion); empty: the platform's emulation of the device",
+    )
 
-    def prompts(self) -> tuple[str, ...]:
+    prompts: list[str] = Field(
+        default_factory=list,
+        description="what the prompts show (a or phi); empty: every action of the protocol",
+    )
+    choices: list[str] = Field(
+        default_factory=list, description="the device's interface-level actions, as answers"
+    )
+
+    @model_validator(mode="after")
+    def _complete(self) -> InterfaceCalibrationSpec:
+        allowed = self.allowed_prompts()
+        unknown = [p for p in self.prompts if p not in allowed]
+        if unknown:
+            raise ValueError(f"prompts {unknown} are not {self.protocol} prompts {list(allowed)}")
+        self.prompts = self.prompts or list(allowed)
+        self.choices = list(DEVICE_ACTIONS[self.device])
+        self.labels = {**DEFAULT_LABELS, **self.labels}
+        if not self.keys:
+            self.keys = emulation_keys(self.device)
+        wrong = sorted({phi for phi in self.keys.values()} - set(DEVICE_ACTIONS[self.device]))
+        if wrong:
+            raise ValueError(f"keys name actions the {self.device} does not have: {wrong}")
+        return self
+
+    def allowed_prompts(self) -> tuple[str, ...]:
         """What a prompt may show: a (internal model) or phi_i (input distortion)."""
         if self.protocol == "internal-model":
             return DEVICE_TASK_ACTIONS[self.device]
@@ -64,7 +103,7 @@ class InterfaceCalibrationSpec(TrialSpec):
         if not isinstance(response, dict) or not isinstance(response.get("trials"), list):
             return [("response.trials", "must be a list of prompted trials")]
         trials: list[Any] = response["trials"]
-        prompts, answers = self.prompts(), DEVICE_ACTIONS[self.device]
+        prompts, answers = self.prompts, DEVICE_ACTIONS[self.device]
         problems: list[tuple[str, str]] = []
         limit = self.blocks * len(prompts)
         if len(trials) > limit:
