@@ -222,6 +222,59 @@ def _interface_aware(n: int, rng: np.random.Generator) -> Call:
     return lambda i: assistance.handle(measured[i % INPUTS], priors[i % INPUTS]).output
 
 
+def _pipeline_row(world_type: str, shared_control: dict[str, object]) -> Setup:
+    """One whole tick of ``SharedControl.step`` on a real world (its ``task_view`` included)
+    with ``n`` goals; the world itself is not stepped, so the row is shared control's cost."""
+
+    def setup(n: int, rng: np.random.Generator) -> Call:
+        from stimuli.registry import REGISTRY
+        from stimuli.shared_control.pipeline import SharedControl
+        from stimuli.worlds.base import Command
+
+        if world_type == "point-robot-modes":
+            xy = rng.uniform(0.1, 0.9, size=(n, 2))
+            goals: list[dict[str, object]] = [
+                {"x": float(x), "y": float(y), "theta": 0.0} for x, y in xy
+            ]
+            axes = 3
+        else:
+            p = rng.uniform([0.3, -0.3, 0.1], [0.5, 0.3, 0.4], size=(n, 3))
+            goals = [{"position": [float(v) for v in q]} for q in p]
+            axes = 6
+        entry = REGISTRY[world_type]
+        spec = entry.spec.model_validate(
+            {"stimulusType": world_type, "goals": goals, "sharedControl": shared_control}
+        )
+        world = entry.world(spec)  # type: ignore[misc]
+        world.reset(seed=0)
+        assist = SharedControl(spec.sharedControl, world.task_view)  # type: ignore[attr-defined]
+        commands = [Command(tuple(float(v) for v in u)) for u in rng.uniform(-1, 1, (INPUTS, axes))]
+        return lambda i: assist.step(commands[i % INPUTS], DT).command.velocity
+
+    return setup
+
+
+ROWS.extend(
+    [
+        Row(
+            "pipeline: point robot, dynamic field + alpha_rho",
+            _pipeline_row("point-robot-modes", {}),
+        ),
+        Row(
+            "pipeline: 6-DoF arm, dynamic field + alpha_rho",
+            _pipeline_row("robot-arm-6dof", {}),
+        ),
+        Row(
+            "pipeline: 6-DoF arm, confidence + alpha_theta",
+            _pipeline_row(
+                "robot-arm-6dof",
+                {"inference": {"type": "confidence"}, "arbitration": {"type": "confidence"}},
+            ),
+        ),
+    ]
+)
+
+
 # -- timing ----------------------------------------------------------------------------------------
 
 

@@ -43,7 +43,8 @@ DIGITS = 6
 
 
 def _rounded(values: FloatArray) -> list[float]:
-    return [round(float(v), DIGITS) for v in values]
+    rounded: list[float] = np.round(values, DIGITS).tolist()
+    return rounded
 
 
 @dataclass(frozen=True)
