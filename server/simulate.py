@@ -147,6 +147,26 @@ def active_trial_response(trial: dict[str, Any], rng: random.Random) -> dict[str
     return {"skipped": True}
 
 
+def plausible_prompted_trials(spec: dict[str, Any], rng: random.Random) -> list[dict[str, Any]]:
+    """Sec. 4.4.2's prompted trials by a participant who mostly knows the answer: every prompt
+    once per block, answered with a choice (the mapping is unknown here, so any) or timed out."""
+    prompts: list[str] = list(spec.get("prompts") or [])
+    choices: list[str] = list(spec.get("choices") or [])
+    limit_ms = float(spec.get("timeLimit", 5.0)) * 1000
+    trials = []
+    for _ in range(int(spec.get("blocks", 1))):
+        for prompt in rng.sample(prompts, len(prompts)):
+            timed_out = rng.random() < 0.1 or not choices
+            trials.append(
+                {
+                    "prompt": prompt,
+                    "response": None if timed_out else rng.choice(choices),
+                    "rt_ms": limit_ms if timed_out else round(rng.uniform(300, limit_ms), 1),
+                }
+            )
+    return trials
+
+
 def plausible_response(trial: dict[str, Any], rng: random.Random) -> Any:
     """A response to ``trial`` (the ``trial`` object of SessionState) the server accepts.
 
@@ -161,6 +181,12 @@ def plausible_response(trial: dict[str, Any], rng: random.Random) -> Any:
         return {"agreed": True}
     if kind == "text-display":
         return {}
+    if kind == "assistance-tuning":
+        cues = spec.get("cues") or ["more"]
+        count = rng.randint(int(spec.get("minCues", 0)), int(spec.get("maxCues", 1)))
+        return {"cues": [rng.choice(cues) for _ in range(count)]}
+    if kind == "interface-calibration":
+        return {"trials": plausible_prompted_trials(spec, rng)}
     response: dict[str, Any] = {"answers": plausible_answers(spec.get("questions") or [], rng)}
     if kind in ("audio", "video"):
         response["media"] = {"ended": True, "played_s": round(rng.uniform(1.0, 30.0), 2)}

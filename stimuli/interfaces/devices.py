@@ -1,5 +1,5 @@
 """The control interfaces and their presets per robot (dissertation Sec. 3.1.1, Table 4.1,
-Table 5.5 / Fig. 5.5, Table 7.2).
+Fig. 5.5, Table 7.2).
 
 Each interface is characterised by its dimensionality d ("the maximum number of controllable
 dimensions that can be simultaneously activated") and its interface-level actions Phi
@@ -18,7 +18,9 @@ dimensions that can be simultaneously activated") and its interface-level action
 true mapping f for a robot: the point robot, K = (x, y, theta) (chapters 4 and 6), or the 6-DoF
 arm's end effector, K = (x, y, z, roll, pitch, yaw) = (v_x, v_y, v_z, omega_x, omega_y,
 omega_z) (Sec. 5.5, Sec. 7.2.6), with ``gripper=True`` adding the gripper dimension of
-Table 5.5. The arm tables without the gripper are those of ``stimuli.specs.arm6``.
+Fig. 5.5. This module is the one home of the dissertation's mode tables (``mode_table``) and
+default paradigms (``ControlInterface.default_paradigm``): ``stimuli.specs.arm6`` takes its
+``interface`` tables from here.
 """
 
 from __future__ import annotations
@@ -132,27 +134,52 @@ INTERFACES: dict[str, ControlInterface] = {
     ),
 }
 
-# Mode tables per (interface, robot): variant -> modes without the gripper; the first variant is
-# the default.
-_POINT_1D = (("x",), ("y",), ("theta",))
-_ARM_1D = (("x",), ("y",), ("z",), ("yaw",), ("pitch",), ("roll",))
-_ARM_3D = (("x", "y", "z"), ("roll", "pitch", "yaw"))
-_MODE_TABLES: dict[tuple[str, str], dict[str, tuple[tuple[str, ...], ...]]] = {
+ModeTable = tuple[tuple[str, ...], ...]
+_POINT_1D: ModeTable = (("x",), ("y",), ("theta",))
+#: Fig. 5.5, head array: v_x, v_y, v_z, omega_z, omega_y, omega_x (mode 7, the gripper, is
+#: ``gripper=True``).
+_ARM_HEAD_ARRAY: ModeTable = (("x",), ("y",), ("z",), ("yaw",), ("pitch",), ("roll",))
+#: Fig. 5.5, 2-axis joystick: {v_x, v_y}, {v_x, v_z}, {omega_z, omega_y}, {omega_x} (mode 5,
+#: the gripper, is ``gripper=True``).
+_ARM_JOYSTICK_2AXIS: ModeTable = (("x", "y"), ("x", "z"), ("yaw", "pitch"), ("roll",))
+#: Table 7.2, 3D paradigm: {v_x, v_y, v_z}, {omega_x, omega_y, omega_z}.
+_ARM_3D: ModeTable = (("x", "y", "z"), ("roll", "pitch", "yaw"))
+#: Table 7.2, 2D paradigm (two of the three axes, no twist): {v_x, v_y}, {v_x, v_z},
+#: {omega_x, omega_y}, {omega_z}.
+_ARM_2D: ModeTable = (("x", "y"), ("x", "z"), ("roll", "pitch"), ("yaw",))
+# Per (interface, robot): variant -> modes without the gripper; the first variant is the
+# default. The point robot's rows other than the 1-D ones are this platform's choices.
+_MODE_TABLES: dict[tuple[str, str], dict[str, ModeTable]] = {
     ("sip-and-puff", "point-robot"): {"": _POINT_1D},
     ("head-array", "point-robot"): {"": _POINT_1D},
     ("joystick-2axis", "point-robot"): {"": (("x", "y"), ("theta",))},
     ("joystick-3axis", "point-robot"): {"": (("x", "y", "theta"),)},
     ("keyboard", "point-robot"): {"": _POINT_1D},
-    # Table 5.5's head array; the dissertation gives no 6-D order for the sip-and-puff.
-    ("head-array", "arm-6dof"): {"": _ARM_1D},
-    ("sip-and-puff", "arm-6dof"): {"": _ARM_1D},
-    ("joystick-2axis", "arm-6dof"): {"": (("x", "y"), ("x", "z"), ("yaw", "pitch"), ("roll",))},
-    ("joystick-3axis", "arm-6dof"): {
-        "3d": _ARM_3D,
-        "2d": (("x", "y"), ("x", "z"), ("roll", "pitch"), ("yaw",)),
-    },
+    ("head-array", "arm-6dof"): {"": _ARM_HEAD_ARRAY},
+    # The dissertation gives no 6-D order for the sip-and-puff: the head array's, both being
+    # 1-D interfaces.
+    ("sip-and-puff", "arm-6dof"): {"": _ARM_HEAD_ARRAY},
+    ("joystick-2axis", "arm-6dof"): {"": _ARM_JOYSTICK_2AXIS},
+    ("joystick-3axis", "arm-6dof"): {"3d": _ARM_3D, "2d": _ARM_2D},
     ("keyboard", "arm-6dof"): {"": _ARM_3D},
 }
+
+
+def mode_table(interface: str, robot: str, variant: str | None = None) -> ModeTable:
+    """The control modes of ``interface`` for ``robot`` as tuples of K's names, without the
+    gripper: the dissertation's tables for the arm (Fig. 5.5 for the head array and the 2-axis
+    joystick, Table 7.2 for the 3-axis joystick's ``"3d"`` (default) and ``"2d"`` variants),
+    one mode per dimension for the 1-D interfaces on the point robot (Sec. 4.4.1, Sec. 6.7.1).
+    ``ValueError`` for an unknown interface, robot or variant."""
+    if interface not in INTERFACES:
+        raise ValueError(f"unknown interface {interface!r}; expected one of {list(INTERFACES)}")
+    if robot not in ROBOTS:
+        raise ValueError(f"unknown robot {robot!r}; expected one of {list(ROBOTS)}")
+    variants = _MODE_TABLES[(interface, robot)]
+    chosen = next(iter(variants)) if variant is None else variant
+    if chosen not in variants:
+        raise ValueError(f"{interface} on the {robot} has the variants {list(variants)}")
+    return variants[chosen]
 
 
 @dataclass(frozen=True)
@@ -236,23 +263,15 @@ def preset(
 
     Point robot: {x}, {y}, {theta} for the 1-D interfaces and the keyboard (Sec. 4.4.1,
     Sec. 6.7.1); {x, y}, {theta} for the 2-axis joystick and one mode {x, y, theta} for the
-    3-axis joystick (d >= |K|; this platform's choices). Arm: Table 5.5 for the head array and
+    3-axis joystick (d >= |K|; this platform's choices). Arm: Fig. 5.5 for the head array and
     the 2-axis joystick, Table 7.2 for the 3-axis joystick (``variant`` ``"3d"``, the
     default, or ``"2d"``), the head array's order for the sip-and-puff and Table 7.2's 3D
-    paradigm for the keyboard. ``gripper`` appends Table 5.5's gripper as a last 1-D mode (arm
-    only). ``paradigm`` overrides the interface's default Delta.
+    paradigm for the keyboard (``mode_table``). ``gripper`` appends Fig. 5.5's gripper as a
+    last 1-D mode (arm only). ``paradigm`` overrides the interface's default Delta.
     """
-    if interface not in INTERFACES:
-        raise ValueError(f"unknown interface {interface!r}; expected one of {list(INTERFACES)}")
-    if robot not in ROBOTS:
-        raise ValueError(f"unknown robot {robot!r}; expected one of {list(ROBOTS)}")
+    table = mode_table(interface, robot, variant)
     device = INTERFACES[interface]
-    variants = _MODE_TABLES[(interface, robot)]
-    chosen = next(iter(variants)) if variant is None else variant
-    if chosen not in variants:
-        raise ValueError(f"{interface} on the {robot} has the variants {list(variants)}")
     dimensions = ROBOTS[robot]
-    table = variants[chosen]
     if gripper:
         if robot != "arm-6dof":
             raise ValueError("only the arm has a gripper")

@@ -14,11 +14,14 @@ The mode-switch actions A_m available in a mode depend on the paradigm Delta (Se
   the first;
 - ``bidirectional-cyclic``: ``"mode_next"`` and ``"mode_prev"`` (modePrev), wrapping both ways.
 
-The action names are the worlds' own (``point-robot-modes``, ``robot-arm-6dof``,
-``grid-world-modes``), so a world can delegate its mode arithmetic to ``mode_target``, which
-executes any mode action whatever the paradigm (the worlds treat the paradigm as a hint for
-the interface), while ``ModeSwitching.apply`` enforces the paradigm. Mode indices start at
-``first`` (0 for the point robot and the arm, 1 for RemoteHRI's grid worlds).
+The action names are the worlds' own (``point-robot-modes``, ``robot-arm``,
+``robot-arm-6dof``, ``grid-world-modes``, ``grid-world-se2-modes``), and every world
+delegates its mode arithmetic here: ``mode_actions`` lists what a world accepts,
+``mode_target`` executes any of them whatever the paradigm (the worlds treat the paradigm as a
+hint for the interface), ``paradigm_actions`` is what a trial's paradigm offers, and
+``ModeSwitching.apply`` enforces the paradigm. Mode indices start at ``first`` (0 for the
+point robot and the arms, 1 for RemoteHRI's grid worlds, whose keys ``1``/``2`` chose modes
+1 and 2).
 """
 
 from __future__ import annotations
@@ -51,16 +54,50 @@ def parse_direct(action: str) -> int | None:
 
 
 def is_mode_action(action: str) -> bool:
-    """Whether ``action`` is a mode-switch action (modeNext, modePrev or some ms_m)."""
-    return action in (MODE_NEXT, MODE_PREV) or parse_direct(action) is not None
+    """Whether ``action`` is a mode-switch action: modeNext, modePrev or a ``"mode:..."``.
+
+    A ``"mode:..."`` that names no mode (``"mode:x"``, or a k beyond the modes) still counts:
+    it is a mode switch to a missing mode, for ``mode_target`` to refuse with
+    ``NoSuchModeError`` (RemoteHRI's grid worlds report it as ``"no_such_mode"``).
+    """
+    return action in (MODE_NEXT, MODE_PREV) or action.startswith(MODE_PREFIX)
+
+
+class NoSuchModeError(ValueError):
+    """A ``"mode:<k>"`` action whose k names none of the modes (or is no index at all)."""
+
+
+def mode_actions(n_modes: int, first: int = 0) -> tuple[str, ...]:
+    """Every mode action ``mode_target`` executes among ``n_modes`` modes indexed from
+    ``first``: modeNext, modePrev, then ms_m of each mode in index order. This is what a world
+    accepts whatever its paradigm hint (``mode_actions(3)`` is ``("mode_next", "mode_prev",
+    "mode:0", "mode:1", "mode:2")``)."""
+    return (MODE_NEXT, MODE_PREV, *(direct_action(k) for k in range(first, first + n_modes)))
+
+
+def paradigm_actions(paradigm: Paradigm, n_modes: int, first: int = 0) -> tuple[str, ...]:
+    """The mode actions paradigm Delta defines over ``n_modes`` modes (Sec. 3.1.1): ms_m of
+    every mode (direct), modeNext (unidirectional cyclic), modeNext and modePrev
+    (bidirectional cyclic). Unlike ``ModeSwitching.actions`` they are listed even for a
+    single mode, where they change nothing: the specs' ``mode_actions()`` that the interface
+    offers (``scene()["mode_actions"]``)."""
+    if paradigm == "direct":
+        return tuple(direct_action(k) for k in range(first, first + n_modes))
+    if paradigm == "unidirectional-cyclic":
+        return (MODE_NEXT,)
+    if paradigm == "bidirectional-cyclic":
+        return (MODE_NEXT, MODE_PREV)
+    raise ValueError(f"unknown paradigm {paradigm!r}; expected one of {PARADIGMS}")
 
 
 def mode_target(mode: int, action: str, n_modes: int, first: int = 0) -> int:
     """The mode after ``action`` in ``mode`` among ``n_modes`` modes indexed from ``first``.
 
-    modeNext/modePrev wrap around (Sec. 3.1.1); ``"mode:<k>"`` goes to ``k``. No paradigm is
-    enforced (see ``ModeSwitching.apply``). Raises ``ValueError`` for a non-mode action, a
-    ``mode:<k>`` outside the modes, or a ``mode`` outside them.
+    modeNext/modePrev wrap around (Sec. 3.1.1); ``"mode:<k>"`` goes to ``k`` (which may be
+    ``mode`` itself: the caller decides whether that counts as a switch). No paradigm is
+    enforced (see ``ModeSwitching.apply``). Raises ``NoSuchModeError`` for a ``"mode:..."``
+    that names none of the modes, and ``ValueError`` for a non-mode action or a ``mode``
+    outside the modes.
     """
     if n_modes < 1:
         raise ValueError(f"n_modes must be at least 1, not {n_modes}")
@@ -70,13 +107,13 @@ def mode_target(mode: int, action: str, n_modes: int, first: int = 0) -> int:
         return (mode - first + 1) % n_modes + first
     if action == MODE_PREV:
         return (mode - first - 1) % n_modes + first
-    k = parse_direct(action)
-    if k is None:
+    if not is_mode_action(action):
         raise ValueError(
             f"{action!r} is not a mode action ({MODE_NEXT}, {MODE_PREV}, {MODE_PREFIX}<k>)"
         )
-    if not first <= k < first + n_modes:
-        raise ValueError(f"{action!r} names no mode; modes are {first}..{first + n_modes - 1}")
+    k = parse_direct(action)
+    if k is None or not first <= k < first + n_modes:
+        raise NoSuchModeError(f"{action!r} names no mode; modes are {first}..{first + n_modes - 1}")
     return k
 
 
@@ -226,14 +263,11 @@ class ModeSwitching:
 
     @property
     def actions(self) -> tuple[str, ...]:
-        """Every mode action the paradigm ever offers (the keys/buttons an interface needs)."""
+        """Every mode action the paradigm ever offers (the keys/buttons an interface needs);
+        none with a single mode, where there is nothing to switch to."""
         if self.n_modes == 1:
             return ()
-        if self.paradigm == "direct":
-            return tuple(direct_action(k) for k in self.modes)
-        if self.paradigm == "unidirectional-cyclic":
-            return (MODE_NEXT,)
-        return (MODE_NEXT, MODE_PREV)
+        return paradigm_actions(self.paradigm, self.n_modes, self.first)
 
     def available_actions(self, mode: int) -> tuple[str, ...]:
         """A_m in ``mode``: ms_m to every other mode (direct), modeNext (unidirectional) or

@@ -12,8 +12,9 @@ Frames and units: metres, radians, seconds; the base stands on the table top at 
 ``z`` up, ``x`` forward (towards the objects), ``y`` to the robot's left. Quaternions are
 ``[w, x, y, z]``.
 
-Control-mode tables by ``interface`` (the dissertation's tables; a mode's axis order is the
-order in which the interface's axes map onto it):
+Control-mode tables by ``interface`` (the dissertation's tables, kept in
+``stimuli.interfaces.devices``; a mode's axis order is the order in which the interface's axes
+map onto it):
 
 - ``joystick-2axis``, Fig. 5.5 (2-axis joystick, five modes "accessed via button presses"):
   {v_x, v_y}, {v_x, v_z}, {omega_z, omega_y}, {omega_x}; mode 5 (gripper) is left out, as the
@@ -31,9 +32,9 @@ order in which the interface's axes map onto it):
 Default mode-switching paradigms (Sec. 3.1.1): ``direct`` for joysticks ("each control mode is
 assigned to a single button"), ``unidirectional-cyclic`` for the head array ("The back switch
 was used to cycle between the different control modes", Sec. 5.5) and ``bidirectional-cyclic``
-for the sip-and-puff (hard puff/hard sip as modeNext/modePrev, Sec. 3.1.2). As for
-``point-robot-modes``, the paradigm is a hint for the interface; the world executes any mode
-action it receives.
+for the sip-and-puff (hard puff/hard sip as modeNext/modePrev, Sec. 3.1.2), the devices'
+``default_paradigm``. As for ``point-robot-modes``, the paradigm is a hint for the interface;
+the world executes any mode action it receives.
 
 Dissertation values used as defaults: a maximum translational speed of 0.2 m/s per axis
 ("capped at 20 cm/s", Sec. 7.3); a randomised initial mode is available (``initialMode``
@@ -51,6 +52,8 @@ from typing import Annotated, Literal
 
 from pydantic import Field, field_validator, model_validator
 
+from stimuli.interfaces.devices import INTERFACES, mode_table
+from stimuli.interfaces.modes import Paradigm, paradigm_actions
 from stimuli.specs.base import AxesMode, SpecModel, TrialSpec
 from stimuli.specs.shared_control import SharedControlSpec
 from stimuli.worlds.arm_kinematics import (
@@ -71,26 +74,17 @@ Interface = Literal[
     "sip-and-puff",
     "full",
 ]
-ModeSwitching = Literal["direct", "unidirectional-cyclic", "bidirectional-cyclic"]
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Vec3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
 
-#: The dissertation's control-mode tables (see the module docstring for sources).
-MODE_TABLES: dict[str, tuple[tuple[Arm6Axis, ...], ...]] = {
-    "joystick-2axis": (("x", "y"), ("x", "z"), ("yaw", "pitch"), ("roll",)),
-    "head-array": (("x",), ("y",), ("z",), ("yaw",), ("pitch",), ("roll",)),
-    "joystick-3axis-2d": (("x", "y"), ("x", "z"), ("roll", "pitch"), ("yaw",)),
-    "joystick-3axis-3d": (("x", "y", "z"), ("roll", "pitch", "yaw")),
-    "sip-and-puff": (("x",), ("y",), ("z",), ("yaw",), ("pitch",), ("roll",)),
-    "full": (ARM6_AXES,),
-}
-DEFAULT_SWITCHING: dict[str, ModeSwitching] = {
-    "joystick-2axis": "direct",
-    "head-array": "unidirectional-cyclic",
-    "joystick-3axis-2d": "direct",
-    "joystick-3axis-3d": "direct",
-    "sip-and-puff": "bidirectional-cyclic",
-    "full": "direct",
+#: Each ``interface`` but ``full`` as the device and table variant of
+#: ``stimuli.interfaces.devices`` whose modes and default paradigm it takes.
+DEVICES: dict[Interface, tuple[str, str | None]] = {
+    "joystick-2axis": ("joystick-2axis", None),
+    "head-array": ("head-array", None),
+    "joystick-3axis-2d": ("joystick-3axis", "2d"),
+    "joystick-3axis-3d": ("joystick-3axis", "3d"),
+    "sip-and-puff": ("sip-and-puff", None),
 }
 #: The most modes a trial may define (the ``mode:<k>`` actions of the world).
 MAX_MODES = 6
@@ -190,7 +184,7 @@ class Arm6DofSpec(TrialSpec):
     continueWith: Literal["button", "anyKey"] = "anyKey"
     interface: Interface = "joystick-3axis-3d"
     modes: list[Arm6Mode] | None = Field(default=None, min_length=1, max_length=MAX_MODES)
-    modeSwitching: ModeSwitching | None = None
+    modeSwitching: Paradigm | None = None
     initialMode: int | None = Field(default=0, ge=0)
     restrictToMode: bool = True
     goals: list[GoalObject] = Field(min_length=1, max_length=10)
@@ -248,16 +242,19 @@ class Arm6DofSpec(TrialSpec):
         """``modes`` or the ``interface``'s table."""
         if self.modes is not None:
             return list(self.modes)
-        return [Arm6Mode(axes=list(axes)) for axes in MODE_TABLES[self.interface]]
+        if self.interface == "full":
+            return [Arm6Mode(axes=list(ARM6_AXES))]
+        device, variant = DEVICES[self.interface]
+        return [Arm6Mode.model_validate(axes) for axes in mode_table(device, "arm-6dof", variant)]
 
-    def mode_switching(self) -> ModeSwitching:
-        return self.modeSwitching or DEFAULT_SWITCHING[self.interface]
+    def mode_switching(self) -> Paradigm:
+        """``modeSwitching`` or the ``interface``'s default paradigm (``full``: direct)."""
+        if self.modeSwitching is not None:
+            return self.modeSwitching
+        if self.interface == "full":
+            return "direct"
+        return INTERFACES[DEVICES[self.interface][0]].default_paradigm
 
     def mode_actions(self) -> tuple[str, ...]:
         """The mode-switch actions the paradigm offers (Sec. 3.1.1)."""
-        paradigm = self.mode_switching()
-        if paradigm == "direct":
-            return tuple(f"mode:{k}" for k in range(len(self.control_modes())))
-        if paradigm == "unidirectional-cyclic":
-            return ("mode_next",)
-        return ("mode_next", "mode_prev")
+        return paradigm_actions(self.mode_switching(), len(self.control_modes()))

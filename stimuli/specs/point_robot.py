@@ -29,6 +29,7 @@ from typing import Annotated, Literal
 
 from pydantic import AliasChoices, Field, model_validator
 
+from stimuli.interfaces.modes import Paradigm, paradigm_actions
 from stimuli.specs.base import AxesMode, SpecModel, TrialSpec
 from stimuli.specs.shared_control import SharedControlSpec
 
@@ -36,7 +37,6 @@ from stimuli.specs.shared_control import SharedControlSpec
 AXES: tuple[str, str, str] = ("x", "y", "theta")
 
 Axis = Literal["x", "y", "theta"]
-ModeSwitching = Literal["direct", "unidirectional-cyclic", "bidirectional-cyclic"]
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 
 DEFAULT_MODE_NAMES: dict[tuple[str, ...], str] = {
@@ -132,7 +132,7 @@ class PointRobotModesSpec(TrialSpec):
     timeLimit: Finite | None = Field(default=50.0, gt=0, description="s; null for none")
     modes: list[ControlMode] = Field(default_factory=default_modes, min_length=1, max_length=10)
     initialMode: int | None = Field(default=0, ge=0)
-    modeSwitching: ModeSwitching = "bidirectional-cyclic"
+    modeSwitching: Paradigm = "bidirectional-cyclic"
     maxLinearSpeed: Finite = Field(default=0.2, gt=0, description="m/s, per axis")
     maxAngularSpeed: Finite = Field(default=math.pi / 4, gt=0, description="rad/s")
     turnLocations: list[TurnLocation] = Field(default_factory=list, max_length=100)
@@ -176,8 +176,4 @@ class PointRobotModesSpec(TrialSpec):
     def mode_actions(self) -> tuple[str, ...]:
         """The mode-switch actions the paradigm offers (Sec. 3.1.1): every ``mode:<k>`` for
         direct, ``mode_next`` for unidirectional cyclic, both neighbours for bidirectional."""
-        if self.modeSwitching == "direct":
-            return tuple(f"mode:{k}" for k in range(len(self.modes)))
-        if self.modeSwitching == "unidirectional-cyclic":
-            return ("mode_next",)
-        return ("mode_next", "mode_prev")
+        return paradigm_actions(self.modeSwitching, len(self.modes))

@@ -29,9 +29,17 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from stimuli.interfaces.modes import (
+    MODE_NEXT,
+    MODE_PREV,
+    NoSuchModeError,
+    direct_action,
+    mode_actions,
+    mode_target,
+)
 from stimuli.shared_control.task import TaskView
 from stimuli.specs.active import RobotArmSpec
-from stimuli.specs.arm6 import Arm6DofSpec
+from stimuli.specs.arm6 import MAX_MODES, Arm6DofSpec
 from stimuli.worlds.arm_kinematics import (
     ARM6_CHAIN,
     ARM6_EE_OFFSET,
@@ -56,7 +64,6 @@ CONTACT_TOLERANCE = 1e-4
 #: Tolerance on tick counting (fractions of a step), for sums of ``dt`` that drift.
 _TICK_EPS = 1e-6
 _BISECTIONS = 8
-MODE_PREFIX = "mode:"
 
 
 def _checked_command(
@@ -89,15 +96,6 @@ def _finite_velocity(command: Command, axes: Sequence[str]) -> Vector:
 def _check_dt(dt: float) -> None:
     if not (math.isfinite(dt) and dt > 0):
         raise ValueError(f"dt must be a positive number of seconds, not {dt!r}")
-
-
-def _direct_mode(action: str) -> int | None:
-    """``k`` of a ``mode:<k>`` action, or None."""
-    if action.startswith(MODE_PREFIX):
-        index = action[len(MODE_PREFIX) :]
-        if index.isascii() and index.isdigit():
-            return int(index)
-    return None
 
 
 def _bisect(
@@ -205,15 +203,8 @@ class PlanarArm(World):
     """
 
     control_axes: ClassVar[tuple[str, ...]] = ("x", "y", "joint")
-    actions: ClassVar[tuple[str, ...]] = (
-        "mode_next",
-        "mode_prev",
-        "mode:0",
-        "mode:1",
-        "joint_next",
-        "joint_prev",
-    )
     MODES: ClassVar[tuple[str, ...]] = ("joint", "hand")
+    actions: ClassVar[tuple[str, ...]] = (*mode_actions(len(MODES)), "joint_next", "joint_prev")
 
     def __init__(
         self,
@@ -454,11 +445,7 @@ class PlanarArm(World):
                     self.joint = target
                     self.joint_selections += 1
                 continue
-            direct = _direct_mode(action)
-            if direct is not None:
-                target = direct
-            else:
-                target = (self.mode + (1 if action == "mode_next" else -1)) % len(self.MODES)
+            target = mode_target(self.mode, action, len(self.MODES))
             if target != self.mode:
                 events.append(
                     {"kind": "mode_switch", "action": action, "from": self.mode, "to": target}
@@ -605,7 +592,11 @@ class PlanarArm(World):
                 {"name": "joint", "axes": ["joint"]},
                 {"name": "hand", "axes": ["x", "y"]},
             ],
-            "mode_actions": ["mode:0", "mode:1", "mode_next", "mode_prev"],
+            "mode_actions": [
+                *(direct_action(k) for k in range(len(self.MODES))),
+                MODE_NEXT,
+                MODE_PREV,
+            ],
             "hand_frame": self.hand_frame,
             "hold_hand_angle": self.hold_hand_angle,
             "win_position_threshold": spec.winPositionThreshold,
@@ -733,11 +724,7 @@ class Arm6Dof(World):
     """
 
     control_axes: ClassVar[tuple[str, ...]] = ("x", "y", "z", "roll", "pitch", "yaw")
-    actions: ClassVar[tuple[str, ...]] = (
-        "mode_next",
-        "mode_prev",
-        *(f"{MODE_PREFIX}{k}" for k in range(6)),
-    )
+    actions: ClassVar[tuple[str, ...]] = mode_actions(MAX_MODES)
 
     def __init__(self, spec: Arm6DofSpec) -> None:
         super().__init__()
@@ -773,7 +760,7 @@ class Arm6Dof(World):
     @property
     def mode_actions(self) -> tuple[str, ...]:
         """The mode actions that switch modes in this trial."""
-        return ("mode_next", "mode_prev", *(f"{MODE_PREFIX}{k}" for k in range(self.n_modes)))
+        return mode_actions(self.n_modes)
 
     def reset(self, seed: int | None = None) -> JSON:
         self.rng = np.random.default_rng(seed)
@@ -900,14 +887,11 @@ class Arm6Dof(World):
             events.append({"kind": "joint_limit", "joints": sorted(limited), "names": names})
 
         for action in command.actions:
-            direct = _direct_mode(action)
-            if direct is not None:
-                if direct >= self.n_modes:
-                    events.append({"kind": "mode_unavailable", "action": action})
-                    continue
-                target = direct
-            else:
-                target = (self.mode + (1 if action == "mode_next" else -1)) % self.n_modes
+            try:
+                target = mode_target(self.mode, action, self.n_modes)
+            except NoSuchModeError:
+                events.append({"kind": "mode_unavailable", "action": action})
+                continue
             if target != self.mode:
                 events.append(
                     {"kind": "mode_switch", "action": action, "from": self.mode, "to": target}

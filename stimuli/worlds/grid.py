@@ -72,6 +72,13 @@ from typing import Any, ClassVar, Self
 
 import numpy as np
 
+from stimuli.interfaces.modes import (
+    NoSuchModeError,
+    direct_action,
+    is_mode_action,
+    mode_actions,
+    mode_target,
+)
 from stimuli.specs.active import (
     GridCell,
     GridWorldModesSpec,
@@ -537,9 +544,7 @@ class GridWorld(World):
             self._human_move(action, events)
         elif action in _ROTATIONS and self.is_se2:
             self._human_rotate(action, _ROTATIONS[action], events)
-        elif self.has_modes and (
-            action in ("mode_next", "mode_prev") or action.startswith("mode:")
-        ):
+        elif self.has_modes and is_mode_action(action):
             self._switch_mode(action, events)
         else:
             events.append(_ignored(action, "unknown_action"))
@@ -608,19 +613,11 @@ class GridWorld(World):
         if self._human is None:
             events.append(_ignored(action, "no_human"))
             return
-        n = self.num_modes
-        if action == "mode_next":
-            new = self._mode % n + 1
-        elif action == "mode_prev":
-            new = (self._mode - 2) % n + 1
-        else:
-            try:
-                new = int(action.removeprefix("mode:"))
-            except ValueError:
-                new = 0
-            if not 1 <= new <= n:
-                events.append(_ignored(action, "no_such_mode"))
-                return
+        try:
+            new = mode_target(self._mode, action, self.num_modes, first=1)
+        except NoSuchModeError:
+            events.append(_ignored(action, "no_such_mode"))
+            return
         if new == self._mode:
             events.append(_ignored(action, "same_mode"))
             return
@@ -785,7 +782,7 @@ class GridWorld(World):
 
     def _action_between(self, a: _PlanState, b: _PlanState) -> str:
         if a.mode != b.mode:
-            return f"mode:{b.mode}"
+            return direct_action(b.mode)
         if (a.x, a.y) != (b.x, b.y):
             return next(name for name, dx, dy in GRID_MOVES if (a.x + dx, a.y + dy) == (b.x, b.y))
         return next(
@@ -819,7 +816,8 @@ class GridWorldModes(GridWorld):
 
     Modes are 1-based, as in RemoteHRI (keys ``1``/``2`` chose mode 1, which moves along x,
     or mode 2, which moves along y); ``partition_modes`` says what other ``numModes`` mean.
-    ``"mode:<k>"`` selects mode ``k``; ``"mode_next"``/``"mode_prev"`` cycle (wrapping).
+    ``"mode:<k>"`` selects mode ``k``; ``"mode_next"``/``"mode_prev"`` cycle (wrapping), as
+    ``stimuli.interfaces.modes.mode_target`` with ``first=1`` computes them.
     A ``currentMode`` outside ``1..numModes`` is clamped into it (0 becomes 1). A switch to
     the current mode or to a missing one changes nothing and is reported as ``"ignored"``.
     RemoteHRI's mode worlds had neither moving obstacles nor an autonomous agent; here they
@@ -829,9 +827,7 @@ class GridWorldModes(GridWorld):
     stimulus_type: ClassVar[str] = "grid-world-modes"
     actions: ClassVar[tuple[str, ...]] = (
         *GridWorld.actions,
-        "mode_next",
-        "mode_prev",
-        *(f"mode:{k}" for k in range(1, MAX_MODES + 1)),
+        *mode_actions(MAX_MODES, first=1),
     )
 
     def __init__(

@@ -6,7 +6,8 @@ normalised command ``v_k`` saturated to [-1, 1]; axes outside the mode do not mo
 the command says ("Motion was restricted only along those dimensions that belong to the
 currently active control mode", Sec. 4.4.1). Mode switches are discrete actions
 (``mode_next``/``mode_prev``, the modeNext/modePrev of Sec. 3.1.2, with wraparound, and
-``mode:<k>`` for direct switching, Sec. 3.1.1).
+``mode:<k>`` for direct switching, Sec. 3.1.1), executed by
+``stimuli.interfaces.modes.mode_target``.
 
 The algorithms reason over a discretised state s = (q, m) (Sec. 3.1.2): ``pose_to_cell`` and
 ``cell_centre`` map between the continuous pose and a grid of ``nx x ny x ntheta`` cells
@@ -28,6 +29,7 @@ from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple
 
 import numpy as np
 
+from stimuli.interfaces.modes import MODE_NEXT, MODE_PREV, mode_actions, mode_target
 from stimuli.shared_control.task import TaskView
 from stimuli.worlds.base import JSON, Command, StepResult, World
 
@@ -43,7 +45,6 @@ AXES: tuple[str, str, str] = ("x", "y", "theta")
 TWO_PI = 2.0 * math.pi
 #: Tolerance when comparing the accumulated clock with the time limit (sums of ``dt`` drift).
 TIME_EPS = 1e-9
-MODE_PREFIX = "mode:"
 
 
 def wrap_angle(angle: float) -> float:
@@ -165,7 +166,7 @@ class PointRobotModes(World):
     control_axes: ClassVar[tuple[str, ...]] = AXES
     #: The cyclic mode switches; ``mode:<k>`` (k in ``range(len(modes))``) is accepted too and
     #: listed per world by ``mode_actions``.
-    actions: ClassVar[tuple[str, ...]] = ("mode_next", "mode_prev")
+    actions: ClassVar[tuple[str, ...]] = (MODE_NEXT, MODE_PREV)
 
     def __init__(self, spec: PointRobotModesSpec) -> None:
         super().__init__()
@@ -206,7 +207,7 @@ class PointRobotModes(World):
     @property
     def mode_actions(self) -> tuple[str, ...]:
         """Every mode action this world accepts (whatever the paradigm hint offers)."""
-        return (*self.actions, *(f"{MODE_PREFIX}{k}" for k in range(self.n_modes)))
+        return mode_actions(self.n_modes)
 
     @property
     def pose(self) -> tuple[float, float, float]:
@@ -364,24 +365,15 @@ class PointRobotModes(World):
         switches: list[tuple[str, int, int]] = []
         mode = self.mode
         for action in actions:
-            target = self._mode_target(mode, action)
+            try:
+                target = mode_target(mode, action, self.n_modes)
+            except ValueError:
+                expected = ", ".join(self.mode_actions)
+                raise ValueError(f"unknown action {action!r}; expected one of {expected}") from None
             if target != mode:
                 switches.append((action, mode, target))
                 mode = target
         return switches
-
-    def _mode_target(self, mode: int, action: str) -> int:
-        n = self.n_modes
-        if action == "mode_next":
-            return (mode + 1) % n
-        if action == "mode_prev":
-            return (mode - 1) % n
-        if action.startswith(MODE_PREFIX):
-            index = action[len(MODE_PREFIX) :]
-            if index.isascii() and index.isdigit() and int(index) < n:
-                return int(index)
-        expected = ", ".join(self.mode_actions)
-        raise ValueError(f"unknown action {action!r}; expected one of {expected}")
 
     def _at(self, x: float, y: float, theta: float | None) -> bool:
         if math.hypot(self.x - x, self.y - y) > self.spec.positionThreshold:

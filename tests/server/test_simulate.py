@@ -72,6 +72,15 @@ PASSIVE_SPECS: list[dict[str, Any]] = [
     {"stimulusType": "survey", "questions": QUESTIONS},
     {"stimulusType": "post-experiment-questionnaire"},
     {"stimulusType": "post-experiment-questionnaire", "questions": QUESTIONS[:5]},
+    {"stimulusType": "assistance-tuning"},
+    {"stimulusType": "assistance-tuning", "cues": ["more", "less"], "minCues": 1, "maxCues": 3},
+    {"stimulusType": "interface-calibration", "protocol": "internal-model"},
+    {
+        "stimulusType": "interface-calibration",
+        "protocol": "input-distortion",
+        "device": "head-array",
+        "blocks": 2,
+    },
 ]
 
 

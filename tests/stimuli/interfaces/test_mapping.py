@@ -66,7 +66,7 @@ def test_measured_actions_become_world_commands() -> None:
 
 
 def test_joystick_deflection_drives_the_active_modes_dimensions_in_order() -> None:
-    stick = preset("joystick-2axis", "arm-6dof")  # mode 2 is (yaw, pitch), Table 5.5
+    stick = preset("joystick-2axis", "arm-6dof")  # mode 2 is (yaw, pitch), Fig. 5.5
     mapper = stick.command_mapper()
     command = mapper.command("button:3", 2, deflection=(1.0, -1.0))
     assert command.velocity == (0.0, 0.0, 0.0, 0.0, -1.0, 1.0)

@@ -7,12 +7,18 @@ import pytest
 from stimuli.interfaces.modes import (
     MODE_NEXT,
     MODE_PREV,
+    PARADIGMS,
     ModeSet,
     ModeSwitching,
+    NoSuchModeError,
+    is_mode_action,
+    mode_actions,
     mode_target,
+    paradigm_actions,
     parse_direct,
 )
 from stimuli.worlds.base import Command
+from stimuli.worlds.grid import GridPose, GridWorldModes
 from stimuli.worlds.point_robot import PointRobotModes
 
 K = ("x", "y", "theta")
@@ -32,7 +38,7 @@ def test_modes_must_cover_k_and_fit_the_interface() -> None:
 
 
 def test_overlapping_modes_are_a_cover_unless_a_partition_is_required() -> None:
-    # Table 5.5's 2-axis joystick: v_x is in two modes.
+    # Fig. 5.5's 2-axis joystick: v_x is in two modes.
     table = [["x", "y"], ["x", "z"], ["yaw", "pitch"], ["roll"]]
     arm = ("x", "y", "z", "roll", "pitch", "yaw")
     cover = ModeSet.from_axes(arm, table, dimensionality=2)
@@ -83,6 +89,43 @@ def test_apply_enforces_the_paradigm_but_mode_target_does_not() -> None:
     )  # a full-width digit
 
 
+def test_a_missing_mode_is_told_apart_from_a_non_mode_action() -> None:
+    for missing in ("mode:3", "mode:x", "mode:", "mode:\uff11", "mode: 1"):
+        assert is_mode_action(missing)
+        with pytest.raises(NoSuchModeError, match="names no mode"):
+            mode_target(0, missing, 3)
+    assert not is_mode_action("jump") and not is_mode_action("joint_next")
+    with pytest.raises(ValueError, match="not a mode action") as error:
+        mode_target(0, "jump", 3)
+    assert not isinstance(error.value, NoSuchModeError)
+    with pytest.raises(ValueError, match="not one of the modes"):
+        mode_target(3, MODE_NEXT, 3)
+
+
+def test_one_based_modes_of_the_grid_worlds() -> None:
+    # RemoteHRI's keys 1/2 chose modes 1 and 2, so mode:0 names no mode there.
+    assert mode_target(3, MODE_NEXT, 3, first=1) == 1
+    assert mode_target(1, MODE_PREV, 3, first=1) == 3
+    assert mode_target(1, "mode:3", 3, first=1) == 3
+    for missing in ("mode:0", "mode:4"):
+        with pytest.raises(NoSuchModeError):
+            mode_target(1, missing, 3, first=1)
+    assert mode_actions(2, first=1) == (MODE_NEXT, MODE_PREV, "mode:1", "mode:2")
+
+
+def test_world_and_paradigm_action_lists() -> None:
+    assert mode_actions(3) == (MODE_NEXT, MODE_PREV, "mode:0", "mode:1", "mode:2")
+    assert paradigm_actions("direct", 3) == ("mode:0", "mode:1", "mode:2")
+    assert paradigm_actions("unidirectional-cyclic", 3) == (MODE_NEXT,)
+    assert paradigm_actions("bidirectional-cyclic", 3) == (MODE_NEXT, MODE_PREV)
+    for paradigm in PARADIGMS:
+        assert ModeSwitching(4, paradigm).actions == paradigm_actions(paradigm, 4)
+        # With one mode the paradigm still names its actions; ModeSwitching offers none.
+        assert paradigm_actions(paradigm, 1) and ModeSwitching(1, paradigm).actions == ()
+    with pytest.raises(ValueError, match="unknown paradigm"):
+        paradigm_actions("random", 3)  # type: ignore[arg-type]
+
+
 def test_shortest_switch_paths() -> None:
     bi = ModeSwitching(4, "bidirectional-cyclic")
     assert bi.path(0, 3) == (MODE_PREV,)
@@ -105,3 +148,11 @@ def test_mode_arithmetic_matches_the_point_robot_world() -> None:
             world.mode = start
             world.step(Command((), (action,)), 0.05)
             assert world.mode == mode_target(start, action, world.n_modes), (start, action)
+
+
+def test_mode_arithmetic_matches_the_grid_worlds() -> None:
+    for start in (1, 2, 3):
+        for action in mode_actions(3, first=1):
+            world = GridWorldModes(3, 3, (2, 2), human=GridPose(0, 0), num_modes=3, mode=start)
+            world.step(Command((), (action,)), 0.0)
+            assert world.mode == mode_target(start, action, 3, first=1), (start, action)

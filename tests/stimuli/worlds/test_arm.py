@@ -15,7 +15,7 @@ from pydantic import ValidationError
 
 from stimuli.registry import REGISTRY
 from stimuli.specs.active import RobotArmSpec
-from stimuli.specs.arm6 import MODE_TABLES, Arm6DofSpec
+from stimuli.specs.arm6 import Arm6DofSpec
 from stimuli.worlds.arm import (
     CONTACT_TOLERANCE,
     INTEGRATION_STEP,
@@ -354,10 +354,12 @@ def test_arm6_spec_tables_and_validation() -> None:
         ["roll"],
     ]
     assert spec.mode_switching() == "direct"
-    assert len(MODE_TABLES["head-array"]) == 6
-    assert Arm6DofSpec.model_validate(
-        {"goals": GOALS, "interface": "head-array"}
-    ).mode_actions() == ("mode_next",)
+    head = Arm6DofSpec.model_validate({"goals": GOALS, "interface": "head-array"})
+    assert len(head.control_modes()) == 6  # Fig. 5.5's seven, less the gripper
+    assert head.mode_actions() == ("mode_next",)
+    full = Arm6DofSpec.model_validate({"goals": GOALS, "interface": "full"})
+    assert [m.axes for m in full.control_modes()] == [["x", "y", "z", "roll", "pitch", "yaw"]]
+    assert full.mode_switching() == "direct" and full.mode_actions() == ("mode:0",)
     three_d = Arm6DofSpec.model_validate({"goals": GOALS, "interface": "joystick-3axis-3d"})
     assert [m.label for m in three_d.control_modes()] == ["Translation", "Rotation"]
     goal = Arm6DofSpec.model_validate(
