@@ -13,6 +13,8 @@ export default defineConfig({
     outDir: "dist",
     emptyOutDir: true,
     sourcemap: false,
+    // three.js is one lazily loaded chunk of ~550 kB (137 kB gzip), fetched by 6-DoF trials only.
+    chunkSizeWarningLimit: 600,
   },
   server: {
     proxy: {

@@ -117,14 +117,38 @@ test("a server restart in the middle of a trial shows a reconnecting banner, the
 test("the 6-DoF arm is drawn in 3-D and its hand follows the keys of each mode", async () => {
   const server = await startServer([`${REPO}/tests/e2e/fixtures/live-arm6.json`], sqliteUrl());
   const page = await browser.newPage({ viewport: { width: 1100, height: 800 } });
+  // Each painter the canvas reports (data-renderer), with the share of the canvas it had drawn two frames later.
+  await page.addInitScript(() => {
+    window.__arm6Painters = [];
+    const ink = (canvas) => {
+      const { data } = canvas.getContext("2d").getImageData(0, 0, canvas.width, canvas.height);
+      let n = 0;
+      for (let i = 0; i < data.length; i += 4) if (data[i] < 240 || data[i + 1] < 240 || data[i + 2] < 240) n += 1;
+      return n / (data.length / 4);
+    };
+    new MutationObserver(() => {
+      const canvas = document.querySelector('[data-testid="live-canvas"]');
+      const kind = canvas?.getAttribute("data-renderer");
+      if (!kind || window.__arm6Painters.at(-1)?.kind === kind) return;
+      const entry = { kind, ink: null };
+      window.__arm6Painters.push(entry);
+      requestAnimationFrame(() => requestAnimationFrame(() => { entry.ink = ink(canvas); }));
+    }).observe(document, { subtree: true, childList: true, attributes: true, attributeFilter: ["data-renderer"] });
+  });
   try {
     await page.goto(`${server.url}/e/live-arm6?PROLIFIC_PID=e2e-arm6`);
     await running(page, 0);
+    // Drawn in 2-D until three.js has loaded, then with WebGL (chromium --disable-gpu: SwiftShader).
+    await page.waitForFunction(() => window.__arm6Painters.some((p) => p.kind === "webgl" && p.ink !== null), null, { timeout: 15_000 });
+    const painters = await page.evaluate(() => window.__arm6Painters);
+    assert.equal(painters[0].kind, "canvas2d");
+    const webgl = painters.find((p) => p.kind === "webgl");
+    assert.ok(webgl.ink > 0.02, `WebGL drew the world (${(webgl.ink * 100).toFixed(1)} % of the canvas)`);
     const mode = page.getByTestId("live-mode");
     assert.match(await mode.innerText(), /Translation/);
     const start = (await live(page)).snapshot.hand;
     await hold(page, "ArrowRight", (s, x0) => s.hand.position[0] > x0 + 0.03, start.position[0]);
-    const moved = (await live(page)).snapshot.hand;
+    const moved = await settled(page, (s) => s.snapshot.hand); // where the hand stopped after the key-up
     assert.ok(Math.abs(moved.position[1] - start.position[1]) < 0.01 && Math.abs(moved.position[2] - start.position[2]) < 0.01, "ArrowRight moved the hand along x only");
     await page.keyboard.press("1"); // mode:1, direct switching
     await mode.filter({ hasText: "Rotation" }).waitFor();
@@ -132,6 +156,10 @@ test("the 6-DoF arm is drawn in 3-D and its hand follows the keys of each mode",
     await hold(page, "q", (s, w) => Math.abs(s.hand.orientation[0] - w) > 0.02, moved.orientation[0]);
     const turned = (await live(page)).snapshot.hand;
     assert.ok(Math.hypot(...turned.position.map((v, i) => v - moved.position[i])) < 0.01, "turning keeps the fingertips in place");
+    // Software WebGL too slow for the frame rate hands back to the 2-D drawing once, early on.
+    const last = await page.getByTestId("live-canvas").getAttribute("data-renderer");
+    assert.ok(last === "webgl" || last === "canvas2d", `painted with ${last}`);
+    assert.ok(await painted(page) > 0.02, "the world is drawn at the end");
   } finally {
     await page.close();
     await server.stop();

@@ -13,7 +13,7 @@ import { HEARTBEAT_MS, heartbeatDue, KeyState, shouldPreventDefault, startsHold 
 import { windowLatencyTracker } from "./latency";
 import { useLiveSession, type LiveSession } from "./LiveSessionContext";
 import { liveTrialUrl, type Control, type DoneMessage, type JsonObject, type WorldEvent } from "./protocol";
-import { modeColour, textOn, type ModeInfo, type WorldRenderer } from "./renderer";
+import { modeColour, textOn, type ModeInfo, type Painter, type PainterKind, type WorldRenderer } from "./renderer";
 import { LiveSocket, type LiveStatus } from "./socket";
 import { canvasSize, WorldView } from "./view";
 
@@ -82,6 +82,7 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
   const [armed, setArmed] = useState(false);
   const [problem, setProblem] = useState<string | null>(null);
   const [serverError, setServerError] = useState<string | null>(null);
+  const [paintedWith, setPaintedWith] = useState<PainterKind>("canvas2d");
 
   const worldRef = useRef<WorldState<Scene> | null>(null);
   const buffer = useMemo(() => new SnapshotBuffer<Snap>(1 / 60), []);
@@ -320,6 +321,20 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
     let frame = 0;
     let lastDescribed = 0;
     let lastDpr = window.devicePixelRatio || 1;
+    // The renderer's own painter (WebGL) once it has loaded; `draw` on the 2-D context until then, and without one.
+    let painter: Painter<Scene, Snap> | null = null;
+    let stopped = false;
+    setPaintedWith("canvas2d");
+    renderer.painter?.(ctx, scene).then(
+      (made) => {
+        if (stopped) made?.dispose();
+        else if (made) {
+          painter = made;
+          setPaintedWith(made.kind);
+        }
+      },
+      (error: unknown) => console.warn("live trial: the renderer's painter failed to load; drawing in 2-D", error),
+    );
     const draw = () => {
       frame = requestAnimationFrame(draw);
       const now = performance.now();
@@ -332,7 +347,13 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
         window.dispatchEvent(new Event("resize"));
       }
       try {
-        renderer.draw(ctx, { scene: state.scene, prev: sample.prev.snapshot, next: sample.next.snapshot, alpha: sample.alpha, view });
+        const picture = { scene: state.scene, prev: sample.prev.snapshot, next: sample.next.snapshot, alpha: sample.alpha, view };
+        if (painter && !painter.paint(picture)) {
+          painter.dispose();
+          painter = null;
+          setPaintedWith("canvas2d");
+        }
+        if (!painter) renderer.draw(ctx, picture);
       } catch (error) {
         console.error("live trial: drawing failed", error);
       }
@@ -348,7 +369,12 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
       }
     };
     frame = requestAnimationFrame(draw);
-    return () => cancelAnimationFrame(frame);
+    return () => {
+      stopped = true;
+      cancelAnimationFrame(frame);
+      painter?.dispose();
+      painter = null;
+    };
   }, [scene, renderer, buffer, latency]);
 
   // --- the end of the trial ---
@@ -437,7 +463,7 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
                   Connecting to the robot…
                 </p>
               )}
-              <canvas ref={canvasRef} className="live-canvas" data-testid="live-canvas" role="img" aria-label="The robot world" hidden={!world} />
+              <canvas ref={canvasRef} className="live-canvas" data-testid="live-canvas" data-renderer={paintedWith} role="img" aria-label="The robot world" hidden={!world} />
             </div>
             <p className="live-note" data-testid="live-note" aria-live="polite">
               {note ?? "\u00a0"}

@@ -11,6 +11,20 @@ export interface Frame<Scene, Snap> {
   view: WorldView;
 }
 
+/** What paints a trial's canvas: the renderer's `draw` on the 2-D context, or WebGL. */
+export type PainterKind = "canvas2d" | "webgl";
+
+/**
+ * A renderer's own way of painting one scene on the host's canvas, for pictures that keep
+ * state between frames (a WebGL scene graph). Made once per scene; the host disposes it.
+ */
+export interface Painter<Scene, Snap> {
+  readonly kind: PainterKind;
+  /** Paints a frame; false if it cannot any more (a lost WebGL context, too slow here): the host goes back to `draw`. */
+  paint(frame: Frame<Scene, Snap>): boolean;
+  dispose(): void;
+}
+
 /** The active control mode, as the page shows it (large label, colour, announced). */
 export interface ModeInfo {
   /** 0-based position among the world's modes (picks the colour). */
@@ -36,6 +50,11 @@ export interface WorldRenderer<Scene = unknown, Snap = unknown> {
   snapshot(json: JsonObject, scene: Scene): Snap;
   bounds(scene: Scene): WorldBounds;
   draw(ctx: CanvasRenderingContext2D, frame: Frame<Scene, Snap>): void;
+  /**
+   * A painter of its own for `scene` on `ctx`'s canvas (it may be loaded on demand); null
+   * if it cannot paint here (no WebGL). Until it resolves, and if null, the host uses `draw`.
+   */
+  painter?(ctx: CanvasRenderingContext2D, scene: Scene): Promise<Painter<Scene, Snap> | null>;
   /** The active control mode, or null for worlds without modes. */
   mode?(scene: Scene, snap: Snap): ModeInfo | null;
   /** Names of the key meanings that do something in the current state (others are dimmed in the key help); null: all. */

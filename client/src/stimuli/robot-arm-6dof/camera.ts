@@ -1,6 +1,8 @@
 /**
- * A small perspective camera for drawing the 6-DoF arm on a 2-D canvas (no WebGL): world
- * points (m; z up) -> image-plane points (y up) with their depth, and quaternion helpers.
+ * A small perspective camera for the 6-DoF arm: world points (m; z up) -> image-plane points
+ * (y up) with their depth, and quaternion helpers. The 2-D drawing projects with it; the
+ * WebGL view uses the same eye, target and image-plane frame, so both frame the workspace
+ * alike.
  */
 
 export type Vec3 = [number, number, number];
@@ -32,12 +34,34 @@ export function axes(q: Quat): [Vec3, Vec3, Vec3] {
   return [rotate(q, [1, 0, 0]), rotate(q, [0, 1, 0]), rotate(q, [0, 0, 1])];
 }
 
-/** Normalised linear interpolation along the shorter arc (good enough between two ticks). */
-export function nlerp(a: Quat, b: Quat, t: number): Quat {
+/** Normalised linear interpolation along the shorter arc (good enough between two ticks), into `out`. */
+export function nlerp(a: Quat, b: Quat, t: number, out: Quat = [1, 0, 0, 0]): Quat {
   const sign = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] < 0 ? -1 : 1;
-  const q: Quat = [a[0] + (sign * b[0] - a[0]) * t, a[1] + (sign * b[1] - a[1]) * t, a[2] + (sign * b[2] - a[2]) * t, a[3] + (sign * b[3] - a[3]) * t];
-  const n = Math.hypot(...q);
-  return n > 0 ? [q[0] / n, q[1] / n, q[2] / n, q[3] / n] : b;
+  const w = a[0] + (sign * b[0] - a[0]) * t;
+  const x = a[1] + (sign * b[1] - a[1]) * t;
+  const y = a[2] + (sign * b[2] - a[2]) * t;
+  const z = a[3] + (sign * b[3] - a[3]) * t;
+  const n = Math.hypot(w, x, y, z);
+  if (n > 0) {
+    out[0] = w / n;
+    out[1] = x / n;
+    out[2] = y / n;
+    out[3] = z / n;
+  } else {
+    out[0] = b[0];
+    out[1] = b[1];
+    out[2] = b[2];
+    out[3] = b[3];
+  }
+  return out;
+}
+
+/** Linear interpolation of two points, into `out`. */
+export function lerp3Into(a: Vec3, b: Vec3, t: number, out: Vec3): Vec3 {
+  out[0] = a[0] + (b[0] - a[0]) * t;
+  out[1] = a[1] + (b[1] - a[1]) * t;
+  out[2] = a[2] + (b[2] - a[2]) * t;
+  return out;
 }
 
 export interface Projected {
@@ -57,7 +81,7 @@ export class Camera {
 
   constructor(
     readonly eye: Vec3,
-    target: Vec3,
+    readonly target: Vec3,
     readonly focal = 1,
   ) {
     this.forward = normalise(sub(target, eye));
