@@ -21,6 +21,8 @@ from typing import Any
 import websockets
 from websockets.exceptions import ConnectionClosed
 
+from stimuli.interfaces.emulation import LABELS
+from stimuli.interfaces.mapping import MOVE_NEG, MOVE_POS
 from stimuli.registry import REGISTRY
 from stimuli.worlds.base import Command, World
 
@@ -226,6 +228,23 @@ POLICIES: dict[str, Policy] = {
 }
 
 
+def through_device(
+    held: list[str],
+    pressed: list[str],
+    f: dict[str, str],
+    scene: dict[str, Any],
+    snapshot: dict[str, Any],
+) -> tuple[list[str], list[str]]:
+    """A policy's key meanings for a trial steered through an emulated 1-D device (chapter 4):
+    ``+axis``/``-axis`` of the active mode become movePos/moveNeg and mode actions stay, each
+    then the label of its interface-level action f(a) (``"soft puff"``), which the welcome's
+    key map binds to a key."""
+    axes = scene["modes"][snapshot["mode"]]["axes"]
+    moves = [MOVE_POS if meaning[0] == "+" else MOVE_NEG for meaning in held if meaning[1:] in axes]
+    label = {a: LABELS[phi] for a, phi in f.items()}
+    return [label[a] for a in moves[:1] if a in label], [label[a] for a in pressed if a in label]
+
+
 def can_drive(trial_type: str) -> bool:
     known = trial_type in POLICIES or trial_type in POLICY_FACTORIES
     return known and REGISTRY[trial_type].world is not None
@@ -256,6 +275,7 @@ async def drive_live_trial(
             raise RuntimeError(f"live trial {trial['trial_index']} refused: {welcome}")
         keys = {meaning: key for key, meaning in welcome["control"]["keys"].items()}
         scene, snapshot = welcome["scene"], welcome["snapshot"]
+        device = ((welcome.get("assistance") or {}).get("interface") or {}).get("mapping")
         inbox: asyncio.Queue[dict[str, Any] | None] = asyncio.Queue()
 
         async def read() -> None:
@@ -272,6 +292,8 @@ async def drive_live_trial(
         try:
             while time.monotonic() < deadline:
                 held, pressed = policy(world, scene, snapshot)
+                if device is not None:
+                    held, pressed = through_device(held, pressed, device["f"], scene, snapshot)
                 seq += 1
                 now = time.monotonic() * 1000
                 message_out = {

@@ -96,7 +96,9 @@ class InputState:
 def _shown(internals: dict[str, Any]) -> dict[str, Any]:
     """What the participant's screen may show of the assistance: belief, goal, alpha and,
     with an interface layer, what became of the measured action."""
-    shown = {k: internals[k] for k in ("belief", "inferred_goal", "alpha") if k in internals}
+    shown: dict[str, Any] = {
+        k: internals[k] for k in ("belief", "inferred_goal", "alpha") if k in internals
+    }
     layer = internals.get("interface")
     if layer is not None:
         shown["interface"] = {k: layer[k] for k in ("phi_m", "phi_out", "reason")}
