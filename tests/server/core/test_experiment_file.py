@@ -178,3 +178,45 @@ def test_json_schema_covers_every_stimulus_type() -> None:
     assert published == json.loads(run.stdout), (
         "regenerate: remotehri schema > docs/experiment.schema.json"
     )
+
+
+OUR_EXPERIMENTS = sorted((REPO / "experiments").glob("*/Experiment.json"))
+
+
+@pytest.mark.parametrize("path", OUR_EXPERIMENTS, ids=lambda p: p.parent.name)
+def test_every_experiment_of_this_repository_loads(path: Path) -> None:
+    experiment = load_experiment(path)
+    assert experiment.slug == path.parent.name
+
+
+def test_the_chapter_4_replica_has_the_studys_design() -> None:
+    # Sec. 4.4.3: two blocks per assistance condition, six trials each, 50 s per trial, a
+    # NASA-TLX after each block; Sec. 4.4.2: both calibration protocols first.
+    path = REPO / "experiments" / "ch4-interface-aware" / "Experiment.json"
+    document = json.loads(path.read_text())
+    protocols = [t.get("protocol") for t in document["preExperiment"]]
+    assert protocols[-2:] == ["internal-model", "input-distortion"]
+    conditions: dict[str, int] = {}
+    for block in document["blocks"]:
+        kinds = {t["sharedControl"]["interface"]["assistance"] for t in block["trials"]}
+        assert len(kinds) == 1 and len(block["trials"]) == 6
+        assert all(t["timeLimit"] == 50 and t["initialMode"] is None for t in block["trials"])
+        assert block["postTrials"][0]["questions"][0]["id"] == "tlx_mental"
+        (kind,) = kinds
+        conditions[kind] = conditions.get(kind, 0) + 1
+    assert conditions == {"none": 2, "filtered": 2, "corrective": 2}
+    load_experiment(path)
+
+
+def test_the_chapter_7_replica_tunes_after_the_presets() -> None:
+    path = REPO / "experiments" / "ch7-user-tuning" / "Experiment.json"
+    presets, customisation = json.loads(path.read_text())["blocks"]
+    arbitrations = [t["sharedControl"]["arbitration"] for t in presets["trials"]]
+    assert [a["preset"] for a in arbitrations] == ["tel", "min", "mid", "max"]
+    kinds = [t["stimulusType"] for t in customisation["trials"]]
+    assert kinds == ["assistance-tuning", "robot-arm-6dof"] * 4
+    assert all(
+        t["sharedControl"]["arbitration"]["tuned"]
+        for t in customisation["trials"]
+        if t["stimulusType"] == "robot-arm-6dof"
+    )
