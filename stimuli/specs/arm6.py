@@ -55,7 +55,7 @@ from pydantic import Field, field_validator, model_validator
 from stimuli.interfaces.devices import INTERFACES, mode_table
 from stimuli.interfaces.modes import Paradigm, paradigm_actions
 from stimuli.specs.base import AxesMode, SpecModel, TrialSpec
-from stimuli.specs.shared_control import SharedControlSpec
+from stimuli.specs.shared_control import SharedControlSpec, check_fit
 from stimuli.worlds.arm_kinematics import (
     ARM6_CHAIN,
     ARM6_REACH,
@@ -214,6 +214,7 @@ class Arm6DofSpec(TrialSpec):
             raise ValueError(
                 f"initialMode {self.initialMode} does not name one of the {len(modes)} modes"
             )
+        check_fit(self.sharedControl, [list(m.axes) for m in modes], self.mode_switching())
         if self.targetGoal is not None and self.targetGoal >= len(self.goals):
             raise ValueError(
                 f"targetGoal {self.targetGoal} does not name one of the {len(self.goals)} goals"

@@ -31,7 +31,7 @@ from pydantic import AliasChoices, Field, model_validator
 
 from stimuli.interfaces.modes import Paradigm, paradigm_actions
 from stimuli.specs.base import AxesMode, SpecModel, TrialSpec
-from stimuli.specs.shared_control import SharedControlSpec
+from stimuli.specs.shared_control import SharedControlSpec, check_fit
 
 #: The controllable dimensions K of the point robot (Sec. 3.1.2), in ``Command.velocity`` order.
 AXES: tuple[str, str, str] = ("x", "y", "theta")
@@ -155,6 +155,7 @@ class PointRobotModesSpec(TrialSpec):
             raise ValueError(
                 f"targetGoal {self.targetGoal} does not name one of the {len(self.goals)} goals"
             )
+        check_fit(self.sharedControl, [list(m.axes) for m in self.modes], self.modeSwitching)
         if self.initialMode is not None and self.initialMode >= len(self.modes):
             raise ValueError(
                 f"initialMode {self.initialMode} does not name one of the {len(self.modes)} modes"

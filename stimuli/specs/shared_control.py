@@ -144,3 +144,24 @@ class SharedControlSpec(SpecModel):
 def extra_parameters(part: SpecModel) -> dict[str, Any]:
     """The parameters of an inference or autonomy part: every key but ``type``."""
     return dict(part.model_extra or {})
+
+
+def check_fit(shared: SharedControlSpec | None, modes: list[list[str]], paradigm: str) -> None:
+    """Refuse (``ValueError``) an interface layer the trial's control modes cannot take: a
+    1-D device moves one dimension at a time (|m| <= d = 1, Sec. 3.1.2) and offers only its
+    own mode switches (no direct switching; no modePrev on a head array, Sec. 5.5)."""
+    if shared is None or shared.interface is None:
+        return
+    device = shared.interface.device
+    wide = [axes for axes in modes if len(axes) != 1]
+    if wide:
+        raise ValueError(
+            f"sharedControl.interface: a {device} moves one dimension at a time, "
+            f"but these control modes have several: {wide}"
+        )
+    if len(modes) > 1 and (
+        paradigm == "direct" or (device == "head-array" and paradigm == "bidirectional-cyclic")
+    ):
+        raise ValueError(
+            f"sharedControl.interface: a {device} has no switch for {paradigm} mode switching"
+        )
