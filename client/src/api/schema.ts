@@ -269,6 +269,37 @@ export type webhooks = Record<string, never>;
 export interface components {
     schemas: {
         /**
+         * ArbitrationSpec
+         * @description alpha from p(g*) (``probability``: rho1, rho2, rho3 of eq. 5.8, chapter 5 or 6 preset) or
+         *     from the confidence c (``confidence``: theta1..theta3 of fig. 7.1, a preset of Sec. 7.3.2 or
+         *     ``tuned``: the preset changed by the cues the participant gave in earlier
+         *     ``assistance-tuning`` trials of the session, table 7.1).
+         */
+        ArbitrationSpec: {
+            /**
+             * Preset
+             * @enum {string}
+             */
+            preset?: "chapter5" | "chapter6" | "tel" | "min" | "mid" | "max";
+            /** Rho */
+            rho?: number[];
+            /** Theta */
+            theta?: number[];
+            /**
+             * Tuned
+             * @default false
+             */
+            tuned: boolean;
+            /**
+             * Type
+             * @default probability
+             * @enum {string}
+             */
+            type: "probability" | "confidence" | "none";
+        } & {
+            [key: string]: unknown;
+        };
+        /**
          * Arm6DofSpec
          * @description ``robot-arm-6dof``: reach one of several goal objects with a 6-DoF arm (SI units).
          *
@@ -354,6 +385,8 @@ export interface components {
              * @default true
              */
             restrictToMode: boolean;
+            /** @description the shared-control back end that assists this trial */
+            sharedControl?: components["schemas"]["SharedControlSpec"];
             /**
              * Startjitter
              * @description rad
@@ -429,6 +462,64 @@ export interface components {
             [key: string]: unknown;
         };
         /**
+         * AssistanceTuningSpec
+         * @description ``assistance-tuning``: cue buttons, the cues given so far, and a continuation.
+         */
+        AssistanceTuningSpec: {
+            /**
+             * Blockname
+             * @description Set by RemoteHRI's server; ignored.
+             */
+            blockName?: string;
+            /**
+             * Continuelabel
+             * @default Continue
+             */
+            continueLabel: string;
+            /**
+             * Continuewith
+             * @default button
+             * @enum {string}
+             */
+            continueWith: "button" | "anyKey";
+            /** Cues */
+            cues: ("more" | "less" | "little_more" | "little_less")[];
+            /** Instructions */
+            instructions?: string;
+            /**
+             * Maxcues
+             * @default 10
+             */
+            maxCues: number;
+            /**
+             * Mincues
+             * @default 0
+             */
+            minCues: number;
+            /** Posttext */
+            postText?: string;
+            /**
+             * Speech
+             * @description listen for spoken cues where the browser supports it
+             * @default true
+             */
+            speech: boolean;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            stimulusType: "assistance-tuning";
+            /**
+             * Text
+             * @default <p>Did the robot help you too much or too little? Ask for a change.</p>
+             */
+            text: string;
+            /** Title */
+            title?: string;
+        } & {
+            [key: string]: unknown;
+        };
+        /**
          * AudioSpec
          * @description ``audio``: a recording, then its questions.
          */
@@ -476,6 +567,22 @@ export interface components {
             stimulusType: "audio";
             /** Title */
             title?: string;
+        } & {
+            [key: string]: unknown;
+        };
+        /**
+         * AutonomySpec
+         * @description Goal-directed autonomy u_a,g: the potential field of Sec. 5.5. Parameters beyond
+         *     ``type`` (``mu``, ``muAngular``, ``maxSpeed``, ...) are passed to it by name; the speed
+         *     caps default to the trial's speed limits.
+         */
+        AutonomySpec: {
+            /**
+             * Type
+             * @default potential-field
+             * @constant
+             */
+            type: "potential-field";
         } & {
             [key: string]: unknown;
         };
@@ -1223,6 +1330,22 @@ export interface components {
             [key: string]: unknown;
         };
         /**
+         * InferenceSpec
+         * @description Goal inference: ``dynamic-field`` (eq. 5.7), ``recursive-bayes`` (Sec. 5.4.3),
+         *     ``memory-based`` (minimum-cost prediction, Sec. 5.4.3) or ``confidence`` (eq. 7.6-7.7).
+         *     Parameters beyond ``type`` are passed to the scheme by name (see its docstring).
+         */
+        InferenceSpec: {
+            /**
+             * Type
+             * @default dynamic-field
+             * @enum {string}
+             */
+            type: "dynamic-field" | "recursive-bayes" | "memory-based" | "confidence";
+        } & {
+            [key: string]: unknown;
+        };
+        /**
          * Input
          * @description The participant's input: held keys plus key transitions since the previous message.
          *
@@ -1267,6 +1390,127 @@ export interface components {
              * @constant
              */
             v: 1;
+        };
+        /**
+         * InterfaceCalibrationSpec
+         * @description ``interface-calibration``: prompted trials of one Sec. 4.4.2 protocol.
+         */
+        InterfaceCalibrationSpec: {
+            /**
+             * Blockname
+             * @description Set by RemoteHRI's server; ignored.
+             */
+            blockName?: string;
+            /**
+             * Blocks
+             * @default 6
+             */
+            blocks: number;
+            /**
+             * Choices
+             * @description the device's interface-level actions, as answers
+             */
+            choices: string[];
+            /**
+             * Continuelabel
+             * @default Continue
+             */
+            continueLabel: string;
+            /**
+             * Continuewith
+             * @default button
+             * @enum {string}
+             */
+            continueWith: "button" | "anyKey";
+            /**
+             * Device
+             * @default sip-and-puff
+             * @enum {string}
+             */
+            device: "sip-and-puff" | "head-array";
+            /** Instructions */
+            instructions?: string;
+            /**
+             * Keys
+             * @description key -> interface-level action for producing phi through the keyboard (input distortion); empty: the platform's emulation of the device
+             */
+            keys: {
+                [key: string]: string;
+            };
+            /**
+             * Labels
+             * @description display text per action name (a or phi)
+             */
+            labels: {
+                [key: string]: string;
+            };
+            /** Posttext */
+            postText?: string;
+            /**
+             * Prompts
+             * @description what the prompts show (a or phi); empty: every action of the protocol
+             */
+            prompts: string[];
+            /**
+             * Protocol
+             * @enum {string}
+             */
+            protocol: "internal-model" | "input-distortion";
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            stimulusType: "interface-calibration";
+            /**
+             * Timelimit
+             * @description s per prompt
+             * @default 5
+             */
+            timeLimit: number;
+            /** Title */
+            title?: string;
+        } & {
+            [key: string]: unknown;
+        };
+        /**
+         * InterfaceSpec
+         * @description Chapter 4's interface-aware assistance over a discrete interface.
+         */
+        InterfaceSpec: {
+            /**
+             * Assistance
+             * @default corrective
+             * @enum {string}
+             */
+            assistance: "none" | "filtered" | "corrective";
+            /**
+             * Device
+             * @default sip-and-puff
+             * @enum {string}
+             */
+            device: "sip-and-puff" | "head-array";
+            distortionModel: components["schemas"]["UserModelSpec"];
+            /**
+             * Entropythreshold
+             * @description epsilon of Algorithm 2 (nats); null for the default
+             */
+            entropyThreshold?: number;
+            internalModel: components["schemas"]["UserModelSpec"];
+            /**
+             * Policyrationality
+             * @description p(a* | s) of the user policy p(a | s); the rest spread over the other actions
+             * @default 0.9
+             */
+            policyRationality: number;
+            /**
+             * Target
+             * @description Algorithm 1's argmax over task-level actions a (as written) or over the intended interface-level action phi_i
+             * @default task
+             * @enum {string}
+             */
+            target: "task" | "interface";
+        } & {
+            [key: string]: unknown;
         };
         /** KeyEvent */
         KeyEvent: {
@@ -1397,6 +1641,8 @@ export interface components {
             positionThreshold: number;
             /** Posttext */
             postText?: string;
+            /** @description the shared-control back end that assists this trial */
+            sharedControl?: components["schemas"]["SharedControlSpec"];
             start?: components["schemas"]["Pose"];
             /**
              * @description discriminator enum property added by openapi-typescript
@@ -1713,6 +1959,18 @@ export interface components {
             /** Trial Index */
             trial_index: number;
         };
+        /**
+         * SharedControlSpec
+         * @description The ``sharedControl`` object of a trial (see the module docstring).
+         */
+        SharedControlSpec: {
+            arbitration: components["schemas"]["ArbitrationSpec"];
+            autonomy: components["schemas"]["AutonomySpec"];
+            inference: components["schemas"]["InferenceSpec"];
+            interface?: components["schemas"]["InterfaceSpec"];
+        } & {
+            [key: string]: unknown;
+        };
         /** Snapshot */
         Snapshot: {
             /**
@@ -1720,6 +1978,14 @@ export interface components {
              * @description Sequence number of the last input message applied.
              */
             ack: number;
+            /**
+             * Assistance
+             * @description belief, inferred_goal and alpha of a shared-control trial
+             * @default null
+             */
+            assistance: {
+                [key: string]: unknown;
+            } | null;
             /** Events */
             events: {
                 [key: string]: unknown;
@@ -1872,7 +2138,7 @@ export interface components {
             active: boolean;
             /** Block Name */
             block_name: string | null;
-            spec: components["schemas"]["TextDisplaySpec"] | components["schemas"]["ConsentSpec"] | components["schemas"]["ImageSpec"] | components["schemas"]["AudioSpec"] | components["schemas"]["VideoSpec"] | components["schemas"]["SurveySpec"] | components["schemas"]["PostExperimentQuestionnaireSpec"] | components["schemas"]["GridWorldSpec"] | components["schemas"]["GridWorldModesSpec"] | components["schemas"]["GridWorldSE2ModesSpec"] | components["schemas"]["ContinuousWorldSpec"] | components["schemas"]["ContinuousWorldDynamicSpec"] | components["schemas"]["RobotArmSpec"] | components["schemas"]["Arm6DofSpec"] | components["schemas"]["PointRobotModesSpec"];
+            spec: components["schemas"]["TextDisplaySpec"] | components["schemas"]["ConsentSpec"] | components["schemas"]["ImageSpec"] | components["schemas"]["AudioSpec"] | components["schemas"]["VideoSpec"] | components["schemas"]["SurveySpec"] | components["schemas"]["PostExperimentQuestionnaireSpec"] | components["schemas"]["AssistanceTuningSpec"] | components["schemas"]["InterfaceCalibrationSpec"] | components["schemas"]["GridWorldSpec"] | components["schemas"]["GridWorldModesSpec"] | components["schemas"]["GridWorldSE2ModesSpec"] | components["schemas"]["ContinuousWorldSpec"] | components["schemas"]["ContinuousWorldDynamicSpec"] | components["schemas"]["RobotArmSpec"] | components["schemas"]["Arm6DofSpec"] | components["schemas"]["PointRobotModesSpec"];
             /**
              * Trial Id
              * @description JSON path of the trial in the experiment file.
@@ -1899,6 +2165,35 @@ export interface components {
             x: number;
             /** Y */
             y: number;
+        } & {
+            [key: string]: unknown;
+        };
+        /**
+         * UserModelSpec
+         * @description A user model of chapter 4 (p(phi_i | a) or p(phi_m | phi_i)).
+         *
+         *     ``wUniform`` makes the delta-plus-uniform mixture of Sec. 4.3.1 (0: the true mapping, 1:
+         *     uniform). ``calibration`` names a calibration protocol whose stored answers, earlier in the
+         *     same session, fit the model instead (Sec. 4.4.2, with ``smoothing`` pseudo-counts, default 0.5:
+         *     Jeffreys' prior, see ``stimuli.interfaces.calibration``); while the
+         *     participant has no such answers, the mixture with ``wUniform`` is used.
+         */
+        UserModelSpec: {
+            /**
+             * Calibration
+             * @enum {string}
+             */
+            calibration?: "internal-model" | "input-distortion";
+            /**
+             * Smoothing
+             * @default 0.5
+             */
+            smoothing: number;
+            /**
+             * Wuniform
+             * @default 0.1
+             */
+            wUniform: number;
         } & {
             [key: string]: unknown;
         };
@@ -1987,6 +2282,14 @@ export interface components {
         };
         /** Welcome */
         Welcome: {
+            /**
+             * Assistance
+             * @description The shared-control back end (inference, autonomy, arbitration) when the trial has one; snapshots then carry its belief, inferred goal and alpha.
+             * @default null
+             */
+            assistance: {
+                [key: string]: unknown;
+            } | null;
             control: components["schemas"]["Control"];
             /** Resumed */
             resumed: boolean;

@@ -1,9 +1,11 @@
 import type { SpecOf, StimulusType, Trial, TrialSpec } from "../api/types";
 import { activeStimuli } from "./active";
 import { ActivePlaceholder } from "./active/ActivePlaceholder";
+import { AssistanceTuning } from "./assistance-tuning/AssistanceTuning";
 import { AudioStimulus } from "./audio/AudioStimulus";
 import { Consent } from "./consent/Consent";
 import { ImageStimulus } from "./image/ImageStimulus";
+import { InterfaceCalibration } from "./interface-calibration/InterfaceCalibration";
 import { PostExperimentQuestionnaire } from "./post-experiment-questionnaire/PostExperimentQuestionnaire";
 import { Survey } from "./survey/Survey";
 import { TextDisplay } from "./text-display/TextDisplay";
@@ -23,6 +25,8 @@ export const registry: Readonly<Registry> = {
   video: VideoStimulus,
   survey: Survey,
   "post-experiment-questionnaire": PostExperimentQuestionnaire,
+  "assistance-tuning": AssistanceTuning,
+  "interface-calibration": InterfaceCalibration,
   ...activeStimuli,
 };
 

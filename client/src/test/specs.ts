@@ -32,6 +32,16 @@ export const SPEC_DEFAULTS = {
   survey: { ...QUESTIONS, submitLabel: "Submit" },
   // The server fills RemoteHRI's default questionnaire when `questions` is empty: give them.
   "post-experiment-questionnaire": { ...QUESTIONS, submitLabel: "Submit" },
+  // `cues` (all four), `prompts`, `choices`, `labels` and `keys` have default factories the server
+  // always fills: a test gives them.
+  "assistance-tuning": {
+    ...PASSIVE,
+    text: "<p>Did the robot help you too much or too little? Ask for a change.</p>",
+    minCues: 0,
+    maxCues: 10,
+    speech: true,
+  },
+  "interface-calibration": { ...PASSIVE, device: "sip-and-puff", blocks: 6, timeLimit: 5 },
   "grid-world": GRID,
   "grid-world-modes": { ...GRID, numModes: 2, currentMode: 1 },
   "grid-world-se2-modes": { ...GRID, numModes: 3, currentMode: 1, goalAngle: 0 },
@@ -92,6 +102,8 @@ const BUILDERS: { [K in StimulusType]: (keys: SpecKeys<K>) => SpecOf<K> } = {
   video: (keys) => ({ ...defaults("video"), ...keys, stimulusType: "video" }),
   survey: (keys) => ({ ...defaults("survey"), ...keys, stimulusType: "survey" }),
   "post-experiment-questionnaire": (keys) => ({ ...defaults("post-experiment-questionnaire"), ...keys, stimulusType: "post-experiment-questionnaire" }),
+  "assistance-tuning": (keys) => ({ ...defaults("assistance-tuning"), ...keys, stimulusType: "assistance-tuning" }),
+  "interface-calibration": (keys) => ({ ...defaults("interface-calibration"), ...keys, stimulusType: "interface-calibration" }),
   "grid-world": (keys) => ({ ...defaults("grid-world"), ...keys, stimulusType: "grid-world" }),
   "grid-world-modes": (keys) => ({ ...defaults("grid-world-modes"), ...keys, stimulusType: "grid-world-modes" }),
   "grid-world-se2-modes": (keys) => ({ ...defaults("grid-world-se2-modes"), ...keys, stimulusType: "grid-world-se2-modes" }),

@@ -1,0 +1,3 @@
+import type { SpecOf } from "../../api/types";
+
+export type CalibrationSpec = SpecOf<"interface-calibration">;
