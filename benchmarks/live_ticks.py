@@ -31,6 +31,7 @@ sys.path.insert(0, str(REPO))
 
 from server.simulate import serving  # noqa: E402
 from stimuli.registry import REGISTRY  # noqa: E402
+from stimuli.shared_control.pipeline import SharedControl  # noqa: E402
 from stimuli.worlds.base import Command  # noqa: E402
 
 SHARED = REPO.parent / "shared" / "remotehri-experiments"
@@ -61,22 +62,46 @@ def sample_trials() -> dict[str, dict[str, Any]]:
             "goals": [{"x": 0.8, "y": 0.5, "theta": 0.0}, {"x": 0.5, "y": 0.9, "theta": 1.0}],
             "timeLimit": 600,
         },
+        "point-robot-modes assisted": {
+            "stimulusType": "point-robot-modes",
+            "start": {"x": 0.2, "y": 0.5, "theta": 0.0},
+            "goals": [{"x": 0.8, "y": 0.5, "theta": 0.0}, {"x": 0.5, "y": 0.9, "theta": 1.0}],
+            "timeLimit": 600,
+            "sharedControl": {},
+        },
+        "robot-arm-6dof assisted": {
+            "stimulusType": "robot-arm-6dof",
+            "goals": [
+                {"position": [0.45, 0.2, 0.12]},
+                {"position": [0.5, -0.05, 0.1]},
+                {"position": [0.35, -0.25, 0.12]},
+            ],
+            "timeLimit": 600,
+            "sharedControl": {},
+        },
     }
 
 
 def step_costs(kind: str, trial: dict[str, Any], steps: int = 2000) -> tuple[float, float]:
-    """Median and p99 microseconds of ``step(dt=1/60)`` plus ``snapshot()``."""
-    entry = REGISTRY[kind]
+    """Median and p99 microseconds of ``step(dt=1/60)`` plus ``snapshot()`` (and, for an
+    assisted trial, the shared-control tick before the step)."""
+    entry = REGISTRY[trial["stimulusType"]]
     assert entry.world is not None
-    world = entry.world(entry.spec.model_validate(trial))
+    spec = entry.spec.model_validate(trial)
+    world = entry.world(spec)
     world.reset(seed=1)
+    shared = getattr(spec, "sharedControl", None)
+    assist = None if shared is None else SharedControl(shared, world.task_view)  # type: ignore[attr-defined]
     rng = random.Random(1)
     costs = []
     for i in range(steps):
         velocity = tuple(rng.choice((-1.0, 0.0, 1.0)) for _ in world.control_axes)
         actions = (rng.choice(world.actions),) if world.actions and i % 20 == 0 else ()
         started = time.perf_counter()
-        result = world.step(Command(velocity, actions), 1 / 60)
+        command = Command(velocity, actions)
+        if assist is not None:
+            command = assist.step(command, 1 / 60).command
+        result = world.step(command, 1 / 60)
         world.snapshot()
         costs.append((time.perf_counter() - started) * 1e6)
         if result.done:
@@ -145,6 +170,8 @@ KEYS = {
     "continuous-world-dynamic": ["w", "a", "d"],
     "robot-arm": ["w", "a", "s", "d"],
     "point-robot-modes": ["a", "d"],
+    "point-robot-modes assisted": ["a", "d"],
+    "robot-arm-6dof assisted": ["ArrowLeft", "ArrowRight", "ArrowUp"],
 }
 
 
@@ -153,8 +180,8 @@ def concurrency(
 ) -> list[tuple[int, int, float, float]]:
     """(K, connections reporting, worst lateness p99 ms, median cost p99 ms) per load."""
     folder = Path(tempfile.mkdtemp(prefix="remotehri-bench-"))
-    experiment = folder / f"{kind}.json"
-    trial = {**trial, "timeLimit": 3600} if kind == "point-robot-modes" else trial
+    experiment = folder / "bench.json"
+    trial = {**trial, "timeLimit": 3600} if "timeLimit" in trial else trial
     experiment.write_text(json.dumps({"slug": "bench", "blocks": [{"trials": [trial]}]}))
     rows = []
     with serving(experiment, f"sqlite:///{folder / 'bench.sqlite3'}") as base:
@@ -181,7 +208,9 @@ def main() -> int:
     parser.add_argument("--ladder", default="10,25,50,100,150")
     args = parser.parse_args()
     ladder = [int(x) for x in args.ladder.split(",")]
-    trials = {k: t for k, t in sample_trials().items() if REGISTRY[k].world is not None}
+    trials = {
+        k: t for k, t in sample_trials().items() if REGISTRY[t["stimulusType"]].world is not None
+    }
 
     print("Per-tick server cost (step + snapshot, dt = 1/60 s, 2000 steps)")
     print(f"| {'world':26} | median µs | p99 µs |")
