@@ -1,6 +1,7 @@
 """Sec. 5.4.3's comparison: memory-based vs recursive Bayes vs field-theoretic goal inference.
 
     .venv/bin/python benchmarks/reproduce_ch5_inference.py [--trials 500] [--seed 0]
+        [--memory-horizon matched|all|N]
 
 A point robot in R^3 is driven by a simulated human towards a latent goal that changes over the
 trial; each scheme of ``stimuli.shared_control.inference`` sees the same positions, commands and
@@ -30,6 +31,20 @@ What it leaves open, chosen here (options in brackets):
   stops on the goal, and a human at the goal issues no command (u_h = 0);
 - dropout: each command zeroed with probability 0.1 (``--dropout``); the zero section lasts
   30-90 steps (``--zero-section``) at a uniformly random place;
+- the memory-based prediction's memory. [49] (Dragan & Srinivasa) scores a goal by the cost
+  of the trajectory xi_{S->U} plus the cost-to-go V_g(U) against V_g(S); the dissertation only
+  says Fig. 5.4 A shows "little change" while u_h = 0 "since the cost function is purely
+  distance-based", and that the comparison is about how the schemes follow goal switches.
+  Taken with S the trial's start (C = path length, V_g = straight-line distance), the whole
+  path votes for the goals of the trial's first minutes and the prediction scores about 42 %
+  (``--memory-horizon all``, the old default). Here S is the position h moves back along the
+  path (``MemoryBased(horizon=h)``; updates without motion are not path samples, so zero
+  sections still leave the belief unchanged, as Fig. 5.4 A shows), with h the simulated goal
+  chain's expected hold time, 6.5 / 0.25 = 26 steps (``--memory-horizon matched``): the same
+  knowledge of the switch time scale that recursive Bayes gets as its switch rate. It scores
+  about 60 %. The number moves with h (about 77 % for h = 10, 64 % for 20, 52 % for 40), so
+  it shows that a memory of one goal episode lands near 59.15 %, not that the dissertation
+  used this h (``--memory-horizon N``);
 - the schemes' parameters: memory-based cost_scale 10 per metre (it does not change the argmax);
   recursive Bayes with the simulated chain's switch rate, 0.25 / 6.5 per step, and the
   concentration beta of the von Mises-Fisher model fitted (maximum likelihood, seeded Monte
@@ -54,6 +69,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -86,6 +102,22 @@ class Settings:
     min_separation: float = 0.2
     excitation: float = 4.0
     radius: float = 0.05
+    #: memory-based S: this many moves back; None: the trial's start; "matched": the chain's
+    #: expected hold time, ``hold_time``.
+    memory_horizon: int | Literal["matched"] | None = "matched"
+
+    @property
+    def hold_time(self) -> int:
+        """Expected steps a goal is kept: mean(transition_every) / switch_prob, rounded
+        (switch_prob > 0)."""
+        return max(1, round(statistics.mean(self.transition_every) / self.switch_prob))
+
+    @property
+    def horizon(self) -> int | None:
+        """The memory-based scheme's horizon in moves (None: the whole path)."""
+        if self.memory_horizon != "matched":
+            return self.memory_horizon
+        return self.hold_time if self.switch_prob > 0.0 else None  # no switches: the whole path
 
 
 @dataclass
@@ -121,7 +153,7 @@ def schemes(settings: Settings) -> dict[str, Callable[[], GoalInference]]:
     per_step = settings.switch_prob / statistics.mean(settings.transition_every)
     beta = fitted_concentration(settings.noise)
     return {
-        "memory-based": lambda: MemoryBased(cost_scale=10.0),
+        "memory-based": lambda: MemoryBased(cost_scale=10.0, horizon=settings.horizon),
         "recursive Bayes": lambda: RecursiveBayes(
             concentration=beta / settings.dt, switch_rate=per_step / settings.dt
         ),
@@ -278,7 +310,20 @@ def main() -> int:
         "--excitation", type=float, default=defaults.excitation, help="field kappa per step"
     )
     parser.add_argument("--radius", type=float, default=defaults.radius, help="field R in m")
+    parser.add_argument(
+        "--memory-horizon",
+        default="matched",
+        help="memory-based: S is the position this many moves back; 'matched' (default): the "
+        "goal chain's expected hold time; 'all': the trial's start (the old reading)",
+    )
     args = parser.parse_args()
+    horizon: int | Literal["matched"] | None
+    if args.memory_horizon in ("matched", "all"):
+        horizon = "matched" if args.memory_horizon == "matched" else None
+    elif args.memory_horizon.isdigit() and int(args.memory_horizon) >= 1:
+        horizon = int(args.memory_horizon)
+    else:
+        parser.error("--memory-horizon must be 'matched', 'all' or a positive integer")
     low, high = (int(v) for v in args.zero_section.split(","))
     settings = Settings(
         dt=args.dt,
@@ -290,6 +335,7 @@ def main() -> int:
         min_separation=args.min_separation,
         excitation=args.excitation,
         radius=args.radius,
+        memory_horizon=horizon,
     )
 
     started = time.perf_counter()

@@ -22,6 +22,11 @@ and corrupted) or from the internal model (phi_i = phi_m was intended). The diss
 simulation results (Tables 4.3 and 4.4) have the second behaviour; see
 ``benchmarks/reproduce_ch4_assistance.py``. Ties in the argmax go to the reading of phi_m
 (f^-1(phi_m), or phi_m itself): when the evidence cannot tell, the user stays in control.
+``ties="first"`` instead breaks them as a plain argmax (``numpy.argmax``) does, by the order of
+the support (``user.task_actions`` or ``user.intended_actions``): a tie between phi_m and
+another reading then intervenes whenever the other comes first. The dissertation does not say
+how ties are broken; with delta-plus-uniform user models of equal weight (the diagonal of
+Tables 4.3 and 4.4) they happen on every deviation.
 
 Algorithm 2 (``InterfaceAwareAssistance.handle``): if phi_inferred != phi_m and the entropy
 H of the posterior is below epsilon, filtered assistance outputs phi_modified = ``"none"``
@@ -53,6 +58,7 @@ from stimuli.interfaces.user_models import UserModel
 FloatArray = npt.NDArray[np.float64]
 Assistance = Literal["filtered", "corrective", "none"]
 Target = Literal["task", "interface"]
+Ties = Literal["measured", "first"]
 EntropyUnit = Literal["bits", "nats"]
 Reason = Literal[
     "no_input", "unexplained", "agrees", "uncertain", "unassisted", "filtered", "corrected"
@@ -168,6 +174,8 @@ class InterfaceAwareAssistance:
     ``assistance``: ``"corrective"`` (default), ``"filtered"`` or ``"none"``. ``epsilon``:
     the entropy threshold, in ``unit`` (default 1 bit). ``target``: ``"task"`` (default,
     Algorithm 1 as written: argmax over a, then f) or ``"interface"`` (argmax over phi_i).
+    ``ties``: ``"measured"`` (default: a tie in the argmax goes to the reading of phi_m) or
+    ``"first"`` (to the first tied value in the support's order, as ``numpy.argmax``).
     f's task-level actions must be the user model's A (any order); priors are vectors over
     ``user.task_actions``.
     """
@@ -180,11 +188,14 @@ class InterfaceAwareAssistance:
         epsilon: float = DEFAULT_EPSILON_BITS,
         unit: EntropyUnit = "bits",
         target: Target = "task",
+        ties: Ties = "measured",
     ) -> None:
         if assistance not in ASSISTANCE:
             raise ValueError(f"assistance must be one of {ASSISTANCE}, not {assistance!r}")
         if target not in ("task", "interface"):
             raise ValueError(f"target must be 'task' or 'interface', not {target!r}")
+        if ties not in ("measured", "first"):
+            raise ValueError(f"ties must be 'measured' or 'first', not {ties!r}")
         if unit not in ("bits", "nats"):
             raise ValueError(f"unit must be 'bits' or 'nats', not {unit!r}")
         if not (math.isfinite(epsilon) and epsilon >= 0):
@@ -200,6 +211,7 @@ class InterfaceAwareAssistance:
         self.epsilon = float(epsilon)
         self.unit: EntropyUnit = unit
         self.target: Target = target
+        self.ties: Ties = ties
 
     @property
     def support(self) -> tuple[str, ...]:
@@ -217,7 +229,8 @@ class InterfaceAwareAssistance:
         posterior = self.posterior(phi_m, prior)
         support = self.support
         measured = self.mapping.inverse(phi_m) if self.target == "task" else phi_m
-        best = _argmax(posterior, support.index(measured) if measured in support else None)
+        preferred = support.index(measured) if measured in support else None
+        best = _argmax(posterior, preferred if self.ties == "measured" else None)
         if self.target == "task":
             a_inferred: str | None = support[best]
             phi_inferred = self.mapping.f(support[best])
@@ -297,6 +310,7 @@ class InterfaceAwareAssistance:
             "epsilon": self.epsilon,
             "unit": self.unit,
             "target": self.target,
+            "ties": self.ties,
             "user": self.user.to_json(),
             "mapping": self.mapping.to_json(),
         }
@@ -310,6 +324,7 @@ class InterfaceAwareAssistance:
             float(data.get("epsilon", DEFAULT_EPSILON_BITS)),
             data.get("unit", "bits"),
             data.get("target", "task"),
+            data.get("ties", "measured"),
         )
 
 

@@ -13,11 +13,18 @@ The term beta L is the same for every goal and cancels in eta, so only the dista
 The prediction has memory but no forgetting: with u_h = 0 the robot does not move and the
 belief stays where it was (Fig. 5.4 A); after the intended goal changes the whole path so far
 still counts, so it follows switches slowly.
+
+``horizon`` (default None: the whole path, as above) bounds the memory instead: S is the
+position ``horizon`` samples back along the path, xi_{S->U} its last ``horizon`` segments. A
+sample is an update at which the robot moved; updates at the same position add nothing to the
+path, so with u_h = 0 the belief still stays where it was, while after a goal switch the old
+part of the path drops out after ``horizon`` moves.
 """
 
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Sequence
 from typing import Any
 
@@ -37,17 +44,29 @@ class MemoryBased:
     - ``cost_scale``: beta, cost per unit of path length (default 10 per metre); it sets how
       sharp the belief is, not which goal is most probable.
     - ``prior``: p(g) (default uniform); its length fixes n_g.
+    - ``horizon``: None (default) for the whole path; a positive integer h for the path's last
+      h samples (see the module docstring).
 
-    S is the robot position at the first update after ``reset``; u_h, dt and u_a are not used
-    (the prediction reads only where the robot has been).
+    S is the robot position at the first update after ``reset`` (with ``horizon``, h moves
+    back); u_h, dt and u_a are not used (the prediction reads only where the robot has been).
+    ``path_length`` is the whole length travelled since ``reset``.
     """
 
     def __init__(
-        self, cost_scale: float = 10.0, prior: Sequence[float] | FloatArray | None = None
+        self,
+        cost_scale: float = 10.0,
+        prior: Sequence[float] | FloatArray | None = None,
+        horizon: int | None = None,
     ) -> None:
         if not cost_scale >= 0.0:
             raise ValueError("cost_scale must be non-negative")
+        if horizon is not None and (
+            isinstance(horizon, bool) or not isinstance(horizon, int) or horizon < 1
+        ):
+            raise ValueError("horizon must be None or a positive integer")
         self.cost_scale = cost_scale
+        self.horizon = horizon
+        self._samples: deque[FloatArray] = deque(maxlen=None if horizon is None else horizon + 1)
         self.prior = None if prior is None else as_distribution(prior)
         self._prior = np.ones(1)
         self._belief = np.ones(1)
@@ -72,6 +91,7 @@ class MemoryBased:
         self._belief = self._prior.copy()
         self._start = None
         self._last = None
+        self._samples.clear()
         self.path_length = 0.0
         return self._belief
 
@@ -89,9 +109,16 @@ class MemoryBased:
             self._start = x.copy()
             self._last = x.copy()
             self._start_distances = distances(x, g)
+            self._samples.append(x.copy())
         else:
-            self.path_length += math.dist(self._last, x)
+            step = math.dist(self._last, x)
+            self.path_length += step
             self._last[:] = x
+            if self.horizon is not None:
+                if step > 0.0:
+                    self._samples.append(x.copy())
+                    self._start = self._samples[0]
+                self._start_distances = distances(self._start, g)
         with np.errstate(invalid="ignore"):
             detour = distances(x, g) - self._start_distances
         finite = np.isfinite(detour)
@@ -115,4 +142,5 @@ class MemoryBased:
             "kind": "memory-based",
             "cost_scale": self.cost_scale,
             "prior": None if self.prior is None else self.prior.tolist(),
+            "horizon": self.horizon,
         }

@@ -262,6 +262,18 @@ def test_field_and_recursive_bayes_beat_memory_based_in_the_simulation() -> None
     assert set(results.trials_by_goals) == {3, 4, 5}
 
 
+def test_memory_based_lands_near_the_dissertation_with_the_matched_horizon() -> None:
+    reproduction = load_reproduction()
+    settings = reproduction.Settings()
+    assert settings.horizon == 26  # 6.5 steps per draw / 0.25 switch probability
+    matched = reproduction.run(trials=12, seed=7, settings=settings).overall["memory-based"]
+    whole = reproduction.Settings(memory_horizon=None)
+    assert whole.horizon is None
+    old = reproduction.run(trials=12, seed=7, settings=whole).overall["memory-based"]
+    assert abs(matched.percent - 59.15) < 6.0, matched.percent
+    assert old.percent < matched.percent - 10.0, (old.percent, matched.percent)
+
+
 def test_the_simulation_is_seeded_per_trial() -> None:
     reproduction = load_reproduction()
     settings = reproduction.Settings()

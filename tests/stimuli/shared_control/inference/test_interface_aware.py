@@ -148,6 +148,33 @@ def test_interface_target_weighs_distortion_against_the_internal_model() -> None
     assert result.reason == "agrees"
 
 
+def test_ties_first_breaks_ties_by_the_support_order() -> None:
+    # The tie above (soft puff = hard puff) under a plain argmax: the first in Phi's order wins.
+    tied_user = UserModel.mixture(SNP, 0.2, 0.2)  # Phi: soft puff, soft sip, hard puff, ...
+    first = InterfaceAwareAssistance(tied_user, SNP, epsilon=2.0, target="interface", ties="first")
+    corrected = first.handle("hard_puff", MOVE_POS_ONLY)
+    assert (corrected.phi_inferred, corrected.reason, corrected.output) == (
+        "soft_puff",
+        "corrected",
+        "soft_puff",
+    )
+    # f listed with the mode switches first: hard puff now precedes soft puff, phi_m stays.
+    listed = ControlMapping.from_dict({a: SNP.f(a) for a in reversed(SNP.task_actions)})
+    user = UserModel.mixture(listed, 0.2, 0.2)
+    helper = InterfaceAwareAssistance(user, listed, epsilon=2.0, target="interface", ties="first")
+    prior = np.array([0.0, 0.0, 0.0, 1.0])  # movePos, last in this A
+    assert helper.handle("hard_puff", prior).reason == "agrees"
+    # Without a tie the rule does not matter.
+    clear = UserModel.mixture(SNP, 0.1, 0.3)
+    for ties in ("first", "measured"):
+        helper = InterfaceAwareAssistance(clear, SNP, epsilon=1.1, target="interface", ties=ties)
+        assert helper.handle("hard_puff", MOVE_POS_ONLY).output == "soft_puff"
+    again = InterfaceAwareAssistance.from_json(first.to_json())
+    assert again.ties == "first" and again.handle("hard_puff", MOVE_POS_ONLY) == corrected
+    with pytest.raises(ValueError, match="ties"):
+        InterfaceAwareAssistance(tied_user, SNP, ties="random")  # type: ignore[arg-type]
+
+
 def test_entropy_equal_to_epsilon_passes_through() -> None:
     # A uniform internal model makes phi_m uninformative: the posterior is the prior
     # (0.5, 0.5, 0, 0), exactly 1 bit; argmax movePos, so phi_inferred = soft puff != phi_m.
@@ -223,6 +250,24 @@ def test_the_reproduction_shows_the_dissertations_trends() -> None:
     # The literal reading of Algorithm 1 (posterior over a, eq. 4.6) always finds f(pi(s)).
     literal = repro.simulate(trials=2, seed=1, target="task")
     assert all(literal.accuracy(w_i, w_m) == 100.0 for w_i in noise for w_m in noise)
+
+
+def test_the_reproduction_lands_near_tables_4_3_and_4_4() -> None:
+    repro = _reproduction()
+    results = repro.simulate(trials=20, seed=2)
+    # Cells the pooled thresholds and the first-in-order ties give within a few points.
+    for w_i, w_m in [(0.1, 0.1), (0.1, 0.3), (0.1, 0.7), (0.3, 0.3), (0.5, 0.5), (0.7, 0.7)]:
+        index = repro.NOISE.index(w_m)
+        ours, paper = results.interventions(w_i, w_m), repro.PAPER_INTERVENTIONS[w_i][index]
+        assert abs(ours - paper) < 3.0, (w_i, w_m, ours, paper)
+        ours, paper = results.accuracy(w_i, w_m), repro.PAPER_ACCURACY[w_i][index]
+        assert abs(ours - paper) < 4.0, (w_i, w_m, ours, paper)
+    # The old reading: one threshold of 1 bit, ties to phi_m: all-or-nothing cells.
+    old = repro.simulate(
+        trials=4, seed=2, epsilons=(1.0,), ties="measured", rotations="every", backtrack=True
+    )
+    assert old.interventions(0.1, 0.3) == 0.0 and old.interventions(0.1, 0.1) == 0.0
+    assert old.accuracy(0.7, 0.7) < 40.0
 
 
 def test_the_reproduction_is_seeded() -> None:

@@ -47,6 +47,37 @@ def test_no_motion_leaves_the_belief_where_it_was() -> None:
     np.testing.assert_array_equal(held, p)
 
 
+def test_a_horizon_forgets_the_old_path_but_not_during_stillness() -> None:
+    goals = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    whole, recent = MemoryBased(), MemoryBased(horizon=3)
+    for memory in (whole, recent):
+        memory.reset(2)
+    path = [np.array([0.1 * k, 0.0, 0.0]) for k in range(6)]  # towards goal 0 ...
+    path += [np.array([0.5, 0.1 * k, 0.0]) for k in range(1, 5)]  # ... then towards goal 1
+    for x in path:
+        p_whole = whole.update(x, np.zeros(3), goals, 0.1)
+        p_recent = recent.update(x, np.zeros(3), goals, 0.1)
+    assert np.argmax(p_whole) == 0  # the whole path still favours the first goal
+    assert np.argmax(p_recent) == 1  # the last 3 moves favour the second
+    np.testing.assert_allclose(recent.start, [0.5, 0.1, 0.0])  # S: 3 moves back
+    # detour over the window: ||g - U|| - ||g - S|| + (L cancels)
+    u, start = path[-1], path[-4]
+    detour = np.linalg.norm(goals - u, axis=1) - np.linalg.norm(goals - start, axis=1)
+    expected = np.exp(-10.0 * (detour - detour.min()))
+    np.testing.assert_allclose(p_recent, expected / expected.sum())
+    for _ in range(10):  # standing still adds no samples: S and the belief stay
+        held = recent.update(path[-1], np.zeros(3), goals, 0.1)
+    np.testing.assert_allclose(held, p_recent)
+    np.testing.assert_allclose(recent.start, [0.5, 0.1, 0.0])
+    assert recent.path_length == pytest.approx(whole.path_length)
+    recent.reset(2)
+    assert recent.start is None
+    assert recent.to_json()["horizon"] == 3 and MemoryBased().to_json()["horizon"] is None
+    for bad in (0, -1, 2.5, True):
+        with pytest.raises(ValueError, match="horizon"):
+            MemoryBased(horizon=bad)  # type: ignore[arg-type]
+
+
 def test_the_prior_multiplies_and_survives_equal_detours() -> None:
     memory = MemoryBased(prior=[0.6, 0.3, 0.1])
     np.testing.assert_allclose(memory.reset(3), [0.6, 0.3, 0.1])
