@@ -12,6 +12,10 @@ import re
 from collections.abc import Callable, Mapping
 from typing import Any
 
+import numpy as np
+import numpy.typing as npt
+
+from stimuli.shared_control.autonomy.dynamical_system import GoalPolicies, StableDSEstimator
 from stimuli.shared_control.autonomy.potential_field import PotentialField
 from stimuli.shared_control.inference.base import GoalInference
 from stimuli.shared_control.inference.confidence import ConfidenceBelief, SmoothedConfidence
@@ -65,6 +69,40 @@ def make_inference(kind: str, params: Mapping[str, Any], translational_dims: int
         return INFERENCE[kind](**kwargs)
     except (TypeError, ValueError) as error:
         raise ValueError(f"inference {kind!r}: {error}") from None
+
+
+def make_dynamical_system(
+    params: Mapping[str, Any], attractors: npt.ArrayLike | None = None
+) -> GoalPolicies:
+    """Stable DS policies f_g (Sec. 7.2.7), one per goal, fitted to ``demonstrations``: per
+    goal a list of trajectories (each a list of positions, one per ``dt`` seconds, default
+    0.05) in the world's translational space; each goal's ``attractors`` row is its x* (the
+    goal position; default: where its demonstrations end). Other parameters go to
+    ``StableDSEstimator``."""
+    rest = {snake_case(k): v for k, v in params.items()}
+    demonstrations = rest.pop("demonstrations", None)
+    dt = rest.pop("dt", 0.05)
+    if not isinstance(demonstrations, list) or not demonstrations:
+        raise ValueError(
+            "autonomy 'dynamical-system' needs demonstrations: per goal a list of trajectories"
+        )
+    estimator_keys = set(inspect.signature(StableDSEstimator).parameters)
+    unknown = sorted(set(rest) - estimator_keys)
+    if unknown:
+        raise ValueError(
+            f"autonomy 'dynamical-system' has no parameter {unknown[0]!r}; it takes "
+            f"demonstrations, dt, {', '.join(sorted(estimator_keys))}"
+        )
+    points = None if attractors is None else np.asarray(attractors, dtype=float)
+    try:
+        estimator = StableDSEstimator(**rest)
+        models = [
+            estimator.fit(demos, float(dt), attractor=None if points is None else points[g])
+            for g, demos in enumerate(demonstrations)
+        ]
+        return GoalPolicies(models)
+    except (TypeError, ValueError, IndexError) as error:
+        raise ValueError(f"autonomy 'dynamical-system': {error}") from None
 
 
 def make_potential_field(params: Mapping[str, Any], defaults: Mapping[str, Any]) -> PotentialField:

@@ -30,7 +30,11 @@ import numpy as np
 from stimuli.shared_control.arbitration.blending import Rho, alpha_rho, alpha_theta, blend
 from stimuli.shared_control.arbitration.tuning import Theta, preset
 from stimuli.shared_control.autonomy.potential_field import PotentialField
-from stimuli.shared_control.factory import make_inference, make_potential_field
+from stimuli.shared_control.factory import (
+    make_dynamical_system,
+    make_inference,
+    make_potential_field,
+)
 from stimuli.shared_control.inference.base import GoalInference
 from stimuli.shared_control.inference.confidence import ConfidenceBelief, SmoothedConfidence
 from stimuli.shared_control.interface_layer import InterfaceAssist
@@ -127,9 +131,16 @@ class SharedControl:
         self.full_commands = spec.inference.type in ("dynamic-field", "confidence")
         linear = float(self.limits[self.trans].max())
         angular = float(self.limits[self.rot].max()) if self.rot else None
+        policies = spec.autonomy.type == "dynamical-system"
         self.field = make_potential_field(
-            extra_parameters(spec.autonomy),
+            {} if policies else extra_parameters(spec.autonomy),
             {"max_speed": linear, "max_angular_speed": angular},
+        )
+        # Sec. 7.2.7: the positional command from goal g's stable DS, x* at the goal.
+        self.policies = (
+            make_dynamical_system(extra_parameters(spec.autonomy), first.goal_positions)
+            if policies
+            else None
         )
         # A planar heading is a 1-D position with the field's angular parameters.
         self.heading_field = PotentialField(
@@ -145,7 +156,9 @@ class SharedControl:
         to_json = getattr(self.inference, "to_json", None)
         out: JSON = {
             "inference": to_json() if callable(to_json) else {"type": self.spec.inference.type},
-            "autonomy": self.field.to_json(),
+            "autonomy": self.field.to_json()
+            if self.policies is None
+            else {"type": "dynamical-system", **self.policies.to_json()},
             "arbitration": self.arbitration.to_json(),
         }
         if self.interface is not None:
@@ -167,7 +180,10 @@ class SharedControl:
     def autonomy(self, view: TaskView) -> FloatArray:
         """u_a,g for every goal, normalised per control axis: shape (n_g, len(control_axes))."""
         u = np.zeros((self.n_goals, len(view.control_axes)))
-        u[:, self.trans] = self.field.position(view.position, view.goal_positions)
+        if self.policies is None:
+            u[:, self.trans] = self.field.position(view.position, view.goal_positions)
+        else:
+            u[:, self.trans] = self.policies(view.position)
         if self.rot:
             if self.planar:
                 # The heading as a 1-D position, each goal's heading unwrapped to the nearest

@@ -214,7 +214,13 @@ class Arm6DofSpec(TrialSpec):
             raise ValueError(
                 f"initialMode {self.initialMode} does not name one of the {len(modes)} modes"
             )
-        check_fit(self.sharedControl, [list(m.axes) for m in modes], self.mode_switching())
+        check_fit(
+            self.sharedControl,
+            [list(m.axes) for m in modes],
+            self.mode_switching(),
+            len(self.goals),
+            3,
+        )
         if self.targetGoal is not None and self.targetGoal >= len(self.goals):
             raise ValueError(
                 f"targetGoal {self.targetGoal} does not name one of the {len(self.goals)} goals"

@@ -155,7 +155,13 @@ class PointRobotModesSpec(TrialSpec):
             raise ValueError(
                 f"targetGoal {self.targetGoal} does not name one of the {len(self.goals)} goals"
             )
-        check_fit(self.sharedControl, [list(m.axes) for m in self.modes], self.modeSwitching)
+        check_fit(
+            self.sharedControl,
+            [list(m.axes) for m in self.modes],
+            self.modeSwitching,
+            len(self.goals),
+            2,
+        )
         if self.initialMode is not None and self.initialMode >= len(self.modes):
             raise ValueError(
                 f"initialMode {self.initialMode} does not name one of the {len(self.modes)} modes"

@@ -26,7 +26,11 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field, model_validator
 
-from stimuli.shared_control.factory import make_inference, make_potential_field
+from stimuli.shared_control.factory import (
+    make_dynamical_system,
+    make_inference,
+    make_potential_field,
+)
 from stimuli.specs.base import SpecModel
 
 Unit = Annotated[float, Field(ge=0.0, le=1.0)]
@@ -88,16 +92,27 @@ class InferenceSpec(SpecModel):
 
 
 class AutonomySpec(SpecModel):
-    """Goal-directed autonomy u_a,g: the potential field of Sec. 5.5. Parameters beyond
-    ``type`` (``mu``, ``muAngular``, ``maxSpeed``, ...) are passed to it by name; the speed
-    caps default to the trial's speed limits."""
+    """Goal-directed autonomy u_a,g: the potential field of Sec. 5.5 (``potential-field``;
+    ``mu``, ``muAngular``, ``maxSpeed``, ... passed to it by name, the speed caps defaulting to
+    the trial's limits), or stable dynamical systems learned from demonstrations (Sec. 7.2.7,
+    ``dynamical-system``: ``demonstrations`` holds per goal, in goal order, a list of
+    trajectories of positions sampled every ``dt`` seconds; the positional command comes from
+    goal g's system with x* at the goal, the orientation command from the potential field)."""
 
-    type: Literal["potential-field"] = "potential-field"
+    type: Literal["potential-field", "dynamical-system"] = "potential-field"
 
     @model_validator(mode="after")
     def _buildable(self) -> AutonomySpec:
-        make_potential_field(extra_parameters(self), {})
+        if self.type == "dynamical-system":
+            make_dynamical_system(extra_parameters(self))
+        else:
+            make_potential_field(extra_parameters(self), {})
         return self
+
+    def n_policies(self) -> int | None:
+        """How many goals the demonstrations are for (None for the potential field)."""
+        demos = (self.model_extra or {}).get("demonstrations")
+        return len(demos) if self.type == "dynamical-system" and isinstance(demos, list) else None
 
 
 class ArbitrationSpec(SpecModel):
@@ -146,11 +161,35 @@ def extra_parameters(part: SpecModel) -> dict[str, Any]:
     return dict(part.model_extra or {})
 
 
-def check_fit(shared: SharedControlSpec | None, modes: list[list[str]], paradigm: str) -> None:
-    """Refuse (``ValueError``) an interface layer the trial's control modes cannot take: a
-    1-D device moves one dimension at a time (|m| <= d = 1, Sec. 3.1.2) and offers only its
-    own mode switches (no direct switching; no modePrev on a head array, Sec. 5.5)."""
-    if shared is None or shared.interface is None:
+def check_fit(
+    shared: SharedControlSpec | None,
+    modes: list[list[str]],
+    paradigm: str,
+    n_goals: int,
+    dims: int,
+) -> None:
+    """Refuse (``ValueError``) shared control the trial cannot take: demonstrations for another
+    number of goals or of another dimension than the world's ``dims`` translational axes; an
+    interface layer on modes wider than the device (a 1-D device moves one dimension at a time,
+    |m| <= d = 1, Sec. 3.1.2) or with mode switches it does not offer (no direct switching; no
+    modePrev on a head array, Sec. 5.5)."""
+    if shared is None:
+        return
+    policies = shared.autonomy.n_policies()
+    if policies is not None:
+        if policies != n_goals:
+            raise ValueError(
+                f"sharedControl.autonomy: demonstrations for {policies} goals; "
+                f"the trial has {n_goals}"
+            )
+        demos = (shared.autonomy.model_extra or {})["demonstrations"]
+        widths = {len(p) for goal in demos for trajectory in goal for p in trajectory}
+        if widths != {dims}:
+            raise ValueError(
+                f"sharedControl.autonomy: demonstrations must hold {dims}-D positions, "
+                f"not {sorted(widths)}-D"
+            )
+    if shared.interface is None:
         return
     device = shared.interface.device
     wide = [axes for axes in modes if len(axes) != 1]
