@@ -5,6 +5,8 @@ import { SessionRunner } from "../session/SessionRunner";
 import { fakeApi, state, trial } from "../test/fakeApi";
 import { FakeWebSocket } from "../test/fakeWebSocket";
 import { makeSpec } from "../test/specs";
+import worlds from "../test/worlds.json";
+import type { JsonObject } from "./protocol";
 
 const spec = makeSpec("grid-world-modes", {
   title: "Modes",
@@ -73,6 +75,7 @@ describe("LiveTrial", () => {
 
     act(() => ws.receive(welcome));
     expect(screen.getByTestId("live-mode").textContent).toMatch(/left \/ right/);
+    expect(screen.queryByTestId("live-assistance")).toBeNull(); // no shared control
     expect(screen.getByTestId("live-keys").textContent).toMatch(/Space/);
     await waitFor(() => expect(ws.inputs()).toHaveLength(1)); // what is held right after welcome: nothing
     expect(ws.inputs()[0]).toMatchObject({ seq: 1, keys: [], events: [] });
@@ -104,6 +107,32 @@ describe("LiveTrial", () => {
     fireEvent.keyDown(window, { key: "x" });
     await screen.findByText("Next");
     expect(calls.post).toHaveLength(0);
+  });
+
+  it("shows the robot's assistance in a shared-control trial, and exposes it to the browser tests", async () => {
+    const world = (worlds as unknown as Record<string, { scene: JsonObject; snapshots: JsonObject[] }>)["point-robot-modes"]!;
+    const assisted = trial(0, makeSpec("point-robot-modes", {
+        title: "Assisted",
+        goals: [{ x: 0.5, y: 0.7, theta: 0, name: "mug" }, { x: 0.8, y: 0.2, theta: 0 }],
+        modes: [{ name: "Horizontal", axes: ["x"] }, { name: "Vertical", axes: ["y"] }, { name: "Rotational", axes: ["theta"] }],
+        discretisation: { nx: 10, ny: 10, ntheta: 8 },
+      }), { active: true });
+    const config = { inference: { type: "dynamic-field", tau: 2 }, autonomy: { type: "potential-field" }, arbitration: { type: "probability", rho: { rho1: 0.6, rho2: 0.7, rho3: 0.7 } } };
+    const { api } = fakeApi({ get: async () => state(assisted) });
+    render(<SessionRunner slug="demo" search="" api={api} />);
+    const ws = await connected();
+    const control = { axes: ["x", "y", "theta"], actions: ["mode_next"], keys: { ArrowRight: "+x", " ": "mode_next" } };
+    act(() => ws.receive({ type: "welcome", trial_index: 0, tick_hz: 60, tick: 0, resumed: false, scene: world.scene, snapshot: world.snapshots[0], control, assistance: config }));
+    const panel = screen.getByTestId("live-assistance");
+    expect(panel.textContent).toMatch(/Robot assistance/);
+    expect(window.__remotehriLive?.assistanceConfig).toEqual(config);
+    expect(window.__remotehriLive?.assistance).toBeNull();
+
+    const shown = { belief: [0.75, 0.25], inferred_goal: 0, alpha: 0.35 };
+    act(() => ws.receive({ type: "snapshot", tick: 1, t: 1 / 60, ack: 1, snapshot: world.snapshots[1], events: [], assistance: shown }));
+    expect(window.__remotehriLive?.assistance).toEqual(shown);
+    await waitFor(() => expect(screen.getByRole("meter").getAttribute("aria-valuenow")).toBe("35")); // on the next animation frame
+    expect(screen.getByTestId("live-assistance-goal").textContent).toBe("Inferred goal: mug (p = 75\u00a0%)");
   });
 
   it("shows a reconnecting banner after an unexpected close and resumes on the new connection", async () => {

@@ -6,6 +6,10 @@ import { SafeHtml } from "../components/SafeHtml";
 import { continueLabel } from "../lib/spec";
 import { ActivePlaceholder } from "../stimuli/active/ActivePlaceholder";
 import type { StimulusProps } from "../stimuli/types";
+import { parseShownAssistance } from "./assistance";
+import { AssistanceFeed } from "./assistanceFeed";
+import { AssistancePanel } from "./AssistancePanel";
+import { goalNames } from "./assistanceText";
 import { computeHud, EMPTY_HUD, sameHud, type Hud } from "./hud";
 import { SnapshotBuffer } from "./interpolate";
 import { keyHelpRows } from "./keyHelp";
@@ -13,7 +17,7 @@ import { HEARTBEAT_MS, heartbeatDue, KeyState, shouldPreventDefault, startsHold 
 import { windowLatencyTracker } from "./latency";
 import { useLiveSession, type LiveSession } from "./LiveSessionContext";
 import { liveTrialUrl, type Control, type DoneMessage, type JsonObject, type WorldEvent } from "./protocol";
-import { modeColour, textOn, type ModeInfo, type Painter, type PainterKind, type WorldRenderer } from "./renderer";
+import { isRecord, modeColour, textOn, type ModeInfo, type Painter, type PainterKind, type WorldRenderer } from "./renderer";
 import { LiveSocket, type LiveStatus } from "./socket";
 import { canvasSize, WorldView } from "./view";
 
@@ -32,6 +36,10 @@ declare global {
       events: WorldEvent[];
       done: boolean;
       success: boolean | null;
+      /** The newest snapshot's `assistance` (shared-control trials), as sent. */
+      assistance: JsonObject | null;
+      /** The welcome's `assistance`: the shared-control back end's configuration. */
+      assistanceConfig: JsonObject | null;
     };
   }
 }
@@ -83,11 +91,13 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
   const [problem, setProblem] = useState<string | null>(null);
   const [serverError, setServerError] = useState<string | null>(null);
   const [paintedWith, setPaintedWith] = useState<PainterKind>("canvas2d");
+  const [assisted, setAssisted] = useState(false);
 
   const worldRef = useRef<WorldState<Scene> | null>(null);
   const buffer = useMemo(() => new SnapshotBuffer<Snap>(1 / 60), []);
   const keys = useMemo(() => new KeyState(), []);
   const latency = useMemo(() => windowLatencyTracker(), []);
+  const assistance = useMemo(() => new AssistanceFeed(), []);
   const socketRef = useRef<LiveSocket | null>(null);
   const lastSentAt = useRef<number | null>(null);
   const hudRef = useRef<Hud>(EMPTY_HUD);
@@ -115,6 +125,8 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
         events: [],
         done: false,
         success: null,
+        assistance: null,
+        assistanceConfig: null,
         ...base,
         ...patch,
       };
@@ -169,6 +181,9 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
             setProblem(`This page cannot draw this robot world (${error instanceof Error ? error.message : String(error)}).`);
             return;
           }
+          const assistanceConfig = isRecord(message.assistance) ? message.assistance : null;
+          assistance.start({ goalNames: goalNames(message.scene), keys: message.control.keys, hasInterface: isRecord(assistanceConfig?.interface) });
+          setAssisted(assistanceConfig !== null);
           const tickHz = message.tick_hz > 0 ? message.tick_hz : 60;
           const state: WorldState<Scene> = { scene, control: message.control, tickHz, resumed: message.resumed };
           worldRef.current = state;
@@ -183,7 +198,7 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
           const next = computeHud(renderer, scene, snap);
           hudRef.current = next;
           setHud(next);
-          debug({ status: "running", resumed: message.resumed, tick: message.tick, t, ack: -1, scene: message.scene, snapshot: message.snapshot, events: [] });
+          debug({ status: "running", resumed: message.resumed, tick: message.tick, t, ack: -1, scene: message.scene, snapshot: message.snapshot, events: [], assistance: null, assistanceConfig });
           // The server starts from "nothing held": tell it what is held now.
           lastSentAt.current = null;
           queueMicrotask(() => {
@@ -208,7 +223,9 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
             setHud(next);
           }
           if (message.events.length) showEvents(message.events, state.scene);
-          debug({ tick: message.tick, t: message.t, ack: message.ack, snapshot: message.snapshot, events: message.events });
+          const shown = parseShownAssistance(message.assistance);
+          if (shown) assistance.push(shown);
+          debug({ tick: message.tick, t: message.t, ack: message.ack, snapshot: message.snapshot, events: message.events, assistance: message.assistance ?? null });
         },
         onDone(message) {
           keys.releaseAll(performance.now());
@@ -234,6 +251,7 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
       window.removeEventListener("online", online);
       socket.stop();
       socketRef.current = null;
+      assistance.stop();
     };
     // One connection per mounted trial (the TrialView is keyed by trial index).
     // eslint-disable-next-line react-hooks/exhaustive-deps
@@ -347,7 +365,7 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
         window.dispatchEvent(new Event("resize"));
       }
       try {
-        const picture = { scene: state.scene, prev: sample.prev.snapshot, next: sample.next.snapshot, alpha: sample.alpha, view };
+        const picture = { scene: state.scene, prev: sample.prev.snapshot, next: sample.next.snapshot, alpha: sample.alpha, view, assistance: assistance.latest() };
         if (painter && !painter.paint(picture)) {
           painter.dispose();
           painter = null;
@@ -375,7 +393,7 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
       painter?.dispose();
       painter = null;
     };
-  }, [scene, renderer, buffer, latency]);
+  }, [scene, renderer, buffer, latency, assistance]);
 
   // --- the end of the trial ---
   useEffect(() => {
@@ -423,6 +441,7 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
           {hud.progress}
         </p>
       ) : null}
+      {assisted ? <AssistancePanel feed={assistance} /> : null}
       {rows.length ? (
         <section className="live-keys" aria-label="Keys" data-testid="live-keys">
           <h2 className="live-keys-title">Keys</h2>

@@ -31,12 +31,19 @@ export type ClientMessage = HelloMessage | InputMessage | VisibilityMessage | Pi
 /** Key (`KeyboardEvent.key`, letters lower case) -> what it does (`+x`, `mode_next`, …). */
 export type Control = Schemas["Control"];
 
-export type WelcomeMessage = WithJson<Schemas["Welcome"], "scene" | "snapshot">;
+/**
+ * Shared-control trials carry `assistance` (docs/shared-control.md): the back end's
+ * configuration in `welcome`, belief, inferred goal and alpha in every snapshot. Others
+ * send null or leave it out.
+ */
+type Assisted<T> = Omit<T, "assistance"> & { assistance?: JsonObject | null };
+
+export type WelcomeMessage = Assisted<WithJson<Schemas["Welcome"], "scene" | "snapshot">>;
 
 /** A world event (`kind`: `collision`, `blocked`, `mode_switch`, `goal`, …). */
 export type WorldEvent = { kind: string } & JsonObject;
 
-export type SnapshotMessage = Omit<WithJson<Schemas["Snapshot"], "snapshot">, "events"> & { events: WorldEvent[] };
+export type SnapshotMessage = Assisted<Omit<WithJson<Schemas["Snapshot"], "snapshot">, "events">> & { events: WorldEvent[] };
 
 /** `state` is the SessionState that follows the stored result. */
 export type DoneMessage = WithJson<Schemas["Done"], "summary" | "state">;

@@ -1,3 +1,4 @@
+import type { ShownAssistance } from "./assistance";
 import type { JsonObject, WorldEvent } from "./protocol";
 import type { WorldBounds, WorldView } from "./view";
 
@@ -9,6 +10,8 @@ export interface Frame<Scene, Snap> {
   /** 0 draws `prev`, 1 draws `next`. */
   alpha: number;
   view: WorldView;
+  /** The newest frame's shared-control assistance (worlds with goals mark g*); absent without shared control. */
+  assistance?: ShownAssistance | null;
 }
 
 /** What paints a trial's canvas: the renderer's `draw` on the 2-D context, or WebGL. */

@@ -9,6 +9,8 @@ import { pointRobotRenderer } from "./point-robot-modes/pointRobotRenderer";
 import { planarArmRenderer } from "./robot-arm/planarArmRenderer";
 import { arm6Renderer } from "./robot-arm-6dof/arm6Renderer";
 import { axes, Camera, nlerp, orbitCamera, rotate } from "./robot-arm-6dof/camera";
+import type { ShownAssistance } from "../live/assistance";
+import { ASSISTANCE_COLOUR } from "../live/assistanceLook";
 
 /**
  * A 2-D context that records every call and fails on a number that is not finite (a NaN
@@ -16,6 +18,8 @@ import { axes, Camera, nlerp, orbitCamera, rotate } from "./robot-arm-6dof/camer
  */
 function recordingContext(width = 600, height = 400) {
   const calls: string[] = [];
+  /** Every call with its arguments, and every style set (`set:fillStyle`, value). */
+  const log: { key: string; args: unknown[] }[] = [];
   const canvas = { width, height };
   const target: Record<string | symbol, unknown> = { canvas };
   const ctx = new Proxy(target, {
@@ -24,15 +28,17 @@ function recordingContext(width = 600, height = 400) {
       return (...args: unknown[]) => {
         for (const a of args) if (typeof a === "number" && !Number.isFinite(a)) throw new Error(`${String(key)} got ${a}`);
         calls.push(String(key));
+        log.push({ key: String(key), args });
       };
     },
     set(t, key, value) {
       if (typeof value === "number" && !Number.isFinite(value)) throw new Error(`${String(key)} = ${value}`);
       t[key] = value;
+      log.push({ key: `set:${String(key)}`, args: [value] });
       return true;
     },
   });
-  return { ctx: ctx as unknown as CanvasRenderingContext2D, calls };
+  return { ctx: ctx as unknown as CanvasRenderingContext2D, calls, log };
 }
 
 type Sample = { scene: JsonObject; snapshots: JsonObject[] };
@@ -130,5 +136,45 @@ describe("the 6-DoF camera", () => {
     expect(axes(aboutY90)[2][2]).toBeCloseTo(0, 9);
     const half = nlerp([1, 0, 0, 0], aboutY90, 0.5);
     expect(Math.hypot(...half)).toBeCloseTo(1, 9);
+  });
+});
+
+describe("the inferred goal's mark (shared control)", () => {
+  const ASSISTED: [string, WorldRenderer<unknown, unknown>][] = [
+    ["point-robot-modes", pointRobotRenderer as WorldRenderer<unknown, unknown>],
+    ["robot-arm-6dof", arm6Renderer as WorldRenderer<unknown, unknown>],
+  ];
+  const assistance: ShownAssistance = { belief: [0.2, 0.8], inferredGoal: 1, alpha: 0.5, interface: null };
+
+  function drawn(kind: string, renderer: WorldRenderer<unknown, unknown>, width: number, extra: { assistance?: ShownAssistance | null }) {
+    const sample = samples[kind] as Sample;
+    const scene = renderer.scene(sample.scene);
+    const [a, b] = sample.snapshots.map((s) => renderer.snapshot(s, scene));
+    const bounds = renderer.bounds(scene);
+    const size = canvasSize(bounds, width, 900);
+    const { ctx, log } = recordingContext(size.width, size.height);
+    renderer.draw(ctx, { scene, prev: a, next: b, alpha: 0.5, view: new WorldView(bounds, size, 1), ...extra });
+    return log;
+  }
+
+  it.each(ASSISTED)("%s: drawn in the assistance colour with shared control only", (kind, renderer) => {
+    const plain = drawn(kind, renderer, 600, {});
+    expect(drawn(kind, renderer, 600, { assistance: null })).toEqual(plain);
+    expect(plain.some((c) => c.key.startsWith("set:") && c.args[0] === ASSISTANCE_COLOUR)).toBe(false);
+    const marked = drawn(kind, renderer, 600, { assistance });
+    expect(marked.some((c) => c.key.startsWith("set:") && c.args[0] === ASSISTANCE_COLOUR)).toBe(true);
+    expect(marked.length).toBeGreaterThan(plain.length);
+  });
+
+  it("point robot: a ring round g* of one size in world units, whatever the canvas", () => {
+    const scene = pointRobotRenderer.scene(samples["point-robot-modes"]!.scene);
+    const goal = scene.goals[1]!;
+    const rings = [320, 1400].map((width) =>
+      drawn("point-robot-modes", pointRobotRenderer as WorldRenderer<unknown, unknown>, width, { assistance })
+        .filter((c) => c.key === "arc" && c.args[0] === goal.x && c.args[1] === goal.y)
+        .map((c) => c.args[2] as number),
+    );
+    expect(rings[0]).toEqual(rings[1]);
+    expect(Math.max(...(rings[0] as number[]))).toBeGreaterThan(scene.positionThreshold);
   });
 });

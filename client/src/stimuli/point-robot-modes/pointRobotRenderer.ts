@@ -3,8 +3,11 @@
  * of metres, x to the right, y up, theta counter-clockwise from +x. Goals and turn locations
  * are drawn with their position threshold (a disc) and, if they have one, their heading with
  * the angle threshold (a wedge). The robot is a triangle in the colour of the active mode,
- * with arrows for the axes that mode moves.
+ * with arrows for the axes that mode moves. With shared control, a ring round the inferred
+ * goal, the stronger the surer the inference.
  */
+import type { ShownAssistance } from "../../live/assistance";
+import { ASSISTANCE_COLOUR, inferredGoalOpacity } from "../../live/assistanceLook";
 import { lerp, lerpAngle } from "../../live/interpolate";
 import {
   arr,
@@ -107,6 +110,11 @@ function unit(scene: PointScene): number {
   return Math.min(scene.width, scene.height);
 }
 
+/** How far a target's marks reach from its centre: the threshold disc, or the heading wedge if it has a heading. */
+function targetReach(scene: PointScene, t: Target): number {
+  return t.theta !== null ? Math.max(scene.positionThreshold * 1.6, unit(scene) * 0.07) : scene.positionThreshold;
+}
+
 function drawTarget(ctx: CanvasRenderingContext2D, scene: PointScene, t: Target, colour: string, fill: string): void {
   const u = unit(scene);
   const r = scene.positionThreshold;
@@ -119,7 +127,7 @@ function drawTarget(ctx: CanvasRenderingContext2D, scene: PointScene, t: Target,
   ctx.stroke();
   if (t.theta !== null) {
     // The headings that count: a wedge of +-angleThreshold, and the goal heading.
-    const reach = Math.max(r * 1.6, u * 0.07);
+    const reach = targetReach(scene, t);
     ctx.fillStyle = fill;
     ctx.beginPath();
     ctx.moveTo(t.x, t.y);
@@ -136,6 +144,23 @@ function drawTarget(ctx: CanvasRenderingContext2D, scene: PointScene, t: Target,
     ctx.arc(t.x, t.y, u * 0.008, 0, 2 * Math.PI);
     ctx.fill();
   }
+}
+
+/** The ring round g*: just outside the goal's disc (and heading wedge), in world units (the same on any canvas). */
+function drawInferredGoal(ctx: CanvasRenderingContext2D, scene: PointScene, assistance: ShownAssistance): void {
+  const goal = scene.goals[assistance.inferredGoal];
+  if (!goal) return;
+  const u = unit(scene);
+  const width = u * 0.012;
+  const reach = targetReach(scene, goal);
+  ctx.save();
+  ctx.globalAlpha = inferredGoalOpacity(assistance);
+  ctx.strokeStyle = ASSISTANCE_COLOUR;
+  ctx.lineWidth = width;
+  ctx.beginPath();
+  ctx.arc(goal.x, goal.y, reach + width, 0, 2 * Math.PI);
+  ctx.stroke();
+  ctx.restore();
 }
 
 /** Arrows on the robot for the axes the active mode moves. */
@@ -182,7 +207,7 @@ export const pointRobotRenderer: WorldRenderer<PointScene, PointSnap> = {
     return { x0: -m, y0: -m, width: scene.width + 2 * m, height: scene.height + 2 * m, yUp: true };
   },
 
-  draw(ctx, { scene, prev, next, alpha, view }) {
+  draw(ctx, { scene, prev, next, alpha, view, assistance }) {
     clear(ctx, view);
     const u = unit(scene);
     ctx.fillStyle = COLOURS.floor;
@@ -197,6 +222,8 @@ export const pointRobotRenderer: WorldRenderer<PointScene, PointSnap> = {
       drawTarget(ctx, scene, t, visited ? COLOURS.waypointDone : COLOURS.waypoint, visited ? "rgba(154, 163, 173, 0.2)" : isNext ? "rgba(176, 124, 0, 0.28)" : "rgba(176, 124, 0, 0.12)");
       label(ctx, view, visited ? "✓" : String(i + 1), t.x, t.y + scene.positionThreshold + u * 0.035, u * 0.035, { colour: visited ? COLOURS.waypointDone : COLOURS.waypoint });
     });
+    // Under the goals, so their names stay readable over it.
+    if (assistance) drawInferredGoal(ctx, scene, assistance);
     for (const g of scene.goals) {
       drawTarget(ctx, scene, g, COLOURS.goal, COLOURS.goalFill);
       if (g.name) label(ctx, view, g.name, g.x, g.y - scene.positionThreshold - u * 0.035, u * 0.035, { colour: COLOURS.goal });

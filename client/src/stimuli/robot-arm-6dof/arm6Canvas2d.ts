@@ -3,6 +3,8 @@
  * WebGL is not available, and what is drawn until the WebGL view has loaded. Also the
  * overlays both views share: the objects' names and the small view from above.
  */
+import type { ShownAssistance } from "../../live/assistance";
+import { ASSISTANCE_COLOUR, inferredGoalOpacity } from "../../live/assistanceLook";
 import { clear, COLOURS, label, modeColour, type Frame } from "../../live/renderer";
 import type { WorldView } from "../../live/view";
 import { add, axes, Camera, lerp3, normalise, scale, sub, type Quat, type Vec3 } from "./camera";
@@ -25,6 +27,7 @@ import {
   TRIAD_LENGTH,
   WRIST_SETBACK,
 } from "./arm6Look";
+import { halfExtreme, halfOutline, haloOf, type HaloHalf } from "./arm6Halo";
 import { lerpPose, type Arm6Pose, type Arm6Scene, type Arm6Snap, type Goal6 } from "./arm6Scene";
 import { ARC_RADIUS, ARC_SWEEP, ARROW_HALF_LENGTH, arcBasis, modeGizmos } from "./modeAxes";
 
@@ -159,6 +162,24 @@ function goalItems(ctx: CanvasRenderingContext2D, cam: Camera, g: Goal6): Item[]
     });
   }
   return items;
+}
+
+/** The halo round the inferred goal's object, its halves placed in depth in front of and behind the object. */
+function haloItems(ctx: CanvasRenderingContext2D, cam: Camera, scene: Arm6Scene, assistance: ShownAssistance): Item[] {
+  const goal = scene.goals[assistance.inferredGoal];
+  if (!goal) return [];
+  const halo = haloOf(goal, cam.eye);
+  const opacity = inferredGoalOpacity(assistance);
+  return (["front", "back"] as HaloHalf[]).map((half) => ({
+    depth: cam.project(halfExtreme(halo, half)).depth,
+    draw: () => {
+      polygon(ctx, cam, halfOutline(halo, half));
+      ctx.globalAlpha = opacity;
+      ctx.fillStyle = ASSISTANCE_COLOUR;
+      ctx.fill();
+      ctx.globalAlpha = 1;
+    },
+  }));
 }
 
 /** A point of the hand's frame (`local`) in the world. */
@@ -350,7 +371,7 @@ function drawShadows(ctx: CanvasRenderingContext2D, cam: Camera, scene: Arm6Scen
   ctx.fill();
 }
 
-export function drawArm6Canvas2d(ctx: CanvasRenderingContext2D, { scene, prev, next, alpha, view }: Frame<Arm6Scene, Arm6Snap>): void {
+export function drawArm6Canvas2d(ctx: CanvasRenderingContext2D, { scene, prev, next, alpha, view, assistance }: Frame<Arm6Scene, Arm6Snap>): void {
   clear(ctx, view);
   const cam = scene.camera;
   const pose = lerpPose(prev, next, alpha);
@@ -365,6 +386,7 @@ export function drawArm6Canvas2d(ctx: CanvasRenderingContext2D, { scene, prev, n
     // Where the hand has to be, and how it has to point: a ghost hand at the goal pose.
     items.push(...handItems(ctx, cam, g.position, g.orientation, COLOURS.goal, true));
   }
+  if (assistance) items.push(...haloItems(ctx, cam, scene, assistance));
   const ped = scene.pedestal;
   items.push({ depth: cam.project([0, 0, ped.height / 2]).depth, draw: () => segment(ctx, cam, [0, 0, 0], [0, 0, ped.height], ped.radius, PEDESTAL_COLOUR, "#1d2229") });
   const handZ = axes(pose.orientation)[2];

@@ -49,6 +49,30 @@ describe("the 6-DoF scene graph", () => {
     graph.dispose();
   });
 
+  it("shows the halo round the inferred goal only, the stronger the surer, its near half after the objects", () => {
+    const { graph, pose } = built();
+    const halves = (i: number) => ["back", "front"].map((half) => graph.scene.getObjectByName(`halo:${i}:${half}`) as Mesh);
+    const shown = () => [0, 1].map((i) => halves(i).every((m) => m.visible));
+    graph.update(pose, first);
+    expect(shown()).toEqual([false, false]); // no shared control
+    graph.update(pose, first, { belief: [0.4, 0.6], inferredGoal: 1, alpha: 0, interface: null });
+    expect(shown()).toEqual([false, true]);
+    const material = halves(1)[0]!.material as Material;
+    const unsure = material.opacity;
+    graph.update(pose, first, { belief: [0.05, 0.95], inferredGoal: 1, alpha: 0.6, interface: null });
+    expect(material.opacity).toBeGreaterThan(unsure);
+    graph.update(pose, first, { belief: [0.9, 0.1], inferredGoal: 0, alpha: 0.6, interface: null });
+    expect(shown()).toEqual([true, false]);
+    const [back, front] = halves(0) as [Mesh, Mesh];
+    // The threshold ball is drawn last of what is at and in the object.
+    const ball = graph.scene.getObjectByName("threshold:0") as Mesh;
+    expect(back.renderOrder).toBeLessThan(ball.renderOrder);
+    expect(front.renderOrder).toBeGreaterThan(ball.renderOrder);
+    graph.update(pose, first, null);
+    expect(shown()).toEqual([false, false]);
+    graph.dispose();
+  });
+
   it("disposes every geometry and material it made", () => {
     const { graph, pose } = built();
     graph.update(pose, second);

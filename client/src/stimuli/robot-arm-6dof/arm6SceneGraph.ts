@@ -5,12 +5,14 @@
  * fingertips, the arm, the hand, the objects with a ghost hand where and how the hand must
  * be, and at the hand the arrows and arcs of the active mode; in addition the workspace box,
  * orientation triads at the hand and at each object, and a ball at each object that lights
- * up once the fingertips are close enough.
+ * up once the fingertips are close enough. With shared control, the halo round the inferred
+ * goal's object (arm6Halo.ts).
  */
 import {
   AmbientLight,
   Color,
   DirectionalLight,
+  DoubleSide,
   Group,
   HemisphereLight,
   InstancedMesh,
@@ -18,12 +20,15 @@ import {
   Matrix4,
   Mesh,
   Quaternion,
+  RingGeometry,
   Scene,
   Vector3,
   type Material,
   type MeshBasicMaterial,
   type MeshStandardMaterial,
 } from "three";
+import type { ShownAssistance } from "../../live/assistance";
+import { ASSISTANCE_COLOUR, inferredGoalOpacity } from "../../live/assistanceLook";
 import { COLOURS, modeColour } from "../../live/renderer";
 import type { Vec3 } from "./camera";
 import {
@@ -40,6 +45,7 @@ import {
   WORKSPACE_EDGE_COLOUR,
   WRIST_SETBACK,
 } from "./arm6Look";
+import { halfStart, haloOf, type HaloHalf } from "./arm6Halo";
 import { flat, gizmo, gridGeometry, hand, manual, makeShapes, Owned, rodMesh, solid, triad, type Shapes } from "./arm6Meshes";
 import type { Arm6Pose, Arm6Scene, Arm6Snap, Goal6 } from "./arm6Scene";
 import { workspaceExtent } from "./framing";
@@ -51,11 +57,15 @@ const THRESHOLD_OPACITY = { far: 0.14, inside: 0.5 };
 /** Draw order among the see-through things: the objects, then what lies inside them. */
 const GOAL_ORDER = 1;
 const INSIDE_GOAL_ORDER = 2;
+/** The halves of the inferred goal's halo: the far one before the objects, the near one after. */
+const HALO_ORDER: Record<HaloHalf, number> = { back: 0, front: INSIDE_GOAL_ORDER + 1 };
+const HALO_SEGMENTS = 32;
 
 interface GoalMarker {
   threshold: number;
   ball: MeshBasicMaterial;
   inside: boolean;
+  halo: Mesh[];
 }
 
 export class Arm6SceneGraph {
@@ -73,6 +83,8 @@ export class Arm6SceneGraph {
   private readonly gizmos: { axis: ControlAxis; group: Group }[] = [];
   private readonly gizmoMaterial: MeshBasicMaterial;
   private readonly goals: GoalMarker[] = [];
+  private readonly haloMaterial: MeshBasicMaterial;
+  private shownHalo: number | null = null;
   private readonly edges: InstancedMesh;
   private shownMode = -1;
   private shownContact = false;
@@ -91,6 +103,9 @@ export class Arm6SceneGraph {
     this.addLights();
     this.addTable();
     this.edges = this.addWorkspaceBox();
+    // Below 1, so that the material starts out see-through (its opacity follows the inference).
+    this.haloMaterial = flat(owned, ASSISTANCE_COLOUR, { opacity: 0.5 });
+    this.haloMaterial.side = DoubleSide;
     for (const goal of world.goals) this.addGoal(goal);
 
     const pedestal = rodMesh(shapes.rod, solid(owned, PEDESTAL_COLOUR), [0, 0, 0], [0, 0, world.pedestal.height], world.pedestal.radius);
@@ -131,8 +146,8 @@ export class Arm6SceneGraph {
     this.root.add(this.gizmoRoot);
   }
 
-  /** Moves everything that moves to `pose`, and shows what `snap` says (mode, contact, goal distances). */
-  update(pose: Arm6Pose, snap: Arm6Snap): void {
+  /** Moves everything that moves to `pose`, and shows what `snap` says (mode, contact, goal distances) and the inferred goal. */
+  update(pose: Arm6Pose, snap: Arm6Snap, assistance: ShownAssistance | null = null): void {
     const { joints, hand: fingertips } = pose;
     quaternionOf(pose.orientation, this.handQuat);
     this.handZ.set(0, 0, 1).applyQuaternion(this.handQuat);
@@ -187,6 +202,7 @@ export class Arm6SceneGraph {
       goal.inside = inside;
       goal.ball.opacity = inside ? THRESHOLD_OPACITY.inside : THRESHOLD_OPACITY.far;
     }
+    this.showHalo(assistance);
   }
 
   dispose(): void {
@@ -196,6 +212,15 @@ export class Arm6SceneGraph {
     this.edges.dispose();
     this.owned.dispose();
     this.scene.clear();
+  }
+
+  private showHalo(assistance: ShownAssistance | null): void {
+    const shown = assistance && this.goals[assistance.inferredGoal] ? assistance.inferredGoal : null;
+    if (assistance && shown !== null) this.haloMaterial.opacity = inferredGoalOpacity(assistance);
+    if (shown === this.shownHalo) return;
+    for (const half of this.goals[this.shownHalo ?? -1]?.halo ?? []) half.visible = false;
+    for (const half of this.goals[shown ?? -1]?.halo ?? []) half.visible = true;
+    this.shownHalo = shown;
   }
 
   private addMoving(mesh: Mesh, shadow = true): Mesh {
@@ -287,7 +312,18 @@ export class Arm6SceneGraph {
     ball.matrix.makeScale(r, r, r).setPosition(goal.position[0], goal.position[1], goal.position[2]);
     ball.renderOrder = INSIDE_GOAL_ORDER;
     ball.name = `threshold:${this.goals.length}`;
-    this.goals.push({ threshold: r, ball: ballMaterial, inside: false });
-    this.root.add(body, ghost, ball);
+
+    const halo = haloOf(goal, this.world.camera.eye);
+    const halves = (["back", "front"] as HaloHalf[]).map((half) => {
+      const ring = owned.geometry(new RingGeometry(halo.inner, halo.outer, HALO_SEGMENTS, 1, halfStart(halo, half), Math.PI));
+      const mesh = manual(new Mesh(ring, this.haloMaterial));
+      mesh.matrix.makeTranslation(halo.centre[0], halo.centre[1], halo.centre[2]);
+      mesh.renderOrder = HALO_ORDER[half];
+      mesh.visible = false;
+      mesh.name = `halo:${this.goals.length}:${half}`;
+      return mesh;
+    });
+    this.goals.push({ threshold: r, ball: ballMaterial, inside: false, halo: halves });
+    this.root.add(body, ghost, ball, ...halves);
   }
 }

@@ -76,7 +76,7 @@ export function createWebGLPainter(ctx: CanvasRenderingContext2D, world: Arm6Sce
 
   return {
     kind: "webgl",
-    paint({ prev, next, alpha, view }) {
+    paint({ prev, next, alpha, view, assistance }) {
       if (lost) return false;
       const started = performance.now();
       const target = ctx.canvas;
@@ -86,7 +86,7 @@ export function createWebGLPainter(ctx: CanvasRenderingContext2D, world: Arm6Sce
         applyFrustum(camera, frustumFor(view, NEAR_PER_DISTANCE * distance, FAR_PER_DISTANCE * distance));
       }
       lerpPose(prev, next, alpha, pose);
-      graph.update(pose, next);
+      graph.update(pose, next, assistance ?? null);
       renderer.render(graph.scene, camera);
       // Copied in the same task as the render, while the drawing buffer still holds the frame.
       ctx.setTransform(1, 0, 0, 1, 0, 0);
