@@ -127,6 +127,9 @@ def user_model(
     trials (Sec. 4.4.2, additive ``smoothing``) when the session has any; otherwise it is the
     delta-plus-uniform mixture with the spec's ``wUniform`` (Sec. 4.3.1)."""
     phis = mapping.interface_actions
+    # A calibration prompts every task-level action of the device; answers for one this
+    # trial's paradigm lacks (modePrev under unidirectional switching) say nothing here.
+    internal_trials = [t for t in internal_trials if t.prompt in mapping.task_actions]
     internal = _fitted_or_mixture(
         spec.internalModel,
         internal_trials,
@@ -194,16 +197,19 @@ class InterfaceAssist:
         self.target_goal = target_goal
         self.classifier = SipPuffClassifier()
         self.previous_pressure_action = NONE
+        # f's image: Phi may hold actions f never produces (hard sip under unidirectional
+        # switching), which trigger nothing and are not offered or measured.
+        self.used = frozenset(phi for _, phi in self.mapping.pairs)
 
     def keys(self) -> dict[str, str]:
         """Key -> what it emulates, for the on-screen help (only the device's actions f uses)."""
-        used = set(self.mapping.interface_actions)
+        used = self.used
         table = emulation_keys(self.device)
         return {key: LABELS[phi] for key, phi in table.items() if phi in used}
 
     def measure(self, held: Sequence[str], pressed: Sequence[str], pressure: float | None) -> str:
         """phi_m of this tick (module docstring, step 1): a discrete action first."""
-        used = set(self.mapping.interface_actions)
+        used = self.used
         if pressure is not None and self.device == "sip-and-puff":
             now = self.classifier.update(pressure)
             edge = now in (HARD_PUFF, HARD_SIP) and now != self.previous_pressure_action

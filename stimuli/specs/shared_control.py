@@ -24,7 +24,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
 
 from stimuli.shared_control.factory import (
     make_dynamical_system,
@@ -36,7 +36,14 @@ from stimuli.specs.base import SpecModel
 Unit = Annotated[float, Field(ge=0.0, le=1.0)]
 
 
-class UserModelSpec(SpecModel):
+class StrictPart(SpecModel):
+    """A part whose keys are all declared: a misspelt key is refused, not silently ignored
+    (inference and autonomy parameters are checked against their classes instead)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+
+class UserModelSpec(StrictPart):
     """A user model of chapter 4 (p(phi_i | a) or p(phi_m | phi_i)).
 
     ``wUniform`` makes the delta-plus-uniform mixture of Sec. 4.3.1 (0: the true mapping, 1:
@@ -51,7 +58,7 @@ class UserModelSpec(SpecModel):
     smoothing: float = Field(default=0.5, ge=0.0, le=1000.0)
 
 
-class InterfaceSpec(SpecModel):
+class InterfaceSpec(StrictPart):
     """Chapter 4's interface-aware assistance over a discrete interface."""
 
     device: Literal["sip-and-puff", "head-array"] = "sip-and-puff"
@@ -115,7 +122,7 @@ class AutonomySpec(SpecModel):
         return len(demos) if self.type == "dynamical-system" and isinstance(demos, list) else None
 
 
-class ArbitrationSpec(SpecModel):
+class ArbitrationSpec(StrictPart):
     """alpha from p(g*) (``probability``: rho1, rho2, rho3 of eq. 5.8, chapter 5 or 6 preset) or
     from the confidence c (``confidence``: theta1..theta3 of fig. 7.1, a preset of Sec. 7.3.2 or
     ``tuned``: the preset changed by the cues the participant gave in earlier
@@ -147,7 +154,7 @@ class ArbitrationSpec(SpecModel):
         return self
 
 
-class SharedControlSpec(SpecModel):
+class SharedControlSpec(StrictPart):
     """The ``sharedControl`` object of a trial (see the module docstring)."""
 
     interface: InterfaceSpec | None = None

@@ -296,8 +296,6 @@ export interface components {
              * @enum {string}
              */
             type: "probability" | "confidence" | "none";
-        } & {
-            [key: string]: unknown;
         };
         /**
          * Arm6DofSpec
@@ -572,17 +570,20 @@ export interface components {
         };
         /**
          * AutonomySpec
-         * @description Goal-directed autonomy u_a,g: the potential field of Sec. 5.5. Parameters beyond
-         *     ``type`` (``mu``, ``muAngular``, ``maxSpeed``, ...) are passed to it by name; the speed
-         *     caps default to the trial's speed limits.
+         * @description Goal-directed autonomy u_a,g: the potential field of Sec. 5.5 (``potential-field``;
+         *     ``mu``, ``muAngular``, ``maxSpeed``, ... passed to it by name, the speed caps defaulting to
+         *     the trial's limits), or stable dynamical systems learned from demonstrations (Sec. 7.2.7,
+         *     ``dynamical-system``: ``demonstrations`` holds per goal, in goal order, a list of
+         *     trajectories of positions sampled every ``dt`` seconds; the positional command comes from
+         *     goal g's system with x* at the goal, the orientation command from the potential field).
          */
         AutonomySpec: {
             /**
              * Type
              * @default potential-field
-             * @constant
+             * @enum {string}
              */
-            type: "potential-field";
+            type: "potential-field" | "dynamical-system";
         } & {
             [key: string]: unknown;
         };
@@ -1509,8 +1510,6 @@ export interface components {
              * @enum {string}
              */
             target: "task" | "interface";
-        } & {
-            [key: string]: unknown;
         };
         /** KeyEvent */
         KeyEvent: {
@@ -1968,8 +1967,6 @@ export interface components {
             autonomy: components["schemas"]["AutonomySpec"];
             inference: components["schemas"]["InferenceSpec"];
             interface?: components["schemas"]["InterfaceSpec"];
-        } & {
-            [key: string]: unknown;
         };
         /** Snapshot */
         Snapshot: {
@@ -2194,8 +2191,6 @@ export interface components {
              * @default 0.1
              */
             wUniform: number;
-        } & {
-            [key: string]: unknown;
         };
         /** ValidationError */
         ValidationError: {

@@ -7,16 +7,22 @@ import { AssistancePanel } from "./AssistancePanel";
 
 afterEach(cleanup);
 
-function panel(hasInterface: boolean) {
+function panel(hasInterface: boolean, blends = true) {
   const frames = manualFrames();
   const feed = new AssistanceFeed(frames);
-  feed.start({ goalNames: ["mug", "box"], keys: { ArrowUp: "soft puff", ArrowDown: "soft sip" }, hasInterface });
+  feed.start({ goalNames: ["mug", "box"], keys: { ArrowUp: "soft puff", ArrowDown: "soft sip" }, hasInterface, blends });
   frames.run();
   render(<AssistancePanel feed={feed} />);
   return { feed, frames };
 }
 
 describe("the assistance panel", () => {
+  it("has no alpha meter when the trial does not blend (arbitration none)", () => {
+    panel(true, false);
+    expect(screen.queryByRole("meter")).toBeNull();
+    expect(screen.getByTestId("live-assistance-goal").textContent).toMatch(/none yet/);
+  });
+
   it("shows alpha as a meter with its percentage, and the inferred goal with p(g*)", () => {
     const { feed, frames } = panel(false);
     const meter = screen.getByRole("meter");

@@ -12,13 +12,14 @@ export function AssistancePanel({ feed }: { feed: Source }) {
 }
 
 export function AssistanceView({ display }: { display: AssistanceDisplay }) {
-  const { alphaPercent, goal, note, hasInterface } = display;
+  const { alphaPercent, goal, note, hasInterface, blends } = display;
   const alphaText = percentLabel(alphaPercent);
   return (
     <section className="live-assistance" aria-labelledby="live-assistance-title" data-testid="live-assistance">
       <h2 className="live-assistance-title" id="live-assistance-title">
         Robot assistance
       </h2>
+      {blends ? (
       <div className="live-assistance-alpha">
         <div
           className="live-assistance-track"
@@ -36,6 +37,7 @@ export function AssistanceView({ display }: { display: AssistanceDisplay }) {
           {alphaText}
         </span>
       </div>
+      ) : null}
       <p className="live-assistance-goal" data-testid="live-assistance-goal" data-goal-index={goal?.index ?? ""}>
         <span className="live-swatch ring" style={{ color: ASSISTANCE_COLOUR }} aria-hidden="true" />
         Inferred goal:{" "}

@@ -182,7 +182,13 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
             return;
           }
           const assistanceConfig = isRecord(message.assistance) ? message.assistance : null;
-          assistance.start({ goalNames: goalNames(message.scene), keys: message.control.keys, hasInterface: isRecord(assistanceConfig?.interface) });
+          const arbitration = isRecord(assistanceConfig?.arbitration) ? assistanceConfig.arbitration : null;
+          assistance.start({
+            goalNames: goalNames(message.scene),
+            keys: message.control.keys,
+            hasInterface: isRecord(assistanceConfig?.interface),
+            blends: arbitration?.type !== "none",
+          });
           setAssisted(assistanceConfig !== null);
           const tickHz = message.tick_hz > 0 ? message.tick_hz : 60;
           const state: WorldState<Scene> = { scene, control: message.control, tickHz, resumed: message.resumed };
@@ -416,7 +422,10 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
     return keyHelpRows(keyMap, control.axes, control.actions, (meaning) => renderer.describeMeaning?.(meaning, s) ?? null);
   }, [world, renderer]);
   const legend = useMemo(() => (world && renderer.legend ? renderer.legend(world.scene) : []), [world, renderer]);
-  const active = hud.active === null ? null : new Set(hud.active);
+  // Keys that emulate a device (chapter 4: "soft puff") mean nothing to the world's renderer,
+  // which therefore cannot say when they work: show them all as available.
+  const emulated = world !== null && Object.values(world.control.keys).some((m) => !isWorldMeaning(m, world.control));
+  const active = hud.active === null || emulated ? null : new Set(hud.active);
 
   const sidebar = done ? (
     <div className="live-done" data-testid="live-done" data-success={done.success ? "true" : "false"} ref={doneRef} tabIndex={-1}>
@@ -588,4 +597,10 @@ function StatusBanner({ status, serverError, onReconnect }: { status: LiveStatus
     );
   }
   return null;
+}
+
+/** Whether a key meaning is one of the world's own (an axis direction or an action). */
+function isWorldMeaning(meaning: string, control: { axes: readonly string[]; actions: readonly string[] }): boolean {
+  if (meaning.startsWith("+") || meaning.startsWith("-")) return control.axes.includes(meaning.slice(1));
+  return control.actions.includes(meaning);
 }

@@ -4,7 +4,7 @@ import type { ShownAssistance } from "./assistance";
 import { AssistanceFeed } from "./assistanceFeed";
 import { FLASH_MS } from "./flash";
 
-const CONTEXT = { goalNames: ["mug", null], keys: { ArrowUp: "soft puff", ArrowDown: "soft sip", n: "hard sip" }, hasInterface: true };
+const CONTEXT = { goalNames: ["mug", null], keys: { ArrowUp: "soft puff", ArrowDown: "soft sip", n: "hard sip" }, hasInterface: true, blends: true };
 const frame = (alpha: number, belief: number[], reason?: string): ShownAssistance => ({
   belief,
   inferredGoal: belief.indexOf(Math.max(...belief)),
@@ -27,13 +27,13 @@ describe("the assistance feed", () => {
     feed.subscribe(listener);
     feed.start(CONTEXT);
     frames.run();
-    expect(feed.current()).toMatchObject({ alphaPercent: 0, goal: null, note: null, hasInterface: true });
+    expect(feed.current()).toMatchObject({ alphaPercent: 0, goal: null, note: null, hasInterface: true, blends: true });
 
     for (const alpha of [0.1, 0.2, 0.3]) feed.push(frame(alpha, [0.8, 0.2]));
     expect(frames.pending).toBe(1); // three messages, one frame
     expect(feed.latest()?.alpha).toBe(0.3);
     frames.run();
-    expect(feed.current()).toEqual({ alphaPercent: 30, goal: { index: 0, name: "mug", percent: 80 }, note: null, hasInterface: true });
+    expect(feed.current()).toEqual({ alphaPercent: 30, goal: { index: 0, name: "mug", percent: 80 }, note: null, hasInterface: true, blends: true });
     const calls = listener.mock.calls.length;
 
     const before = feed.current();

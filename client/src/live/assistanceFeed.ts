@@ -19,6 +19,8 @@ export interface AssistanceDisplay {
   note: string | null;
   /** The trial has chapter 4's interface layer (whose notes get a line of their own). */
   hasInterface: boolean;
+  /** The arbitration blends (alpha can be above 0); false for `"type": "none"`. */
+  blends: boolean;
 }
 
 /** What a trial's welcome says that the display needs. */
@@ -26,6 +28,7 @@ export interface AssistanceContext {
   goalNames: readonly (string | null)[];
   keys: Control["keys"];
   hasInterface: boolean;
+  blends: boolean;
 }
 
 export interface FrameScheduler {
@@ -38,7 +41,7 @@ const animationFrames: FrameScheduler = {
   cancel: (handle) => cancelAnimationFrame(handle),
 };
 
-const NO_CONTEXT: AssistanceContext = { goalNames: [], keys: {}, hasInterface: false };
+const NO_CONTEXT: AssistanceContext = { goalNames: [], keys: {}, hasInterface: false, blends: true };
 
 export function assistanceDisplay(frame: ShownAssistance | null, context: AssistanceContext, note: string | null): AssistanceDisplay {
   return {
@@ -46,6 +49,7 @@ export function assistanceDisplay(frame: ShownAssistance | null, context: Assist
     goal: frame ? { index: frame.inferredGoal, name: goalName(context.goalNames, frame.inferredGoal), percent: percent(inferredProbability(frame)) } : null,
     note,
     hasInterface: context.hasInterface,
+    blends: context.blends,
   };
 }
 
@@ -54,6 +58,7 @@ export function sameDisplay(a: AssistanceDisplay, b: AssistanceDisplay): boolean
     a.alphaPercent === b.alphaPercent &&
     a.note === b.note &&
     a.hasInterface === b.hasInterface &&
+    a.blends === b.blends &&
     (a.goal === b.goal || (a.goal !== null && b.goal !== null && a.goal.index === b.goal.index && a.goal.name === b.goal.name && a.goal.percent === b.goal.percent))
   );
 }

@@ -4,6 +4,7 @@ internals are logged, and a tuned arbitration starts from the participant's cues
 from __future__ import annotations
 
 import json
+import time
 from pathlib import Path
 from typing import Any
 
@@ -94,3 +95,135 @@ def test_a_tuned_arbitration_starts_from_the_cues_given_before_it(
         # halves to 0.05 and the little cue takes half of it: (0.225, 0.525, 0.675).
         theta = welcome["assistance"]["arbitration"]["theta"]
         assert theta == pytest.approx({"theta1": 0.225, "theta2": 0.525, "theta3": 0.675})
+
+
+def _interface_trial(interface: dict[str, Any], **shared: Any) -> dict[str, Any]:
+    """The point robot with chapter 4's layer in front and no blending; only the mug counts."""
+    trial = _point_robot({"interface": interface, "arbitration": {"type": "none"}, **shared})
+    trial["targetGoal"] = 0
+    return trial
+
+
+def _internals(steps: list[dict[str, str]]) -> list[dict[str, Any]]:
+    return [json.loads(s["assistance"]) for s in steps]
+
+
+def test_corrective_assistance_turns_every_slipped_sip_into_a_puff(
+    tmp_path: Path, database_url: str
+) -> None:
+    trial = _interface_trial(
+        {
+            "device": "sip-and-puff",
+            "assistance": "corrective",
+            "internalModel": {"wUniform": 0.05},
+            "distortionModel": {"wUniform": 0.6},
+            "policyRationality": 0.95,
+        }
+    )
+    path = _experiment(tmp_path, [trial])
+    with running_server([path], database_url) as server:
+        p = Participant(server.url, "assisted", {"PROLIFIC_PID": "sc-3"})
+        p.start()
+        client = LiveClient(server.url, p, 0)
+        welcome = client.hello()
+        keys = welcome["control"]["keys"]
+        assert keys["ArrowDown"] == "soft sip" and keys["ArrowUp"] == "soft puff"
+        assert keys[" "] == "hard puff" and "d" not in keys  # the device, not the keyboard
+        layer = welcome["assistance"]["interface"]
+        assert layer["device"] == "sip-and-puff" and layer["assistance"] == "corrective"
+        assert layer["fitted"] == {"internal": False, "distortion": False}
+        # The mug is 0.4 m to +x; ArrowDown is a soft sip, moveNeg: away from it, unless the
+        # assistance corrects it (0.4 m at 0.3 m/s is 1.3 s).
+        done = client.drive(["ArrowDown"], 4.0)
+        assert done["type"] == "done" and done["success"] is True, done
+        assert done["summary"]["goal_name"] == "mug"
+
+        steps = _rows(_export(server.url, "assisted")["steps.csv"])
+        layers = [tick["interface"] for tick in _internals(steps)]
+        sipped = [t for t in layers if t["phi_m"] == "soft_sip"]
+        assert len(sipped) > 60  # over a second of held key at 60 Hz
+        assert all(t["reason"] == "corrected" and t["phi_out"] == "soft_puff" for t in sipped)
+        assert all(t["phi_out"] != "soft_sip" for t in layers)
+        assert all(json.loads(s["command"])["velocity"][0] >= 0.0 for s in steps)
+        assert {t["phi_m"] for t in layers} <= {"soft_sip", "none"}
+
+
+def test_a_calibrated_internal_model_is_fitted_from_the_sessions_prompted_trials(
+    tmp_path: Path, database_url: str
+) -> None:
+    calibration = {"stimulusType": "interface-calibration", "protocol": "internal-model"}
+    live = _interface_trial(
+        {"device": "sip-and-puff", "internalModel": {"calibration": "internal-model"}}
+    )
+    path = _experiment(tmp_path, [calibration, live])
+    answers = [
+        *[{"prompt": "move_pos", "response": "soft_puff", "rt_ms": 900}] * 5,
+        {"prompt": "move_pos", "response": "soft_sip", "rt_ms": 1200},
+        *[{"prompt": "move_neg", "response": "soft_sip", "rt_ms": 700}] * 6,
+        {"prompt": "mode_next", "response": None, "rt_ms": 5000},  # a timeout
+    ]
+    with running_server([path], database_url) as server:
+        p = Participant(server.url, "assisted", {"PROLIFIC_PID": "sc-4"})
+        p.start()
+        bad = p.post(p.state()["trial"], {"trials": [{"prompt": "fly", "response": "soft_puff"}]})
+        assert bad.status_code == 422 and "response.trials[0].prompt" in bad.text
+        p.post(p.state()["trial"], {"trials": answers}).raise_for_status()
+        assert p.state()["trial"]["trial_index"] == 1
+
+        client = LiveClient(server.url, p, 1)
+        welcome = client.hello()
+        layer = welcome["assistance"]["interface"]
+        assert layer["fitted"] == {"internal": True, "distortion": False}
+        internal = layer["user"]["internal"]
+        assert internal["outcomes"] == ["soft_puff", "soft_sip", "hard_puff", "hard_sip", "none"]
+        row = dict(
+            zip(
+                internal["outcomes"],
+                internal["matrix"][internal["conditions"].index("move_pos")],
+                strict=True,
+            )
+        )
+        # 5 of 6 soft puffs, smoothing 0.5 over 5 outcomes (none included): (5 + 0.5) / (6 +
+        # 2.5); the one soft sip (1 + 0.5) / 8.5; the unchosen 0.5 / 8.5.
+        assert row["soft_puff"] == pytest.approx(5.5 / 8.5)
+        assert row["soft_sip"] == pytest.approx(1.5 / 8.5)
+        assert row["hard_puff"] == row["none"] == pytest.approx(0.5 / 8.5)
+        mode_next = internal["matrix"][internal["conditions"].index("mode_next")]
+        # The timeout: (1 + 0.5) / (1 + 2.5) on "none".
+        assert mode_next[internal["outcomes"].index("none")] == pytest.approx(1.5 / 3.5)
+        # The calibrated trial runs: a held soft puff moves towards the mug.
+        moved = client.drive(["ArrowUp"], 0.4)
+        assert moved["snapshot"]["pose"]["x"] > 0.22
+
+
+def test_a_resumed_trial_continues_from_the_last_logged_belief(
+    tmp_path: Path, database_url: str
+) -> None:
+    trial = _point_robot({"inference": {"type": "dynamic-field", "tau": 1}})
+    trial["goals"][1] = {"x": 0.2, "y": 0.2, "theta": 0.0, "name": "box"}  # straight below
+    path = _experiment(tmp_path, [trial])
+    with running_server([path], database_url) as server:
+        p = Participant(server.url, "assisted", {"PROLIFIC_PID": "sc-5"})
+        p.start()
+        first = LiveClient(server.url, p, 0)
+        assert first.hello()["resumed"] is False
+        moved = first.drive(["d"], 0.6)
+        before = moved["assistance"]["belief"]
+        assert before[0] > 0.7  # pushing +x, level with the mug: away from the uniform 0.5
+        first.close()
+        time.sleep(0.3)  # the server flushes what it stepped
+        second = LiveClient(server.url, p, 0)
+        welcome = second.hello()
+        assert welcome["resumed"] is True
+        snapshot = second.until("snapshot")
+        assert welcome["tick"] < snapshot["tick"] <= welcome["tick"] + 3
+        # A tick or two without input from the restored belief: the field relaxes towards its
+        # rest state with tau = 1 s, by about 0.004 a tick at 60 Hz (a fresh trial: 0.5).
+        resumed = snapshot["assistance"]["belief"]
+        assert resumed[0] > 0.7
+        second.close()
+        time.sleep(0.3)
+        steps = _rows(_export(server.url, "assisted")["steps.csv"])
+        logged = {int(s["tick"]): json.loads(s["assistance"])["belief"] for s in steps}
+        assert resumed == pytest.approx(logged[welcome["tick"]], abs=0.01)
+        assert logged[welcome["tick"]][0] == pytest.approx(before[0], abs=0.02)
