@@ -22,7 +22,7 @@ relative to 1/n_g, give alpha = rho3.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -30,6 +30,7 @@ import numpy as np
 from stimuli.shared_control.arbitration.blending import Rho, alpha_rho, alpha_theta, blend
 from stimuli.shared_control.arbitration.tuning import Theta, preset
 from stimuli.shared_control.autonomy.potential_field import PotentialField
+from stimuli.shared_control.disambiguation.heuristic import Disambiguator
 from stimuli.shared_control.factory import (
     make_dynamical_system,
     make_inference,
@@ -37,6 +38,7 @@ from stimuli.shared_control.factory import (
 )
 from stimuli.shared_control.inference.base import GoalInference
 from stimuli.shared_control.inference.confidence import ConfidenceBelief, SmoothedConfidence
+from stimuli.shared_control.inference.dynamic_field import DynamicField
 from stimuli.shared_control.interface_layer import InterfaceAssist
 from stimuli.shared_control.task import FloatArray, TaskView
 from stimuli.specs.shared_control import ArbitrationSpec, SharedControlSpec, extra_parameters
@@ -44,6 +46,11 @@ from stimuli.worlds.base import Command
 
 JSON = dict[str, Any]
 DIGITS = 6
+
+
+def _compact(record: JSON) -> JSON:
+    """A disambiguation request as logged: m*, k*, why, and D per mode and dimension."""
+    return {k: record[k] for k in ("mode", "dimension", "reason", "d_m", "d_k") if k in record}
 
 
 def _rounded(values: FloatArray) -> list[float]:
@@ -149,7 +156,25 @@ class SharedControl:
             max_speed=self.field.max_angular_speed,
         )
         self.arbitration = Arbitration(spec.arbitration, self.n_goals, theta)
+        self.disambiguator = self._disambiguator(first)
         self.inference.reset(self.n_goals)
+
+    def _disambiguator(self, view: TaskView) -> Disambiguator | None:
+        config = self.spec.disambiguation
+        if config is None:
+            return None
+        field = self.inference if isinstance(self.inference, DynamicField) else DynamicField()
+        return Disambiguator.for_task(
+            view, field, dt=config.dt, t_b=config.tB, t_c=config.tC, w=config.w
+        )
+
+    def keys(self, world_keys: dict[str, str]) -> dict[str, str]:
+        """The keys of this trial's help: the world's, or the emulated device's, plus the
+        disambiguation request."""
+        keys = world_keys if self.interface is None else self.interface.keys()
+        if self.spec.disambiguation is not None:
+            keys = {**keys, self.spec.disambiguation.requestKey: "disambiguate"}
+        return keys
 
     def describe(self) -> JSON:
         """The back end's configuration, as sent to the client and stored with the trial."""
@@ -214,9 +239,21 @@ class SharedControl:
             phi_m = self.interface.measure(held, pressed, pressure)
             checked = self.interface.step(view, phi_m, self.inference.belief)
             command, layer = checked.command, checked.internals
+        request = self.spec.disambiguation is not None and (
+            self.spec.disambiguation.requestKey in pressed
+        )
+        if request and self.disambiguator is not None:
+            choice = self.disambiguator.evaluate_view(view, self.inference.belief)
+            if choice.mode is not None and choice.mode != view.mode:
+                command = replace(command, actions=(*command.actions, f"mode:{choice.mode}"))
+            disambiguation: JSON | None = _compact(choice.to_json())
+        else:
+            disambiguation = None
         assisted = self.blend(view, command, dt)
         if layer is not None:
             assisted.internals["interface"] = layer
+        if disambiguation is not None:
+            assisted.internals["disambiguation"] = disambiguation
         return assisted
 
     def blend(self, view: TaskView, command: Command, dt: float) -> Assisted:

@@ -154,6 +154,27 @@ class ArbitrationSpec(StrictPart):
         return self
 
 
+class DisambiguationSpec(StrictPart):
+    """Chapter 5's mode-switch assistance (Sec. 5.5, "Disambiguation" paradigm): when the
+    participant presses ``requestKey`` the robot switches to the control mode m* whose motion
+    would best disambiguate the goals (Algorithm 3, eq. 5.1-5.5), computed from the current
+    belief with the field-theoretic inference. ``dt``, ``tB``, ``tC`` (s) and ``w`` are
+    Algorithm 3's step, short- and long-term horizons and eq. 5.5's weight."""
+
+    type: Literal["heuristic"] = "heuristic"
+    requestKey: str = Field(default="Enter", min_length=1, max_length=32)
+    dt: float = Field(default=0.05, gt=0.0, le=1.0)
+    tB: float = Field(default=0.5, gt=0.0, le=10.0)
+    tC: float = Field(default=1.5, gt=0.0, le=30.0)
+    w: Unit = 0.5
+
+    @model_validator(mode="after")
+    def _horizons(self) -> DisambiguationSpec:
+        if not self.dt <= self.tB < self.tC:
+            raise ValueError(f"needs dt <= tB < tC, got {self.dt}, {self.tB}, {self.tC}")
+        return self
+
+
 class SharedControlSpec(StrictPart):
     """The ``sharedControl`` object of a trial (see the module docstring)."""
 
@@ -161,6 +182,7 @@ class SharedControlSpec(StrictPart):
     inference: InferenceSpec = Field(default_factory=InferenceSpec)
     autonomy: AutonomySpec = Field(default_factory=AutonomySpec)
     arbitration: ArbitrationSpec = Field(default_factory=ArbitrationSpec)
+    disambiguation: DisambiguationSpec | None = None
 
 
 def extra_parameters(part: SpecModel) -> dict[str, Any]:
@@ -196,6 +218,11 @@ def check_fit(
                 f"sharedControl.autonomy: demonstrations must hold {dims}-D positions, "
                 f"not {sorted(widths)}-D"
             )
+    if shared.disambiguation is not None and dims != 3:
+        raise ValueError(
+            "sharedControl.disambiguation: the heuristic of chapter 5 needs a 3-D hand "
+            "(robot-arm-6dof); a point robot disambiguates by turn taking (chapter 6)"
+        )
     if shared.interface is None:
         return
     device = shared.interface.device

@@ -861,6 +861,47 @@ export interface components {
             [key: string]: unknown;
         };
         /**
+         * DisambiguationSpec
+         * @description Chapter 5's mode-switch assistance (Sec. 5.5, "Disambiguation" paradigm): when the
+         *     participant presses ``requestKey`` the robot switches to the control mode m* whose motion
+         *     would best disambiguate the goals (Algorithm 3, eq. 5.1-5.5), computed from the current
+         *     belief with the field-theoretic inference. ``dt``, ``tB``, ``tC`` (s) and ``w`` are
+         *     Algorithm 3's step, short- and long-term horizons and eq. 5.5's weight.
+         */
+        DisambiguationSpec: {
+            /**
+             * Dt
+             * @default 0.05
+             */
+            dt: number;
+            /**
+             * Requestkey
+             * @default Enter
+             */
+            requestKey: string;
+            /**
+             * Tb
+             * @default 0.5
+             */
+            tB: number;
+            /**
+             * Tc
+             * @default 1.5
+             */
+            tC: number;
+            /**
+             * Type
+             * @default heuristic
+             * @constant
+             */
+            type: "heuristic";
+            /**
+             * W
+             * @default 0.5
+             */
+            w: number;
+        };
+        /**
          * Discretisation
          * @description Grid sizes of the discretised state space the algorithms reason over.
          *
@@ -1965,6 +2006,7 @@ export interface components {
         SharedControlSpec: {
             arbitration: components["schemas"]["ArbitrationSpec"];
             autonomy: components["schemas"]["AutonomySpec"];
+            disambiguation?: components["schemas"]["DisambiguationSpec"];
             inference: components["schemas"]["InferenceSpec"];
             interface?: components["schemas"]["InterfaceSpec"];
         };

@@ -357,9 +357,9 @@ class LiveConnection:
                 control=Control(
                     axes=list(trial.world.control_axes),
                     actions=list(offered_actions(trial.world)),
-                    keys=trial.assist.interface.keys()
-                    if trial.assist is not None and trial.assist.interface is not None
-                    else trial.keymap.describe(),
+                    keys=trial.keymap.describe()
+                    if trial.assist is None
+                    else trial.assist.keys(trial.keymap.describe()),
                 ),
                 assistance=None if trial.assist is None else trial.assist.describe(),
             )

@@ -227,3 +227,46 @@ def test_a_resumed_trial_continues_from_the_last_logged_belief(
         logged = {int(s["tick"]): json.loads(s["assistance"])["belief"] for s in steps}
         assert resumed == pytest.approx(logged[welcome["tick"]], abs=0.01)
         assert logged[welcome["tick"]][0] == pytest.approx(before[0], abs=0.02)
+
+
+def test_a_disambiguation_request_switches_to_the_mode_that_tells_the_goals_apart(
+    tmp_path: Path, database_url: str
+) -> None:
+    # Two goals left and right of the hand (they differ in y only): Algorithm 3 ranks the
+    # v_y mode (head array mode 2, index 1) first; the trial starts in the v_z mode.
+    arm = {
+        "stimulusType": "robot-arm-6dof",
+        "interface": "head-array",
+        "initialMode": 2,
+        "goals": [{"position": [0.4, 0.25, 0.2]}, {"position": [0.4, -0.25, 0.2]}],
+        "sharedControl": {"disambiguation": {"requestKey": "Enter"}},
+    }
+    path = _experiment(tmp_path, [arm])
+    with running_server([path], database_url) as server:
+        p = Participant(server.url, "assisted", {"PROLIFIC_PID": "sc-ch5"})
+        p.start()
+        client = LiveClient(server.url, p, 0)
+        welcome = client.hello()
+        assert welcome["control"]["keys"]["Enter"] == "disambiguate"
+        assert welcome["snapshot"]["mode"] == 2
+        client.hold([], pressed=["Enter"])
+        switched = None
+        for _ in range(60):
+            frame = client.until("snapshot")
+            if frame["snapshot"]["mode"] == 1:
+                switched = frame
+                break
+        assert switched is not None, "the request switched the mode"
+        client.drive([], 0.7)  # the server flushes logged steps every half second
+        client.close()
+        steps = _rows(_export(server.url, "assisted")["steps.csv"])
+        requests = [
+            json.loads(s["assistance"])["disambiguation"]
+            for s in steps
+            if "disambiguation" in json.loads(s["assistance"])
+        ]
+        assert len(requests) == 1
+        (request,) = requests
+        assert request["mode"] == 1 and request["dimension"] == 1
+        assert request["d_m"][1] == max(request["d_m"]) > 0.0
+        assert any("mode:1" in json.loads(s["command"])["actions"] for s in steps)
