@@ -22,6 +22,7 @@ from stimuli.shared_control.inference.confidence import ConfidenceBelief, Smooth
 from stimuli.shared_control.inference.dynamic_field import DynamicField
 from stimuli.shared_control.inference.memory_based import MemoryBased
 from stimuli.shared_control.inference.recursive_bayes import RecursiveBayes
+from stimuli.shared_control.protocols.turn_taking import TurnTakingParameters
 
 
 def _confidence(**kwargs: Any) -> ConfidenceBelief:
@@ -116,3 +117,17 @@ def make_potential_field(params: Mapping[str, Any], defaults: Mapping[str, Any])
         return PotentialField(**kwargs)
     except (TypeError, ValueError) as error:
         raise ValueError(f"autonomy 'potential-field': {error}") from None
+
+
+def make_turn_parameters(params: Mapping[str, Any]) -> TurnTakingParameters:
+    """``TurnTakingParameters`` from snake_case keywords, ``ValueError`` naming a bad one."""
+    accepted = set(inspect.signature(TurnTakingParameters).parameters)
+    unknown = sorted(set(params) - accepted)
+    if unknown:
+        raise ValueError(
+            f"turn taking has no parameter {unknown[0]!r}; it takes {', '.join(sorted(accepted))}"
+        )
+    try:
+        return TurnTakingParameters(**params)
+    except (TypeError, ValueError) as error:
+        raise ValueError(f"turn taking: {error}") from None

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -56,6 +56,36 @@ def _compact(record: JSON) -> JSON:
 def _rounded(values: FloatArray) -> list[float]:
     rounded: list[float] = np.round(values, DIGITS).tolist()
     return rounded
+
+
+class Step(Protocol):
+    """One assisted tick: the world's command and what the assistance logged."""
+
+    @property
+    def command(self) -> Command: ...
+
+    @property
+    def internals(self) -> JSON: ...
+
+
+class Assistant(Protocol):
+    """What the live loop drives: blending shared control (``SharedControl``) or chapter 6's
+    turn taking (``protocols.turn_taking.TurnTaking``)."""
+
+    def step(
+        self,
+        command: Command,
+        dt: float,
+        held: Sequence[str] = (),
+        pressed: Sequence[str] = (),
+        pressure: float | None = None,
+    ) -> Step: ...
+
+    def keys(self, world_keys: dict[str, str]) -> dict[str, str]: ...
+
+    def describe(self) -> JSON: ...
+
+    def restore(self, internals: JSON) -> None: ...
 
 
 @dataclass(frozen=True)

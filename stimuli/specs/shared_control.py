@@ -30,6 +30,8 @@ from stimuli.shared_control.factory import (
     make_dynamical_system,
     make_inference,
     make_potential_field,
+    make_turn_parameters,
+    snake_case,
 )
 from stimuli.specs.base import SpecModel
 
@@ -175,6 +177,44 @@ class DisambiguationSpec(StrictPart):
         return self
 
 
+class TurnTakingSpec(StrictPart):
+    """Chapter 6's turn taking (Algorithm 4, Sec. 6.5-6.7) for a point robot with 1-D modes:
+    the participant steers (blended, rho of chapter 6); after ``idleS`` without input and a
+    ``countdownS`` countdown the autonomy takes a turn and nudges the robot to the state s* that
+    best disambiguates the goals (``condition`` "disambiguation") or a random short distance
+    toward the inferred goal (``"control"``, Sec. 6.7.3), then hands back. ``kappa``: the entropy
+    threshold in bits (null: half the maximum, 0.5 log2 n_g); ``beta``: the fraction of the way
+    toward g* when the belief is already confident; ``domain``: s* over the 3 x 3 neighbourhood
+    (``local``) or the whole state space. Other parameters of
+    ``stimuli.shared_control.protocols.turn_taking.TurnTakingParameters`` by their snake_case
+    names under ``options``."""
+
+    condition: Literal["disambiguation", "control"] = "disambiguation"
+    idleS: float = Field(default=1.5, gt=0.0, le=30.0)
+    countdownS: float = Field(default=3.5, ge=0.0, le=30.0)
+    kappa: float | None = Field(default=None, ge=0.0)
+    beta: float = Field(default=0.25, gt=0.0, le=1.0)
+    domain: Literal["local", "global"] = "local"
+    options: dict[str, Any] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _buildable(self) -> TurnTakingSpec:
+        make_turn_parameters(self.parameters())
+        return self
+
+    def parameters(self) -> dict[str, Any]:
+        """The keywords of ``TurnTakingParameters``."""
+        return {
+            "condition": self.condition,
+            "idle_s": self.idleS,
+            "countdown_s": self.countdownS,
+            "kappa": self.kappa,
+            "beta": self.beta,
+            "domain": self.domain,
+            **{snake_case(k): v for k, v in self.options.items()},
+        }
+
+
 class SharedControlSpec(StrictPart):
     """The ``sharedControl`` object of a trial (see the module docstring)."""
 
@@ -183,6 +223,7 @@ class SharedControlSpec(StrictPart):
     autonomy: AutonomySpec = Field(default_factory=AutonomySpec)
     arbitration: ArbitrationSpec = Field(default_factory=ArbitrationSpec)
     disambiguation: DisambiguationSpec | None = None
+    turnTaking: TurnTakingSpec | None = None
 
 
 def extra_parameters(part: SpecModel) -> dict[str, Any]:
@@ -223,6 +264,17 @@ def check_fit(
             "sharedControl.disambiguation: the heuristic of chapter 5 needs a 3-D hand "
             "(robot-arm-6dof); a point robot disambiguates by turn taking (chapter 6)"
         )
+    if shared.turnTaking is not None:
+        if dims != 2:
+            raise ValueError(
+                "sharedControl.turnTaking: turn taking (chapter 6) runs on point-robot-modes"
+            )
+        wide = [axes for axes in modes if len(axes) != 1]
+        if wide:
+            raise ValueError(
+                f"sharedControl.turnTaking: the MDP of Sec. 6.4.1 needs one-dimensional "
+                f"control modes, not {wide}"
+            )
     if shared.interface is None:
         return
     device = shared.interface.device

@@ -2009,6 +2009,7 @@ export interface components {
             disambiguation?: components["schemas"]["DisambiguationSpec"];
             inference: components["schemas"]["InferenceSpec"];
             interface?: components["schemas"]["InterfaceSpec"];
+            turnTaking?: components["schemas"]["TurnTakingSpec"];
         };
         /** Snapshot */
         Snapshot: {
@@ -2206,6 +2207,54 @@ export interface components {
             y: number;
         } & {
             [key: string]: unknown;
+        };
+        /**
+         * TurnTakingSpec
+         * @description Chapter 6's turn taking (Algorithm 4, Sec. 6.5-6.7) for a point robot with 1-D modes:
+         *     the participant steers (blended, rho of chapter 6); after ``idleS`` without input and a
+         *     ``countdownS`` countdown the autonomy takes a turn and nudges the robot to the state s* that
+         *     best disambiguates the goals (``condition`` "disambiguation") or a random short distance
+         *     toward the inferred goal (``"control"``, Sec. 6.7.3), then hands back. ``kappa``: the entropy
+         *     threshold in bits (null: half the maximum, 0.5 log2 n_g); ``beta``: the fraction of the way
+         *     toward g* when the belief is already confident; ``domain``: s* over the 3 x 3 neighbourhood
+         *     (``local``) or the whole state space. Other parameters of
+         *     ``stimuli.shared_control.protocols.turn_taking.TurnTakingParameters`` by their snake_case
+         *     names under ``options``.
+         */
+        TurnTakingSpec: {
+            /**
+             * Beta
+             * @default 0.25
+             */
+            beta: number;
+            /**
+             * Condition
+             * @default disambiguation
+             * @enum {string}
+             */
+            condition: "disambiguation" | "control";
+            /**
+             * Countdowns
+             * @default 3.5
+             */
+            countdownS: number;
+            /**
+             * Domain
+             * @default local
+             * @enum {string}
+             */
+            domain: "local" | "global";
+            /**
+             * Idles
+             * @default 1.5
+             */
+            idleS: number;
+            /** Kappa */
+            kappa?: number;
+            /** Options */
+            options: {
+                [key: string]: unknown;
+            };
         };
         /**
          * UserModelSpec

@@ -17,13 +17,17 @@ from sqlalchemy.orm import Session
 from server.core.experiment_file import Experiment
 from server.persistence.models import ParticipantSession, TrialResult
 from stimuli.interfaces.calibration import PromptedTrial
+from stimuli.shared_control.arbitration.blending import Rho
 from stimuli.shared_control.arbitration.tuning import Theta, Tuner, preset
+from stimuli.shared_control.factory import make_turn_parameters
 from stimuli.shared_control.interface_layer import InterfaceAssist
-from stimuli.shared_control.pipeline import SharedControl
+from stimuli.shared_control.pipeline import Assistant, SharedControl
+from stimuli.shared_control.protocols.turn_taking import TurnTaking
 from stimuli.specs.base import TrialSpec
 from stimuli.specs.calibration import InterfaceCalibrationSpec
 from stimuli.specs.shared_control import SharedControlSpec
 from stimuli.worlds.base import World
+from stimuli.worlds.point_robot import PointRobotModes
 
 TUNING_TYPE = "assistance-tuning"
 CALIBRATION_TYPE = "interface-calibration"
@@ -85,7 +89,7 @@ def build(
     spec: TrialSpec,
     world: World,
     last_assistance: dict[str, Any] | None,
-) -> SharedControl | None:
+) -> Assistant | None:
     """The trial's shared control, or ``None`` for a trial without ``sharedControl``."""
     config = getattr(spec, "sharedControl", None)
     task_view = getattr(world, "task_view", None)
@@ -115,7 +119,17 @@ def build(
             calibration["internal-model"],
             calibration["input-distortion"],
         )
-    assist = SharedControl(config, task_view, theta, interface)
+    assist: Assistant
+    if config.turnTaking is not None:
+        assert isinstance(world, PointRobotModes)  # the spec allows turn taking nowhere else
+        assist = TurnTaking.from_world(
+            world,
+            make_turn_parameters(config.turnTaking.parameters()),
+            interface=interface,
+            rho=Rho(*config.arbitration.rho) if config.arbitration.rho is not None else None,
+        )
+    else:
+        assist = SharedControl(config, task_view, theta, interface)
     if last_assistance is not None:
         assist.restore(last_assistance)
     return assist

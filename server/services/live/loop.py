@@ -102,6 +102,14 @@ def _shown(internals: dict[str, Any]) -> dict[str, Any]:
     layer = internals.get("interface")
     if layer is not None:
         shown["interface"] = {k: layer[k] for k in ("phi_m", "phi_out", "reason")}
+    if "turn" in internals:  # chapter 6: whose turn, and the hand-over countdown
+        shown.update(
+            {
+                k: internals[k]
+                for k in ("turn", "countdown_left", "countdown_progress")
+                if k in internals
+            }
+        )
     return shown
 
 

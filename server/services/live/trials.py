@@ -16,7 +16,7 @@ from server.services.participants import ParticipantFlow
 from server.services.views import ResultSubmission, SessionState
 from stimuli.interfaces.keyboard import KeyMap
 from stimuli.registry import REGISTRY
-from stimuli.shared_control.pipeline import SharedControl
+from stimuli.shared_control.pipeline import Assistant
 from stimuli.specs.base import TrialSpec
 from stimuli.worlds.base import World
 
@@ -61,7 +61,7 @@ class OpenedTrial:
     resumed: bool
     tick_hz: float
     time_limit_s: float
-    assist: SharedControl | None = None
+    assist: Assistant | None = None
     timed_out: bool = False
 
 

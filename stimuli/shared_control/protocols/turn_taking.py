@@ -927,6 +927,24 @@ class TurnTaking:
             "nudge": None,
         }
 
+    def describe(self) -> JSON:
+        """The configuration, as sent to the client and stored with the trial (as
+        ``SharedControl.describe``)."""
+        return self.to_json()
+
+    def keys(self, world_keys: dict[str, str]) -> dict[str, str]:
+        """The keys of the trial's help: the world's, or the emulated device's."""
+        return world_keys if self.interface is None else self.interface.keys()
+
+    def restore(self, internals: JSON) -> None:
+        """A reconnect continues with the human's turn from the last logged belief (the turn's
+        clocks start afresh: the participant was away)."""
+        belief = internals.get("belief")
+        if isinstance(belief, list) and len(belief) == len(self.belief):
+            p = np.clip(np.asarray(belief, dtype=float), 0.0, None)
+            if p.sum() > 0:
+                self.inference.reset(prior=p / p.sum())
+
     def to_json(self) -> JSON:
         """The configuration, as stored with the trial."""
         return {

@@ -270,3 +270,48 @@ def test_a_disambiguation_request_switches_to_the_mode_that_tells_the_goals_apar
         assert request["mode"] == 1 and request["dimension"] == 1
         assert request["d_m"][1] == max(request["d_m"]) > 0.0
         assert any("mode:1" in json.loads(s["command"])["actions"] for s in steps)
+
+
+def test_turn_taking_hands_over_after_the_participant_idles_and_back_after_the_nudge(
+    tmp_path: Path, database_url: str
+) -> None:
+    robot = {
+        "stimulusType": "point-robot-modes",
+        "start": {"x": 0.15, "y": 0.5, "theta": 0.0},
+        "goals": [
+            {"x": 0.85, "y": 0.85, "theta": 0.0, "name": "A"},
+            {"x": 0.85, "y": 0.5, "theta": 0.0, "name": "B"},
+            {"x": 0.85, "y": 0.15, "theta": 0.0, "name": "C"},
+        ],
+        "targetGoal": 1,
+        "timeLimit": 60,
+        "sharedControl": {"turnTaking": {"idleS": 0.5, "countdownS": 0.5}},
+    }
+    path = _experiment(tmp_path, [robot])
+    with running_server([path], database_url) as server:
+        p = Participant(server.url, "assisted", {"PROLIFIC_PID": "sc-ch6"})
+        p.start()
+        client = LiveClient(server.url, p, 0)
+        welcome = client.hello()
+        assert welcome["assistance"]["kind"] == "turn-taking"
+        client.drive(["d"], 0.6)  # the human's turn: +x for a moment
+        turns: list[str] = []
+        end = time.monotonic() + 8.0
+        while time.monotonic() < end:
+            client.hold([])  # present but idle
+            frame = client.until("snapshot")
+            turn = frame["assistance"]["turn"]
+            if not turns or turns[-1] != turn:
+                turns.append(turn)
+            if turns[-2:] == ["autonomy", "human"]:
+                break
+        assert turns[:1] == ["human"] and "countdown" in turns and "autonomy" in turns, turns
+        client.drive([], 0.7)
+        client.close()
+        steps = _rows(_export(server.url, "assisted")["steps.csv"])
+        logged = [json.loads(s["assistance"]) for s in steps]
+        assert {t["turn"] for t in logged} >= {"human", "countdown", "autonomy"}
+        nudges = [t["nudge"] for t in logged if t.get("nudge")]
+        assert nudges and nudges[0]["strategy"] in ("disambiguate", "goal")
+        frozen = [t["belief"] for t in logged if t["turn"] == "autonomy"]
+        assert all(b == frozen[0] for b in frozen), "the belief is frozen in the autonomy's turn"
