@@ -220,3 +220,41 @@ def test_the_chapter_7_replica_tunes_after_the_presets() -> None:
         for t in customisation["trials"]
         if t["stimulusType"] == "robot-arm-6dof"
     )
+
+
+def test_the_chapter_5_replica_pairs_each_interface_with_both_paradigms() -> None:
+    # Sec. 5.5: a 2-axis joystick and a head array, each under the Manual paradigm (three
+    # trials) and the Disambiguation paradigm (five trials, with the request).
+    path = REPO / "experiments" / "ch5-disambiguation" / "Experiment.json"
+    blocks = json.loads(path.read_text())["blocks"]
+    seen = set()
+    for block in blocks:
+        trials = block["trials"]
+        interfaces = {t["interface"] for t in trials}
+        requests = {"disambiguation" in t["sharedControl"] for t in trials}
+        assert len(interfaces) == 1 and len(requests) == 1
+        (interface,), (request,) = interfaces, requests
+        assert len(trials) == (5 if request else 3)
+        assert all(len(t["goals"]) == 5 and t["initialMode"] is None for t in trials)
+        seen.add((interface, request))
+    assert seen == {(i, r) for i in ("joystick-2axis", "head-array") for r in (False, True)}
+
+
+def test_the_chapter_6_replica_takes_turns_in_both_conditions() -> None:
+    # Sec. 6.7: calibration first, six blocks of eight trials, three or four goals, turn taking
+    # in the Disambiguation and Control conditions, NASA-TLX after each block.
+    path = REPO / "experiments" / "ch6-turn-taking" / "Experiment.json"
+    document = json.loads(path.read_text())
+    assert [t.get("protocol") for t in document["preExperiment"][-2:]] == [
+        "internal-model",
+        "input-distortion",
+    ]
+    conditions: dict[str, int] = {}
+    for block in document["blocks"]:
+        assert len(block["trials"]) == 8
+        kinds = {t["sharedControl"]["turnTaking"]["condition"] for t in block["trials"]}
+        assert len(kinds) == 1
+        assert all(3 <= len(t["goals"]) <= 4 for t in block["trials"])
+        (kind,) = kinds
+        conditions[kind] = conditions.get(kind, 0) + 1
+    assert conditions == {"disambiguation": 3, "control": 3}
