@@ -2,23 +2,25 @@ import { useSyncExternalStore } from "react";
 import type { AssistanceDisplay, AssistanceFeed } from "./assistanceFeed";
 import { percentLabel } from "./assistanceText";
 import { ASSISTANCE_COLOUR } from "./assistanceLook";
+import { TurnLine } from "./TurnLine";
 
 type Source = Pick<AssistanceFeed, "subscribe" | "current">;
 
-/** The robot's assistance in a shared-control trial: how much it helps (alpha) and the goal it infers. */
+/** The robot's assistance in a shared-control trial: whose turn it is (chapter 6), how much it helps (alpha) and the goal it infers. */
 export function AssistancePanel({ feed }: { feed: Source }) {
   const display = useSyncExternalStore(feed.subscribe, feed.current);
   return <AssistanceView display={display} />;
 }
 
 export function AssistanceView({ display }: { display: AssistanceDisplay }) {
-  const { alphaPercent, goal, note, hasInterface, blends } = display;
+  const { alphaPercent, goal, note, hasInterface, blends, turn } = display;
   const alphaText = percentLabel(alphaPercent);
   return (
     <section className="live-assistance" aria-labelledby="live-assistance-title" data-testid="live-assistance">
       <h2 className="live-assistance-title" id="live-assistance-title">
         Robot assistance
       </h2>
+      {turn ? <TurnLine turn={turn} /> : null}
       {blends ? (
       <div className="live-assistance-alpha">
         <div

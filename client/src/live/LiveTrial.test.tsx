@@ -7,6 +7,7 @@ import { FakeWebSocket } from "../test/fakeWebSocket";
 import { makeSpec } from "../test/specs";
 import worlds from "../test/worlds.json";
 import type { JsonObject } from "./protocol";
+import { AUTONOMY_TURN_COLOUR, HUMAN_TURN_COLOUR, mixColour } from "./turnLook";
 
 const spec = makeSpec("grid-world-modes", {
   title: "Modes",
@@ -57,6 +58,49 @@ afterEach(() => {
   cleanup();
   restore();
 });
+
+/** A 2-D context that draws nothing and records every rectangle filled, with its fill colour. */
+function recordingContext(canvas: HTMLCanvasElement) {
+  const fills: { x: number; y: number; w: number; h: number; colour: string }[] = [];
+  const fields: Record<string | symbol, unknown> = { canvas };
+  const ctx = new Proxy(fields, {
+    get(target, prop) {
+      if (prop in target) return target[prop];
+      if (prop === "fillRect") return (x: number, y: number, w: number, h: number) => fills.push({ x, y, w, h, colour: String(target.fillStyle) });
+      if (prop === "measureText") return () => ({ width: 0 });
+      return () => undefined;
+    },
+    set(target, prop, value) {
+      target[prop] = value;
+      return true;
+    },
+  });
+  return { ctx, fills };
+}
+
+/** Canvases draw on recording contexts; `framed(colour)` tells whether the top edge of the turn's boundary was filled in it. */
+function recordCanvases() {
+  const contexts = new Map<HTMLCanvasElement, ReturnType<typeof recordingContext>>();
+  HTMLCanvasElement.prototype.getContext = function (this: HTMLCanvasElement) {
+    const made = contexts.get(this) ?? recordingContext(this);
+    contexts.set(this, made);
+    return made.ctx;
+  } as never;
+  const fills = () => [...contexts.values()].flatMap((c) => c.fills);
+  return {
+    fills,
+    framed: (colour: string) => fills().some((f) => f.x === 0 && f.y === 0 && f.h > 0 && f.h < 30 && f.colour === colour),
+  };
+}
+
+const pointWorld = () => (worlds as unknown as Record<string, { scene: JsonObject; snapshots: JsonObject[] }>)["point-robot-modes"]!;
+const pointTrial = () =>
+  trial(0, makeSpec("point-robot-modes", {
+      title: "Assisted",
+      goals: [{ x: 0.5, y: 0.7, theta: 0, name: "mug" }, { x: 0.8, y: 0.2, theta: 0 }],
+      modes: [{ name: "Horizontal", axes: ["x"] }, { name: "Vertical", axes: ["y"] }, { name: "Rotational", axes: ["theta"] }],
+      discretisation: { nx: 10, ny: 10, ntheta: 8 },
+    }), { active: true });
 
 async function connected() {
   await waitFor(() => expect(FakeWebSocket.instances).toHaveLength(1));
@@ -133,6 +177,87 @@ describe("LiveTrial", () => {
     expect(window.__remotehriLive?.assistance).toEqual(shown);
     await waitFor(() => expect(screen.getByRole("meter").getAttribute("aria-valuenow")).toBe("35")); // on the next animation frame
     expect(screen.getByTestId("live-assistance-goal").textContent).toBe("Inferred goal: mug (p = 75\u00a0%)");
+  });
+
+  it("draws no turn boundary and shows no turn or request button without them", async () => {
+    const canvases = recordCanvases();
+    const { api } = fakeApi({ get: async () => state(pointTrial()) });
+    render(<SessionRunner slug="demo" search="" api={api} />);
+    const ws = await connected();
+    const world = pointWorld();
+    const control = { axes: ["x", "y", "theta"], actions: ["mode_next"], keys: { ArrowRight: "+x", " ": "mode_next" } };
+    act(() => ws.receive({ type: "welcome", trial_index: 0, tick_hz: 60, tick: 0, resumed: false, scene: world.scene, snapshot: world.snapshots[0], control, assistance: { inference: { type: "dynamic-field" } } }));
+    act(() => ws.receive({ type: "snapshot", tick: 1, t: 1 / 60, ack: 1, snapshot: world.snapshots[1], events: [], assistance: { belief: [0.5, 0.5], inferred_goal: 0, alpha: 0 } }));
+    await waitFor(() => expect(canvases.fills().length).toBeGreaterThan(0)); // the world is drawn
+    expect(canvases.framed(HUMAN_TURN_COLOUR)).toBe(false);
+    expect(screen.getByTestId("live-canvas").parentElement?.hasAttribute("data-turn")).toBe(false);
+    expect(screen.queryByTestId("live-turn")).toBeNull();
+    expect(screen.queryByTestId("live-mode-request")).toBeNull();
+    expect(window.__remotehriLive?.turn).toBeNull();
+  });
+
+  it("shows chapter 6's turn: the boundary's colour, the countdown and the panel's line, and exposes it", async () => {
+    const canvases = recordCanvases();
+    const { api } = fakeApi({ get: async () => state(pointTrial()) });
+    render(<SessionRunner slug="demo" search="" api={api} />);
+    const ws = await connected();
+    const world = pointWorld();
+    const control = { axes: ["x", "y", "theta"], actions: ["mode_next"], keys: { ArrowRight: "+x", " ": "mode_next" } };
+    act(() => ws.receive({ type: "welcome", trial_index: 0, tick_hz: 60, tick: 0, resumed: false, scene: world.scene, snapshot: world.snapshots[0], control, assistance: { kind: "turn-taking", parameters: {} } }));
+    const host = screen.getByTestId("live-canvas").parentElement as HTMLElement;
+    const text = await screen.findByTestId("live-turn-text"); // on the next animation frame
+    expect(text.textContent).toBe("Your turn");
+    expect(window.__remotehriLive?.turn).toBe("human");
+    await waitFor(() => expect(canvases.framed(HUMAN_TURN_COLOUR)).toBe(true));
+    expect(host.getAttribute("data-turn")).toBe("human");
+
+    const frame = (tick: number, turn: string, left: number | null, progress: number | null) =>
+      act(() => ws.receive({ type: "snapshot", tick, t: tick / 60, ack: 1, snapshot: world.snapshots[1], events: [], assistance: { belief: [0.5, 0.5], inferred_goal: 0, alpha: 0, turn, countdown_left: left, countdown_progress: progress } }));
+    frame(1, "countdown", 2.5, 0.25);
+    expect(window.__remotehriLive?.turn).toBe("countdown");
+    await waitFor(() => expect(text.textContent).toBe("Robot's turn in 3\u00a0s"));
+    await waitFor(() => expect(canvases.framed(mixColour(HUMAN_TURN_COLOUR, AUTONOMY_TURN_COLOUR, 0.25))).toBe(true));
+    expect(host.getAttribute("data-turn")).toBe("countdown");
+
+    frame(2, "autonomy", null, null);
+    await waitFor(() => expect(text.textContent).toBe("Robot's turn"));
+    await waitFor(() => expect(canvases.framed(AUTONOMY_TURN_COLOUR)).toBe(true));
+    expect(host.getAttribute("data-turn")).toBe("autonomy");
+    expect(window.__remotehriLive?.turn).toBe("autonomy");
+  });
+
+  it("has a button for chapter 5's mode request that presses the request key as the keyboard does", async () => {
+    const { api } = fakeApi({ get: async () => state(pointTrial()) });
+    render(<SessionRunner slug="demo" search="" api={api} />);
+    const ws = await connected();
+    const world = pointWorld();
+    const control = { axes: ["x", "y", "theta"], actions: ["mode_next"], keys: { ArrowRight: "+x", " ": "mode_next", Enter: "disambiguate" } };
+    act(() => ws.receive({ type: "welcome", trial_index: 0, tick_hz: 60, tick: 0, resumed: false, scene: world.scene, snapshot: world.snapshots[0], control, assistance: { inference: { type: "dynamic-field" } } }));
+    const button = screen.getByRole("button", { name: /Help me choose a mode/ });
+    expect(button.getAttribute("aria-keyshortcuts")).toBe("Enter");
+    const help = document.querySelector('[data-meaning="disambiguate"]') as HTMLElement;
+    expect(help.textContent).toMatch(/Enter.*ask the robot for the mode that helps it most/);
+    expect(help.className).not.toMatch(/inactive/); // it works in every mode
+    expect(document.querySelector('[data-meaning="+x"]')?.className).not.toMatch(/inactive/); // the Horizontal mode's key
+    expect(document.querySelector('[data-meaning="mode_next"]')).not.toBeNull();
+    await waitFor(() => expect(ws.inputs()).toHaveLength(1));
+
+    const shape = (m: { keys: string[]; events: { key: string; down: boolean }[] }) => ({ keys: m.keys, events: m.events.map((e) => ({ key: e.key, down: e.down })) });
+    fireEvent.click(button);
+    const clicked = ws.inputs().slice(1).map(shape);
+    expect(clicked).toEqual([
+      { keys: ["Enter"], events: [{ key: "Enter", down: true }] },
+      { keys: [], events: [{ key: "Enter", down: false }] },
+    ]);
+    fireEvent.keyDown(window, { key: "Enter" });
+    fireEvent.keyUp(window, { key: "Enter" });
+    expect(ws.inputs().slice(3).map(shape)).toEqual(clicked);
+
+    // Enter on the focused button: the keyboard's press goes, the button's click adds none.
+    fireEvent.keyDown(button, { key: "Enter" });
+    fireEvent.click(button);
+    fireEvent.keyUp(button, { key: "Enter" });
+    expect(ws.inputs().slice(5).map(shape)).toEqual(clicked);
   });
 
   it("shows a reconnecting banner after an unexpected close and resumes on the new connection", async () => {

@@ -13,12 +13,17 @@ import { goalNames } from "./assistanceText";
 import { computeHud, EMPTY_HUD, sameHud, type Hud } from "./hud";
 import { SnapshotBuffer } from "./interpolate";
 import { keyHelpRows } from "./keyHelp";
-import { HEARTBEAT_MS, heartbeatDue, KeyState, shouldPreventDefault, startsHold } from "./keys";
+import { HEARTBEAT_MS, heartbeatDue, KeyState, shouldPreventDefault, startsHold, tapKey } from "./keys";
 import { windowLatencyTracker } from "./latency";
 import { useLiveSession, type LiveSession } from "./LiveSessionContext";
+import { DISAMBIGUATE, requestKeyOf } from "./modeRequest";
+import { ModeRequestButton } from "./ModeRequestButton";
 import { liveTrialUrl, type Control, type DoneMessage, type JsonObject, type WorldEvent } from "./protocol";
 import { isRecord, modeColour, textOn, type ModeInfo, type Painter, type PainterKind, type WorldRenderer } from "./renderer";
 import { LiveSocket, type LiveStatus } from "./socket";
+import { takesTurns, type Turn } from "./turn";
+import { drawTurnFrame } from "./turnFrame";
+import { turnColour } from "./turnLook";
 import { canvasSize, WorldView } from "./view";
 
 declare global {
@@ -40,6 +45,8 @@ declare global {
       assistance: JsonObject | null;
       /** The welcome's `assistance`: the shared-control back end's configuration. */
       assistanceConfig: JsonObject | null;
+      /** Whose turn it is (chapter 6's turn taking); null without it. */
+      turn: Turn | null;
     };
   }
 }
@@ -127,6 +134,7 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
         success: null,
         assistance: null,
         assistanceConfig: null,
+        turn: null,
         ...base,
         ...patch,
       };
@@ -148,6 +156,14 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
       lastSentAt.current = now;
     }
   }, [keys, latency]);
+
+  /** An on-screen button's key: pressed and released through the keyboard's path. */
+  const pressOnScreen = useCallback(
+    (key: string) => {
+      tapKey(keys, key, performance.now(), sendInput);
+    },
+    [keys, sendInput],
+  );
 
   const showEvents = useCallback(
     (events: WorldEvent[], scene: Scene) => {
@@ -188,6 +204,7 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
             keys: message.control.keys,
             hasInterface: isRecord(assistanceConfig?.interface),
             blends: arbitration?.type !== "none",
+            takesTurns: takesTurns(assistanceConfig),
           });
           setAssisted(assistanceConfig !== null);
           const tickHz = message.tick_hz > 0 ? message.tick_hz : 60;
@@ -204,7 +221,7 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
           const next = computeHud(renderer, scene, snap);
           hudRef.current = next;
           setHud(next);
-          debug({ status: "running", resumed: message.resumed, tick: message.tick, t, ack: -1, scene: message.scene, snapshot: message.snapshot, events: [], assistance: null, assistanceConfig });
+          debug({ status: "running", resumed: message.resumed, tick: message.tick, t, ack: -1, scene: message.scene, snapshot: message.snapshot, events: [], assistance: null, assistanceConfig, turn: assistance.turn()?.turn ?? null });
           // The server starts from "nothing held": tell it what is held now.
           lastSentAt.current = null;
           queueMicrotask(() => {
@@ -231,7 +248,7 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
           if (message.events.length) showEvents(message.events, state.scene);
           const shown = parseShownAssistance(message.assistance);
           if (shown) assistance.push(shown);
-          debug({ tick: message.tick, t: message.t, ack: message.ack, snapshot: message.snapshot, events: message.events, assistance: message.assistance ?? null });
+          debug({ tick: message.tick, t: message.t, ack: message.ack, snapshot: message.snapshot, events: message.events, assistance: message.assistance ?? null, turn: assistance.turn()?.turn ?? null });
         },
         onDone(message) {
           keys.releaseAll(performance.now());
@@ -378,6 +395,12 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
           setPaintedWith("canvas2d");
         }
         if (!painter) renderer.draw(ctx, picture);
+        const turn = assistance.turn();
+        if (turn) {
+          drawTurnFrame(ctx, turnColour(turn), view.dpr);
+          const wrap = wrapRef.current;
+          if (wrap && wrap.dataset.turn !== turn.turn) wrap.dataset.turn = turn.turn;
+        }
       } catch (error) {
         console.error("live trial: drawing failed", error);
       }
@@ -423,9 +446,11 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
   }, [world, renderer]);
   const legend = useMemo(() => (world && renderer.legend ? renderer.legend(world.scene) : []), [world, renderer]);
   // Keys that emulate a device (chapter 4: "soft puff") mean nothing to the world's renderer,
-  // which therefore cannot say when they work: show them all as available.
-  const emulated = world !== null && Object.values(world.control.keys).some((m) => !isWorldMeaning(m, world.control));
+  // which therefore cannot say when they work: show them all as available. The request key
+  // is the server's, not a device's, and works in every mode.
+  const emulated = world !== null && Object.values(world.control.keys).some((m) => !isWorldMeaning(m, world.control) && m !== DISAMBIGUATE);
   const active = hud.active === null || emulated ? null : new Set(hud.active);
+  const requestKey = world ? requestKeyOf(world.control.keys) : null;
 
   const sidebar = done ? (
     <div className="live-done" data-testid="live-done" data-success={done.success ? "true" : "false"} ref={doneRef} tabIndex={-1}>
@@ -440,6 +465,7 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
   ) : (
     <>
       <ModeLabel mode={hud.mode} />
+      {requestKey !== null ? <ModeRequestButton requestKey={requestKey} onPress={pressOnScreen} /> : null}
       {hud.timeLeft !== null ? (
         <p className="live-time" data-testid="live-time">
           Time left: <strong>{hud.timeLeft} s</strong>
@@ -456,7 +482,7 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
           <h2 className="live-keys-title">Keys</h2>
           <ul className="live-keys-list">
             {rows.map((row) => (
-              <li key={row.meaning} className={active && !active.has(row.meaning) && row.meaning !== "mode:*" ? "live-key inactive" : "live-key"} data-meaning={row.meaning}>
+              <li key={row.meaning} className={active && !active.has(row.meaning) && !ALWAYS_AVAILABLE.has(row.meaning) ? "live-key inactive" : "live-key"} data-meaning={row.meaning}>
                 <span className="live-key-caps">
                   {row.keys.map((k) => (
                     <kbd key={k}>{k}</kbd>
@@ -598,6 +624,9 @@ function StatusBanner({ status, serverError, onReconnect }: { status: LiveStatus
   }
   return null;
 }
+
+/** Key help rows that are never greyed: the direct-mode row (some of its keys always work) and the request key. */
+const ALWAYS_AVAILABLE: ReadonlySet<string> = new Set(["mode:*", DISAMBIGUATE]);
 
 /** Whether a key meaning is one of the world's own (an axis direction or an action). */
 function isWorldMeaning(meaning: string, control: { axes: readonly string[]; actions: readonly string[] }): boolean {

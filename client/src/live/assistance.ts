@@ -1,11 +1,13 @@
 /**
  * What a shared-control trial's snapshot tells the participant's screen about the robot's
  * assistance (docs/shared-control.md; server/services/live/loop.py `_shown`): the belief over
- * the goals, the inferred goal g* and the blending weight alpha, and with chapter 4's
- * interface layer what became of the measured interface-level action.
+ * the goals, the inferred goal g* and the blending weight alpha, with chapter 4's interface
+ * layer what became of the measured interface-level action, and with chapter 6's turn taking
+ * whose turn it is.
  */
 import { clamp01 } from "./interpolate";
 import { isRecord } from "./renderer";
+import { parseTurn, type TurnState } from "./turn";
 
 /** What Algorithm 2 made of this tick's measured action phi_m (`reason`: agrees, corrected, filtered, ...). */
 export interface InterfaceOutcome {
@@ -22,6 +24,8 @@ export interface ShownAssistance {
   /** The autonomy's share of the command, in [0, 1]. */
   alpha: number;
   interface: InterfaceOutcome | null;
+  /** Chapter 6: whose turn it is; null without turn taking. */
+  turn: TurnState | null;
 }
 
 function finite(value: unknown): value is number {
@@ -41,7 +45,7 @@ export function parseShownAssistance(json: unknown): ShownAssistance | null {
   const { belief, inferred_goal: inferredGoal, alpha } = json;
   if (!Array.isArray(belief) || !belief.every(finite) || !finite(inferredGoal) || !finite(alpha)) return null;
   if (!Number.isInteger(inferredGoal) || inferredGoal < 0 || inferredGoal >= belief.length) return null;
-  return { belief, inferredGoal, alpha: clamp01(alpha), interface: interfaceOutcome(json.interface) };
+  return { belief, inferredGoal, alpha: clamp01(alpha), interface: interfaceOutcome(json.interface), turn: parseTurn(json) };
 }
 
 /** p(g*). */

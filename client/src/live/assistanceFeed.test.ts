@@ -3,13 +3,16 @@ import { manualFrames } from "../test/manualFrames";
 import type { ShownAssistance } from "./assistance";
 import { AssistanceFeed } from "./assistanceFeed";
 import { FLASH_MS } from "./flash";
+import { HUMAN_TURN } from "./turn";
+import { HUMAN_TURN_COLOUR } from "./turnLook";
 
-const CONTEXT = { goalNames: ["mug", null], keys: { ArrowUp: "soft puff", ArrowDown: "soft sip", n: "hard sip" }, hasInterface: true, blends: true };
+const CONTEXT = { goalNames: ["mug", null], keys: { ArrowUp: "soft puff", ArrowDown: "soft sip", n: "hard sip" }, hasInterface: true, blends: true, takesTurns: false };
 const frame = (alpha: number, belief: number[], reason?: string): ShownAssistance => ({
   belief,
   inferredGoal: belief.indexOf(Math.max(...belief)),
   alpha,
   interface: reason ? { phiM: "hard_sip", phiOut: "none", reason } : null,
+  turn: null,
 });
 
 beforeEach(() => {
@@ -27,13 +30,13 @@ describe("the assistance feed", () => {
     feed.subscribe(listener);
     feed.start(CONTEXT);
     frames.run();
-    expect(feed.current()).toMatchObject({ alphaPercent: 0, goal: null, note: null, hasInterface: true, blends: true });
+    expect(feed.current()).toMatchObject({ alphaPercent: 0, goal: null, note: null, hasInterface: true, blends: true, turn: null });
 
     for (const alpha of [0.1, 0.2, 0.3]) feed.push(frame(alpha, [0.8, 0.2]));
     expect(frames.pending).toBe(1); // three messages, one frame
     expect(feed.latest()?.alpha).toBe(0.3);
     frames.run();
-    expect(feed.current()).toEqual({ alphaPercent: 30, goal: { index: 0, name: "mug", percent: 80 }, note: null, hasInterface: true, blends: true });
+    expect(feed.current()).toEqual({ alphaPercent: 30, goal: { index: 0, name: "mug", percent: 80 }, note: null, hasInterface: true, blends: true, turn: null });
     const calls = listener.mock.calls.length;
 
     const before = feed.current();
@@ -62,6 +65,23 @@ describe("the assistance feed", () => {
     vi.advanceTimersByTime(10);
     frames.run();
     expect(feed.current().note).toBeNull();
+  });
+
+  it("is the participant's turn before the first frame of a turn-taking trial, and no one's without turn taking", () => {
+    const frames = manualFrames();
+    const feed = new AssistanceFeed(frames);
+    feed.start(CONTEXT);
+    frames.run();
+    expect(feed.turn()).toBeNull();
+    expect(feed.current().turn).toBeNull();
+    feed.start({ ...CONTEXT, takesTurns: true });
+    frames.run();
+    expect(feed.turn()).toEqual(HUMAN_TURN);
+    expect(feed.current().turn).toEqual({ turn: "human", text: "Your turn", colour: HUMAN_TURN_COLOUR });
+    feed.push({ ...frame(0, [0.5, 0.5]), turn: { turn: "countdown", countdownLeft: 0.25, countdownProgress: 0.5 } });
+    frames.run();
+    expect(feed.turn()?.turn).toBe("countdown");
+    expect(feed.current().turn?.text).toBe("Robot's turn in 1\u00a0s");
   });
 
   it("starts afresh on a new connection, and stops without a frame pending", () => {

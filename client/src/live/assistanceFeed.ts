@@ -8,6 +8,15 @@ import { inferredProbability, type ShownAssistance } from "./assistance";
 import { goalName, interventionNote, percent } from "./assistanceText";
 import { Flash, FLASH_MS } from "./flash";
 import type { Control } from "./protocol";
+import { HUMAN_TURN, turnText, type Turn, type TurnState } from "./turn";
+import { turnColour } from "./turnLook";
+
+/** The panel's turn line: whose turn, in words, and the boundary's colour. */
+export interface TurnDisplay {
+  turn: Turn;
+  text: string;
+  colour: string;
+}
 
 /** What the assistance panel shows. */
 export interface AssistanceDisplay {
@@ -21,6 +30,8 @@ export interface AssistanceDisplay {
   hasInterface: boolean;
   /** The arbitration blends (alpha can be above 0); false for `"type": "none"`. */
   blends: boolean;
+  /** Chapter 6's turn; null without turn taking. */
+  turn: TurnDisplay | null;
 }
 
 /** What a trial's welcome says that the display needs. */
@@ -29,6 +40,8 @@ export interface AssistanceContext {
   keys: Control["keys"];
   hasInterface: boolean;
   blends: boolean;
+  /** The back end takes turns with the participant (chapter 6). */
+  takesTurns: boolean;
 }
 
 export interface FrameScheduler {
@@ -41,7 +54,20 @@ const animationFrames: FrameScheduler = {
   cancel: (handle) => cancelAnimationFrame(handle),
 };
 
-const NO_CONTEXT: AssistanceContext = { goalNames: [], keys: {}, hasInterface: false, blends: true };
+const NO_CONTEXT: AssistanceContext = { goalNames: [], keys: {}, hasInterface: false, blends: true, takesTurns: false };
+
+/** Whose turn it is: the frame's, and before the first frame of a turn-taking trial the participant's. */
+export function currentTurn(frame: ShownAssistance | null, context: AssistanceContext): TurnState | null {
+  return frame?.turn ?? (context.takesTurns ? HUMAN_TURN : null);
+}
+
+function turnDisplay(state: TurnState | null): TurnDisplay | null {
+  return state ? { turn: state.turn, text: turnText(state), colour: turnColour(state) } : null;
+}
+
+function sameTurn(a: TurnDisplay | null, b: TurnDisplay | null): boolean {
+  return a === b || (a !== null && b !== null && a.turn === b.turn && a.text === b.text && a.colour === b.colour);
+}
 
 export function assistanceDisplay(frame: ShownAssistance | null, context: AssistanceContext, note: string | null): AssistanceDisplay {
   return {
@@ -50,6 +76,7 @@ export function assistanceDisplay(frame: ShownAssistance | null, context: Assist
     note,
     hasInterface: context.hasInterface,
     blends: context.blends,
+    turn: turnDisplay(currentTurn(frame, context)),
   };
 }
 
@@ -59,6 +86,7 @@ export function sameDisplay(a: AssistanceDisplay, b: AssistanceDisplay): boolean
     a.note === b.note &&
     a.hasInterface === b.hasInterface &&
     a.blends === b.blends &&
+    sameTurn(a.turn, b.turn) &&
     (a.goal === b.goal || (a.goal !== null && b.goal !== null && a.goal.index === b.goal.index && a.goal.name === b.goal.name && a.goal.percent === b.goal.percent))
   );
 }
@@ -96,6 +124,11 @@ export class AssistanceFeed {
   /** The newest frame's assistance (what the world is drawn with). */
   latest(): ShownAssistance | null {
     return this.frame;
+  }
+
+  /** Whose turn it is now (what the boundary is drawn with); null without turn taking. */
+  turn(): TurnState | null {
+    return currentTurn(this.frame, this.context);
   }
 
   /** For `useSyncExternalStore`. */

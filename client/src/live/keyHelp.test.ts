@@ -13,6 +13,7 @@ describe("key help", () => {
     expect(describeMeaning("mode:2")).toBe("control mode 2");
     expect(describeMeaning("+wrist")).toBe("wrist +");
     expect(describeMeaning("some_action")).toBe("some action");
+    expect(describeMeaning("disambiguate")).toBe("ask the robot for the mode that helps it most");
   });
 
   it("groups keys per meaning, in the world's axis and action order", () => {

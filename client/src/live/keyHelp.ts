@@ -44,6 +44,7 @@ const ACTION_WORDS: Record<string, string> = {
   pause: "pause or resume the robot",
   joint_next: "next joint",
   gripper: "open or close the gripper",
+  disambiguate: "ask the robot for the mode that helps it most",
 };
 
 /** A key meaning in plain words: `+x` -> "move right", `mode:2` -> "control mode 2". */

@@ -1,5 +1,6 @@
 import { describe, expect, it } from "vitest";
-import { heartbeatDue, KeyState, MAX_EVENTS, normaliseKey, shouldPreventDefault, startsHold } from "./keys";
+import { heartbeatDue, KeyState, MAX_EVENTS, normaliseKey, shouldPreventDefault, startsHold, tapKey } from "./keys";
+import type { InputMessage } from "./protocol";
 
 const ev = (key: string, mods: Partial<{ ctrlKey: boolean; metaKey: boolean; altKey: boolean }> = {}) => ({
   key,
@@ -96,6 +97,41 @@ describe("browser defaults", () => {
     expect(startsHold(ev("s", { metaKey: true }))).toBe(false);
     expect(startsHold(ev("r", { ctrlKey: true }))).toBe(false);
     expect(startsHold(ev("ArrowUp", { altKey: true }))).toBe(true);
+  });
+});
+
+describe("tapKey", () => {
+  /** The input messages a key state sends, as the trial host sends them (`nextInput` per send). */
+  const sender = (state: KeyState) => {
+    const sent: InputMessage[] = [];
+    return { sent, send: () => sent.push(state.nextInput(100)) };
+  };
+
+  it("sends the same messages as the keyboard's keydown and keyup of that key", () => {
+    const keyboard = new KeyState();
+    const typed = sender(keyboard);
+    if (keyboard.down("Enter", 100)) typed.send();
+    if (keyboard.up("Enter", 100)) typed.send();
+
+    const button = new KeyState();
+    const tapped = sender(button);
+    expect(tapKey(button, "Enter", 100, tapped.send)).toBe(true);
+    expect(tapped.sent).toEqual(typed.sent);
+    expect(tapped.sent.map((m) => [m.keys, m.events])).toEqual([
+      [["Enter"], [{ key: "Enter", down: true, t: 100 }]],
+      [[], [{ key: "Enter", down: false, t: 100 }]],
+    ]);
+    expect(button.isHeld("Enter")).toBe(false);
+  });
+
+  it("sends nothing while the key is held on the keyboard (that press went already)", () => {
+    const state = new KeyState();
+    state.down("Enter", 10);
+    state.nextInput(10);
+    const { sent, send } = sender(state);
+    expect(tapKey(state, "Enter", 20, send)).toBe(false);
+    expect(sent).toEqual([]);
+    expect(state.isHeld("Enter")).toBe(true);
   });
 });
 

@@ -140,6 +140,19 @@ export class KeyState {
   }
 }
 
+/**
+ * A press and release of `key` at `t` from an on-screen button: the same transitions, in the
+ * same messages (`send` after each), as the keyboard's keydown and keyup. False, and nothing
+ * sent, while the key is held on the keyboard: that press has gone already.
+ */
+export function tapKey(state: KeyState, key: string, t: number, send: () => void): boolean {
+  if (!state.down(key, t)) return false;
+  send();
+  state.up(key, t);
+  send();
+  return true;
+}
+
 /** The heartbeat period: at least one input message this often (the server stops the robot after 250 ms of silence). */
 export const HEARTBEAT_MS = 100;
 

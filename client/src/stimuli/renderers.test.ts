@@ -144,7 +144,7 @@ describe("the inferred goal's mark (shared control)", () => {
     ["point-robot-modes", pointRobotRenderer as WorldRenderer<unknown, unknown>],
     ["robot-arm-6dof", arm6Renderer as WorldRenderer<unknown, unknown>],
   ];
-  const assistance: ShownAssistance = { belief: [0.2, 0.8], inferredGoal: 1, alpha: 0.5, interface: null };
+  const assistance: ShownAssistance = { belief: [0.2, 0.8], inferredGoal: 1, alpha: 0.5, interface: null, turn: null };
 
   function drawn(kind: string, renderer: WorldRenderer<unknown, unknown>, width: number, extra: { assistance?: ShownAssistance | null }) {
     const sample = samples[kind] as Sample;

@@ -55,13 +55,13 @@ describe("the 6-DoF scene graph", () => {
     const shown = () => [0, 1].map((i) => halves(i).every((m) => m.visible));
     graph.update(pose, first);
     expect(shown()).toEqual([false, false]); // no shared control
-    graph.update(pose, first, { belief: [0.4, 0.6], inferredGoal: 1, alpha: 0, interface: null });
+    graph.update(pose, first, { belief: [0.4, 0.6], inferredGoal: 1, alpha: 0, interface: null, turn: null });
     expect(shown()).toEqual([false, true]);
     const material = halves(1)[0]!.material as Material;
     const unsure = material.opacity;
-    graph.update(pose, first, { belief: [0.05, 0.95], inferredGoal: 1, alpha: 0.6, interface: null });
+    graph.update(pose, first, { belief: [0.05, 0.95], inferredGoal: 1, alpha: 0.6, interface: null, turn: null });
     expect(material.opacity).toBeGreaterThan(unsure);
-    graph.update(pose, first, { belief: [0.9, 0.1], inferredGoal: 0, alpha: 0.6, interface: null });
+    graph.update(pose, first, { belief: [0.9, 0.1], inferredGoal: 0, alpha: 0.6, interface: null, turn: null });
     expect(shown()).toEqual([true, false]);
     const [back, front] = halves(0) as [Mesh, Mesh];
     // The threshold ball is drawn last of what is at and in the object.
