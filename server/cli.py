@@ -133,6 +133,7 @@ def _simulate(args: argparse.Namespace) -> int:
         database=args.database,
         server=args.server,
         seed=args.seed,
+        distortion=args.distortion,
     )
 
 
@@ -184,6 +185,14 @@ def parser() -> argparse.ArgumentParser:
     where.add_argument("--database", help="start a server on this database for the bots")
     where.add_argument("--server", help="URL of a running server (loopback only)")
     simulate.add_argument("--seed", type=int, default=None, help="bots' answer seed")
+    simulate.add_argument(
+        "--distortion",
+        type=float,
+        default=None,
+        metavar="W",
+        help="replace each interface-level action a bot produces by a uniformly random one "
+        "with probability W (Sec. 4.3.1's delta-plus-uniform user model)",
+    )
     simulate.set_defaults(run=_simulate)
 
     openapi = commands.add_parser("openapi", help="print the OpenAPI document")

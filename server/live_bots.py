@@ -3,8 +3,11 @@ presses, the way a person at a keyboard does, until the server says ``done``.
 
 Each policy looks at the scene and the latest snapshot and answers with key meanings
 (``"+x"`` held, ``"up"`` pressed); the bot turns them into keys with the key map the server
-sent in ``welcome.control.keys``. A local copy of the world (restored from each snapshot)
-lets a policy plan, e.g. A* in a grid.
+sent in ``welcome.control.keys``, or, in a trial with an ``input`` device, into that device's
+raw samples (``server.device_bots``: joystick axes and buttons, a pressure signal, switches).
+A local copy of the world (restored from each snapshot) lets a policy plan, e.g. A* in a grid.
+``distortion`` W replaces a produced interface-level action by a uniformly random one with
+probability W (Sec. 4.3.1), for device trials and for keys emulating a device alike.
 """
 
 from __future__ import annotations
@@ -15,15 +18,19 @@ import json
 import math
 import random
 import time
+from collections import deque
 from collections.abc import Callable
 from typing import Any
 
 import websockets
 from websockets.exceptions import ConnectionClosed
 
+from server.device_bots import DeviceBot, Frame, distorted
+from stimuli.interfaces.device_input import EVENT_ACTIONS
 from stimuli.interfaces.emulation import LABELS
 from stimuli.interfaces.mapping import MOVE_NEG, MOVE_POS
 from stimuli.registry import REGISTRY
+from stimuli.specs.input_device import InputPart
 from stimuli.worlds.base import Command, World
 
 Policy = Callable[[World, dict[str, Any], dict[str, Any]], tuple[list[str], list[str]]]
@@ -234,15 +241,18 @@ def through_device(
     f: dict[str, str],
     scene: dict[str, Any],
     snapshot: dict[str, Any],
+    distort: Callable[[str], str] = lambda phi: phi,
 ) -> tuple[list[str], list[str]]:
     """A policy's key meanings for a trial steered through an emulated 1-D device (chapter 4):
     ``+axis``/``-axis`` of the active mode become movePos/moveNeg and mode actions stay, each
-    then the label of its interface-level action f(a) (``"soft puff"``), which the welcome's
-    key map binds to a key."""
+    then its interface-level action f(a), passed through ``distort``, and that action's label
+    (``"soft puff"``), which the welcome's key map binds to a key: held for motion, pressed for
+    the switch-like actions."""
     axes = scene["modes"][snapshot["mode"]]["axes"]
     moves = [MOVE_POS if meaning[0] == "+" else MOVE_NEG for meaning in held if meaning[1:] in axes]
-    label = {a: LABELS[phi] for a, phi in f.items()}
-    return [label[a] for a in moves[:1] if a in label], [label[a] for a in pressed if a in label]
+    phis = [distort(f[a]) for a in (*pressed, *moves[:1]) if a in f]
+    held_labels = [LABELS[phi] for phi in phis if phi not in EVENT_ACTIONS]
+    return held_labels[:1], [LABELS[phi] for phi in phis if phi in EVENT_ACTIONS]
 
 
 def can_drive(trial_type: str) -> bool:
@@ -257,12 +267,17 @@ async def drive_live_trial(
     trial: dict[str, Any],
     rng: random.Random,
     timeout_s: float = 120.0,
+    distortion: float | None = None,
 ) -> tuple[dict[str, Any], dict[str, Any]]:
-    """Run one live trial to its end; return (the stored summary, the SessionState that follows)."""
+    """Run one live trial to its end; return (the stored summary, the SessionState that follows).
+
+    ``distortion`` W (None: none) replaces each produced interface-level action by a uniformly
+    random one with probability W (module docstring)."""
     kind = trial["trial_type"]
     entry = REGISTRY[kind]
     assert entry.world is not None
-    world = entry.world(entry.spec.model_validate(trial["spec"]))
+    spec = entry.spec.model_validate(trial["spec"])
+    world = entry.world(spec)
     world.reset(seed=0)
     policy = POLICY_FACTORIES[kind]() if kind in POLICY_FACTORIES else POLICIES[kind]
     url = base_url.replace("http://", "ws://", 1) + (
@@ -275,7 +290,17 @@ async def drive_live_trial(
             raise RuntimeError(f"live trial {trial['trial_index']} refused: {welcome}")
         keys = {meaning: key for key, meaning in welcome["control"]["keys"].items()}
         scene, snapshot = welcome["scene"], welcome["snapshot"]
-        device = ((welcome.get("assistance") or {}).get("interface") or {}).get("mapping")
+        w = distortion or 0.0
+        device_spec = getattr(spec, "input", None)
+        bot = (
+            DeviceBot(device_spec.model_dump(mode="json"), scene, rng, w)
+            if isinstance(device_spec, InputPart)
+            else None
+        )
+        layer = (welcome.get("assistance") or {}).get("interface") or {}
+        device = layer.get("mapping") if bot is None else None
+        phis = list(device["interface_actions"]) if device is not None else []
+        frames: deque[Frame] = deque()
         inbox: asyncio.Queue[dict[str, Any] | None] = asyncio.Queue()
 
         async def read() -> None:
@@ -291,9 +316,25 @@ async def drive_live_trial(
         seq = 0
         try:
             while time.monotonic() < deadline:
-                held, pressed = policy(world, scene, snapshot)
-                if device is not None:
-                    held, pressed = through_device(held, pressed, device["f"], scene, snapshot)
+                if bot is not None:
+                    if not frames:
+                        frames.extend(bot.frames(*policy(world, scene, snapshot), snapshot))
+                    frame = frames.popleft()
+                else:
+                    held, pressed = policy(world, scene, snapshot)
+                    if device is not None:
+                        held, pressed = through_device(
+                            held,
+                            pressed,
+                            device["f"],
+                            scene,
+                            snapshot,
+                            lambda phi: distorted(phi, phis, w, rng),
+                        )
+                    frame = Frame(
+                        keys=tuple(keys[m] for m in held if m in keys),
+                        pressed=tuple(keys[m] for m in pressed if m in keys),
+                    )
                 seq += 1
                 now = time.monotonic() * 1000
                 message_out = {
@@ -301,15 +342,16 @@ async def drive_live_trial(
                     "type": "input",
                     "seq": seq,
                     "t": now,
-                    "keys": [keys[m] for m in held if m in keys],
-                    "events": [
-                        {"key": keys[m], "down": True, "t": now} for m in pressed if m in keys
-                    ],
+                    **frame.fields(),
+                    "events": [{"key": key, "down": True, "t": now} for key in frame.pressed],
                 }
                 with contextlib.suppress(ConnectionClosed):  # "done" may already be waiting
                     await ws.send(json.dumps(message_out))
                 # Read what arrives until the next input is due (a person reacts at that pace).
-                until = time.monotonic() + INPUT_PERIOD_S * rng.uniform(0.8, 1.5)
+                hold = frame.hold_s
+                until = time.monotonic() + (
+                    INPUT_PERIOD_S * rng.uniform(0.8, 1.5) if hold is None else hold
+                )
                 while (left := until - time.monotonic()) > 0:
                     try:
                         message = await asyncio.wait_for(inbox.get(), left)

@@ -42,7 +42,10 @@ from urllib.parse import urlsplit
 import httpx
 
 from server.core.experiment_file import ExperimentFileError, load_experiment
+from server.device_bots import distorted
 from server.live_bots import can_drive, drive_live_trial
+from stimuli.interfaces.devices import INTERFACES, default_mapping
+from stimuli.interfaces.modes import ModeSwitching
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 
@@ -147,31 +150,55 @@ def active_trial_response(trial: dict[str, Any], rng: random.Random) -> dict[str
     return {"skipped": True}
 
 
-def plausible_prompted_trials(spec: dict[str, Any], rng: random.Random) -> list[dict[str, Any]]:
-    """Sec. 4.4.2's prompted trials by a participant who mostly knows the answer: every prompt
-    once per block, answered with a choice (the mapping is unknown here, so any) or timed out."""
+def plausible_prompted_trials(
+    spec: dict[str, Any], rng: random.Random, distortion: float | None = None
+) -> list[dict[str, Any]]:
+    """Sec. 4.4.2's prompted trials: every prompt once per block.
+
+    Without a ``distortion`` each prompt is answered with any choice or timed out (one in ten).
+    With ``distortion`` W the participant follows the delta-plus-uniform model of Sec. 4.3.1:
+    the right answer (f(a) of the device's default mapping for the internal model, the
+    prompted phi_i itself for the input distortion) with probability 1 - W, else a uniform
+    draw from the choices; the calibration then fits what the live trials' bots do.
+    """
     prompts: list[str] = list(spec.get("prompts") or [])
     choices: list[str] = list(spec.get("choices") or [])
     limit_ms = float(spec.get("timeLimit", 5.0)) * 1000
+    right = _right_answers(spec) if distortion is not None else {}
     trials = []
     for _ in range(int(spec.get("blocks", 1))):
         for prompt in rng.sample(prompts, len(prompts)):
-            timed_out = rng.random() < 0.1 or not choices
+            if distortion is not None and choices:
+                answer: str | None = distorted(right.get(prompt, prompt), choices, distortion, rng)
+            else:
+                answer = None if rng.random() < 0.1 or not choices else rng.choice(choices)
             trials.append(
                 {
                     "prompt": prompt,
-                    "response": None if timed_out else rng.choice(choices),
-                    "rt_ms": limit_ms if timed_out else round(rng.uniform(300, limit_ms), 1),
+                    "response": answer,
+                    "rt_ms": limit_ms if answer is None else round(rng.uniform(300, limit_ms), 1),
                 }
             )
     return trials
 
 
-def plausible_response(trial: dict[str, Any], rng: random.Random) -> Any:
+def _right_answers(spec: dict[str, Any]) -> dict[str, str]:
+    """The true f of a calibration's device, a -> phi (the internal-model prompts' answers)."""
+    device = str(spec.get("device", "sip-and-puff"))
+    if spec.get("protocol") != "internal-model" or device not in INTERFACES:
+        return {}
+    switching = ModeSwitching(3, INTERFACES[device].default_paradigm)
+    return dict(default_mapping(device, switching).pairs)
+
+
+def plausible_response(
+    trial: dict[str, Any], rng: random.Random, distortion: float | None = None
+) -> Any:
     """A response to ``trial`` (the ``trial`` object of SessionState) the server accepts.
 
     Consent is agreed to, text is read (``{}``), questions get ``plausible_answers``, media
-    responses say the media played to the end, active trials are skipped.
+    responses say the media played to the end, active trials are skipped, calibration prompts
+    are answered by ``plausible_prompted_trials`` (with ``distortion``).
     """
     spec: dict[str, Any] = trial.get("spec") or {}
     kind = str(trial.get("trial_type") or spec.get("stimulusType") or "")
@@ -186,7 +213,7 @@ def plausible_response(trial: dict[str, Any], rng: random.Random) -> Any:
         count = rng.randint(int(spec.get("minCues", 0)), int(spec.get("maxCues", 1)))
         return {"cues": [rng.choice(cues) for _ in range(count)]}
     if kind == "interface-calibration":
-        return {"trials": plausible_prompted_trials(spec, rng)}
+        return {"trials": plausible_prompted_trials(spec, rng, distortion)}
     response: dict[str, Any] = {"answers": plausible_answers(spec.get("questions") or [], rng)}
     if kind in ("audio", "video"):
         response["media"] = {"ended": True, "played_s": round(rng.uniform(1.0, 30.0), 2)}
@@ -198,7 +225,10 @@ def plausible_response(trial: dict[str, Any], rng: random.Random) -> Any:
 
 @dataclass(frozen=True)
 class BotBehaviour:
-    """How the bots behave: think time, how often they retry and reload, request limits."""
+    """How the bots behave: think time, how often they retry and reload, request limits, and
+    ``distortion`` W: with probability W an interface-level action they produce (in a live
+    trial through an assistive device or its emulation, or as a calibration answer) is
+    replaced by a uniformly random one (Sec. 4.3.1); None: no user model at all."""
 
     think_s: tuple[float, float] = (0.0, 0.02)
     retry_probability: float = 0.15
@@ -206,6 +236,7 @@ class BotBehaviour:
     reload_probability: float = 0.1
     max_attempts: int = 4
     request_timeout_s: float = 30.0
+    distortion: float | None = None
 
 
 @dataclass
@@ -534,7 +565,12 @@ class _Bot:
             if trial.get("active") and can_drive(str(trial["trial_type"])):
                 try:
                     summary, _ = await drive_live_trial(
-                        self.run.base_url, str(record.session_id), str(record.token), trial, rng
+                        self.run.base_url,
+                        str(record.session_id),
+                        str(record.token),
+                        trial,
+                        rng,
+                        distortion=behaviour.distortion,
                     )
                 except Exception as error:
                     raise _BotFailure(f"live trial {trial['trial_index']}: {error}") from error
@@ -542,7 +578,7 @@ class _Bot:
                 record.live_trials += 1
                 state = await self._state()
                 continue
-            response_value = plausible_response(trial, rng)
+            response_value = plausible_response(trial, rng, behaviour.distortion)
             body = {
                 "trial_index": trial["trial_index"],
                 "trial_id": trial["trial_id"],
@@ -631,6 +667,13 @@ class _Bot:
         record.token = data["token"]
 
 
+def _checked(behaviour: BotBehaviour) -> BotBehaviour:
+    w = behaviour.distortion
+    if w is not None and not (math.isfinite(w) and 0.0 <= w <= 1.0):
+        raise SimulationError(f"distortion must be between 0 and 1, not {w}")
+    return behaviour
+
+
 async def simulate_async(
     base_url: str,
     slug: str,
@@ -652,7 +695,7 @@ async def simulate_async(
     if concurrency < 1:
         raise SimulationError("concurrency must be at least 1")
     concurrency = min(concurrency, participants)
-    behaviour = behaviour or BotBehaviour()
+    behaviour = _checked(behaviour or BotBehaviour())
     seed = secrets.randbits(32) if seed is None else seed
     master = random.Random(seed)
     run_id = secrets.token_hex(4)
@@ -948,6 +991,8 @@ def simulate(
     """
     if database and server:
         raise SimulationError("give either a database or a server, not both")
+    if behaviour is not None:
+        _checked(behaviour)
     try:
         slug = load_experiment(Path(experiment)).slug
     except ExperimentFileError as error:
@@ -987,14 +1032,19 @@ def run_simulation(
     database: str | None,
     server: str | None,
     seed: int | None,
+    distortion: float | None = None,
 ) -> int:
     """``remotehri simulate``: run, print the summary and the verification; the exit code.
 
     0 when every bot completed without surprises and nothing was lost or duplicated, 1 with
-    the discrepancies, 2 when the simulation could not run.
+    the discrepancies, 2 when the simulation could not run. ``distortion`` is the bots'
+    ``BotBehaviour.distortion``.
     """
+    behaviour = BotBehaviour(distortion=distortion) if distortion is not None else None
     try:
-        report = simulate(experiment, participants, concurrency, database, server, seed)
+        report = simulate(
+            experiment, participants, concurrency, database, server, seed, behaviour=behaviour
+        )
     except SimulationError as error:
         print(f"remotehri simulate: {error}", file=sys.stderr)
         return 2

@@ -6,7 +6,8 @@ Per tick:
 1. phi_m: from the keyboard emulating the device (held keys give the soft actions / the left
    and right switches, pressed keys the hard actions / the back switch), or from the analog
    pressure of a sip-and-puff (``stimuli.interfaces.sip_and_puff``; a hard action counts once,
-   on the first hard sample, as a mode switch is one event).
+   on the first hard sample, as a mode switch is one event). A trial with an ``input`` device
+   measures phi_m there instead (``stimuli.interfaces.device_input``, ``attach``).
 2. The action prior p(a) = sum_g p(g) p(a | s, g) (eq. 4.5 with the goal as the unknown part
    of s): p(a | s, g) is the user policy below, p(g) the shared-control belief when the trial
    runs goal inference, else the trial's target goal, else uniform.
@@ -30,7 +31,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -161,6 +162,16 @@ def _fitted_or_mixture(
     return FittedModel(conditional, counts, 0.0, "none", 0, 0)
 
 
+class MeasuredInput(Protocol):
+    """A trial's input device that measures phi_m itself, read earlier in the same tick
+    (``stimuli.interfaces.device_input.SwitchInput``)."""
+
+    @property
+    def measured(self) -> str: ...
+
+    def keys(self) -> dict[str, str]: ...
+
+
 @dataclass(frozen=True)
 class InterfaceStep:
     """One tick of the interface layer: the command and what Algorithm 2 made of phi_m."""
@@ -200,9 +211,17 @@ class InterfaceAssist:
         # f's image: Phi may hold actions f never produces (hard sip under unidirectional
         # switching), which trigger nothing and are not offered or measured.
         self.used = frozenset(phi for _, phi in self.mapping.pairs)
+        self.source: MeasuredInput | None = None
+
+    def attach(self, source: MeasuredInput) -> None:
+        """Take phi_m from the trial's input device ``source`` (its gamepad pressure, buttons
+        or remapped keys) instead of the emulation keys and the message's pressure."""
+        self.source = source
 
     def keys(self) -> dict[str, str]:
         """Key -> what it emulates, for the on-screen help (only the device's actions f uses)."""
+        if self.source is not None:
+            return self.source.keys()
         used = self.used
         table = emulation_keys(self.device)
         return {key: LABELS[phi] for key, phi in table.items() if phi in used}
@@ -210,6 +229,8 @@ class InterfaceAssist:
     def measure(self, held: Sequence[str], pressed: Sequence[str], pressure: float | None) -> str:
         """phi_m of this tick (module docstring, step 1): a discrete action first."""
         used = self.used
+        if self.source is not None:
+            return self.source.measured if self.source.measured in used else NONE
         if pressure is not None and self.device == "sip-and-puff":
             now = self.classifier.update(pressure)
             edge = now in (HARD_PUFF, HARD_SIP) and now != self.previous_pressure_action

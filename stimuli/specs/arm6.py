@@ -55,6 +55,7 @@ from pydantic import Field, field_validator, model_validator
 from stimuli.interfaces.devices import INTERFACES, mode_table
 from stimuli.interfaces.modes import Paradigm, paradigm_actions
 from stimuli.specs.base import AxesMode, SpecModel, TrialSpec
+from stimuli.specs.input_device import InputDevice, fit_input
 from stimuli.specs.shared_control import SharedControlSpec, check_fit
 from stimuli.worlds.arm_kinematics import (
     ARM6_CHAIN,
@@ -177,7 +178,10 @@ class Arm6DofSpec(TrialSpec):
     ``null`` starts at the home pose, perturbed per joint by a uniform draw in
     ``[-startJitter, startJitter]`` rad. ``targetGoal`` ``null`` lets any goal end the
     trial; an index makes only that goal count. ``restrictToMode`` ``false`` lets every
-    dimension of a command act whatever the mode (for an autonomy or a 6-D device).
+    dimension of a command act whatever the mode (for an autonomy or a 6-D device). ``input``
+    names the assistive device the trial is controlled with (``stimuli.specs.input_device``,
+    e.g. a gamepad joystick on Fig. 5.5's or Table 7.2's modes); without it the keyboard
+    drives the axes.
     """
 
     stimulusType: Literal["robot-arm-6dof"] = "robot-arm-6dof"
@@ -200,6 +204,11 @@ class Arm6DofSpec(TrialSpec):
     workspace: Workspace = Field(default_factory=Workspace)
     sharedControl: SharedControlSpec | None = Field(
         default=None, description="the shared-control back end that assists this trial"
+    )
+    input: InputDevice | None = Field(
+        default=None,
+        description="the assistive device and how its raw samples map "
+        "(stimuli.specs.input_device); null: the keyboard (keyMap)",
     )
 
     @model_validator(mode="after")
@@ -225,6 +234,9 @@ class Arm6DofSpec(TrialSpec):
             raise ValueError(
                 f"targetGoal {self.targetGoal} does not name one of the {len(self.goals)} goals"
             )
+        self.input = fit_input(
+            self.input, [list(m.axes) for m in modes], self.mode_switching(), self.sharedControl
+        )
         box = self.workspace
         for i, goal in enumerate(self.goals):
             p = goal.position

@@ -31,6 +31,7 @@ from pydantic import AliasChoices, Field, model_validator
 
 from stimuli.interfaces.modes import Paradigm, paradigm_actions
 from stimuli.specs.base import AxesMode, SpecModel, TrialSpec
+from stimuli.specs.input_device import InputDevice, fit_input
 from stimuli.specs.shared_control import SharedControlSpec, check_fit
 
 #: The controllable dimensions K of the point robot (Sec. 3.1.2), in ``Command.velocity`` order.
@@ -117,7 +118,8 @@ class PointRobotModesSpec(TrialSpec):
     selected at random", Sec. 4.4.3). ``targetGoal`` ``None`` lets any goal end the trial; an
     index makes only that goal count (g_true among distractors, Sec. 6.7.3). ``modeSwitching``
     is a hint for the interface (which mode actions to offer, Sec. 3.1.1); the world itself
-    executes any mode action it receives.
+    executes any mode action it receives. ``input`` names the assistive device the trial is
+    controlled with (``stimuli.specs.input_device``); without it the keyboard drives the axes.
     """
 
     stimulusType: Literal["point-robot-modes"] = "point-robot-modes"
@@ -143,6 +145,11 @@ class PointRobotModesSpec(TrialSpec):
     sharedControl: SharedControlSpec | None = Field(
         default=None, description="the shared-control back end that assists this trial"
     )
+    input: InputDevice | None = Field(
+        default=None,
+        description="the assistive device and how its raw samples map "
+        "(stimuli.specs.input_device); null: the keyboard (keyMap)",
+    )
 
     @model_validator(mode="after")
     def _consistent(self) -> PointRobotModesSpec:
@@ -166,6 +173,9 @@ class PointRobotModesSpec(TrialSpec):
             raise ValueError(
                 f"initialMode {self.initialMode} does not name one of the {len(self.modes)} modes"
             )
+        self.input = fit_input(
+            self.input, [list(m.axes) for m in self.modes], self.modeSwitching, self.sharedControl
+        )
         places: list[tuple[str, float, float]] = [
             (f"goals[{i}]", goal.x, goal.y) for i, goal in enumerate(self.goals)
         ]

@@ -306,7 +306,10 @@ export interface components {
          *     ``null`` starts at the home pose, perturbed per joint by a uniform draw in
          *     ``[-startJitter, startJitter]`` rad. ``targetGoal`` ``null`` lets any goal end the
          *     trial; an index makes only that goal count. ``restrictToMode`` ``false`` lets every
-         *     dimension of a command act whatever the mode (for an autonomy or a 6-D device).
+         *     dimension of a command act whatever the mode (for an autonomy or a 6-D device). ``input``
+         *     names the assistive device the trial is controlled with (``stimuli.specs.input_device``,
+         *     e.g. a gamepad joystick on Fig. 5.5's or Table 7.2's modes); without it the keyboard
+         *     drives the axes.
          */
         Arm6DofSpec: {
             /**
@@ -331,6 +334,11 @@ export interface components {
             initialJoints?: number[];
             /** Initialmode */
             initialMode?: number;
+            /**
+             * Input
+             * @description the assistive device and how its raw samples map (stimuli.specs.input_device); null: the keyboard (keyMap)
+             */
+            input?: components["schemas"]["GamepadJoystick"] | components["schemas"]["GamepadPressure"] | components["schemas"]["SwitchButtons"] | components["schemas"]["KeyboardDevice"];
             /** Instructions */
             instructions?: string;
             /**
@@ -1035,6 +1043,80 @@ export interface components {
             version: string;
         };
         /**
+         * GamepadJoystick
+         * @description A 2- or 3-axis proportional joystick through the Gamepad API: joystick axis i (gamepad
+         *     axis ``axes[i]``) drives the active mode's i-th dimension through a radial dead zone;
+         *     ``modeButtons`` switch modes (one button per mode under direct switching, next and
+         *     previous under cyclic switching).
+         */
+        GamepadJoystick: {
+            /**
+             * Axes
+             * @description gamepad axis indices driving the mode's dimensions in order; a third is the twist
+             */
+            axes: number[];
+            /**
+             * Deadzone
+             * @description radial, fraction of full deflection
+             * @default 0.15
+             */
+            deadZone: number;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            device: "gamepad-joystick";
+            /**
+             * Invert
+             * @description per axis; null: the second (the Gamepad API's y) inverted
+             */
+            invert?: boolean[];
+            /**
+             * Keys
+             * @description keyboard stand-ins: key -> '+i'/'-i' (axis i) or a mode action
+             */
+            keys?: {
+                [key: string]: string;
+            };
+            /**
+             * Modebuttons
+             * @description mode action -> gamepad button; null: the paradigm's default
+             */
+            modeButtons?: {
+                [key: string]: number;
+            };
+        };
+        /**
+         * GamepadPressure
+         * @description A sip-and-puff's analog pressure on gamepad axis ``axis`` (puff positive), classified
+         *     into soft/hard sip/puff by ``thresholds``; one breath gives one hard action.
+         */
+        GamepadPressure: {
+            /**
+             * Axis
+             * @default 0
+             */
+            axis: number;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            device: "gamepad-pressure";
+            /**
+             * Invert
+             * @default false
+             */
+            invert: boolean;
+            /**
+             * Keys
+             * @description key -> interface-level action; null: the emulation's keys
+             */
+            keys?: {
+                [key: string]: string;
+            };
+            thresholds: components["schemas"]["PressureThresholds"];
+        };
+        /**
          * GoalObject
          * @description A goal: the end-effector pose that reaches it, and how to draw the object.
          *
@@ -1391,8 +1473,9 @@ export interface components {
          * Input
          * @description The participant's input: held keys plus key transitions since the previous message.
          *
-         *     ``axes``/``buttons`` (joystick) and ``pressure`` (sip-and-puff on an analog axis) are
-         *     carried for the interface models; the keyboard uses ``keys`` and ``events``.
+         *     ``axes``/``buttons`` are the raw Gamepad API samples and ``pressure`` a sip-and-puff's
+         *     signed pressure; a trial's ``input`` device says which of them the server reads
+         *     (``stimuli.specs.input_device``, whose index limits are these). Every sample is logged.
          */
         Input: {
             /**
@@ -1565,6 +1648,31 @@ export interface components {
             t: number;
         };
         /**
+         * KeyboardDevice
+         * @description A device that emulates a keyboard, or the keyboard standing in for one: ``keys`` from
+         *     ``KeyboardEvent.key`` to the interface's actions.
+         */
+        KeyboardDevice: {
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            device: "keys";
+            /**
+             * Interface
+             * @default sip-and-puff
+             * @enum {string}
+             */
+            interface: "sip-and-puff" | "head-array";
+            /**
+             * Keys
+             * @description key -> interface-level action; null: the emulation's keys
+             */
+            keys?: {
+                [key: string]: string;
+            };
+        };
+        /**
          * MatrixItem
          * @description One row of a Likert matrix.
          */
@@ -1621,7 +1729,8 @@ export interface components {
          *     selected at random", Sec. 4.4.3). ``targetGoal`` ``None`` lets any goal end the trial; an
          *     index makes only that goal count (g_true among distractors, Sec. 6.7.3). ``modeSwitching``
          *     is a hint for the interface (which mode actions to offer, Sec. 3.1.1); the world itself
-         *     executes any mode action it receives.
+         *     executes any mode action it receives. ``input`` names the assistive device the trial is
+         *     controlled with (``stimuli.specs.input_device``); without it the keyboard drives the axes.
          */
         PointRobotModesSpec: {
             /**
@@ -1651,6 +1760,11 @@ export interface components {
             goals: components["schemas"]["PointGoal"][];
             /** Initialmode */
             initialMode?: number;
+            /**
+             * Input
+             * @description the assistive device and how its raw samples map (stimuli.specs.input_device); null: the keyboard (keyMap)
+             */
+            input?: components["schemas"]["GamepadJoystick"] | components["schemas"]["GamepadPressure"] | components["schemas"]["SwitchButtons"] | components["schemas"]["KeyboardDevice"];
             /** Instructions */
             instructions?: string;
             /**
@@ -1794,6 +1908,42 @@ export interface components {
             title?: string;
         } & {
             [key: string]: unknown;
+        };
+        /**
+         * PressureBand
+         * @description The magnitude thresholds of one direction (``sip_and_puff.Bands``): neutral below
+         *     ``soft``, soft up to ``softLimit``, the hysteresis band up to ``hard``, then hard.
+         */
+        PressureBand: {
+            /**
+             * Hard
+             * @default 0.6
+             */
+            hard: number;
+            /**
+             * Soft
+             * @default 0.1
+             */
+            soft: number;
+            /**
+             * Softlimit
+             * @default 0.4
+             */
+            softLimit: number;
+        };
+        /**
+         * PressureThresholds
+         * @description The bands of puffs and sips, and the release level that ends a breath.
+         */
+        PressureThresholds: {
+            puff: components["schemas"]["PressureBand"];
+            /**
+             * Release
+             * @description |p| below which a breath has ended (at most both soft)
+             * @default 0.05
+             */
+            release: number;
+            sip: components["schemas"]["PressureBand"];
         };
         /** ProblemItem */
         ProblemItem: {
@@ -2112,6 +2262,38 @@ export interface components {
             title?: string;
         } & {
             [key: string]: unknown;
+        };
+        /**
+         * SwitchButtons
+         * @description Switches presenting as gamepad buttons (a head array's switches, a sip-and-puff that
+         *     emulates joystick buttons): ``map`` from ``button:<k>`` to the interface's actions.
+         */
+        SwitchButtons: {
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            device: "buttons";
+            /**
+             * Interface
+             * @default head-array
+             * @enum {string}
+             */
+            interface: "sip-and-puff" | "head-array";
+            /**
+             * Keys
+             * @description key -> interface-level action; null: the emulation's keys
+             */
+            keys?: {
+                [key: string]: string;
+            };
+            /**
+             * Map
+             * @description 'button:<k>' -> interface-level action; null: Table 4.1's order
+             */
+            map?: {
+                [key: string]: string;
+            };
         };
         /**
          * TextDisplaySpec

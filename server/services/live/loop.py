@@ -44,6 +44,7 @@ from server.services.live.trials import (
     StepRow,
     offered_actions,
 )
+from stimuli.interfaces.device_input import Reading, Sample
 
 HELLO_TIMEOUT_S = 5.0
 STALE_INPUT_S = 0.25
@@ -242,6 +243,24 @@ class LiveConnection:
 
     # -- ticking --------------------------------------------------------------------------
 
+    def _read_device(
+        self, trial: OpenedTrial, held: list[str], pressed: list[str], stale: bool
+    ) -> Reading | None:
+        """The trial's input device on this tick's samples (None without one); read before
+        the assistance, whose interface layer takes the measured action from it."""
+        if trial.device is None:
+            return None
+        raw = self.input.raw
+        sample = Sample(
+            held=held,
+            pressed=pressed,
+            axes=raw.get("axes"),
+            buttons=raw.get("buttons"),
+            pressure=raw.get("pressure"),
+            stale=stale,
+        )
+        return trial.device.read(sample, int(getattr(trial.world, "mode", 0)))
+
     def _tick(self, trial: OpenedTrial, period: float) -> tuple[StepRow, bool, bool]:
         now = time.monotonic()
         stale = self.input.hidden or now - self.input.received_at > STALE_INPUT_S
@@ -249,7 +268,8 @@ class LiveConnection:
         pressed = self.input.take_pressed()
         if self.input.hidden:
             pressed = []
-        command = trial.keymap.command(held, pressed)
+        reading = self._read_device(trial, held, pressed, stale)
+        command = trial.keymap.command(held, pressed) if reading is None else reading.command
         internals = None
         if trial.assist is not None:
             pressure = self.input.raw.get("pressure")
@@ -258,7 +278,7 @@ class LiveConnection:
                 period,
                 held=held,
                 pressed=pressed,
-                pressure=None if stale else pressure,
+                pressure=None if stale or reading is not None else pressure,
             )
             command, internals = assisted.command, assisted.internals
         result = trial.world.step(command, period)
@@ -279,6 +299,7 @@ class LiveConnection:
                 "seq": self.input.seq,
                 "stale": stale,
                 **self.input.raw,
+                **({} if reading is None else reading.log),
             },
             command=command.to_json(),
             mode=None if mode is None else str(mode),
@@ -365,9 +386,7 @@ class LiveConnection:
                 control=Control(
                     axes=list(trial.world.control_axes),
                     actions=list(offered_actions(trial.world)),
-                    keys=trial.keymap.describe()
-                    if trial.assist is None
-                    else trial.assist.keys(trial.keymap.describe()),
+                    keys=self._keys(trial),
                 ),
                 assistance=None if trial.assist is None else trial.assist.describe(),
             )
@@ -389,6 +408,13 @@ class LiveConnection:
             for task in (receiver, sender, ticker):
                 task.cancel()
             await asyncio.gather(receiver, sender, ticker, return_exceptions=True)
+
+    @staticmethod
+    def _keys(trial: OpenedTrial) -> dict[str, str]:
+        """Key -> meaning for the on-screen help: the input device's stand-in keys or the key
+        map, as the assistance shows them."""
+        keys = trial.keymap.describe() if trial.device is None else trial.device.keys()
+        return keys if trial.assist is None else trial.assist.keys(keys)
 
     async def _open(self) -> OpenedTrial | None:
         try:

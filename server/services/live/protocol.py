@@ -10,11 +10,13 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter
 
+from stimuli.specs.input_device import MAX_AXES, MAX_BUTTONS, MAX_KEY_LENGTH
+
 PROTOCOL_VERSION = 1
 MAX_MESSAGE_BYTES = 64 * 1024
 MAX_KEYS = 32
 
-KeyName = Annotated[str, Field(min_length=1, max_length=32)]
+KeyName = Annotated[str, Field(min_length=1, max_length=MAX_KEY_LENGTH)]
 
 
 class _Message(BaseModel):
@@ -41,8 +43,9 @@ class KeyEvent(BaseModel):
 class Input(_Message):
     """The participant's input: held keys plus key transitions since the previous message.
 
-    ``axes``/``buttons`` (joystick) and ``pressure`` (sip-and-puff on an analog axis) are
-    carried for the interface models; the keyboard uses ``keys`` and ``events``.
+    ``axes``/``buttons`` are the raw Gamepad API samples and ``pressure`` a sip-and-puff's
+    signed pressure; a trial's ``input`` device says which of them the server reads
+    (``stimuli.specs.input_device``, whose index limits are these). Every sample is logged.
     """
 
     type: Literal["input"]
@@ -50,8 +53,8 @@ class Input(_Message):
     t: float = Field(description="Client time (performance.now(), ms).")
     keys: list[KeyName] = Field(default_factory=list, max_length=MAX_KEYS)
     events: list[KeyEvent] = Field(default_factory=list, max_length=64)
-    axes: list[float] | None = Field(default=None, max_length=16)
-    buttons: list[bool] | None = Field(default=None, max_length=32)
+    axes: list[float] | None = Field(default=None, max_length=MAX_AXES)
+    buttons: list[bool] | None = Field(default=None, max_length=MAX_BUTTONS)
     pressure: float | None = None
 
 

@@ -14,10 +14,13 @@ from server.services.errors import FlowError
 from server.services.live import assistance
 from server.services.participants import ParticipantFlow
 from server.services.views import ResultSubmission, SessionState
+from stimuli.interfaces.device_input import DeviceReader, SwitchInput
 from stimuli.interfaces.keyboard import KeyMap
 from stimuli.registry import REGISTRY
+from stimuli.shared_control.interface_layer import InterfaceAssist
 from stimuli.shared_control.pipeline import Assistant
 from stimuli.specs.base import TrialSpec
+from stimuli.specs.input_device import InputPart
 from stimuli.worlds.base import World
 
 DEFAULT_TICK_HZ = 60.0
@@ -46,7 +49,8 @@ class StepRow:
 
 @dataclass
 class OpenedTrial:
-    """A live trial ready to run: its world (reset or restored), key map and ownership."""
+    """A live trial ready to run: its world (reset or restored), key map (or input device)
+    and ownership."""
 
     session_pk: int
     session_id: str
@@ -62,6 +66,7 @@ class OpenedTrial:
     tick_hz: float
     time_limit_s: float
     assist: Assistant | None = None
+    device: DeviceReader | None = None
     timed_out: bool = False
 
 
@@ -74,6 +79,23 @@ def offered_actions(world: World) -> tuple[str, ...]:
         return world.actions
     modes = [a for a in offered if a.startswith("mode")]
     return (*(a for a in world.actions if not a.startswith("mode")), *modes)
+
+
+def input_device(spec: TrialSpec, world: World, assist: Assistant | None) -> DeviceReader | None:
+    """The reader of the trial's ``input`` device (None: the key map drives the world), fed to
+    chapter 4's layer when the trial has one."""
+    device_spec = getattr(spec, "input", None)
+    if not isinstance(device_spec, InputPart):
+        return None
+    scene = world.scene()
+    reader = device_spec.reader(
+        world.control_axes, [mode["axes"] for mode in scene["modes"]], scene["mode_switching"]
+    )
+    # Blending shared control and turn taking both keep their interface layer as ``interface``.
+    layer = getattr(assist, "interface", None)
+    if isinstance(layer, InterfaceAssist) and isinstance(reader, SwitchInput):
+        layer.attach(reader)
+    return reader
 
 
 def trial_seed(session_seed: int, trial_index: int) -> int:
@@ -141,6 +163,10 @@ class LiveTrials:
                 world,
                 last.assistance if last is not None else None,
             )
+            try:
+                device = input_device(definition.spec, world, assist)
+            except ValueError as error:
+                raise FlowError(409, "invalid_trial", str(error)) from None
             fps = getattr(definition.spec, "fps", None)
             limit = getattr(definition.spec, "timeLimit", None)
             return OpenedTrial(
@@ -160,6 +186,7 @@ class LiveTrials:
                 if isinstance(limit, int | float) and limit > 0
                 else DEFAULT_TIME_LIMIT_S,
                 assist=assist,
+                device=device,
             )
 
     @staticmethod
