@@ -255,6 +255,14 @@ def through_device(
     return held_labels[:1], [LABELS[phi] for phi in phis if phi in EVENT_ACTIONS]
 
 
+STUCK_S = 1.0
+
+
+def _where(snapshot: dict[str, Any]) -> str:
+    """Where the robot is (its pose, hand or grid cell), for noticing that it does not move."""
+    return json.dumps([snapshot.get(k) for k in ("pose", "hand", "human", "mode")])
+
+
 def can_drive(trial_type: str) -> bool:
     known = trial_type in POLICIES or trial_type in POLICY_FACTORIES
     return known and REGISTRY[trial_type].world is not None
@@ -314,6 +322,7 @@ async def drive_live_trial(
         reader = asyncio.ensure_future(read())
         deadline = time.monotonic() + timeout_s
         seq = 0
+        last_where, moved_at = _where(snapshot), time.monotonic()
         try:
             while time.monotonic() < deadline:
                 if bot is not None:
@@ -322,6 +331,14 @@ async def drive_live_trial(
                     frame = frames.popleft()
                 else:
                     held, pressed = policy(world, scene, snapshot)
+                    where = _where(snapshot)
+                    if where != last_where or not held:
+                        last_where, moved_at = where, time.monotonic()
+                    elif time.monotonic() - moved_at > STUCK_S and ("mode_next" in keys or device):
+                        # Held keys move nothing (an assistance pulling the other way, a
+                        # wall): do what a person would, try another mode.
+                        held, pressed = [], ["mode_next"]
+                        moved_at = time.monotonic()
                     if device is not None:
                         held, pressed = through_device(
                             held,
