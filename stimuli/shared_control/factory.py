@@ -43,9 +43,7 @@ def snake_case(name: str) -> str:
     return re.sub(r"(?<=[a-z0-9])([A-Z])", r"_\1", name).lower()
 
 
-def _keywords(
-    what: str, target: Callable[..., Any], params: Mapping[str, Any], signature_of: Any
-) -> dict[str, Any]:
+def _keywords(what: str, params: Mapping[str, Any], signature_of: Any) -> dict[str, Any]:
     accepted = set(inspect.signature(signature_of).parameters) - _RESERVED
     out: dict[str, Any] = {}
     for key, value in params.items():
@@ -63,7 +61,7 @@ def make_inference(kind: str, params: Mapping[str, Any], translational_dims: int
     if kind not in INFERENCE:
         raise ValueError(f"unknown inference {kind!r}; expected one of {', '.join(INFERENCE)}")
     signature_of: Any = SmoothedConfidence if kind == "confidence" else INFERENCE[kind]
-    kwargs = _keywords(f"inference {kind!r}", INFERENCE[kind], params, signature_of)
+    kwargs = _keywords(f"inference {kind!r}", params, signature_of)
     if kind == "dynamic-field":
         kwargs["translational_dims"] = translational_dims
     try:
@@ -111,7 +109,7 @@ def make_potential_field(params: Mapping[str, Any], defaults: Mapping[str, Any])
     world's speed limits)."""
     kwargs = {
         **defaults,
-        **_keywords("autonomy 'potential-field'", PotentialField, params, PotentialField),
+        **_keywords("autonomy 'potential-field'", params, PotentialField),
     }
     try:
         return PotentialField(**kwargs)
