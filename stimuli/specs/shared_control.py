@@ -26,6 +26,8 @@ from typing import Annotated, Any, Literal
 
 from pydantic import ConfigDict, Field, model_validator
 
+from stimuli.interfaces.devices import default_mapping
+from stimuli.interfaces.modes import ModeSwitching, Paradigm
 from stimuli.shared_control.factory import (
     make_dynamical_system,
     make_inference,
@@ -234,7 +236,7 @@ def extra_parameters(part: SpecModel) -> dict[str, Any]:
 def check_fit(
     shared: SharedControlSpec | None,
     modes: list[list[str]],
-    paradigm: str,
+    paradigm: Paradigm,
     n_goals: int,
     dims: int,
 ) -> None:
@@ -259,6 +261,7 @@ def check_fit(
                 f"sharedControl.autonomy: demonstrations must hold {dims}-D positions, "
                 f"not {sorted(widths)}-D"
             )
+    wide = [axes for axes in modes if len(axes) != 1]
     if shared.disambiguation is not None and dims != 3:
         raise ValueError(
             "sharedControl.disambiguation: the heuristic of chapter 5 needs a 3-D hand "
@@ -269,7 +272,6 @@ def check_fit(
             raise ValueError(
                 "sharedControl.turnTaking: turn taking (chapter 6) runs on point-robot-modes"
             )
-        wide = [axes for axes in modes if len(axes) != 1]
         if wide:
             raise ValueError(
                 f"sharedControl.turnTaking: the MDP of Sec. 6.4.1 needs one-dimensional "
@@ -278,15 +280,13 @@ def check_fit(
     if shared.interface is None:
         return
     device = shared.interface.device
-    wide = [axes for axes in modes if len(axes) != 1]
     if wide:
         raise ValueError(
             f"sharedControl.interface: a {device} moves one dimension at a time, "
             f"but these control modes have several: {wide}"
         )
-    if len(modes) > 1 and (
-        paradigm == "direct" or (device == "head-array" and paradigm == "bidirectional-cyclic")
-    ):
-        raise ValueError(
-            f"sharedControl.interface: a {device} has no switch for {paradigm} mode switching"
-        )
+    try:
+        # The device's true mapping f says which mode switches it can make.
+        default_mapping(device, ModeSwitching(len(modes), paradigm))
+    except ValueError as error:
+        raise ValueError(f"sharedControl.interface: {error}") from None
