@@ -12,6 +12,17 @@ from websockets.sync.client import ClientConnection, connect
 from tests.support import Participant
 
 
+def write_experiment(folder: Path, slug: str, trials: list[dict[str, Any]]) -> Path:
+    """An experiment of one block holding ``trials``, written to ``folder/<slug>.json``."""
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{slug}.json"
+    name = slug.capitalize()
+    path.write_text(
+        json.dumps({"experimentName": name, "slug": slug, "blocks": [{"trials": trials}]})
+    )
+    return path
+
+
 def write_point_robot_experiment(folder: Path, slug: str = "live") -> Path:
     """One text trial, one point-robot trial (start 0.2 m left of the goal, x mode first)."""
     document = {

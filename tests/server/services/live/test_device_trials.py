@@ -19,7 +19,7 @@ from server.services.live.protocol import Input
 from stimuli.specs.arm6 import Arm6DofSpec
 from stimuli.specs.input_device import MAX_AXES, MAX_BUTTONS
 from stimuli.worlds.arm import Arm6Dof
-from tests.server.services.live.live_fixtures import LiveClient
+from tests.server.services.live.live_fixtures import LiveClient, write_experiment
 from tests.server.test_participant_flow import _export, _rows
 from tests.support import Participant, running_server
 
@@ -63,11 +63,7 @@ class DeviceClient(LiveClient):
 
 
 def _experiment(folder: Path, trials: list[dict[str, Any]]) -> Path:
-    path = folder / "devices.json"
-    path.write_text(
-        json.dumps({"experimentName": "Devices", "slug": "devices", "blocks": [{"trials": trials}]})
-    )
-    return path
+    return write_experiment(folder, "devices", trials)
 
 
 def _steps(base_url: str) -> list[dict[str, Any]]:

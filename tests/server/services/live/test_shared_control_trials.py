@@ -10,7 +10,7 @@ from typing import Any
 
 import pytest
 
-from tests.server.services.live.live_fixtures import LiveClient
+from tests.server.services.live.live_fixtures import LiveClient, write_experiment
 from tests.server.test_participant_flow import _export, _rows
 from tests.support import Participant, running_server
 
@@ -34,13 +34,7 @@ def _point_robot(shared_control: dict[str, Any]) -> dict[str, Any]:
 
 
 def _experiment(folder: Path, trials: list[dict[str, Any]]) -> Path:
-    path = folder / "assisted.json"
-    path.write_text(
-        json.dumps(
-            {"experimentName": "Assisted", "slug": "assisted", "blocks": [{"trials": trials}]}
-        )
-    )
-    return path
+    return write_experiment(folder, "assisted", trials)
 
 
 def test_blending_assists_the_participant_and_logs_its_internals(
