@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import time
 from pathlib import Path
 from typing import Any
 
+from websockets.exceptions import ConnectionClosed
 from websockets.sync.client import ClientConnection, connect
 
 from tests.support import Participant
@@ -65,7 +67,10 @@ class LiveClient:
         self.seq = 0
 
     def send(self, message: dict[str, Any] | str) -> None:
-        self.ws.send(message if isinstance(message, str) else json.dumps({"v": 1, **message}))
+        """Send ``message``; after the server has ended the trial and closed the socket, input is
+        dropped, as a browser's would be (the ``done`` before the close is still to be read)."""
+        with contextlib.suppress(ConnectionClosed):
+            self.ws.send(message if isinstance(message, str) else json.dumps({"v": 1, **message}))
 
     def recv(self, timeout: float = 5.0) -> dict[str, Any]:
         message: dict[str, Any] = json.loads(self.ws.recv(timeout=timeout))

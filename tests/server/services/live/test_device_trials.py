@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from websockets.exceptions import ConnectionClosed
 
 from server.core.experiment_file import ExperimentFileError, parse_experiment
 from server.services.live.protocol import Input
@@ -52,7 +53,7 @@ class DeviceClient(LiveClient):
         while (left := end - time.monotonic()) > 0 and self.last.get("type") != "done":
             try:
                 message = self.recv(timeout=left)
-            except TimeoutError:
+            except (TimeoutError, ConnectionClosed):
                 break
             if message["type"] in ("snapshot", "done"):
                 self.last = message
