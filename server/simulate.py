@@ -183,12 +183,44 @@ def plausible_prompted_trials(
 
 
 def _right_answers(spec: dict[str, Any]) -> dict[str, str]:
-    """The true f of a calibration's device, a -> phi (the internal-model prompts' answers)."""
+    """The true f of a calibration's device, a -> phi (the internal-model prompts' answers):
+    the served ``truth``, or f under the device's default paradigm for a spec without it."""
     device = str(spec.get("device", "sip-and-puff"))
     if spec.get("protocol") != "internal-model" or device not in INTERFACES:
         return {}
+    truth = spec.get("truth")
+    if isinstance(truth, dict) and truth:
+        return {str(a): str(phi) for a, phi in truth.items()}
     switching = ModeSwitching(3, INTERFACES[device].default_paradigm)
     return dict(default_mapping(device, switching).pairs)
+
+
+def plausible_device_check(spec: dict[str, Any], rng: random.Random) -> dict[str, Any]:
+    """A device check (``stimuli.specs.device_check``) by a participant with a standard
+    gamepad (none for a ``keys`` device) who leaves the settings as the check shows them, so
+    later trials run with the check's own dead zone or thresholds."""
+    device: dict[str, Any] = spec.get("input") or {}
+    kind = device.get("device")
+    if kind == "keys":
+        return {"detected": False, "gamepad": None, "settings": {}, "restOffset": [], "samples": 0}
+    settings: dict[str, Any] = {}
+    if spec.get("adjustable", True) and kind == "gamepad-joystick":
+        settings = {"deadZone": device["deadZone"]}
+    elif spec.get("adjustable", True) and kind == "gamepad-pressure":
+        settings = {"thresholds": device["thresholds"], "axis": device["axis"]}
+    axes = max(4, int(device.get("axis", 0)) + 1, *(int(a) + 1 for a in device.get("axes", [])))
+    return {
+        "detected": True,
+        "gamepad": {
+            "id": "Simulated gamepad (STANDARD GAMEPAD)",
+            "mapping": "standard",
+            "axes": axes,
+            "buttons": 17,
+        },
+        "settings": settings,
+        "restOffset": [round(rng.uniform(-0.02, 0.02), 4) for _ in range(axes)],
+        "samples": rng.randint(100, 600),
+    }
 
 
 def plausible_response(
@@ -198,7 +230,8 @@ def plausible_response(
 
     Consent is agreed to, text is read (``{}``), questions get ``plausible_answers``, media
     responses say the media played to the end, active trials are skipped, calibration prompts
-    are answered by ``plausible_prompted_trials`` (with ``distortion``).
+    are answered by ``plausible_prompted_trials`` (with ``distortion``), device checks by
+    ``plausible_device_check``.
     """
     spec: dict[str, Any] = trial.get("spec") or {}
     kind = str(trial.get("trial_type") or spec.get("stimulusType") or "")
@@ -214,6 +247,8 @@ def plausible_response(
         return {"cues": [rng.choice(cues) for _ in range(count)]}
     if kind == "interface-calibration":
         return {"trials": plausible_prompted_trials(spec, rng, distortion)}
+    if kind == "device-check":
+        return plausible_device_check(spec, rng)
     response: dict[str, Any] = {"answers": plausible_answers(spec.get("questions") or [], rng)}
     if kind in ("audio", "video"):
         response["media"] = {"ended": True, "played_s": round(rng.uniform(1.0, 30.0), 2)}

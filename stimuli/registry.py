@@ -22,6 +22,7 @@ from stimuli.specs.active import (
 from stimuli.specs.arm6 import Arm6DofSpec
 from stimuli.specs.base import TrialSpec
 from stimuli.specs.calibration import InterfaceCalibrationSpec
+from stimuli.specs.device_check import DeviceCheckSpec
 from stimuli.specs.passive import (
     AudioSpec,
     ConsentSpec,
@@ -68,6 +69,7 @@ REGISTRY: dict[str, StimulusEntry] = {
     "interface-calibration": StimulusEntry(
         InterfaceCalibrationSpec, False, "interface-calibration"
     ),
+    "device-check": StimulusEntry(DeviceCheckSpec, False, "device-check"),
     "grid-world": StimulusEntry(GridWorldSpec, True, "grid-world", GridWorld.from_spec),
     "grid-world-modes": StimulusEntry(
         GridWorldModesSpec, True, "grid-world-modes", GridWorldModes.from_spec

@@ -10,7 +10,7 @@ import hashlib
 import hmac
 import secrets
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from datetime import UTC, datetime
 from typing import Any
 
@@ -22,6 +22,7 @@ from server.core.db import Database
 from server.core.experiment_file import PARTICIPANT_ID_PARAMETERS, Experiment
 from server.persistence.models import ParticipantSession, SessionEvent, TrialResult
 from server.services.catalog import Catalog, UnknownExperiment
+from server.services.device_settings import session_input_spec
 from server.services.errors import FlowError
 from server.services.json_values import unstorable
 from server.services.ordering import build_order
@@ -33,6 +34,7 @@ from server.services.views import (
     TrialView,
 )
 from stimuli.registry import REGISTRY
+from stimuli.specs.base import TrialSpec
 
 MAX_PARAM_LENGTH = 200
 # RemoteHRI's pre-experiment form sends age, sex, hand and race as a, s, h, r.
@@ -303,12 +305,18 @@ class ParticipantFlow:
             return self.describe(db, session), session
 
     def describe(self, db: Session, session: ParticipantSession) -> SessionState:
-        """The participant's view of their session (current trial or completion)."""
+        """The participant's view of their session (current trial or completion). A trial's
+        ``input`` is served with the settings of the session's device check, as the live
+        trial's reader uses them (``device_settings.session_input_spec``)."""
         experiment = self.catalog.version(db, session.experiment_version)
         order = session.trial_order
         trial = None
         if session.status == "active" and session.current_index < len(order):
-            trial = self.trial_view(experiment, order, session.current_index)
+            index = session.current_index
+            spec = session_input_spec(
+                db, session, experiment, index, experiment.trials[order[index]["trial_id"]].spec
+            )
+            trial = self.trial_view(experiment, order, index, spec)
         completion = None
         if session.status == "completed":
             model = experiment.model
@@ -341,9 +349,15 @@ class ParticipantFlow:
         )
 
     @staticmethod
-    def trial_view(experiment: Experiment, order: list[Any], index: int) -> TrialView:
+    def trial_view(
+        experiment: Experiment, order: list[Any], index: int, spec: TrialSpec | None = None
+    ) -> TrialView:
+        """Trial ``index`` of ``order`` as the client sees it; ``spec`` replaces the file's
+        (a spec adjusted for the session, e.g. by its device check)."""
         entry = order[index]
         definition = experiment.trials[entry["trial_id"]]
+        if spec is not None:
+            definition = replace(definition, spec=spec)
         return TrialView(
             trial_index=index,
             trial_id=definition.trial_id,

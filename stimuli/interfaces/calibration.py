@@ -27,6 +27,13 @@ phi_m for the actions the participant often times out on, which is Bayes-consist
 ``UserCalibration`` bundles both fitted models with their counts and settings; its JSON is
 meant to be stored with the session, so the same session can later build its
 ``UserModel`` (``UserCalibration.from_json(...).user_model()``) for the assistance.
+
+What is fitted: only the final attempt's test trials of an ``interface-calibration`` response
+(``final_attempt``). The protocol repeats training and test until the participant reaches a
+minimum level of proficiency (Sec. 4.4.2.1), so the models describe the trained participant
+(the internal model is "quasi-stationary" once trained); the earlier attempts measured a
+participant still learning f, and the practice trials of the training phase were given with
+feedback, so neither is fitted.
 """
 
 from __future__ import annotations
@@ -64,6 +71,19 @@ class PromptedTrial:
         return cls(
             str(data["prompt"]), None if data.get("response") is None else str(data["response"])
         )
+
+
+def final_attempt(response: Any) -> list[PromptedTrial]:
+    """The prompted trials an ``interface-calibration`` response is fitted from: its final
+    attempt's test trials, ``response["trials"]`` (the attempt that reached the proficiency
+    criterion, or the last one allowed; equal to ``response["attempts"][-1]["trials"]``, and
+    the only attempt of a response without ``attempts``). Earlier attempts and the practice
+    trials of ``response["training"]`` are never fitted. Entries without a ``prompt`` are
+    skipped; anything but a response object gives no trials."""
+    trials = response.get("trials") if isinstance(response, dict) else None
+    if not isinstance(trials, list):
+        return []
+    return [PromptedTrial.from_json(t) for t in trials if isinstance(t, dict) and "prompt" in t]
 
 
 @dataclass(frozen=True, eq=False)

@@ -63,12 +63,21 @@ Defaults (this platform's choices; the dissertation gives no device settings):
 
 After validation every default is filled in, so the served spec tells the client exactly which
 axes, buttons and keys the server reads.
+
+``showSignal`` (default false): the participant sees the device's live signal (the pressure
+against its bands, the stick against its dead zone, the lit buttons) and the action it reads
+as, beside the world: for practice trials.
+
+``useDeviceCheck`` (default true): the trial takes the dead zone (joystick) or the thresholds,
+axis and inversion (pressure) the participant set in the session's latest earlier
+``device-check`` trial of the same ``device`` (``stimuli.specs.device_check``,
+``server.services.device_settings``) instead of its own; false keeps the trial's own.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import Annotated, Any, ClassVar, Literal, NoReturn, Self
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Annotated, Any, ClassVar, Literal, NoReturn, Self
 
 from pydantic import BeforeValidator, Field, ValidationError, model_validator
 from pydantic_core import InitErrorDetails, PydanticCustomError
@@ -155,6 +164,41 @@ def _wide(modes: Sequence[Sequence[str]], width: int) -> list[str]:
 class InputPart(StrictPart):
     """What every device spec offers: its fit to a trial, and the reader of its samples."""
 
+    if TYPE_CHECKING:
+        # Every device declares it as its own Literal (pydantic must not see it here: the
+        # field would move to the front of every device's schema).
+        device: str
+
+    #: The fields a ``device-check`` trial lets the participant set, and the ones its response
+    #: must carry (``stimuli.specs.device_check``).
+    CHECK_SETTINGS: ClassVar[tuple[str, ...]] = ()
+    CHECK_REQUIRED: ClassVar[tuple[str, ...]] = ()
+
+    useDeviceCheck: bool = Field(
+        default=True,
+        description="take the dead zone / thresholds the participant set in the session's "
+        "latest device-check trial of the same device; false: this spec's own",
+    )
+    showSignal: bool = Field(
+        default=False,
+        description="show the participant the device's live signal and the action it reads "
+        "as beside the world (practice trials)",
+    )
+
+    def standalone(self) -> Self:
+        """A copy with the defaults that need no trial filled in (a ``device-check`` trial has
+        no world): all of them but a joystick's mode buttons and mode-switch keys."""
+        return self
+
+    def with_settings(self, settings: Mapping[str, Any]) -> Self:
+        """A copy carrying a device check's ``settings`` (only ``CHECK_SETTINGS`` are read),
+        re-validated: a ``ValidationError`` if they do not fit. The settings touch nothing
+        the fit to a trial checks (keys, buttons, modes), so a fitted device stays fitted."""
+        update = {k: settings[k] for k in self.CHECK_SETTINGS if k in settings}
+        if not update:
+            return self
+        return type(self).model_validate({**self.model_dump(), **update})
+
     def fitted(
         self,
         modes: Sequence[Sequence[str]],
@@ -196,6 +240,8 @@ class GamepadJoystick(InputPart):
     previous under cyclic switching)."""
 
     device: Literal["gamepad-joystick"]
+    CHECK_SETTINGS: ClassVar[tuple[str, ...]] = ("deadZone",)
+    CHECK_REQUIRED: ClassVar[tuple[str, ...]] = ("deadZone",)
     deadZone: float = Field(
         default=0.15, ge=0.0, lt=1.0, description="radial, fraction of full deflection"
     )
@@ -244,6 +290,11 @@ class GamepadJoystick(InputPart):
                     )
         refuse(problems, self)
         return self
+
+    def standalone(self) -> Self:
+        if self.keys is not None:
+            return self
+        return self.model_copy(update={"keys": _axis_keys(len(self.axes))})
 
     def fitted(
         self,
@@ -338,11 +389,17 @@ def _check_mode_buttons(
     return problems
 
 
-def _default_stick_keys(width: int, switching: ModeSwitching) -> dict[str, str]:
+def _axis_keys(width: int) -> dict[str, str]:
+    """The held keys of the joystick's ``width`` axes (arrows and WASD, Q/E for the twist)."""
     keys: dict[str, str] = {}
     for i, (plus, minus) in enumerate(_STICK_KEYS[:width]):
         keys.update(dict.fromkeys(plus, f"+{i}"))
         keys.update(dict.fromkeys(minus, f"-{i}"))
+    return keys
+
+
+def _default_stick_keys(width: int, switching: ModeSwitching) -> dict[str, str]:
+    keys = _axis_keys(width)
     cyclic = {MODE_NEXT: KEY_MODE_NEXT, MODE_PREV: KEY_MODE_PREV}
     for action in switching.actions:
         k = parse_direct(action)
@@ -413,6 +470,10 @@ class SwitchPart(InputPart):
             )
         problems += self._key_conflicts(keys, shared)
         return self.model_copy(update=self._defaults(keys)), problems
+
+    def standalone(self) -> Self:
+        keys = emulation_keys(self.interface_name) if self.keys is None else self.keys
+        return self.model_copy(update=self._defaults(keys))
 
     def _uncovered(self, used: list[str], keys: dict[str, str]) -> list[Problem]:
         """The actions f uses that the device cannot produce."""
@@ -487,6 +548,8 @@ class GamepadPressure(SwitchPart):
     into soft/hard sip/puff by ``thresholds``; one breath gives one hard action."""
 
     device: Literal["gamepad-pressure"]
+    CHECK_SETTINGS: ClassVar[tuple[str, ...]] = ("thresholds", "axis", "invert")
+    CHECK_REQUIRED: ClassVar[tuple[str, ...]] = ("thresholds",)
     axis: AxisIndex = 0
     invert: bool = False
     thresholds: PressureThresholds = Field(default_factory=PressureThresholds)

@@ -81,6 +81,10 @@ PASSIVE_SPECS: list[dict[str, Any]] = [
         "device": "head-array",
         "blocks": 2,
     },
+    {"stimulusType": "device-check", "input": {"device": "gamepad-pressure", "axis": 5}},
+    {"stimulusType": "device-check", "input": {"device": "gamepad-joystick", "axes": [2, 3]}},
+    {"stimulusType": "device-check", "input": {"device": "buttons"}, "adjustable": False},
+    {"stimulusType": "device-check", "input": {"device": "keys"}},
 ]
 
 

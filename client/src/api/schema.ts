@@ -869,6 +869,58 @@ export interface components {
             [key: string]: unknown;
         };
         /**
+         * DeviceCheckSpec
+         * @description ``device-check``: detect the device, show its live signal, adjust its settings.
+         */
+        DeviceCheckSpec: {
+            /**
+             * Adjustable
+             * @description the participant may adjust the dead zone / thresholds; false: they only see the signal
+             * @default true
+             */
+            adjustable: boolean;
+            /**
+             * Blockname
+             * @description Set by RemoteHRI's server; ignored.
+             */
+            blockName?: string;
+            /**
+             * Continuelabel
+             * @default Continue
+             */
+            continueLabel: string;
+            /**
+             * Continuewith
+             * @default button
+             * @enum {string}
+             */
+            continueWith: "button" | "anyKey";
+            /**
+             * Input
+             * @description the device to check, as a live trial's input (stimuli.specs.input_device)
+             */
+            input: components["schemas"]["GamepadJoystick"] | components["schemas"]["GamepadPressure"] | components["schemas"]["SwitchButtons"] | components["schemas"]["KeyboardDevice"];
+            /** Instructions */
+            instructions?: string;
+            /** Posttext */
+            postText?: string;
+            /**
+             * Requiredevice
+             * @description continue only after a gamepad was detected; false: a 'continue with the keyboard' way on (a keys device never needs one)
+             * @default true
+             */
+            requireDevice: boolean;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            stimulusType: "device-check";
+            /** Title */
+            title?: string;
+        } & {
+            [key: string]: unknown;
+        };
+        /**
          * DisambiguationSpec
          * @description Chapter 5's mode-switch assistance (Sec. 5.5, "Disambiguation" paradigm): when the
          *     participant presses ``requestKey`` the robot switches to the control mode m* whose motion
@@ -1085,6 +1137,18 @@ export interface components {
             modeButtons?: {
                 [key: string]: number;
             };
+            /**
+             * Showsignal
+             * @description show the participant the device's live signal and the action it reads as beside the world (practice trials)
+             * @default false
+             */
+            showSignal: boolean;
+            /**
+             * Usedevicecheck
+             * @description take the dead zone / thresholds the participant set in the session's latest device-check trial of the same device; false: this spec's own
+             * @default true
+             */
+            useDeviceCheck: boolean;
         };
         /**
          * GamepadPressure
@@ -1114,7 +1178,19 @@ export interface components {
             keys?: {
                 [key: string]: string;
             };
+            /**
+             * Showsignal
+             * @description show the participant the device's live signal and the action it reads as beside the world (practice trials)
+             * @default false
+             */
+            showSignal: boolean;
             thresholds: components["schemas"]["PressureThresholds"];
+            /**
+             * Usedevicecheck
+             * @description take the dead zone / thresholds the participant set in the session's latest device-check trial of the same device; false: this spec's own
+             * @default true
+             */
+            useDeviceCheck: boolean;
         };
         /**
          * GoalObject
@@ -1518,7 +1594,8 @@ export interface components {
         };
         /**
          * InterfaceCalibrationSpec
-         * @description ``interface-calibration``: prompted trials of one Sec. 4.4.2 protocol.
+         * @description ``interface-calibration``: training and prompted test trials of one Sec. 4.4.2
+         *     protocol, repeated up to a proficiency criterion.
          */
         InterfaceCalibrationSpec: {
             /**
@@ -1553,11 +1630,16 @@ export interface components {
              * @enum {string}
              */
             device: "sip-and-puff" | "head-array";
+            /**
+             * Input
+             * @description the assistive device the participant answers with (gamepad-pressure, buttons or keys, for this device); null: the keyboard's emulation (keys), and buttons for the internal model
+             */
+            input?: components["schemas"]["GamepadJoystick"] | components["schemas"]["GamepadPressure"] | components["schemas"]["SwitchButtons"] | components["schemas"]["KeyboardDevice"];
             /** Instructions */
             instructions?: string;
             /**
              * Keys
-             * @description key -> interface-level action for producing phi through the keyboard (input distortion); empty: the platform's emulation of the device
+             * @description key -> interface-level action for producing phi through the keyboard; empty: the platform's emulation of the device (with input: input.keys)
              */
             keys: {
                 [key: string]: string;
@@ -1569,8 +1651,16 @@ export interface components {
             labels: {
                 [key: string]: string;
             };
+            /**
+             * Modeswitching
+             * @description the mode-switching paradigm whose f is trained and tested (Sec. 3.1.1); null: the device's default (sip-and-puff bidirectional-cyclic, head array unidirectional-cyclic)
+             * @enum {string}
+             */
+            modeSwitching?: "direct" | "unidirectional-cyclic" | "bidirectional-cyclic";
             /** Posttext */
             postText?: string;
+            /** @description repeat training and test below this accuracy; null: one attempt */
+            proficiency?: components["schemas"]["Proficiency"];
             /**
              * Prompts
              * @description what the prompts show (a or phi); empty: every action of the protocol
@@ -1581,6 +1671,12 @@ export interface components {
              * @enum {string}
              */
             protocol: "internal-model" | "input-distortion";
+            /**
+             * Refresher
+             * @description a refresher between test blocks (internal model: f again; input distortion: the device's actions), continued when the participant is ready
+             * @default true
+             */
+            refresher: boolean;
             /**
              * @description discriminator enum property added by openapi-typescript
              * @enum {string}
@@ -1594,6 +1690,18 @@ export interface components {
             timeLimit: number;
             /** Title */
             title?: string;
+            /**
+             * Trainingprompts
+             * @description practice prompts with feedback before each attempt's test; null: one pass over the prompts; 0: no training
+             */
+            trainingPrompts?: number;
+            /**
+             * Truth
+             * @description computed, not authored: the true mapping f, a -> phi, of the device under modeSwitching
+             */
+            truth: {
+                [key: string]: string;
+            };
         } & {
             [key: string]: unknown;
         };
@@ -1671,6 +1779,18 @@ export interface components {
             keys?: {
                 [key: string]: string;
             };
+            /**
+             * Showsignal
+             * @description show the participant the device's live signal and the action it reads as beside the world (practice trials)
+             * @default false
+             */
+            showSignal: boolean;
+            /**
+             * Usedevicecheck
+             * @description take the dead zone / thresholds the participant set in the session's latest device-check trial of the same device; false: this spec's own
+             * @default true
+             */
+            useDeviceCheck: boolean;
         };
         /**
          * MatrixItem
@@ -1951,6 +2071,23 @@ export interface components {
             message: string;
             /** Path */
             path: string;
+        };
+        /**
+         * Proficiency
+         * @description The minimum level of proficiency of Sec. 4.4.2.1: repeat training and test while an
+         *     attempt's accuracy is below ``accuracy``, at most ``maxAttempts`` attempts in all.
+         */
+        Proficiency: {
+            /**
+             * Accuracy
+             * @description fraction of test trials right
+             */
+            accuracy: number;
+            /**
+             * Maxattempts
+             * @description attempts in all, the first included
+             */
+            maxAttempts: number;
         };
         /**
          * Question
@@ -2294,6 +2431,18 @@ export interface components {
             map?: {
                 [key: string]: string;
             };
+            /**
+             * Showsignal
+             * @description show the participant the device's live signal and the action it reads as beside the world (practice trials)
+             * @default false
+             */
+            showSignal: boolean;
+            /**
+             * Usedevicecheck
+             * @description take the dead zone / thresholds the participant set in the session's latest device-check trial of the same device; false: this spec's own
+             * @default true
+             */
+            useDeviceCheck: boolean;
         };
         /**
          * TextDisplaySpec
@@ -2360,7 +2509,7 @@ export interface components {
             active: boolean;
             /** Block Name */
             block_name: string | null;
-            spec: components["schemas"]["TextDisplaySpec"] | components["schemas"]["ConsentSpec"] | components["schemas"]["ImageSpec"] | components["schemas"]["AudioSpec"] | components["schemas"]["VideoSpec"] | components["schemas"]["SurveySpec"] | components["schemas"]["PostExperimentQuestionnaireSpec"] | components["schemas"]["AssistanceTuningSpec"] | components["schemas"]["InterfaceCalibrationSpec"] | components["schemas"]["GridWorldSpec"] | components["schemas"]["GridWorldModesSpec"] | components["schemas"]["GridWorldSE2ModesSpec"] | components["schemas"]["ContinuousWorldSpec"] | components["schemas"]["ContinuousWorldDynamicSpec"] | components["schemas"]["RobotArmSpec"] | components["schemas"]["Arm6DofSpec"] | components["schemas"]["PointRobotModesSpec"];
+            spec: components["schemas"]["TextDisplaySpec"] | components["schemas"]["ConsentSpec"] | components["schemas"]["ImageSpec"] | components["schemas"]["AudioSpec"] | components["schemas"]["VideoSpec"] | components["schemas"]["SurveySpec"] | components["schemas"]["PostExperimentQuestionnaireSpec"] | components["schemas"]["AssistanceTuningSpec"] | components["schemas"]["InterfaceCalibrationSpec"] | components["schemas"]["DeviceCheckSpec"] | components["schemas"]["GridWorldSpec"] | components["schemas"]["GridWorldModesSpec"] | components["schemas"]["GridWorldSE2ModesSpec"] | components["schemas"]["ContinuousWorldSpec"] | components["schemas"]["ContinuousWorldDynamicSpec"] | components["schemas"]["RobotArmSpec"] | components["schemas"]["Arm6DofSpec"] | components["schemas"]["PointRobotModesSpec"];
             /**
              * Trial Id
              * @description JSON path of the trial in the experiment file.

@@ -3,8 +3,8 @@
 Everything it needs comes from the database, so any server process can open (or resume) the
 trial: the tuned theta of a ``tuned`` confidence arbitration is replayed from the cues of the
 session's earlier ``assistance-tuning`` results (Sec. 7.2.4), a calibrated user model is
-fitted from the session's earlier ``interface-calibration`` results (Sec. 4.4.2), and a
-resumed trial's belief continues from the last logged step.
+fitted from the final attempts of the session's earlier ``interface-calibration`` results
+(Sec. 4.4.2), and a resumed trial's belief continues from the last logged step.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from sqlalchemy.orm import Session
 
 from server.core.experiment_file import Experiment
 from server.persistence.models import ParticipantSession, TrialResult
-from stimuli.interfaces.calibration import PromptedTrial
+from stimuli.interfaces.calibration import PromptedTrial, final_attempt
 from stimuli.shared_control.arbitration.blending import Rho
 from stimuli.shared_control.arbitration.tuning import Theta, Tuner, preset
 from stimuli.shared_control.factory import make_turn_parameters
@@ -59,8 +59,10 @@ def calibration_trials(
     before_index: int,
     device: str,
 ) -> dict[str, list[PromptedTrial]]:
-    """Every prompted trial of the session's earlier ``interface-calibration`` results for
-    ``device``, per protocol, in the order given."""
+    """The prompted trials of the session's earlier ``interface-calibration`` results for
+    ``device``, per protocol, in the order given: of each result only its final attempt's test
+    trials (``final_attempt``: the attempt that reached the proficiency criterion, or the last
+    one), never earlier attempts or the training's practice trials."""
     out: dict[str, list[PromptedTrial]] = {"internal-model": [], "input-distortion": []}
     results = db.scalars(
         select(TrialResult)
@@ -75,9 +77,7 @@ def calibration_trials(
         spec = experiment.trials[result.trial_id].spec
         if not isinstance(spec, InterfaceCalibrationSpec) or spec.device != device:
             continue
-        response = result.response if isinstance(result.response, dict) else {}
-        for trial in response.get("trials", []):
-            out[spec.protocol].append(PromptedTrial(trial["prompt"], trial.get("response")))
+        out[spec.protocol].extend(final_attempt(result.response))
     return out
 
 

@@ -10,6 +10,7 @@ from sqlalchemy import insert, select
 from sqlalchemy.orm import Session
 
 from server.persistence.models import LiveRun, ParticipantSession, TrialStep
+from server.services.device_settings import session_input_spec
 from server.services.errors import FlowError
 from server.services.live import assistance
 from server.services.participants import ParticipantFlow
@@ -163,8 +164,11 @@ class LiveTrials:
                 world,
                 last.assistance if last is not None else None,
             )
+            # The reader takes the session's device-check settings, as the served spec does;
+            # the world comes from the file's spec.
+            adjusted = session_input_spec(db, session, experiment, trial_index, definition.spec)
             try:
-                device = input_device(definition.spec, world, assist)
+                device = input_device(adjusted, world, assist)
             except ValueError as error:
                 raise FlowError(409, "invalid_trial", str(error)) from None
             fps = getattr(definition.spec, "fps", None)

@@ -11,6 +11,7 @@ from stimuli.interfaces.calibration import (
     PromptedTrial,
     UserCalibration,
     calibrate,
+    final_attempt,
     fit_conditional,
     fit_distortion_model,
 )
@@ -93,3 +94,21 @@ def test_a_stored_calibration_gives_the_same_assistance_later_in_the_session() -
     before = InterfaceAwareAssistance(user, F).handle("hard_sip", prior)
     after = InterfaceAwareAssistance(again, F).handle("hard_sip", prior)
     assert before == after
+
+
+def test_only_the_final_attempts_test_trials_are_fitted() -> None:
+    first = [{"prompt": "move_pos", "response": "soft_sip", "rt_ms": 900}]
+    final = [
+        {"prompt": "move_pos", "response": "soft_puff", "rt_ms": 800, "samples": [0.2, 0.3]},
+        {"prompt": "move_neg", "response": None, "rt_ms": 5000},
+    ]
+    response = {
+        "trials": final,
+        "attempts": [{"trials": first, "accuracy": 0.0}, {"trials": final, "accuracy": 0.5}],
+        "training": [{"prompt": "mode_next", "response": "hard_puff", "attempt": 1}],
+    }
+    expected = [PromptedTrial("move_pos", "soft_puff"), PromptedTrial("move_neg", None)]
+    assert final_attempt(response) == expected
+    assert final_attempt({"trials": final}) == expected  # the old shape: its one attempt
+    assert final_attempt({"trials": [*final, "x", {"response": "soft_puff"}]}) == expected
+    assert final_attempt(None) == [] and final_attempt({"trials": {}}) == []

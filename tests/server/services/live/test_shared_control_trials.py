@@ -190,6 +190,117 @@ def test_a_calibrated_internal_model_is_fitted_from_the_sessions_prompted_trials
         assert moved["snapshot"]["pose"]["x"] > 0.22
 
 
+def _row(model: dict[str, Any], condition: str) -> dict[str, float]:
+    matrix = model["matrix"][model["conditions"].index(condition)]
+    return dict(zip(model["outcomes"], matrix, strict=True))
+
+
+def test_repeated_calibrations_fit_the_live_trial_from_their_final_attempts_only(
+    tmp_path: Path, database_url: str
+) -> None:
+    proficiency = {"accuracy": 0.75, "maxAttempts": 2}
+    internal = {
+        "stimulusType": "interface-calibration",
+        "protocol": "internal-model",
+        "blocks": 1,
+        "proficiency": proficiency,
+    }
+    distortion = {
+        **internal,
+        "protocol": "input-distortion",
+        "input": {"device": "gamepad-pressure"},
+    }
+    live = _interface_trial(
+        {
+            "device": "sip-and-puff",
+            "internalModel": {"calibration": "internal-model"},
+            "distortionModel": {"calibration": "input-distortion"},
+        }
+    )
+    path = _experiment(tmp_path, [internal, distortion, live])
+
+    def answered(pairs: list[tuple[str, str | None]]) -> list[dict[str, Any]]:
+        return [{"prompt": a, "response": phi, "rt_ms": 900} for a, phi in pairs]
+
+    # Internal model: every answer wrong (accuracy 0), then three right and a timeout (0.75).
+    swapped = answered(
+        [
+            ("move_pos", "soft_sip"),
+            ("move_neg", "soft_puff"),
+            ("mode_next", "hard_sip"),
+            ("mode_prev", "hard_puff"),
+        ]
+    )
+    learnt = answered(
+        [
+            ("move_pos", "soft_puff"),
+            ("move_neg", "soft_sip"),
+            ("mode_next", "hard_puff"),
+            ("mode_prev", None),
+        ]
+    )
+    practice = [{**t, "attempt": 0} for t in answered([("move_pos", "hard_puff")])]
+    internal_response = {
+        "trials": learnt,
+        "attempts": [{"trials": swapped, "accuracy": 0.0}, {"trials": learnt, "accuracy": 0.75}],
+        "training": practice,
+    }
+    # Input distortion through the pressure sensor: all wrong, then all right.
+    phis = ["soft_puff", "soft_sip", "hard_puff", "hard_sip"]
+    slipped = answered([(phi, "soft_sip" if phi == "soft_puff" else "soft_puff") for phi in phis])
+    produced = [
+        {**t, "samples": [0.0, 0.25, 0.3, 0.0]} for t in answered([(phi, phi) for phi in phis])
+    ]
+    distortion_response = {
+        "trials": produced,
+        "attempts": [
+            {"trials": slipped, "accuracy": 0.0},
+            {"trials": produced, "accuracy": 1.0},
+        ],
+        "training": [{**t, "attempt": 1} for t in answered([("soft_puff", "hard_sip")])],
+    }
+    with running_server([path], database_url) as server:
+        p = Participant(server.url, "assisted", {"PROLIFIC_PID": "sc-cal2"})
+        p.start()
+        trial = p.state()["trial"]
+        assert trial["spec"]["truth"] == {
+            "move_pos": "soft_puff",
+            "move_neg": "soft_sip",
+            "mode_next": "hard_puff",
+            "mode_prev": "hard_sip",
+        }
+        assert trial["spec"]["trainingPrompts"] == 4 and trial["spec"]["refresher"] is True
+        stated = {**internal_response, "attempts": [{"trials": swapped, "accuracy": 0.5}]}
+        bad = p.post(trial, {**stated, "trials": swapped})
+        assert bad.status_code == 422 and "response.attempts[0].accuracy" in bad.text
+        p.post(trial, internal_response).raise_for_status()
+        trial = p.state()["trial"]
+        assert trial["spec"]["input"]["thresholds"]["puff"]["hard"] == 0.6
+        p.post(trial, distortion_response).raise_for_status()
+        assert p.state()["trial"]["trial_index"] == 2
+
+        welcome = LiveClient(server.url, p, 2).hello()
+        layer = welcome["assistance"]["interface"]
+        assert layer["fitted"] == {"internal": True, "distortion": True}
+        # One final-attempt trial per prompt, smoothing 0.5 over five outcomes: 1.5 / 3.5 on
+        # the answer, 0.5 / 3.5 elsewhere. The first attempt (soft sip) and the practice
+        # trial (hard puff) would have put mass on other answers.
+        move_pos = _row(layer["user"]["internal"], "move_pos")
+        assert move_pos["soft_puff"] == pytest.approx(1.5 / 3.5)
+        assert move_pos["soft_sip"] == move_pos["hard_puff"] == pytest.approx(0.5 / 3.5)
+        assert _row(layer["user"]["internal"], "mode_prev")["none"] == pytest.approx(1.5 / 3.5)
+        soft_puff = _row(layer["user"]["distortion"], "soft_puff")
+        assert soft_puff["soft_puff"] == pytest.approx(1.5 / 3.5)
+        assert soft_puff["soft_sip"] == soft_puff["hard_sip"] == pytest.approx(0.5 / 3.5)
+
+        results = _rows(_export(server.url, "assisted")["trials.csv"])
+        stored = [
+            json.loads(r["response"]) for r in results if r["trial_type"] == "interface-calibration"
+        ]
+        assert [len(r["attempts"]) for r in stored] == [2, 2]
+        assert stored[1]["trials"][0]["samples"] == [0.0, 0.25, 0.3, 0.0]
+
+
 def test_a_resumed_trial_continues_from_the_last_logged_belief(
     tmp_path: Path, database_url: str
 ) -> None:

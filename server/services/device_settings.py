@@ -1,0 +1,102 @@
+"""A live trial's ``input`` with the settings of the session's device check.
+
+A ``device-check`` trial (``stimuli.specs.device_check``) stores the dead zone or thresholds
+the participant set as its result. A later trial whose ``input.useDeviceCheck`` is true (the
+default) runs with the settings of the session's latest earlier check of the same
+``input.device`` that detected a gamepad: the spec served to the participant
+(``ParticipantFlow.describe``) and the reader the live trial builds
+(``server.services.live.trials``) both come from ``session_input_spec``, so the browser and
+the server use the same numbers. Nothing is kept in server memory: the settings are the
+stored results.
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import Any
+
+from pydantic import ValidationError
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from server.core.experiment_file import Experiment
+from server.persistence.models import ParticipantSession, TrialResult
+from stimuli.specs.base import TrialSpec
+from stimuli.specs.device_check import DeviceCheckSpec
+from stimuli.specs.input_device import InputPart
+
+DEVICE_CHECK_TYPE = "device-check"
+
+logger = logging.getLogger(__name__)
+
+
+def checked_settings(
+    db: Session,
+    session: ParticipantSession,
+    experiment: Experiment,
+    before_index: int,
+    device: str,
+) -> dict[str, Any] | None:
+    """The ``settings`` of the session's latest ``device-check`` result before trial
+    ``before_index`` that checked ``device`` and detected a gamepad; None if there is none.
+
+    A check that detected nothing (the participant went on with the keyboard) measured no
+    device: its settings are whatever the check started from, so it is passed over.
+    """
+    results = db.scalars(
+        select(TrialResult)
+        .where(
+            TrialResult.session_pk == session.pk,
+            TrialResult.trial_type == DEVICE_CHECK_TYPE,
+            TrialResult.trial_index < before_index,
+        )
+        .order_by(TrialResult.trial_index.desc())
+    )
+    for result in results:
+        definition = experiment.trials.get(result.trial_id)
+        spec = definition.spec if definition is not None else None
+        if not isinstance(spec, DeviceCheckSpec) or spec.input.device != device:
+            continue
+        response = result.response if isinstance(result.response, dict) else {}
+        if response.get("detected") is not True:
+            continue
+        settings = response.get("settings")
+        return settings if isinstance(settings, dict) else {}
+    return None
+
+
+def session_input_spec(
+    db: Session,
+    session: ParticipantSession,
+    experiment: Experiment,
+    trial_index: int,
+    spec: TrialSpec,
+) -> TrialSpec:
+    """``spec`` (trial ``trial_index`` of ``session``) with its ``input`` carrying the settings
+    of the session's latest earlier device check of the same device, re-validated; ``spec``
+    itself when it has no ``input``, ``input.useDeviceCheck`` is false, the device has nothing
+    to adjust or the session has no such check."""
+    device = getattr(spec, "input", None)
+    if not isinstance(device, InputPart) or not device.useDeviceCheck:
+        return spec
+    if not device.CHECK_SETTINGS:
+        return spec
+    settings = checked_settings(db, session, experiment, trial_index, device.device)
+    if not settings:
+        return spec
+    try:
+        adjusted = device.with_settings(settings)
+    except ValidationError as error:
+        # The check's response was validated by the same models; only a result stored under
+        # other rules lands here. The trial keeps its own settings rather than failing.
+        logger.warning(
+            "session %s trial %d: device-check settings %r do not fit: %s",
+            session.id,
+            trial_index,
+            settings,
+            error,
+        )
+        return spec
+    if adjusted is device:
+        return spec
+    return spec.model_copy(update={"input": adjusted})
