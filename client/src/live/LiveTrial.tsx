@@ -10,6 +10,10 @@ import { parseShownAssistance } from "./assistance";
 import { AssistanceFeed } from "./assistanceFeed";
 import { AssistancePanel } from "./AssistancePanel";
 import { goalNames } from "./assistanceText";
+import type { InputSpec } from "../input/spec";
+import { useGamepad } from "../input/useGamepad";
+import { DeviceFeed, readsGamepad } from "./deviceFeed";
+import { DevicePanel } from "./DevicePanel";
 import { computeHud, EMPTY_HUD, sameHud, type Hud } from "./hud";
 import { SnapshotBuffer } from "./interpolate";
 import { keyHelpRows } from "./keyHelp";
@@ -63,6 +67,15 @@ interface WorldState<Scene> {
   control: Control;
   tickHz: number;
   resumed: boolean;
+  /** The world's control modes and mode-switching paradigm (for the device help). */
+  modeCount: number;
+  paradigm: string;
+}
+
+/** The trial's assistive device (`spec.input`), if it names one. */
+function inputOf(spec: TrialSpec): InputSpec | null {
+  const input = (spec as { input?: unknown }).input;
+  return isRecord(input) && typeof input.device === "string" ? (input as unknown as InputSpec) : null;
 }
 
 /** A live (websocket-driven) stimulus component for one world renderer. */
@@ -105,6 +118,8 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
   const keys = useMemo(() => new KeyState(), []);
   const latency = useMemo(() => windowLatencyTracker(), []);
   const assistance = useMemo(() => new AssistanceFeed(), []);
+  const device = useMemo(() => inputOf(spec), [spec]);
+  const feed = useMemo(() => (readsGamepad(device) ? new DeviceFeed(device) : null), [device]);
   const socketRef = useRef<LiveSocket | null>(null);
   const lastSentAt = useRef<number | null>(null);
   const hudRef = useRef<Hud>(EMPTY_HUD);
@@ -150,12 +165,13 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
       return;
     }
     const now = performance.now();
-    const message = keys.nextInput(now);
+    const message = { ...keys.nextInput(now), ...feed?.fields() };
     if (socket.send(message)) {
+      feed?.markSent();
       latency.inputSent(message.seq, now);
       lastSentAt.current = now;
     }
-  }, [keys, latency]);
+  }, [keys, latency, feed]);
 
   /** An on-screen button's key: pressed and released through the keyboard's path. */
   const pressOnScreen = useCallback(
@@ -208,7 +224,16 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
           });
           setAssisted(assistanceConfig !== null);
           const tickHz = message.tick_hz > 0 ? message.tick_hz : 60;
-          const state: WorldState<Scene> = { scene, control: message.control, tickHz, resumed: message.resumed };
+          const modes = message.scene.modes;
+          const paradigm = message.scene.mode_switching;
+          const state: WorldState<Scene> = {
+            scene,
+            control: message.control,
+            tickHz,
+            resumed: message.resumed,
+            modeCount: Array.isArray(modes) ? modes.length : 1,
+            paradigm: typeof paradigm === "string" ? paradigm : "bidirectional-cyclic",
+          };
           worldRef.current = state;
           buffer.reset();
           buffer.setDelay(1 / tickHz);
@@ -216,6 +241,7 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
           buffer.push({ t, tick: message.tick, ack: -1, snapshot: snap, arrivedAt: at });
           latency.reset();
           keys.dropPending(); // presses while disconnected are stale
+          feed?.restart(); // so is the pad's state: the server starts its device afresh
           setServerError(null);
           setWorld(state);
           const next = computeHud(renderer, scene, snap);
@@ -324,6 +350,11 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
       document.removeEventListener("visibilitychange", onVisibility);
     };
   }, [running, keys, sendInput]);
+
+  // --- the gamepad: polled every frame, sent when what the server reads changes ---
+  useGamepad(running && feed !== null && world !== null, (state) => {
+    if (feed?.poll(state)) sendInput();
+  });
 
   // --- canvas size: the container's width, the world's aspect ratio ---
   const scene = world?.scene ?? null;
@@ -465,6 +496,7 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
   ) : (
     <>
       <ModeLabel mode={hud.mode} />
+      {feed && world ? <DevicePanel feed={feed} spec={feed.spec} modeCount={world.modeCount} paradigm={world.paradigm} showSignal={device?.showSignal === true} /> : null}
       {requestKey !== null ? <ModeRequestButton requestKey={requestKey} onPress={pressOnScreen} /> : null}
       {hud.timeLeft !== null ? (
         <p className="live-time" data-testid="live-time">
@@ -479,7 +511,7 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
       {assisted ? <AssistancePanel feed={assistance} /> : null}
       {rows.length ? (
         <section className="live-keys" aria-label="Keys" data-testid="live-keys">
-          <h2 className="live-keys-title">Keys</h2>
+          <h2 className="live-keys-title">{device ? "Keys (stand-ins for your device)" : "Keys"}</h2>
           <ul className="live-keys-list">
             {rows.map((row) => (
               <li key={row.meaning} className={active && !active.has(row.meaning) && !ALWAYS_AVAILABLE.has(row.meaning) ? "live-key inactive" : "live-key"} data-meaning={row.meaning}>

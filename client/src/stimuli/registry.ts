@@ -4,6 +4,7 @@ import { ActivePlaceholder } from "./active/ActivePlaceholder";
 import { AssistanceTuning } from "./assistance-tuning/AssistanceTuning";
 import { AudioStimulus } from "./audio/AudioStimulus";
 import { Consent } from "./consent/Consent";
+import { DeviceCheck } from "./device-check/DeviceCheck";
 import { ImageStimulus } from "./image/ImageStimulus";
 import { InterfaceCalibration } from "./interface-calibration/InterfaceCalibration";
 import { PostExperimentQuestionnaire } from "./post-experiment-questionnaire/PostExperimentQuestionnaire";
@@ -27,6 +28,7 @@ export const registry: Readonly<Registry> = {
   "post-experiment-questionnaire": PostExperimentQuestionnaire,
   "assistance-tuning": AssistanceTuning,
   "interface-calibration": InterfaceCalibration,
+  "device-check": DeviceCheck,
   ...activeStimuli,
 };
 

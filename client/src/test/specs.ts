@@ -41,7 +41,10 @@ export const SPEC_DEFAULTS = {
     maxCues: 10,
     speech: true,
   },
-  "interface-calibration": { ...PASSIVE, device: "sip-and-puff", blocks: 6, timeLimit: 5 },
+  // `modeSwitching`, `trainingPrompts` and `truth` are filled in from the device: a test gives them.
+  "interface-calibration": { ...PASSIVE, device: "sip-and-puff", blocks: 6, timeLimit: 5, refresher: true },
+  // `input` has no default: a test gives it.
+  "device-check": { ...PASSIVE, adjustable: true, requireDevice: true },
   "grid-world": GRID,
   "grid-world-modes": { ...GRID, numModes: 2, currentMode: 1 },
   "grid-world-se2-modes": { ...GRID, numModes: 3, currentMode: 1, goalAngle: 0 },
@@ -104,6 +107,7 @@ const BUILDERS: { [K in StimulusType]: (keys: SpecKeys<K>) => SpecOf<K> } = {
   "post-experiment-questionnaire": (keys) => ({ ...defaults("post-experiment-questionnaire"), ...keys, stimulusType: "post-experiment-questionnaire" }),
   "assistance-tuning": (keys) => ({ ...defaults("assistance-tuning"), ...keys, stimulusType: "assistance-tuning" }),
   "interface-calibration": (keys) => ({ ...defaults("interface-calibration"), ...keys, stimulusType: "interface-calibration" }),
+  "device-check": (keys) => ({ ...defaults("device-check"), ...keys, stimulusType: "device-check" }),
   "grid-world": (keys) => ({ ...defaults("grid-world"), ...keys, stimulusType: "grid-world" }),
   "grid-world-modes": (keys) => ({ ...defaults("grid-world-modes"), ...keys, stimulusType: "grid-world-modes" }),
   "grid-world-se2-modes": (keys) => ({ ...defaults("grid-world-se2-modes"), ...keys, stimulusType: "grid-world-se2-modes" }),

@@ -1,0 +1,203 @@
+// Assistive devices in Debian's chromium, through a scripted gamepad (a shim replacing
+// `navigator.getGamepads`): a device check that adjusts a sip-and-puff's thresholds, a point
+// robot driven by the pressure signal with a mode switch (one hard puff), and a 6-DoF arm
+// driven by a 2-axis joystick and a mode button. The steps table records the raw samples,
+// the classified actions and the modes.
+import assert from "node:assert/strict";
+import { after, before, test } from "node:test";
+import { REPO, exportFiles, launchBrowser, sqliteUrl, startServer } from "./harness.mjs";
+import { live, running } from "./drivers.mjs";
+
+const FIXTURE = `${REPO}/tests/e2e/fixtures/devices.json`;
+const SLUG = "devices-e2e";
+let browser;
+
+before(async () => { browser = await launchBrowser(); });
+after(async () => { await browser?.close(); });
+
+/** In the page, before any script: one scripted pad that `window.__pad` describes. */
+function gamepadShim() {
+  const pad = { connected: false, id: "Scripted pad (Vendor: 1234 Product: 5678)", axes: [0, 0, 0, 0], buttons: new Array(17).fill(false) };
+  window.__pad = pad;
+  const snapshot = () => ({
+    id: pad.id, index: 0, connected: true, mapping: "standard", timestamp: performance.now(),
+    axes: [...pad.axes],
+    buttons: pad.buttons.map((pressed) => ({ pressed, touched: pressed, value: pressed ? 1 : 0 })),
+    vibrationActuator: null,
+  });
+  Object.defineProperty(Navigator.prototype, "getGamepads", {
+    configurable: true,
+    value: () => (pad.connected ? [snapshot(), null, null, null] : [null, null, null, null]),
+  });
+  window.__setPad = (patch) => {
+    const wasConnected = pad.connected;
+    Object.assign(pad, patch);
+    if (pad.connected && !wasConnected) window.dispatchEvent(new Event("gamepadconnected"));
+  };
+}
+
+const setPad = (page, patch) => page.evaluate((p) => window.__setPad(p), patch);
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+/** Pressure on gamepad axis 1, as the fixture's sip-and-puff reports it. */
+const pressure = (page, p) => setPad(page, { axes: [0, p, 0, 0] });
+
+async function deviceCheck(page) {
+  const signal = page.getByTestId("device-signal");
+  await signal.waitFor();
+  assert.equal(await signal.getAttribute("data-state"), "waiting");
+  assert.match(await page.getByTestId("trial").innerText(), /Press a button on your device/);
+  await setPad(page, { connected: true });
+  await setPad(page, { buttons: [true, ...new Array(16).fill(false)] }); // the gesture that shows the pad
+  await page.waitForFunction(() => document.querySelector('[data-testid="device-signal"]')?.dataset.state === "connected");
+  await setPad(page, { buttons: new Array(17).fill(false) });
+  await pressure(page, 0.45);
+  const classified = () => page.getByTestId("device-signal").getAttribute("data-classified");
+  await page.waitForFunction(() => document.querySelector('[data-testid="device-signal"]')?.dataset.classified === "soft_puff");
+  // A weak puffer: the hard puff starts at 0.4, the soft band ends at 0.3.
+  await page.getByTestId("threshold-puff-softLimit").fill("0.3");
+  await page.getByTestId("threshold-puff-hard").fill("0.4");
+  await pressure(page, 0);
+  await sleep(100);
+  await pressure(page, 0.45);
+  await page.waitForFunction(() => document.querySelector('[data-testid="device-signal"]')?.dataset.classified === "hard_puff");
+  assert.equal(await classified(), "hard_puff");
+  await pressure(page, 0);
+  await page.getByTestId("continue").and(page.locator(":enabled")).click();
+}
+
+/** Soft puffs and sips along the active mode's axis; one hard puff (mode_next) when it is reached. */
+async function pressureTrial(page) {
+  await running(page, 1);
+  const panel = page.getByTestId("device-signal");
+  await panel.waitFor();
+  const deadline = Date.now() + 30_000;
+  let breaths = 0;
+  while (Date.now() < deadline) {
+    const state = await live(page);
+    if (state.done) break;
+    const { pose, mode } = state.snapshot;
+    const error = mode === 0 ? 0.4 - pose.x : mode === 1 ? 0.5 - pose.y : 0;
+    if (Math.hypot(0.4 - pose.x, 0.5 - pose.y) < 0.02) { // there: the goal ends the trial
+      await pressure(page, 0);
+      await sleep(50);
+      continue;
+    }
+    if (Math.abs(error) > 0.008) {
+      await pressure(page, error > 0 ? 0.2 : -0.25); // soft puff (0.1..0.3) or soft sip (0.1..0.4)
+      await sleep(20);
+      continue;
+    }
+    await pressure(page, 0);
+    await sleep(80);
+    for (const p of [0.25, 0.8, 0.8, 0.25, 0]) { // one hard breath: modeNext
+      await pressure(page, p);
+      await sleep(40);
+    }
+    breaths += 1;
+    await page.waitForFunction((m) => window.__remotehriLive?.snapshot?.mode !== m || window.__remotehriLive?.done, mode, { timeout: 3000 });
+  }
+  await pressure(page, 0);
+  const done = page.getByTestId("live-done");
+  await done.waitFor({ timeout: 5000 });
+  assert.equal(await done.getAttribute("data-success"), "true");
+  assert.equal(breaths, 1);
+  await page.getByTestId("continue").and(page.locator(":enabled")).waitFor();
+  await page.keyboard.press("x");
+}
+
+/** The stick towards the cup in the active mode of Fig. 5.5; button 1 for mode 2 ({v_x, v_z}). */
+async function joystickTrial(page) {
+  await running(page, 2);
+  const goal = [0.40, 0.08, 0.33];
+  const deadline = Date.now() + 30_000;
+  const stick = (x, y, b1 = false) => setPad(page, { axes: [x, y, 0, 0], buttons: [false, b1, ...new Array(15).fill(false)] });
+  while (Date.now() < deadline) {
+    const state = await live(page);
+    if (state.done) break;
+    const hand = state.snapshot.hand.position;
+    const errors = { x: goal[0] - hand[0], y: goal[1] - hand[1], z: goal[2] - hand[2] };
+    const axes = state.snapshot.mode_axes;
+    if (Math.max(...axes.map((a) => Math.abs(errors[a]))) > 0.004) {
+      const wanted = axes.map((a) => errors[a] / 0.04);
+      const norm = Math.hypot(...wanted);
+      const scale = Math.min(1, Math.max(norm, 0.4)) / norm;
+      await stick(wanted[0] * scale, -(wanted[1] ?? 0) * scale); // forward is negative on the Gamepad API's y
+      await sleep(20);
+    } else if (state.snapshot.mode === 0) {
+      await stick(0, 0);
+      await sleep(60);
+      await stick(0, 0, true);
+      await sleep(60);
+      await stick(0, 0);
+      await page.waitForFunction(() => window.__remotehriLive?.snapshot?.mode !== 0 || window.__remotehriLive?.done, null, { timeout: 3000 });
+    } else {
+      await stick(0, 0);
+      await sleep(50);
+    }
+  }
+  await stick(0, 0);
+  const done = page.getByTestId("live-done");
+  await done.waitFor({ timeout: 5000 });
+  assert.equal(await done.getAttribute("data-success"), "true");
+}
+
+function csv(text) {
+  const rows = [];
+  let row = [], field = "", quoted = false;
+  for (let i = 0; i < text.length; i += 1) {
+    const c = text[i];
+    if (quoted) {
+      if (c === '"' && text[i + 1] === '"') { field += '"'; i += 1; }
+      else if (c === '"') quoted = false;
+      else field += c;
+    } else if (c === '"') quoted = true;
+    else if (c === ",") { row.push(field); field = ""; }
+    else if (c === "\n") { row.push(field.replace(/\r$/, "")); rows.push(row); row = []; field = ""; }
+    else field += c;
+  }
+  if (field || row.length) { row.push(field); rows.push(row); }
+  const [head, ...body] = rows;
+  return body.map((r) => Object.fromEntries(head.map((h, i) => [h, r[i]])));
+}
+
+test("a sip-and-puff and a joystick drive live trials through the Gamepad API", async () => {
+  const server = await startServer([FIXTURE], sqliteUrl());
+  const page = await browser.newPage({ viewport: { width: 1100, height: 800 } });
+  const errors = [];
+  page.on("pageerror", (error) => errors.push(error.message));
+  await page.addInitScript(gamepadShim);
+  try {
+    await page.goto(`${server.url}/e/${SLUG}?PROLIFIC_PID=e2e-devices`);
+    await deviceCheck(page);
+    await pressureTrial(page);
+    await joystickTrial(page);
+    assert.deepEqual(errors, []);
+
+    const files = await exportFiles(server.url, SLUG, "csv");
+    const check = csv(files["trials.csv"]).find((r) => r.trial_type === "device-check");
+    const response = JSON.parse(check.response);
+    assert.equal(response.detected, true);
+    assert.equal(response.gamepad.id, "Scripted pad (Vendor: 1234 Product: 5678)");
+    assert.equal(response.settings.thresholds.puff.hard, 0.4);
+
+    const steps = csv(files["steps.csv"]).map((s) => ({ ...s, input: JSON.parse(s.input), events: JSON.parse(s.events) }));
+    const sip = steps.filter((s) => s.trial_index === "1");
+    const measured = sip.map((s) => s.input.measured);
+    assert.equal(measured.filter((m) => m === "hard_puff").length, 1, "one breath, one hard puff");
+    assert.ok(measured.includes("soft_puff"), "soft puffs moved the robot");
+    assert.ok(sip.some((s) => Array.isArray(s.input.axes) && s.input.axes[1] > 0.15), "the raw pressure is logged");
+    assert.ok(sip.filter((s) => s.input.classified === "hard_puff").length >= 2, "the breath is classified hard while held");
+    // 0.45 would be soft with the default thresholds: the device check's (hard from 0.4) applied.
+    const switches = sip.flatMap((s) => s.events.filter((e) => e.kind === "mode_switch"));
+    assert.deepEqual(switches.map((e) => [e.action, e.from, e.to]), [["mode_next", 0, 1]]);
+    assert.deepEqual([...new Set(sip.map((s) => s.mode))], ["0", "1"]);
+
+    const arm = steps.filter((s) => s.trial_index === "2");
+    assert.equal(arm.filter((s) => s.input.measured === "button:1").length, 1, "one press of button 1");
+    assert.ok(arm.some((s) => s.input.deflection?.some((v) => v !== 0)), "the stick deflected the hand");
+    assert.deepEqual([...new Set(arm.map((s) => s.mode))], ["0", "1"]);
+  } finally {
+    await page.close();
+    await server.stop();
+  }
+});
