@@ -52,6 +52,31 @@ describe("the run", () => {
 
   it("is finished at once without prompts", () => {
     expect(startRun([]).phase).toBe("finished");
+    expect(startRun({ order: [], feedback: true }).phase).toBe("finished");
+  });
+
+  it("follows every training answer with feedback, the last one's too, then goes straight on", () => {
+    let state = startRun({ order: ["a", "b"], feedback: true });
+    state = runReducer(state, { type: "answer", index: 0, response: "x", rtMs: 10 });
+    expect(state.phase).toBe("feedback");
+    expect(runReducer(state, { type: "answer", index: 0, response: "y", rtMs: 20 })).toBe(state);
+    state = runReducer(state, { type: "next" });
+    expect(state).toMatchObject({ index: 1, phase: "prompt" });
+    state = runReducer(state, { type: "answer", index: 1, response: null, rtMs: null });
+    expect(state).toMatchObject({ index: 1, phase: "feedback" });
+    state = runReducer(state, { type: "next" });
+    expect(state.phase).toBe("finished");
+    expect(runReducer(state, { type: "next" })).toBe(state);
+    expect(state.trials.map((t) => t.response)).toEqual(["x", null]);
+  });
+
+  it("keeps a trial's samples, and gives no samples key without them", () => {
+    let state = startRun(["a", "b"]);
+    state = runReducer(state, { type: "answer", index: 0, response: "x", rtMs: 5, samples: [0, 0.2, 0.7] });
+    state = runReducer(runReducer(state, { type: "next" }), { type: "answer", index: 1, response: "y", rtMs: 6 });
+    expect(state.trials[0]).toEqual({ prompt: "a", response: "x", rt_ms: 5, samples: [0, 0.2, 0.7] });
+    expect(state.trials[1]).toEqual({ prompt: "b", response: "y", rt_ms: 6 });
+    expect(Object.keys(state.trials[1] ?? {})).not.toContain("samples");
   });
 });
 

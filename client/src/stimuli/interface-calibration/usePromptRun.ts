@@ -1,32 +1,46 @@
 import { useCallback, useEffect, useReducer, useRef } from "react";
 import { runReducer, startRun, type RunState } from "./promptRun";
 
-/** The blank between two prompts (ms). */
+/** The blank between two test prompts (ms). */
 export const BLANK_MS = 300;
+/** How long a practice prompt's feedback stays before the next prompt (ms). */
+export const FEEDBACK_MS = 2500;
 
 export interface PromptRun {
   state: RunState;
-  /** Answers the prompt shown now; ignored in the blank and after the end. */
+  /** Answers the prompt shown now; ignored in the pause and after the end. */
   answer: (response: string) => void;
+}
+
+export interface PromptRunOptions {
+  /** Training: every answer is followed by FEEDBACK_MS of feedback. */
+  feedback?: boolean;
+  /** The device's samples of the prompt shown, taken when it is answered or runs out. */
+  takeSamples?: () => number[] | undefined;
 }
 
 /**
  * Runs the prompts of `order`: each for at most `timeLimitMs` (then it is recorded as a
- * timeout), with a blank of BLANK_MS before the next. Every timer is cleared on unmount.
+ * timeout), with a pause before the next: BLANK_MS in the test, FEEDBACK_MS in training.
+ * Every timer is cleared on unmount.
  */
-export function usePromptRun(order: readonly string[], timeLimitMs: number): PromptRun {
-  const [state, dispatch] = useReducer(runReducer, order, startRun);
+export function usePromptRun(order: readonly string[], timeLimitMs: number, options: PromptRunOptions = {}): PromptRun {
+  const [state, dispatch] = useReducer(runReducer, { order, feedback: options.feedback ?? false }, startRun);
   const shownAt = useRef(0);
+  const take = useRef(options.takeSamples);
+  useEffect(() => {
+    take.current = options.takeSamples;
+  }, [options.takeSamples]);
   const { phase, index } = state;
 
   useEffect(() => {
     if (phase === "prompt") {
       shownAt.current = performance.now();
-      const timer = setTimeout(() => dispatch({ type: "answer", index, response: null, rtMs: null }), timeLimitMs);
+      const timer = setTimeout(() => dispatch({ type: "answer", index, response: null, rtMs: null, samples: take.current?.() }), timeLimitMs);
       return () => clearTimeout(timer);
     }
-    if (phase === "blank") {
-      const timer = setTimeout(() => dispatch({ type: "next" }), BLANK_MS);
+    if (phase === "blank" || phase === "feedback") {
+      const timer = setTimeout(() => dispatch({ type: "next" }), phase === "blank" ? BLANK_MS : FEEDBACK_MS);
       return () => clearTimeout(timer);
     }
     return undefined;
@@ -35,7 +49,7 @@ export function usePromptRun(order: readonly string[], timeLimitMs: number): Pro
   const answer = useCallback(
     (response: string) => {
       if (phase !== "prompt") return;
-      dispatch({ type: "answer", index, response, rtMs: Math.round(performance.now() - shownAt.current) });
+      dispatch({ type: "answer", index, response, rtMs: Math.round(performance.now() - shownAt.current), samples: take.current?.() });
     },
     [phase, index],
   );

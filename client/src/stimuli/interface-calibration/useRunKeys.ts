@@ -5,25 +5,37 @@ function activatesButton(event: KeyboardEvent): boolean {
   return (event.key === "Enter" || event.key === " ") && event.target instanceof Element && event.target.closest("button") !== null;
 }
 
+export interface RunKeysOptions {
+  /** Prevent the keys that would scroll the page even when they give no action (default true: while prompting). */
+  preventScroll?: boolean;
+}
+
 /**
- * While the prompts run: a key that `keys` maps to one of `choices` answers with it, and the
- * keys that would scroll the page lose their default. Auto-repeat answers nothing (a key held
- * from the last prompt is not a response to this one).
+ * While mounted: a key that `keys` maps to one of `choices` calls `onChoice` with it, and the
+ * keys that would scroll the page lose their default (with `preventScroll`; a mapped key
+ * always does). Auto-repeat gives nothing (a key held from the last prompt is not a response
+ * to this one), and Enter or Space on a focused button is left to the button (switch access).
  */
-export function useRunKeys(keys: Readonly<Record<string, string>>, choices: readonly string[], onChoice: (choice: string) => void): void {
+export function useRunKeys(
+  keys: Readonly<Record<string, string>>,
+  choices: readonly string[],
+  onChoice: (choice: string) => void,
+  { preventScroll = true }: RunKeysOptions = {},
+): void {
   const latest = useRef(onChoice);
-  latest.current = onChoice;
+  useEffect(() => {
+    latest.current = onChoice;
+  }, [onChoice]);
 
   useEffect(() => {
     const onKey = (event: KeyboardEvent) => {
       if (event.ctrlKey || event.metaKey || event.altKey) return;
-      // Switch access: Enter or Space on a focused answer button presses that button.
       if (activatesButton(event)) return;
       const choice = choiceForKey(keys, choices, event.key);
-      if (choice !== null || isScrollKey(event.key)) event.preventDefault();
+      if (choice !== null || (preventScroll && isScrollKey(event.key))) event.preventDefault();
       if (choice !== null && !event.repeat) latest.current(choice);
     };
     window.addEventListener("keydown", onKey);
     return () => window.removeEventListener("keydown", onKey);
-  }, [keys, choices]);
+  }, [keys, choices, preventScroll]);
 }
