@@ -1,8 +1,10 @@
 // Assistive devices in Debian's chromium, through a scripted gamepad (a shim replacing
-// `navigator.getGamepads`): a device check that adjusts a sip-and-puff's thresholds, a point
-// robot driven by the pressure signal with a mode switch (one hard puff), and a 6-DoF arm
-// driven by a 2-axis joystick and a mode button. The steps table records the raw samples,
-// the classified actions and the modes.
+// `navigator.getGamepads`): a device check that adjusts a sip-and-puff's thresholds, the
+// input-distortion test answered with the pad by a participant who swaps soft puff and sip,
+// a corrective-assistance trial whose fitted p(phi_m | phi_i) turns those sips into puffs, a
+// point robot driven by the pressure signal with a mode switch (one hard puff), and a 6-DoF
+// arm driven by a 2-axis joystick and a mode button. The export holds the fitted matrix, the
+// corrections, the raw samples, the classified actions and the modes.
 import assert from "node:assert/strict";
 import { after, before, test } from "node:test";
 import { REPO, exportFiles, launchBrowser, sqliteUrl, startServer } from "./harness.mjs";
@@ -65,11 +67,49 @@ async function deviceCheck(page) {
   await page.getByTestId("continue").and(page.locator(":enabled")).click();
 }
 
+/** What this participant does when prompted: the soft actions swapped, the hard ones right. */
+const PRODUCED = { soft_puff: -0.25, soft_sip: 0.2, hard_puff: 0.8, hard_sip: -0.8 };
+
+/** The input-distortion test answered with the pad: each prompt's action (as this participant produces it), then rest. */
+async function calibrationByPad(page) {
+  await page.getByTestId("calibration-start").click();
+  for (let i = 0; i < 4; i += 1) {
+    const prompt = page.locator(`[data-testid="calibration-prompt"][data-index="${i}"]`);
+    await prompt.waitFor();
+    const p = PRODUCED[await prompt.getAttribute("data-prompt")];
+    await pressure(page, p);
+    await sleep(Math.abs(p) > 0.5 ? 150 : 250); // a soft breath counts at its release, after 120 ms in the band
+    await pressure(page, 0);
+  }
+  await page.getByTestId("calibration-done").waitFor();
+  await page.getByTestId("continue").and(page.locator(":enabled")).click();
+}
+
+/** The pad drives the robot once it has rested (the trial waits for rest before it sends any of it). */
+async function padLive(page) {
+  await pressure(page, 0);
+  await page.waitForFunction(() => document.querySelector('[data-testid="live-device"]')?.dataset.phase === "live");
+}
+
+/** Sips all the way to the mug at +x: the calibrated corrective assistance reads them as the puffs they mean. */
+async function correctedTrial(page) {
+  await running(page, 2);
+  await padLive(page);
+  await pressure(page, -0.25);
+  const done = page.getByTestId("live-done");
+  await done.waitFor({ timeout: 20_000 });
+  await pressure(page, 0);
+  assert.equal(await done.getAttribute("data-success"), "true");
+  await page.getByTestId("continue").and(page.locator(":enabled")).waitFor();
+  await page.keyboard.press("x");
+}
+
 /** Soft puffs and sips along the active mode's axis; one hard puff (mode_next) when it is reached. */
 async function pressureTrial(page) {
-  await running(page, 1);
+  await running(page, 3);
   const panel = page.getByTestId("device-signal");
   await panel.waitFor();
+  await padLive(page);
   const deadline = Date.now() + 30_000;
   let breaths = 0;
   while (Date.now() < deadline) {
@@ -107,10 +147,11 @@ async function pressureTrial(page) {
 
 /** The stick towards the cup in the active mode of Fig. 5.5; button 1 for mode 2 ({v_x, v_z}). */
 async function joystickTrial(page) {
-  await running(page, 2);
+  await running(page, 4);
   const goal = [0.40, 0.08, 0.33];
   const deadline = Date.now() + 30_000;
   const stick = (x, y, b1 = false) => setPad(page, { axes: [x, y, 0, 0], buttons: [false, b1, ...new Array(15).fill(false)] });
+  await padLive(page);
   while (Date.now() < deadline) {
     const state = await live(page);
     if (state.done) break;
@@ -169,6 +210,8 @@ test("a sip-and-puff and a joystick drive live trials through the Gamepad API", 
   try {
     await page.goto(`${server.url}/e/${SLUG}?PROLIFIC_PID=e2e-devices`);
     await deviceCheck(page);
+    await calibrationByPad(page);
+    await correctedTrial(page);
     await pressureTrial(page);
     await joystickTrial(page);
     assert.deepEqual(errors, []);
@@ -180,8 +223,32 @@ test("a sip-and-puff and a joystick drive live trials through the Gamepad API", 
     assert.equal(response.gamepad.id, "Scripted pad (Vendor: 1234 Product: 5678)");
     assert.equal(response.settings.thresholds.puff.hard, 0.4);
 
-    const steps = csv(files["steps.csv"]).map((s) => ({ ...s, input: JSON.parse(s.input), events: JSON.parse(s.events) }));
-    const sip = steps.filter((s) => s.trial_index === "1");
+    const json = (text) => (text ? JSON.parse(text) : null);
+    const steps = csv(files["steps.csv"]).map((s) => ({ ...s, input: json(s.input), events: json(s.events), command: json(s.command), assistance: json(s.assistance) }));
+    // The input-distortion test, answered with the pad: the soft actions swapped, each with its raw samples.
+    const calibration = JSON.parse(csv(files["trials.csv"]).find((r) => r.trial_type === "interface-calibration").response);
+    const answered = Object.fromEntries(calibration.trials.map((t) => [t.prompt, t.response]));
+    assert.deepEqual(answered, { soft_puff: "soft_sip", soft_sip: "soft_puff", hard_puff: "hard_puff", hard_sip: "hard_sip" });
+    assert.equal(calibration.attempts[0].accuracy, 0.5);
+    assert.ok(calibration.trials.every((t) => t.samples.some((v) => Math.abs(v - PRODUCED[t.prompt]) < 1e-9)), "the raw pressure of each answer is kept");
+
+    // The corrective trial fitted p(phi_m | phi_i) from it (one answer per row, 0.5 pseudo-counts over 5 outcomes) ...
+    const corrected = JSON.parse(csv(files["trials.csv"]).find((r) => r.trial_index === "2").response);
+    const layer = corrected.assistance.interface;
+    assert.deepEqual(layer.fitted, { internal: false, distortion: true });
+    const distortion = layer.user.distortion;
+    const row = distortion.matrix[distortion.conditions.indexOf("soft_puff")];
+    assert.ok(Math.abs(row[distortion.outcomes.indexOf("soft_sip")] - 1.5 / 3.5) < 1e-9, `fitted row: ${row}`);
+    // ... and turned every sip into the puff this participant means: the robot went +x, to the mug.
+    const sipped = steps.filter((s) => s.trial_index === "2" && s.input.measured === "soft_sip");
+    assert.ok(sipped.length > 30, `${sipped.length} sipping ticks`);
+    for (const s of sipped) {
+      assert.equal(s.assistance.interface.reason, "corrected");
+      assert.equal(s.assistance.interface.phi_out, "soft_puff");
+      assert.ok(s.command.velocity[0] > 0);
+    }
+
+    const sip = steps.filter((s) => s.trial_index === "3");
     const measured = sip.map((s) => s.input.measured);
     assert.equal(measured.filter((m) => m === "hard_puff").length, 1, "one breath, one hard puff");
     assert.ok(measured.includes("soft_puff"), "soft puffs moved the robot");
@@ -192,7 +259,7 @@ test("a sip-and-puff and a joystick drive live trials through the Gamepad API", 
     assert.deepEqual(switches.map((e) => [e.action, e.from, e.to]), [["mode_next", 0, 1]]);
     assert.deepEqual([...new Set(sip.map((s) => s.mode))], ["0", "1"]);
 
-    const arm = steps.filter((s) => s.trial_index === "2");
+    const arm = steps.filter((s) => s.trial_index === "4");
     assert.equal(arm.filter((s) => s.input.measured === "button:1").length, 1, "one press of button 1");
     assert.ok(arm.some((s) => s.input.deflection?.some((v) => v !== 0)), "the stick deflected the hand");
     assert.deepEqual([...new Set(arm.map((s) => s.mode))], ["0", "1"]);
