@@ -458,8 +458,9 @@ def test_training_trials_are_checked_per_attempt() -> None:
     ]
 
 
-def test_the_experiment_documents_keep_their_calibrations() -> None:
-    # The chapter 4 replica's calibration trials, as authored, are unchanged by the new fields.
+def test_the_chapter_4_replica_calibrates_through_the_device_to_proficiency() -> None:
+    # Sec. 4.4.2.1: the internal-model test is repeated until the participant is proficient;
+    # both tests are answered with the sip-and-puff (or its keyboard stand-ins).
     document = json.loads(
         (REPO / "experiments" / "ch4-interface-aware" / "Experiment.json").read_text()
     )
@@ -469,5 +470,10 @@ def test_the_experiment_documents_keep_their_calibrations() -> None:
     assert [t["protocol"] for t in authored] == ["internal-model", "input-distortion"]
     for raw in authored:
         calibration = InterfaceCalibrationSpec.model_validate(raw)
-        assert calibration.truth == SNP_TRUTH
-        assert calibration.proficiency is None and calibration.refresher is True
+        assert calibration.truth == SNP_TRUTH and calibration.refresher is True
+        assert calibration.input is not None and calibration.input.device == "gamepad-pressure"
+        assert calibration.keys == calibration.input.keys  # the stand-ins answer too
+    internal, distortion = (InterfaceCalibrationSpec.model_validate(raw) for raw in authored)
+    assert internal.proficiency is not None
+    assert (internal.proficiency.accuracy, internal.proficiency.maxAttempts) == (0.8, 3)
+    assert distortion.proficiency is None  # the distortion is what it is: no repeating
