@@ -67,6 +67,19 @@ describe("DeviceFeed", () => {
     expect(feed.fields().axes?.[1]).toBeCloseTo(0.5);
   });
 
+  it("a soft breath is no rest for a pressure sensor: its neutral band is", () => {
+    const { pads, feed, poll } = rig(PRESSURE);
+    pads.connect({ buttons: buttonsDown(16, 0) });
+    poll();
+    pads.update(0, { buttons: buttonsDown(16), axes: [0, 0.2, 0, 0] }); // a stick would rest here
+    for (let i = 0; i < 3 * REST_FRAMES; i += 1) poll();
+    expect(feed.phase).toBe("settling");
+    pads.update(0, { axes: [0, 0.08, 0, 0] }); // drift, below the soft threshold (0.1)
+    for (let i = 0; i < REST_FRAMES; i += 1) poll();
+    expect(feed.phase).toBe("live");
+    expect(feed.fields().axes?.[1]).toBeCloseTo(0);
+  });
+
   it("sends on change only, and once more when the pad goes", () => {
     const { pads, feed, poll } = rig(PRESSURE);
     pads.connect({ buttons: buttonsDown(16, 0) });

@@ -4,7 +4,8 @@
  * (dead zone, pressure bands, mode buttons); the client only decides when the pad is usable.
  *
  * A pad is usable once it has been seen at rest: every analog axis the trial reads within
- * `REST_LIMIT` and none of its buttons down for `REST_FRAMES` polls in a row. Until then nothing of the
+ * `restLimit` (a stick: `REST_LIMIT`; a pressure sensor: its neutral band, below both soft
+ * thresholds, so a soft breath is never taken for rest) and none of its buttons down for `REST_FRAMES` polls in a row. Until then nothing of the
  * pad is sent, so the gesture that woke the pad (browsers show a pad only after a press; a
  * pressure adapter without buttons after a breath) and a button still held from the last trial
  * do not reach the robot as a mode switch. The resting values of those polls are the rest
@@ -16,8 +17,14 @@ import { buttonActions, type InputSpec } from "../input/spec";
 
 /** Polls the pad must rest for before it drives the robot (about 130 ms at 60 Hz). */
 export const REST_FRAMES = 8;
-/** |axis| below which an analog axis counts as resting. */
+/** |axis| below which a stick's axis counts as resting. */
 export const REST_LIMIT = 0.25;
+
+/** |axis| below which the analog axes of `spec` count as resting. */
+export function restLimit(spec: InputSpec): number {
+  if (spec.device === "gamepad-pressure") return Math.min(spec.thresholds.puff.soft, spec.thresholds.sip.soft);
+  return REST_LIMIT;
+}
 
 /** `waiting`/`lost`/`unsupported`: as the tracker says; `settling`: connected, waiting for rest; `live`: sent. */
 export type FeedPhase = "unsupported" | "waiting" | "lost" | "settling" | "live";
@@ -54,7 +61,7 @@ export class DeviceFeed {
   constructor(readonly spec: InputSpec) {
     this.axes = analogAxes(spec);
     this.buttons = readButtons(spec);
-    this.offset = new RestOffset(this.axes, REST_FRAMES, REST_LIMIT);
+    this.offset = new RestOffset(this.axes, REST_FRAMES, restLimit(spec));
   }
 
   get phase(): FeedPhase {
@@ -118,6 +125,6 @@ export class DeviceFeed {
   }
 
   private resting(pad: PadSnapshot): boolean {
-    return !this.buttons.some((b) => pad.buttons[b] === true) && this.axes.every((i) => Math.abs(pad.axes[i] ?? 0) <= REST_LIMIT);
+    return !this.buttons.some((b) => pad.buttons[b] === true) && this.axes.every((i) => Math.abs(pad.axes[i] ?? 0) <= this.offset.limit);
   }
 }

@@ -77,7 +77,7 @@ describe("DeviceAnswers: pressure", () => {
     expect(breathe(answers, [0.8], 100)).toEqual(["hard_puff"]);
   });
 
-  it("keeps the raw axis values of the open window, the latest MAX_SAMPLES", () => {
+  it("keeps the axis values of the open window as live trials send them, the latest MAX_SAMPLES", () => {
     const answers = new DeviceAnswers({ ...PRESSURE, invert: true });
     breathe(answers, [0.3, 0.3]);
     expect(answers.takeSamples()).toBeUndefined(); // no window yet
@@ -88,7 +88,9 @@ describe("DeviceAnswers: pressure", () => {
     const samples = answers.takeSamples() ?? [];
     expect(samples).toHaveLength(MAX_SAMPLES);
     expect(samples[0]).toBe(0);
-    expect(samples.at(-1)).toBe((MAX_SAMPLES - 1) / 10_000);
+    // Its first 8 values rest (within the neutral band): their mean is the offset taken off the rest.
+    const offset = 3.5 / 10_000;
+    expect(samples.at(-1)).toBeCloseTo(((MAX_SAMPLES - 1) / 10_000 - offset) / (1 - offset), 12);
     answers.open("p:1", () => undefined);
     expect(answers.takeSamples()).toBeUndefined(); // a new window starts afresh
   });
@@ -121,5 +123,28 @@ describe("DeviceAnswers: buttons", () => {
     expect(howTo({ ...HEAD, map: { "button:4": "left", "button:1": "left" } }, "left")).toBe("button 2 or button 5");
     expect(howTo(HEAD, "soft_puff")).toBeNull();
     expect(howTo(PRESSURE, "hard_sip")).toBe("suck hard");
+  });
+});
+
+describe("DeviceAnswers: a sensor that rests off zero", () => {
+  it("takes its resting value off, so it comes to rest above the release level and answers", () => {
+    const answers = new DeviceAnswers(PRESSURE);
+    const heard: string[] = [];
+    breathe(answers, new Array<number>(8).fill(0.08)); // above release (0.05), inside the neutral band (0.1)
+    answers.open("p:0", (a) => heard.push(a));
+    // (0.75 - 0.08) / 0.92 = 0.73: hard; back at the resting 0.08 is 0.
+    expect(breathe(answers, [0.08, 0.75, 0.08], 200)).toEqual([null, "hard_puff", null]);
+    expect(heard).toEqual(["hard_puff"]);
+    expect(answers.takeSamples()?.[1]).toBeCloseTo(0.67 / 0.92);
+  });
+
+  it("does not take a soft breath for rest", () => {
+    const answers = new DeviceAnswers(PRESSURE);
+    breathe(answers, new Array<number>(12).fill(0.2)); // a soft puff from the start
+    breathe(answers, [0], 300);
+    const heard: string[] = [];
+    answers.open("p:0", (a) => heard.push(a));
+    expect(breathe(answers, [0.75, 0], 400)).toEqual(["hard_puff", null]); // full scale: no offset taken
+    expect(answers.takeSamples()?.[0]).toBeCloseTo(0.75);
   });
 });

@@ -14,11 +14,19 @@
  * gesture that woke the pad (the browser shows a pad only once it is used) never counts: the
  * device has not been seen at rest before it.
  *
- * Samples: with a pressure device, the raw axis value (`Gamepad.axes[axis]` as the browser
- * reports it, not inverted) of every poll while a window is open, the latest `MAX_SAMPLES`.
+ * Rest offset: as in live trials (`live/deviceFeed.ts`), a pressure sensor's resting value is
+ * measured over its first `REST_FRAMES` polls within the neutral band and taken off every
+ * later sample, so a sensor that rests a little off zero (above the release level) still
+ * comes to rest and arms its windows.
+ *
+ * Samples: with a pressure device, the axis value (`Gamepad.axes[axis]` as the browser reports
+ * it, not inverted, less the rest offset, as live trials send it) of every poll while a window
+ * is open, the latest `MAX_SAMPLES`.
  */
 import type { PadSnapshot, PadState } from "../../input/gamepad";
 import { pressureOf } from "../../input/pressure";
+import { RestOffset } from "../../input/restOffset";
+import { REST_FRAMES, restLimit } from "../../live/deviceFeed";
 import { buttonActions } from "../../input/spec";
 import { SwitchActionReader, type SwitchActionOptions } from "../../input/switchActions";
 import type { PadDevice } from "./spec";
@@ -38,6 +46,7 @@ export class DeviceAnswers {
   private resting = false;
   private samples: number[] = [];
   private lastLevel = "none";
+  private readonly rest: RestOffset | null;
 
   constructor(
     readonly spec: PadDevice,
@@ -45,6 +54,7 @@ export class DeviceAnswers {
   ) {
     this.reader = new SwitchActionReader(spec, options);
     this.buttons = spec.device === "buttons" ? [...buttonActions(spec).keys()] : [];
+    this.rest = spec.device === "gamepad-pressure" ? new RestOffset([spec.axis], REST_FRAMES, restLimit(spec)) : null;
   }
 
   /**
@@ -71,9 +81,10 @@ export class DeviceAnswers {
   poll(state: PadState, tMs: number): string | null {
     if (state.kind !== "connected") {
       this.reader.pad(null, tMs);
+      this.rest?.reset();
       return null;
     }
-    const { pad } = state;
+    const pad = this.corrected(state.pad);
     const action = this.reader.pad(pad, tMs);
     this.lastLevel = this.reader.level(pad);
     if (this.token !== null) this.record(pad);
@@ -94,6 +105,16 @@ export class DeviceAnswers {
   /** What the device produces now (`SwitchActionReader.level`), for the live signal. */
   get level(): string {
     return this.lastLevel;
+  }
+
+  private corrected(pad: PadSnapshot): PadSnapshot {
+    const rest = this.rest;
+    if (rest === null) return pad;
+    if (!rest.ready) {
+      if (rest.indices.every((i) => Math.abs(pad.axes[i] ?? 0) <= rest.limit)) rest.feed(pad.axes);
+      else rest.reset();
+    }
+    return rest.ready ? { ...pad, axes: rest.apply(pad.axes) } : pad;
   }
 
   private record(pad: PadSnapshot): void {
