@@ -1,4 +1,5 @@
 import { useCallback, useEffect, useLayoutEffect, useRef, type ReactNode } from "react";
+import { ActionGlyph } from "./ActionGlyph";
 import { labelOf } from "./calibrationKeys";
 import { ChoiceButtons } from "./ChoiceButtons";
 import { Countdown } from "./Countdown";
@@ -62,6 +63,7 @@ export function CalibrationRun({ spec, order, runId, progress, feedback, answers
         {showing ? (
           <>
             <p className="calibration-lead">{internal ? "Which input does this?" : "Do this now:"}</p>
+            {internal ? <ActionGlyph action={prompt} label={labelOf(spec.labels, prompt)} /> : null}
             <p className="calibration-prompt" data-testid="calibration-prompt" data-prompt={prompt} data-index={state.index}>
               {labelOf(spec.labels, prompt)}
             </p>

@@ -1,3 +1,4 @@
+import { ActionGlyph } from "./ActionGlyph";
 import { labelOf } from "./calibrationKeys";
 import { KeyList } from "./KeyLegend";
 import type { CalibrationSpec } from "./spec";
@@ -22,7 +23,10 @@ export function MappingTable({ spec, how }: MappingTableProps) {
       <tbody>
         {Object.entries(spec.truth).map(([task, phi]) => (
           <tr key={task} data-task={task} data-choice={phi}>
-            <th scope="row">{labelOf(spec.labels, task)}</th>
+            <th scope="row">
+              <ActionGlyph action={task} label={labelOf(spec.labels, task)} size="small" />
+              <span>{labelOf(spec.labels, task)}</span>
+            </th>
             <td>{labelOf(spec.labels, phi)}</td>
             {how ? <td>{how(phi) ?? "\u2014"}</td> : null}
             <td>
