@@ -80,4 +80,20 @@ describe("RestOffset", () => {
     expect(rest.ready).toBe(true);
     expect(rest.offsets()).toEqual([0.2, 0.1]);
   });
+
+  it("settles over resting samples in a row only: a push, or a device not still, starts again", () => {
+    const rest = new RestOffset([1], 3, 0.1);
+    expect(rest.settle([0.9, 0.05])).toBe(false); // axis 0 is not read
+    expect(rest.settle([0, 0.05])).toBe(false);
+    expect(rest.settle([0, 0.3])).toBe(false); // a push: again
+    expect(rest.settle([0, 0.04], false)).toBe(false); // a button down: again
+    expect(rest.corrected([0, 0.5])).toEqual([0, 0.5]); // nothing taken off before it is ready
+    rest.settle([0, 0.04]);
+    rest.settle([0, 0.05]);
+    expect(rest.settle([0, 0.06])).toBe(true);
+    expect(rest.offsets()[0]).toBeCloseTo(0.05);
+    expect(rest.corrected([0, 0.525])[1]).toBeCloseTo(0.5);
+    expect(rest.settle([0, 0.9])).toBe(true); // ready: a push changes nothing
+    expect(rest.offsets()[0]).toBeCloseTo(0.05);
+  });
 });

@@ -51,6 +51,23 @@ export class RestOffset {
     return this.ready;
   }
 
+  /**
+   * Takes `axes` into the capture if the device is at rest (`still`, and every one of `indices`
+   * within `limit`), else starts the capture again: the offset is measured over `frames`
+   * resting samples in a row, never over a push. Ignored once `ready`; returns `ready`.
+   */
+  settle(axes: readonly number[], still = true): boolean {
+    if (this.ready) return true;
+    if (still && this.indices.every((i) => Math.abs(axes[i] ?? 0) <= this.limit)) return this.feed(axes);
+    this.reset();
+    return false;
+  }
+
+  /** `axes` corrected once `ready` (`apply`), as they are until then. */
+  corrected(axes: readonly number[]): number[] {
+    return this.ready ? this.apply(axes) : [...axes];
+  }
+
   /** The offset of each of `indices` (0 before `ready`, for a pushed axis and for one never seen). */
   offsets(): number[] {
     return this.indices.map((_, i) => {

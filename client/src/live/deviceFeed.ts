@@ -91,11 +91,7 @@ export class DeviceFeed {
       return this.sent !== null;
     }
     const { pad } = state;
-    if (!this.offset.ready) {
-      if (this.resting(pad)) this.offset.feed(pad.axes);
-      else this.offset.reset();
-    }
-    if (!this.offset.ready) {
+    if (!this.offset.settle(pad.axes, !this.buttons.some((b) => pad.buttons[b] === true))) {
       this.state = "settling";
       this.current = null;
       return this.sent !== null;
@@ -122,9 +118,5 @@ export class DeviceFeed {
     this.sent = null;
     if (this.state === "live") this.state = "settling";
     this.changes += 1;
-  }
-
-  private resting(pad: PadSnapshot): boolean {
-    return !this.buttons.some((b) => pad.buttons[b] === true) && this.axes.every((i) => Math.abs(pad.axes[i] ?? 0) <= this.offset.limit);
   }
 }

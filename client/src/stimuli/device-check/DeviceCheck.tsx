@@ -60,11 +60,8 @@ export function DeviceCheck({ spec, filesBase, submit, busy, rejection }: Stimul
         rest.current = new RestOffset(pad.axes.map((_, i) => i), REST_FRAMES);
       }
       const offset = rest.current;
-      if (offset && !offset.ready) {
-        if (pad.axes.every((v) => Math.abs(v) <= offset.limit)) offset.feed(pad.axes);
-        else offset.reset();
-      }
-      const corrected = offset?.ready ? { ...pad, axes: offset.apply(pad.axes) } : pad;
+      offset?.settle(pad.axes);
+      const corrected = offset ? { ...pad, axes: offset.corrected(pad.axes) } : pad;
       setSeen((prev) => {
         let { peaks, band } = prev;
         if (shown.device === "gamepad-pressure") {

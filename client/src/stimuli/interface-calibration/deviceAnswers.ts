@@ -108,13 +108,9 @@ export class DeviceAnswers {
   }
 
   private corrected(pad: PadSnapshot): PadSnapshot {
-    const rest = this.rest;
-    if (rest === null) return pad;
-    if (!rest.ready) {
-      if (rest.indices.every((i) => Math.abs(pad.axes[i] ?? 0) <= rest.limit)) rest.feed(pad.axes);
-      else rest.reset();
-    }
-    return rest.ready ? { ...pad, axes: rest.apply(pad.axes) } : pad;
+    if (this.rest === null) return pad;
+    this.rest.settle(pad.axes);
+    return { ...pad, axes: this.rest.corrected(pad.axes) };
   }
 
   private record(pad: PadSnapshot): void {
