@@ -2,7 +2,7 @@
 // the export then holds exactly that participant's answers.
 import assert from "node:assert/strict";
 import { after, before, test } from "node:test";
-import { arm6Trial, armTrial, driveTrial, gridTrial, pointRobotTrial } from "./drivers.mjs";
+import { arm6Trial, armTrial, driveTrial, gridTrial, pointRobotTrial, sipAndPuffTrial } from "./drivers.mjs";
 import { REPO, exportFiles, launchBrowser, sqliteUrl, startServer } from "./harness.mjs";
 
 const DEMO = `${REPO}/experiments/demo/Experiment.json`;
@@ -39,11 +39,20 @@ const LIVE_DRIVERS = {
 };
 
 async function answerTrial(page, { type, index }, spec) {
+  if (type === "point-robot-modes" && spec.input) {
+    await sipAndPuffTrial(page, index);
+    return;
+  }
   if (type in LIVE_DRIVERS) {
     await LIVE_DRIVERS[type](page, index);
     return;
   }
   switch (type) {
+    case "device-check":
+      // No gamepad here: the check lets the participant go on with the keyboard.
+      assert.equal(await page.getByTestId("device-signal").getAttribute("data-state"), "waiting");
+      await page.getByRole("button", { name: "Continue with the keyboard" }).click();
+      return;
     case "consent":
       await page.getByTestId("consent-agree").click();
       return;
@@ -131,7 +140,7 @@ test("a participant completes the demo with a reload in the middle", async () =>
     }
     await page.getByTestId("completion-code").waitFor();
     assert.match(await page.getByTestId("completion-code").innerText(), /DEMO-2026/);
-    assert.deepEqual(seen.map((t) => t.index), [...Array(16).keys()]);
+    assert.deepEqual(seen.map((t) => t.index), [...Array(18).keys()]);
     assert.ok(reloaded);
 
     const files = await exportFiles(server.url, "demo");
@@ -140,7 +149,7 @@ test("a participant completes the demo with a reload in the middle", async () =>
     assert.equal(sessions.length, 1);
     assert.equal(sessions[0].status, "completed");
     assert.equal(sessions[0].prolific_pid, "e2e-participant");
-    assert.deepEqual(trials.map((t) => t.trial_index), [...Array(16).keys()]);
+    assert.deepEqual(trials.map((t) => t.trial_index), [...Array(18).keys()]);
     assert.deepEqual(trials.map((t) => t.trial_type), seen.map((t) => t.type));
     const by = (type, pred = () => true) => trials.filter((t) => t.trial_type === type && pred(t));
     assert.deepEqual(by("consent")[0].response, { agreed: true });
@@ -158,7 +167,8 @@ test("a participant completes the demo with a reload in the middle", async () =>
     const robots = trials.filter((t) => t.success !== null && t.success !== undefined);
     assert.deepEqual(robots.map((t) => [t.trial_type, t.success]), [
       ["grid-world", true], ["point-robot-modes", true], ["continuous-world", true], ["continuous-world-dynamic", true],
-      ["robot-arm", true], ["robot-arm-6dof", true]]);
+      ["robot-arm", true], ["robot-arm-6dof", true], ["point-robot-modes", true]]);
+    assert.deepEqual(by("device-check")[0].response, { detected: false, gamepad: null, settings: {}, restOffset: [], samples: 0 });
     const steps = JSON.parse(files["steps.json"]);
     for (const t of robots) {
       const ticks = steps.filter((s) => s.trial_index === t.trial_index).map((s) => s.tick);

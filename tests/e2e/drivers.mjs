@@ -201,3 +201,19 @@ export function assertContiguous(steps, index) {
   ticks.forEach((tick, i) => assert.equal(tick, i + 1, `trial ${index}: tick ${i + 1} is logged once, in order`));
 }
 
+
+/** The point robot through a sip-and-puff's keyboard stand-ins: a held soft puff (↑) to the mug at +x; the panel names the device and its actions. */
+export async function sipAndPuffTrial(page, index, post = /sip-and-puff robot finished/) {
+  await running(page, index);
+  const device = page.getByTestId("live-device");
+  assert.equal(await device.getAttribute("data-phase"), "waiting");
+  assert.match(await device.innerText(), /Soft puff\s+move \+ along the active mode/);
+  assert.equal(await page.getByTestId("device-signal").getAttribute("data-state"), "waiting");
+  assert.match(await page.getByTestId("live-keys").innerText(), /stand-ins for your device/);
+  await page.keyboard.down("ArrowUp");
+  try {
+    await finish(page, post);
+  } finally {
+    await page.keyboard.up("ArrowUp");
+  }
+}
