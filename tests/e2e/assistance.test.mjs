@@ -119,6 +119,9 @@ test("a calibration answered by keys, a tuning by a click and a number key, then
     assert.deepEqual(trials.map((t) => t.trial_type), ["interface-calibration", "assistance-tuning", "point-robot-modes"]);
 
     const calibration = trials[0].response.trials;
+    // One attempt, no practice: the fixture asks for none.
+    assert.deepEqual(trials[0].response.attempts.map((a) => a.trials), [calibration]);
+    assert.deepEqual(trials[0].response.training, []);
     assert.equal(calibration.length, PROMPTS.length, "one trial per prompt (blocks: 1)");
     assert.deepEqual(calibration.map((t) => t.prompt), shown, "recorded in the order shown");
     assert.deepEqual([...shown].sort(), [...PROMPTS].sort(), "every prompt once");
