@@ -1,4 +1,8 @@
-"""Tidy long-format tables of an experiment's data (CSV, JSON) and RemoteHRI's per-participant JSON."""
+"""Tidy long-format tables of an experiment's data (CSV, JSON) and RemoteHRI's per-participant JSON.
+
+Tables: ``sessions``, ``trials``, ``events``, ``steps`` (one row per live tick), ``prompts`` and
+``user_models`` (chapter 4's calibration and fitted matrices, ``calibration_export``).
+"""
 
 from __future__ import annotations
 
@@ -8,7 +12,7 @@ import json
 import re
 import zipfile
 from collections import defaultdict
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any, Literal
@@ -18,6 +22,12 @@ from sqlalchemy.orm import Session
 
 from server.core.db import Database
 from server.persistence.models import ParticipantSession, SessionEvent, TrialResult, TrialStep
+from server.services.calibration_export import (
+    PROMPT_COLUMNS,
+    USER_MODEL_COLUMNS,
+    prompt_rows,
+    user_model_rows,
+)
 from server.services.catalog import Catalog
 from server.services.participants import REMOTEHRI_FORM_PARAMETERS
 from stimuli.registry import REGISTRY
@@ -211,11 +221,21 @@ def event_rows(db: Session, slug: str) -> Iterator[dict[str, Any]]:
         }
 
 
-TABLES = {
-    "sessions": (SESSION_COLUMNS, session_rows),
-    "trials": (TRIAL_COLUMNS, trial_rows),
-    "events": (EVENT_COLUMNS, event_rows),
-    "steps": (STEP_COLUMNS, step_rows),
+Rows = Callable[[Session, Catalog, str], Iterator[dict[str, Any]]]
+
+
+def _without_catalog(rows: Callable[[Session, str], Iterator[dict[str, Any]]]) -> Rows:
+    return lambda db, _catalog, slug: rows(db, slug)
+
+
+#: Every table of a CSV or JSON export: its columns and its rows.
+TABLES: dict[str, tuple[list[str], Rows]] = {
+    "sessions": (SESSION_COLUMNS, _without_catalog(session_rows)),
+    "trials": (TRIAL_COLUMNS, _without_catalog(trial_rows)),
+    "events": (EVENT_COLUMNS, _without_catalog(event_rows)),
+    "steps": (STEP_COLUMNS, _without_catalog(step_rows)),
+    "prompts": (PROMPT_COLUMNS, prompt_rows),
+    "user_models": (USER_MODEL_COLUMNS, user_model_rows),
 }
 
 
@@ -308,11 +328,11 @@ def export_files(
             return
         for table, (columns, rows) in TABLES.items():
             if fmt == "csv":
-                yield f"{table}.csv", csv_text(columns, rows(db, slug))
+                yield f"{table}.csv", csv_text(columns, rows(db, catalog, slug))
             else:
                 yield (
                     f"{table}.json",
-                    json.dumps(list(rows(db, slug)), indent=1, ensure_ascii=False),
+                    json.dumps(list(rows(db, catalog, slug)), indent=1, ensure_ascii=False),
                 )
 
 

@@ -145,12 +145,18 @@ async function pressureTrial(page) {
   await page.keyboard.press("x");
 }
 
-/** The stick towards the cup in the active mode of Fig. 5.5; button 1 for mode 2 ({v_x, v_z}). */
+/** Fig. 5.5's 2-axis joystick modes under direct switching: button k selects mode k. */
+const MODE_OF_AXIS = { y: 0, z: 1 }; // mode 0 moves {x, y}, mode 1 {x, z}
+
+/**
+ * The stick towards the cup in the active mode; when the mode's axes are there, the button of
+ * the mode whose axis is still off (the hand's y can drift a little while it moves in x and z).
+ */
 async function joystickTrial(page) {
   await running(page, 4);
   const goal = [0.40, 0.08, 0.33];
   const deadline = Date.now() + 30_000;
-  const stick = (x, y, b1 = false) => setPad(page, { axes: [x, y, 0, 0], buttons: [false, b1, ...new Array(15).fill(false)] });
+  const stick = (x, y, button = null) => setPad(page, { axes: [x, y, 0, 0], buttons: Array.from({ length: 17 }, (_, k) => k === button) });
   await padLive(page);
   while (Date.now() < deadline) {
     const state = await live(page);
@@ -164,17 +170,17 @@ async function joystickTrial(page) {
       const scale = Math.min(1, Math.max(norm, 0.4)) / norm;
       await stick(wanted[0] * scale, -(wanted[1] ?? 0) * scale); // forward is negative on the Gamepad API's y
       await sleep(20);
-    } else if (state.snapshot.mode === 0) {
-      await stick(0, 0);
-      await sleep(60);
-      await stick(0, 0, true);
-      await sleep(60);
-      await stick(0, 0);
-      await page.waitForFunction(() => window.__remotehriLive?.snapshot?.mode !== 0 || window.__remotehriLive?.done, null, { timeout: 3000 });
-    } else {
-      await stick(0, 0);
-      await sleep(50);
+      continue;
     }
+    const off = Object.keys(MODE_OF_AXIS).find((a) => !axes.includes(a) && Math.abs(errors[a]) > 0.004);
+    await stick(0, 0);
+    await sleep(60);
+    if (off === undefined) continue; // there: the goal ends the trial
+    const mode = state.snapshot.mode;
+    await stick(0, 0, MODE_OF_AXIS[off]);
+    await sleep(60);
+    await stick(0, 0);
+    await page.waitForFunction((m) => window.__remotehriLive?.snapshot?.mode !== m || window.__remotehriLive?.done, mode, { timeout: 3000 });
   }
   await stick(0, 0);
   const done = page.getByTestId("live-done");
@@ -239,6 +245,12 @@ test("a sip-and-puff and a joystick drive live trials through the Gamepad API", 
     const distortion = layer.user.distortion;
     const row = distortion.matrix[distortion.conditions.indexOf("soft_puff")];
     assert.ok(Math.abs(row[distortion.outcomes.indexOf("soft_sip")] - 1.5 / 3.5) < 1e-9, `fitted row: ${row}`);
+    // The same, tidy: the prompts the fit used and the fitted cell.
+    const prompts = csv(files["prompts.csv"]);
+    assert.deepEqual(prompts.map((r) => [r.phase, r.fitted]), new Array(4).fill(["test", "true"]));
+    const cell = csv(files["user_models.csv"]).find((r) => r.trial_index === "2" && r.model === "distortion" && r.condition === "soft_puff" && r.outcome === "soft_sip");
+    assert.equal(cell.fitted, "true");
+    assert.ok(Math.abs(Number(cell.p) - 1.5 / 3.5) < 1e-9);
     // ... and turned every sip into the puff this participant means: the robot went +x, to the mug.
     const sipped = steps.filter((s) => s.trial_index === "2" && s.input.measured === "soft_sip");
     assert.ok(sipped.length > 30, `${sipped.length} sipping ticks`);
@@ -260,7 +272,11 @@ test("a sip-and-puff and a joystick drive live trials through the Gamepad API", 
     assert.deepEqual([...new Set(sip.map((s) => s.mode))], ["0", "1"]);
 
     const arm = steps.filter((s) => s.trial_index === "4");
-    assert.equal(arm.filter((s) => s.input.measured === "button:1").length, 1, "one press of button 1");
+    // Every press of a mode button switched to its mode; the first was button 1 (mode 0 -> 1).
+    const presses = arm.filter((s) => s.input.measured.startsWith("button:"));
+    const armSwitches = arm.flatMap((s) => s.events.filter((e) => e.kind === "mode_switch"));
+    assert.equal(presses[0].input.measured, "button:1");
+    assert.deepEqual(armSwitches.map((e) => e.action), presses.map((s) => `mode:${s.input.measured.slice("button:".length)}`));
     assert.ok(arm.some((s) => s.input.deflection?.some((v) => v !== 0)), "the stick deflected the hand");
     assert.deepEqual([...new Set(arm.map((s) => s.mode))], ["0", "1"]);
   } finally {
