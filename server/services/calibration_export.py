@@ -60,7 +60,7 @@ def _results(db: Session, slug: str) -> Iterator[tuple[TrialResult, ParticipantS
         .order_by(ParticipantSession.pk, TrialResult.trial_index)
         .execution_options(yield_per=500)
     )
-    yield from db.execute(query).tuples()
+    yield from db.execute(query)
 
 
 def _attempts(response: dict[str, Any]) -> list[list[Any]]:
