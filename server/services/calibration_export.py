@@ -15,11 +15,10 @@ from __future__ import annotations
 from collections.abc import Iterator
 from typing import Any
 
-from sqlalchemy import select
 from sqlalchemy.orm import Session
 
-from server.persistence.models import ParticipantSession, TrialResult
 from server.services.catalog import Catalog
+from server.services.stored_results import experiment_results
 from stimuli.specs.calibration import InterfaceCalibrationSpec
 
 CALIBRATION_TYPE = "interface-calibration"
@@ -52,17 +51,6 @@ USER_MODEL_COLUMNS = [
 ]
 
 
-def _results(db: Session, slug: str) -> Iterator[tuple[TrialResult, ParticipantSession]]:
-    query = (
-        select(TrialResult, ParticipantSession)
-        .join(ParticipantSession, TrialResult.session_pk == ParticipantSession.pk)
-        .where(ParticipantSession.experiment_slug == slug)
-        .order_by(ParticipantSession.pk, TrialResult.trial_index)
-        .execution_options(yield_per=500)
-    )
-    yield from db.execute(query)
-
-
 def _attempts(response: dict[str, Any]) -> list[list[Any]]:
     """Every attempt's test trials; a response of the older shape (``trials`` only) is one."""
     attempts = response.get("attempts")
@@ -74,7 +62,7 @@ def _attempts(response: dict[str, Any]) -> list[list[Any]]:
 
 def prompt_rows(db: Session, catalog: Catalog, slug: str) -> Iterator[dict[str, Any]]:
     """One row per prompted trial of every calibration result (module docstring)."""
-    for result, session in _results(db, slug):
+    for result, session in experiment_results(db, slug):
         if result.trial_type != CALIBRATION_TYPE or not isinstance(result.response, dict):
             continue
         definition = catalog.version(db, result.experiment_version).trials.get(result.trial_id)
@@ -113,7 +101,7 @@ def prompt_rows(db: Session, catalog: Catalog, slug: str) -> Iterator[dict[str, 
 
 def user_model_rows(db: Session, catalog: Catalog, slug: str) -> Iterator[dict[str, Any]]:
     """One row per cell of the user models every assisted live trial ran with."""
-    for result, session in _results(db, slug):
+    for result, session in experiment_results(db, slug):
         response = result.response if isinstance(result.response, dict) else {}
         assistance = response.get("assistance")
         layer = assistance.get("interface") if isinstance(assistance, dict) else None

@@ -16,11 +16,11 @@ import logging
 from typing import Any
 
 from pydantic import ValidationError
-from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from server.core.experiment_file import Experiment
-from server.persistence.models import ParticipantSession, TrialResult
+from server.persistence.models import ParticipantSession
+from server.services.stored_results import earlier_results
 from stimuli.specs.base import TrialSpec
 from stimuli.specs.device_check import DeviceCheckSpec
 from stimuli.specs.input_device import InputPart
@@ -43,16 +43,9 @@ def checked_settings(
     A check that detected nothing (the participant went on with the keyboard) measured no
     device: its settings are whatever the check started from, so it is passed over.
     """
-    results = db.scalars(
-        select(TrialResult)
-        .where(
-            TrialResult.session_pk == session.pk,
-            TrialResult.trial_type == DEVICE_CHECK_TYPE,
-            TrialResult.trial_index < before_index,
-        )
-        .order_by(TrialResult.trial_index.desc())
-    )
-    for result in results:
+    for result in earlier_results(
+        db, session.pk, DEVICE_CHECK_TYPE, before_index, newest_first=True
+    ):
         definition = experiment.trials.get(result.trial_id)
         spec = definition.spec if definition is not None else None
         if not isinstance(spec, DeviceCheckSpec) or spec.input.device != device:

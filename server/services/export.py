@@ -30,6 +30,7 @@ from server.services.calibration_export import (
 )
 from server.services.catalog import Catalog
 from server.services.participants import REMOTEHRI_FORM_PARAMETERS
+from server.services.stored_results import experiment_results
 from stimuli.registry import REGISTRY
 
 LIVE_TYPES = {kind for kind, entry in REGISTRY.items() if entry.active}
@@ -126,14 +127,7 @@ def session_rows(db: Session, slug: str) -> Iterator[dict[str, Any]]:
 
 
 def trial_rows(db: Session, slug: str) -> Iterator[dict[str, Any]]:
-    query = (
-        select(TrialResult, ParticipantSession)
-        .join(ParticipantSession, TrialResult.session_pk == ParticipantSession.pk)
-        .where(ParticipantSession.experiment_slug == slug)
-        .order_by(ParticipantSession.pk, TrialResult.trial_index)
-        .execution_options(yield_per=500)
-    )
-    for result, s in db.execute(query):
+    for result, s in experiment_results(db, slug):
         yield {
             "session_id": s.id,
             **{c: getattr(s, c) for c in EXTERNAL_COLUMNS},

@@ -11,11 +11,11 @@ from __future__ import annotations
 
 from typing import Any
 
-from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from server.core.experiment_file import Experiment
-from server.persistence.models import ParticipantSession, TrialResult
+from server.persistence.models import ParticipantSession
+from server.services.stored_results import earlier_results
 from stimuli.interfaces.calibration import PromptedTrial, final_attempt
 from stimuli.shared_control.arbitration.blending import Rho
 from stimuli.shared_control.arbitration.tuning import Theta, Tuner, preset
@@ -37,16 +37,8 @@ def tuned_theta(db: Session, session_pk: int, before_index: int, start: Theta) -
     """The tuning state after every cue the participant gave before trial ``before_index``,
     starting from theta ``start``."""
     tuner = Tuner(theta=start)
-    responses = db.scalars(
-        select(TrialResult.response)
-        .where(
-            TrialResult.session_pk == session_pk,
-            TrialResult.trial_type == TUNING_TYPE,
-            TrialResult.trial_index < before_index,
-        )
-        .order_by(TrialResult.trial_index)
-    )
-    for response in responses:
+    for result in earlier_results(db, session_pk, TUNING_TYPE, before_index):
+        response = result.response
         for cue in response.get("cues", []) if isinstance(response, dict) else []:
             tuner = tuner.apply(cue)
     return tuner
@@ -64,16 +56,7 @@ def calibration_trials(
     trials (``final_attempt``: the attempt that reached the proficiency criterion, or the last
     one), never earlier attempts or the training's practice trials."""
     out: dict[str, list[PromptedTrial]] = {"internal-model": [], "input-distortion": []}
-    results = db.scalars(
-        select(TrialResult)
-        .where(
-            TrialResult.session_pk == session.pk,
-            TrialResult.trial_type == CALIBRATION_TYPE,
-            TrialResult.trial_index < before_index,
-        )
-        .order_by(TrialResult.trial_index)
-    )
-    for result in results:
+    for result in earlier_results(db, session.pk, CALIBRATION_TYPE, before_index):
         spec = experiment.trials[result.trial_id].spec
         if not isinstance(spec, InterfaceCalibrationSpec) or spec.device != device:
             continue
