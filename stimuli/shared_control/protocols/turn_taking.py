@@ -659,27 +659,7 @@ class TurnTaking:
             start[1] + beta * (goal[1] - start[1]),
             start[2] + beta * wrap_angle(goal[2] - start[2]),
         )
-        target, kept = self._stop_short(start, planned)
-        return NudgePlan(
-            strategy="goal",
-            kind="location" if self._differs(start, target) else "none",
-            start=start,
-            target=target,
-            start_mode=mode,
-            mode=mode,
-            mode_actions=(),
-            entropy=h,
-            kappa=self.kappa,
-            goals=tied,
-            goal_pose=goal,
-            fraction=beta,
-            kept=kept,
-            distance=None,
-            distance_max=None,
-            choice=None,
-            s_star_pose=None,
-            turn=self.autonomy_turns,
-        )
+        return self._move_plan("goal", start, planned, mode, h, tied, goal, self.kappa, beta)
 
     def _plan_disambiguate(self, belief: FloatArray, h: float, start: Pose, mode: int) -> NudgePlan:
         """Lines 13-14: s* = argmax D(s) over the domain around s^t (eq. 6.16)."""
@@ -764,9 +744,29 @@ class TurnTaking:
                 start[1] + drawn * unit[1] * self.cell[1],
                 start[2] + drawn * unit[2] * self.cell[2],
             )
+        return self._move_plan(
+            "control", start, planned, mode, h, tied, goal, None, 1.0, drawn, reach
+        )
+
+    def _move_plan(
+        self,
+        strategy: Strategy,
+        start: Pose,
+        planned: Pose,
+        mode: int,
+        h: float,
+        goals: tuple[int, ...],
+        goal_pose: Pose,
+        kappa: float | None,
+        fraction: float,
+        distance: float | None = None,
+        distance_max: float | None = None,
+    ) -> NudgePlan:
+        """The plan of a nudge that moves towards ``goal_pose`` in the current mode (the Goal
+        and Control conditions): ``planned`` stopped short of the other goals, no switch."""
         target, kept = self._stop_short(start, planned)
         return NudgePlan(
-            strategy="control",
+            strategy=strategy,
             kind="location" if self._differs(start, target) else "none",
             start=start,
             target=target,
@@ -774,13 +774,13 @@ class TurnTaking:
             mode=mode,
             mode_actions=(),
             entropy=h,
-            kappa=None,
-            goals=tied,
-            goal_pose=goal,
-            fraction=1.0,
+            kappa=kappa,
+            goals=goals,
+            goal_pose=goal_pose,
+            fraction=fraction,
             kept=kept,
-            distance=drawn,
-            distance_max=reach,
+            distance=distance,
+            distance_max=distance_max,
             choice=None,
             s_star_pose=None,
             turn=self.autonomy_turns,
