@@ -4,12 +4,15 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 PY_STAMP := $(VENV)/.installed
+# uv installs the locked Python dependencies (uv.lock); pip only bootstraps this exact uv.
+UV_VERSION := 0.13.8
+UV := $(BIN)/uv
 NODE_STAMP := node_modules/.installed
 CLIENT_SOURCES := $(shell find client/src -type f 2>/dev/null) client/index.html client/vite.config.ts client/package.json
 PORT ?= 8000
 DEMO_DB ?= sqlite:///data/demo.sqlite3
 
-.PHONY: serve test setup build lint typecheck pytest e2e client-test openapi clean reproduce
+.PHONY: serve test setup build lint typecheck pytest e2e client-test openapi clean reproduce lock
 
 serve: setup build
 	$(BIN)/remotehri serve experiments/demo/Experiment.json --host 127.0.0.1 --port $(PORT) --database $(DEMO_DB)
@@ -23,10 +26,21 @@ test: setup build
 
 setup: $(PY_STAMP) $(NODE_STAMP)
 
-$(PY_STAMP): pyproject.toml
+# --locked: a pyproject.toml whose ranges the lock no longer satisfies fails here (run `make lock`)
+# instead of silently resolving something new; --inexact keeps the bootstrap uv in the venv.
+$(PY_STAMP): pyproject.toml uv.lock
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install -q --disable-pip-version-check -e '.[dev]'
+	test -x $(UV) && $(UV) --version | grep -qF ' $(UV_VERSION)' || \
+		$(BIN)/python -m pip install -q --disable-pip-version-check 'uv==$(UV_VERSION)'
+	UV_PYTHON_DOWNLOADS=never $(UV) sync --locked --inexact --extra dev --quiet
 	touch $@
+
+# Upgrade the locked versions within pyproject.toml's ranges (then run `make test` and commit
+# uv.lock): `make lock` upgrades everything, `make lock PACKAGE=numpy` one package.
+lock:
+	test -x $(UV) || { test -x $(BIN)/python || $(PYTHON) -m venv $(VENV); \
+		$(BIN)/python -m pip install -q --disable-pip-version-check 'uv==$(UV_VERSION)'; }
+	$(UV) lock $(if $(PACKAGE),--upgrade-package $(PACKAGE),--upgrade)
 
 $(NODE_STAMP): package.json package-lock.json client/package.json
 	npm ci --no-audit --no-fund --loglevel=error

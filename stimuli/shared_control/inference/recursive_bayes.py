@@ -122,7 +122,7 @@ class RecursiveBayes:
             supported = np.where(predicted > 0.0, log_likelihood, -np.inf)
             posterior = (supported == supported.max()) * predicted
             total = float(posterior.sum())
-        self._belief = posterior / total
+        self._belief = np.asarray(posterior / total, dtype=np.float64)
         return self._belief
 
     def to_json(self) -> JSON:
