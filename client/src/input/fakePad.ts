@@ -56,9 +56,12 @@ export function buttonsDown(n: number, ...pressed: number[]): boolean[] {
 export interface FakePads {
   /** What `navigator.getGamepads()` would return now. */
   readonly source: GamepadSource;
-  /** Put a pad in slot `init.index` (default: the first free slot); returns it. */
+  /** Put a pad in slot `init.index` (default: the first free slot), stamped `performance.now()` unless given; returns it. */
   connect(init?: FakePadInit): Gamepad;
-  /** Change the pad in slot `index` (its timestamp advances by one unless given); returns it. */
+  /**
+   * Change the pad in slot `index`; returns it. As a browser stamps a pad's new data, its
+   * timestamp becomes `performance.now()` (a fake clock's, under fake timers) unless given.
+   */
   update(index: number, change: FakePadInit): Gamepad;
   /** Empty slot `index`. */
   disconnect(index: number): void;
@@ -79,12 +82,12 @@ export function fakePads(slots = 4): FakePads {
     connect(init = {}) {
       const index = init.index ?? pads.indexOf(null);
       if (index < 0 || index >= slots) throw new RangeError("no free gamepad slot");
-      return place(index, init);
+      return place(index, { timestamp: performance.now(), ...init });
     },
     update(index, change) {
       const current = inits[index];
       if (!current) throw new RangeError(`no pad in slot ${index}`);
-      return place(index, { ...current, timestamp: (current.timestamp ?? 0) + 1, ...change });
+      return place(index, { ...current, timestamp: performance.now(), ...change });
     },
     disconnect(index) {
       pads[index] = null;

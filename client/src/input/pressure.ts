@@ -168,7 +168,11 @@ export class BreathOutcome {
     this.minSoftMs = options.minSoftMs ?? DEFAULT_MIN_SOFT_MS;
   }
 
-  /** The breath's action if sample `p` at time `tMs` settles it, else null. */
+  /**
+   * The breath's action if sample `p` at time `tMs` settles it, else null. `tMs`: when the
+   * sample's value began; from a pad, the time of its change (`SampleClock`), so repeated
+   * polls of a steady value add nothing and the time in a band runs from its entry to its exit.
+   */
   update(p: number, tMs: number): PressureAction | null {
     const previous = this.state;
     const classified = classifyPressure(p, this.thresholds, previous);

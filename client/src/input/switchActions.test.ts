@@ -35,6 +35,23 @@ describe("SwitchActionReader on a pressure sensor", () => {
     expect([0.2, 0].map((p, i) => slow.pad(pad([0, p]), i * 20))).toEqual([null, null]);
   });
 
+  it("times a breath by the pad's timestamps, not by when the page polled it", () => {
+    const stamped = (p: number, timestamp: number): PadSnapshot => ({ ...pad([0, p]), timestamp });
+    // 130 ms in the soft band by the pad's clock; the page polled its start 80 ms late and its end at once.
+    const late = new SwitchActionReader(pressure());
+    expect(late.pad(stamped(0, 900), 1000)).toBeNull();
+    expect(late.pad(stamped(0.2, 1000), 1080)).toBeNull();
+    expect(late.pad(stamped(0.2, 1000), 1100)).toBeNull(); // polls of a steady hold add nothing
+    expect(late.pad(stamped(0, 1130), 1131)).toBe("soft_puff"); // by the poll times: 51 ms, too short
+    // 100 ms by the pad's clock, but the release was polled only 300 ms after the start (a stalled page).
+    const stalled = new SwitchActionReader(pressure());
+    expect(stalled.pad(stamped(0.2, 2000), 2000)).toBeNull();
+    expect(stalled.pad(stamped(0, 2100), 2300)).toBeNull();
+    // A pad without timestamps: the poll times, as they are.
+    const unstamped = new SwitchActionReader(pressure());
+    expect([0.2, 0.2, 0].map((p, i) => unstamped.pad(stamped(p, 0), 3000 + i * 70))).toEqual([null, null, "soft_puff"]);
+  });
+
   it("uses the spec's thresholds", () => {
     const thresholds = { ...DEFAULT_THRESHOLDS, sip: { soft: 0.08, softLimit: 0.3, hard: 0.5 } };
     const reader = new SwitchActionReader(pressure({ thresholds }));

@@ -7,6 +7,7 @@
 import { actionLabel, NONE, normaliseKey } from "./actions";
 import type { PadSnapshot } from "./gamepad";
 import { BreathOutcome, classifyPressure, pressureOf, type PressureAction } from "./pressure";
+import { SampleClock } from "./sampleClock";
 import { buttonActions, switchKeys, type SwitchSpec } from "./spec";
 
 export { actionLabel };
@@ -22,7 +23,9 @@ export interface SwitchActionOptions {
  *
  * - `gamepad-pressure`: the pressure on `spec.axis` (negated if `spec.invert`) through a
  *   `BreathOutcome` with the spec's thresholds: one action per breath, a hard breath never
- *   counting as soft.
+ *   counting as soft. Each sample is timed by the pad's own clock (`SampleClock`: the
+ *   `Gamepad.timestamp` of its change, the poll's time where the pad has none), so how long a
+ *   breath stayed soft does not depend on how promptly the page polled its start and end.
  * - `buttons`: a mapped button's press (its rising edge) gives its action once, however long
  *   it is held; of several pressed in the same poll, the first in the map's order. A poll
  *   without a pad (`null`) changes nothing, so a button still held when the pad comes back
@@ -34,6 +37,7 @@ export class SwitchActionReader {
   private readonly buttons: Map<number, string>;
   private readonly down = new Map<number, boolean>();
   private readonly breath: BreathOutcome | null;
+  private readonly clock = new SampleClock();
   private levelState: PressureAction = "none";
 
   constructor(
@@ -49,13 +53,13 @@ export class SwitchActionReader {
     this.reset();
   }
 
-  /** The action one poll of the pad (at `tMs`, ms) produces, or null. */
+  /** The action one poll of the pad (polled at `tMs`, `performance.now()` ms) produces, or null. */
   pad(snapshot: PadSnapshot | null, tMs: number): string | null {
     if (snapshot === null) return null;
     const spec = this.spec;
     if (this.breath !== null && spec.device === "gamepad-pressure") {
       const p = pressureOf(snapshot.axes, spec.axis, spec.invert);
-      return p === null ? null : this.breath.update(p, tMs);
+      return p === null ? null : this.breath.update(p, this.clock.sample(snapshot, tMs));
     }
     let fired: string | null = null;
     for (const [k, phi] of this.buttons) {
@@ -99,9 +103,10 @@ export class SwitchActionReader {
     return NONE;
   }
 
-  /** Forget breaths, button states and the pressure band. */
+  /** Forget breaths, button states, the pressure band and the pad's clock. */
   reset(): void {
     this.breath?.reset();
+    this.clock.reset();
     this.levelState = "none";
     for (const k of this.buttons.keys()) this.down.set(k, false);
   }

@@ -38,6 +38,15 @@ describe("DeviceAnswers: pressure", () => {
     expect(heard).toEqual(["soft_sip"]);
   });
 
+  it("measures a soft breath by the pad's timestamps, whenever the page polls it", () => {
+    const { answers, heard } = opened();
+    const at = (p: number, timestamp: number): PadState => ({ kind: "connected", pad: { index: 0, id: "A", mapping: "", axes: [p], buttons: [], timestamp } });
+    expect(answers.poll(at(-0.2, 1000), 1100)).toBeNull(); // seen 100 ms after it began
+    expect(answers.poll(at(-0.2, 1000), 1117)).toBeNull();
+    expect(answers.poll(at(0, 1150), 1160)).toBe("soft_sip"); // 150 ms in the band by the pad's clock
+    expect(heard).toEqual(["soft_sip"]);
+  });
+
   it("ignores a breath begun before the window opened, until the device is back at rest", () => {
     const answers = new DeviceAnswers(PRESSURE);
     const heard: string[] = [];
