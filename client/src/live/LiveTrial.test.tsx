@@ -130,12 +130,15 @@ describe("LiveTrial", () => {
     const pressed = ws.inputs();
     expect(pressed).toHaveLength(2);
     expect(pressed[1]).toMatchObject({ seq: 2, keys: ["ArrowRight"], events: [{ key: "ArrowRight", down: true }] });
+    // The browser tests see what went out and what the server applied (`ack`).
+    expect(window.__remotehriLive).toMatchObject({ sent: 2, ack: -1 });
 
     // The mode switch shows at once, and the keys of the other mode are greyed.
     act(() => ws.receive({ type: "snapshot", tick: 1, t: 1 / 60, ack: 2, snapshot: snap(1, 2), events: [{ kind: "mode_switch", from: 1, to: 2 }] }));
     expect(screen.getByTestId("live-mode").textContent).toMatch(/up \/ down/);
     expect(screen.getByTestId("live-mode").getAttribute("data-mode-index")).toBe("1");
     expect(document.querySelector('[data-meaning="right"]')?.className).toMatch(/inactive/);
+    expect(window.__remotehriLive).toMatchObject({ sent: 2, ack: 2, tick: 1 });
 
     // Leaving the window releases every key.
     fireEvent.blur(window);

@@ -40,6 +40,8 @@ declare global {
       tick: number;
       t: number;
       ack: number;
+      /** The `seq` of the newest input message sent (-1: none yet): once `ack` reaches it, a tick has applied it. */
+      sent: number;
       scene: JsonObject | null;
       snapshot: JsonObject | null;
       events: WorldEvent[];
@@ -142,6 +144,7 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
         tick: 0,
         t: 0,
         ack: -1,
+        sent: -1,
         scene: null,
         snapshot: null,
         events: [],
@@ -170,8 +173,9 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
       feed?.markSent();
       latency.inputSent(message.seq, now);
       lastSentAt.current = now;
+      debug({ sent: message.seq });
     }
-  }, [keys, latency, feed]);
+  }, [keys, latency, feed, debug]);
 
   /** An on-screen button's key: pressed and released through the keyboard's path. */
   const pressOnScreen = useCallback(
