@@ -1,7 +1,55 @@
 // Scripted participants for live trials in the browser, shared by the live and demo tests.
+//
+// No sleeps: a driver waits for what it needs (a snapshot, a tick, the export), each with a
+// deadline, so a loaded machine makes the tests slower, never wrong. Control loops are paced
+// by the server's snapshots: after acting on the snapshot of tick n, a driver waits until the
+// server has applied what the page sent (a snapshot's `ack` reaches the page's `sent`) and
+// stepped past n.
 import assert from "node:assert/strict";
+import { exportUntil } from "./harness.mjs";
 
 export const live = (page) => page.evaluate(() => window.__remotehriLive ?? null);
+
+/**
+ * Waits until the server has stepped past tick `tick` with every input the page sent applied
+ * (or the trial is done); returns the newest tick.
+ */
+export async function stepped(page, tick, timeout = 10_000) {
+  const handle = await page.waitForFunction((t) => {
+    const l = window.__remotehriLive;
+    return l && (l.done || (l.tick > t && l.ack >= l.sent)) ? { tick: l.tick } : null;
+  }, tick, { timeout });
+  return (await handle.jsonValue()).tick;
+}
+
+/** Waits until the server has stepped `ticks` ticks past tick `tick` (or the trial is done). */
+export function ticksAfter(page, tick, ticks, timeout = 10_000) {
+  return page.waitForFunction(([t, k]) => {
+    const l = window.__remotehriLive;
+    return l && (l.done || l.tick >= t + k);
+  }, [tick, ticks], { timeout });
+}
+
+/** The server and experiment of the page (`<server>/e/<slug>...`), for the export. */
+function experimentOf(page) {
+  const { origin, pathname } = new URL(page.url());
+  return { url: origin, slug: pathname.split("/")[2] };
+}
+
+/** Waits until the server has stored the logged steps of trial `index` up to tick `tick` (it flushes them in batches). */
+export async function stored(page, index, tick, timeout = 10_000) {
+  const { url, slug } = experimentOf(page);
+  await exportUntil(url, slug, "json", (files) => JSON.parse(files["steps.json"]).some((s) => s.trial_index === index && s.tick >= tick), timeout);
+}
+
+/** The share of the canvas's pixels that are not background white (the world was drawn), as an expression in the page. */
+const INK = `(() => {
+  const canvas = document.querySelector('[data-testid="live-canvas"]');
+  const { data } = canvas.getContext("2d").getImageData(0, 0, canvas.width, canvas.height);
+  let ink = 0;
+  for (let i = 0; i < data.length; i += 4) if (data[i] < 240 || data[i + 1] < 240 || data[i + 2] < 240) ink += 1;
+  return ink / (data.length / 4);
+})()`;
 
 /** Waits until trial `index` runs live (welcome received, canvas shown). */
 export async function running(page, index) {
@@ -13,20 +61,17 @@ export async function running(page, index) {
   }, index, { timeout: 15_000 });
   await page.getByTestId("live-canvas").waitFor();
   await page.waitForFunction(() => document.querySelector('[data-testid="live-canvas"]')?.width > 0);
-  await page.waitForTimeout(50); // a few animation frames
+  // The draw loop paints on the next animation frames; the assertion below says how much if it never does.
+  await page.waitForFunction(`${INK} > 0.02`, null, { timeout: 5_000 }).catch((error) => {
+    if (error.name !== "TimeoutError") throw error;
+  });
   const ink = await painted(page);
   assert.ok(ink > 0.02, `the world is drawn (${(ink * 100).toFixed(1)} % of the canvas)`);
 }
 
 /** The share of the canvas's pixels that are not background white (the world was drawn). */
 export function painted(page) {
-  return page.evaluate(() => {
-    const canvas = document.querySelector('[data-testid="live-canvas"]');
-    const { data } = canvas.getContext("2d").getImageData(0, 0, canvas.width, canvas.height);
-    let ink = 0;
-    for (let i = 0; i < data.length; i += 4) if (data[i] < 240 || data[i + 1] < 240 || data[i + 2] < 240) ink += 1;
-    return ink / (data.length / 4);
-  });
+  return page.evaluate(INK);
 }
 
 /** Waits for a condition on the newest snapshot (a function of `snapshot`, evaluated in the page). */
@@ -58,15 +103,24 @@ export async function hold(page, key, predicate, arg, timeout) {
   }
 }
 
-/** Until the robot stands still: two snapshots 150 ms apart with the same pose. */
-export async function settled(page, read) {
+/**
+ * Until the robot stands still: two snapshots `ticks` ticks apart (150 ms at 60 Hz) with the
+ * same pose, everything the page sent applied. Returns what `read` reads and the tick of it.
+ */
+export async function settledAt(page, read, ticks = 9) {
   for (let i = 0; i < 50; i += 1) {
-    const a = read(await live(page));
-    await page.waitForTimeout(150);
-    const b = read(await live(page));
-    if (JSON.stringify(a) === JSON.stringify(b)) return b;
+    const first = await live(page);
+    const applied = await stepped(page, first.tick - 1); // the page's last input (a key-up) is applied
+    await ticksAfter(page, applied, ticks);
+    const second = await live(page);
+    if (JSON.stringify(read(first)) === JSON.stringify(read(second))) return { value: read(second), tick: second.tick };
   }
   throw new Error("the robot does not come to rest");
+}
+
+/** Until the robot stands still (`settledAt`): what `read` reads then. */
+export async function settled(page, read, ticks) {
+  return (await settledAt(page, read, ticks)).value;
 }
 
 export async function gridTrial(page, index = 0, post = /grid finished/) {
@@ -88,9 +142,9 @@ export async function pointRobotTrial(page, index = 1, post = /point robot finis
   const mode = page.getByTestId("live-mode");
   assert.match(await mode.innerText(), /Horizontal/);
   await hold(page, "ArrowRight", (s) => s.pose.x > 0.49);
-  const pose = await settled(page, (l) => l.snapshot.pose);
+  const { value: pose, tick } = await settledAt(page, (l) => l.snapshot.pose);
   assert.ok(Math.abs(pose.x - 0.5) < 0.02, `stopped near x = 0.5, at ${pose.x}`);
-  await page.waitForTimeout(800); // the server flushes logged steps every half second
+  await stored(page, index, tick); // the server has logged where it stopped
 
   await page.reload();
   await running(page, index);
@@ -151,7 +205,7 @@ export async function armTrial(page, index = 3, post = /arm finished/) {
       await set("ArrowLeft", ex < -band);
       await set("ArrowUp", ey > band);
       await set("ArrowDown", ey < -band);
-      await page.waitForTimeout(15);
+      await stepped(page, state.tick);
     }
   } finally {
     for (const key of [...held]) await set(key, false);
@@ -182,7 +236,7 @@ export async function arm6Trial(page, index, post = /6-DoF arm finished/) {
         await set(plus, error > 0.004);
         await set(minus, error < -0.004);
       }
-      await page.waitForTimeout(15);
+      await stepped(page, state.tick);
     }
   } finally {
     for (const key of [...held]) await set(key, false);

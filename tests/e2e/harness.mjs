@@ -73,6 +73,19 @@ export async function exportFiles(url, slug, format = "json") {
   return unzip(Buffer.from(await reply.arrayBuffer()));
 }
 
+/**
+ * Exports until `ready(files)` holds (the server stores a live trial's steps in batches, about
+ * every half second), each export right after the last; throws after `timeout` ms.
+ */
+export async function exportUntil(url, slug, format, ready, timeout = 10_000) {
+  const deadline = Date.now() + timeout;
+  for (;;) {
+    const files = await exportFiles(url, slug, format);
+    if (ready(files)) return files;
+    if (Date.now() > deadline) throw new Error(`the export of ${slug} was not ready after ${timeout} ms`);
+  }
+}
+
 // A minimal reader of the zip files the server writes (deflate or stored entries).
 import { inflateRawSync } from "node:zlib";
 function unzip(buffer) {

@@ -5,7 +5,7 @@
 import assert from "node:assert/strict";
 import { after, before, test } from "node:test";
 import { REPO, exportFiles, launchBrowser, sqliteUrl, startServer } from "./harness.mjs";
-import { live, running, painted, until, finish, hold, settled, gridTrial, pointRobotTrial, driveTrial, armTrial, stepsOf, assertContiguous } from "./drivers.mjs";
+import { live, running, painted, until, finish, hold, settled, stored, gridTrial, pointRobotTrial, driveTrial, armTrial, stepsOf, assertContiguous } from "./drivers.mjs";
 
 const LIVE = `${REPO}/tests/e2e/fixtures/live.json`;
 const SLUG = "live-e2e";
@@ -95,7 +95,7 @@ test("a server restart in the middle of a trial shows a reconnecting banner, the
     await running(page, 0);
     await page.keyboard.press("ArrowRight");
     await until(page, (s) => s.human.x === 1);
-    await page.waitForTimeout(800); // the steps are flushed (every half second)
+    await stored(page, 0, (await live(page)).tick); // the server has logged the step (it flushes every half second)
     await server.stop();
     const banner = page.getByTestId("live-reconnecting");
     await banner.waitFor();

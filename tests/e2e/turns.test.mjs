@@ -3,8 +3,8 @@
 // robot taking turns with the participant (chapter 6), whose boundary and panel follow the turn.
 import assert from "node:assert/strict";
 import { after, before, test } from "node:test";
-import { REPO, exportFiles, launchBrowser, sqliteUrl, startServer } from "./harness.mjs";
-import { live, running } from "./drivers.mjs";
+import { REPO, exportUntil, launchBrowser, sqliteUrl, startServer } from "./harness.mjs";
+import { hold, live, running } from "./drivers.mjs";
 
 const FIXTURE = `${REPO}/tests/e2e/fixtures/turns.json`;
 const SLUG = "turns-e2e";
@@ -79,9 +79,8 @@ test("the mode request button switches the arm to the disambiguating mode, and t
     assert.equal(await turnText.getAttribute("aria-live"), "polite");
     assert.equal((await live(page)).turn, "human");
     assert.equal(await page.getByTestId("live-mode-request").count(), 0, "no mode request in this trial");
-    await page.keyboard.down("ArrowRight");
-    await page.waitForTimeout(300);
-    await page.keyboard.up("ArrowRight");
+    const start = (await live(page)).snapshot.pose.x;
+    await hold(page, "ArrowRight", (s, x0) => s.pose.x > x0 + 0.02, start); // until the robot has moved a little
     await page.waitForFunction(() => {
       const { texts } = window.__turnsSeen;
       return texts.length >= 2 && texts.at(-2) === "Robot's turn" && texts.at(-1) === "Your turn";
@@ -100,10 +99,10 @@ test("the mode request button switches the arm to the disambiguating mode, and t
     assert.equal((await live(page)).turn, "human");
     assert.deepEqual(errors, []);
 
-    await page.waitForTimeout(800); // the server flushes logged steps every half second
-    const steps = JSON.parse((await exportFiles(server.url, SLUG, "json"))["steps.json"]);
     const assistance = (s) => (typeof s.assistance === "string" ? JSON.parse(s.assistance) : s.assistance) ?? {};
-    const requests = steps.filter((s) => s.trial_index === 0 && assistance(s).disambiguation);
+    const requestsIn = (files) => JSON.parse(files["steps.json"]).filter((s) => s.trial_index === 0 && assistance(s).disambiguation);
+    // The server stores logged steps in batches: export until the request is there.
+    const requests = requestsIn(await exportUntil(server.url, SLUG, "json", (files) => requestsIn(files).length > 0));
     assert.equal(requests.length, 1, "one click, one request");
     assert.equal(assistance(requests[0]).disambiguation.mode, 1);
   } finally {
