@@ -26,16 +26,27 @@ async function trialOfType(page, index, type) {
   }, [index, type], { timeout: 15_000 });
 }
 
-/** window.scrollY once it has not changed for 150 ms (keyboard scrolling is animated). */
-async function scrollSettled(page) {
-  let last = await page.evaluate(() => window.scrollY);
-  for (let i = 0; i < 40; i += 1) {
-    await page.waitForTimeout(150);
-    const now = await page.evaluate(() => window.scrollY);
-    if (now === last) return now;
-    last = now;
-  }
-  throw new Error("the page keeps scrolling");
+/** In the page, before any script: every keydown, to read after its dispatch whether its default (scrolling) was prevented. */
+function watchKeys() {
+  window.__keydowns = [];
+  window.addEventListener("keydown", (event) => window.__keydowns.push(event), true);
+}
+
+/** Presses `key` and returns window.scrollY once the scroll it started has ended (`scrollend`; keyboard scrolling is animated). */
+async function scrollByKey(page, key) {
+  await page.evaluate(() => {
+    window.__scrolled = null;
+    window.addEventListener("scrollend", () => { window.__scrolled = window.scrollY; }, { once: true });
+  });
+  await page.keyboard.press(key);
+  const handle = await page.waitForFunction(() => window.__scrolled !== null && { y: window.__scrolled }, null, { timeout: 5_000 });
+  return (await handle.jsonValue()).y;
+}
+
+/** Presses `key`; whether its keydown's default was prevented (so it cannot scroll) and window.scrollY after it. */
+async function pressKept(page, key) {
+  await page.keyboard.press(key);
+  return page.evaluate((k) => ({ prevented: window.__keydowns.findLast((e) => e.key === k)?.defaultPrevented, y: window.scrollY }), key);
 }
 
 /** Waits for prompt `index` of the calibration and returns the action it asks for. */
@@ -53,20 +64,21 @@ async function calibrationTrial(page) {
   assert.match(await page.getByTestId("calibration-legend").innerText(), /soft puff\s+↑ or W/);
   // A tall page, so that a key that scrolled it would show; in the intro nothing stops one.
   await page.evaluate(() => { document.body.style.minHeight = "400vh"; });
-  await page.keyboard.press("PageDown");
-  assert.ok(await scrollSettled(page) > 0, "PageDown scrolls the tall page in the intro");
-  await page.evaluate(() => window.scrollTo({ top: 0, behavior: "instant" }));
-  assert.equal(await scrollSettled(page), 0);
+  assert.ok(await scrollByKey(page, "PageDown") > 0, "PageDown scrolls the tall page in the intro");
+  assert.equal(await page.evaluate(() => { window.scrollTo({ top: 0, behavior: "instant" }); return window.scrollY; }), 0);
   await page.getByTestId("calibration-start").focus();
   await page.keyboard.press("Enter"); // switch access: the Start button by keyboard
   const shown = [];
   for (let i = 0; i < PROMPTS.length; i += 1) {
     const action = await prompt(page, i, 4_000);
+    const seenAt = await page.evaluate(() => performance.now()); // the prompt was in the page by then
     shown.push(action);
     if (i === TIMED_OUT) continue;
-    await page.waitForTimeout(150);
-    await page.keyboard.press(KEY_OF[action]);
-    assert.equal(await scrollSettled(page), 0, `${JSON.stringify(KEY_OF[action])} does not scroll the page`);
+    // A participant's reaction time: answer once the prompt has been shown for 150 ms by the page's clock.
+    await page.waitForFunction((t) => performance.now() - t >= 150, seenAt);
+    const pressed = await pressKept(page, KEY_OF[action]);
+    assert.equal(pressed.prevented, true, `${JSON.stringify(KEY_OF[action])} cannot scroll the page (its default is prevented)`);
+    assert.equal(pressed.y, 0, `${JSON.stringify(KEY_OF[action])} does not scroll the page`);
   }
   const done = page.getByTestId("calibration-done");
   await done.waitFor({ timeout: 5_000 });
@@ -106,6 +118,7 @@ test("a calibration answered by keys, a tuning by a click and a number key, then
   const page = await browser.newPage({ viewport: { width: 1000, height: 700 } });
   const errors = [];
   page.on("pageerror", (error) => errors.push(error.message));
+  await page.addInitScript(watchKeys);
   try {
     await page.goto(`${server.url}/e/${SLUG}?PROLIFIC_PID=e2e-assistance`);
     const shown = await calibrationTrial(page);

@@ -1,4 +1,4 @@
-import { useCallback, useEffect, useReducer, useRef } from "react";
+import { useCallback, useEffect, useLayoutEffect, useReducer, useRef } from "react";
 import { runReducer, startRun, type RunState } from "./promptRun";
 
 /** The blank between two test prompts (ms). */
@@ -22,6 +22,8 @@ export interface PromptRunOptions {
 /**
  * Runs the prompts of `order`: each for at most `timeLimitMs` (then it is recorded as a
  * timeout), with a pause before the next: BLANK_MS in the test, FEEDBACK_MS in training.
+ * A response time runs from the commit that put the prompt in the page (a layout effect, not
+ * the later passive one, which a busy page may run a frame or more after it was shown).
  * Every timer is cleared on unmount.
  */
 export function usePromptRun(order: readonly string[], timeLimitMs: number, options: PromptRunOptions = {}): PromptRun {
@@ -33,9 +35,12 @@ export function usePromptRun(order: readonly string[], timeLimitMs: number, opti
   }, [options.takeSamples]);
   const { phase, index } = state;
 
+  useLayoutEffect(() => {
+    if (phase === "prompt") shownAt.current = performance.now();
+  }, [phase, index]);
+
   useEffect(() => {
     if (phase === "prompt") {
-      shownAt.current = performance.now();
       const timer = setTimeout(() => dispatch({ type: "answer", index, response: null, rtMs: null, samples: take.current?.() }), timeLimitMs);
       return () => clearTimeout(timer);
     }
