@@ -8,7 +8,7 @@
 import assert from "node:assert/strict";
 import { after, before, test } from "node:test";
 import { REPO, exportFiles, launchBrowser, sqliteUrl, startServer } from "./harness.mjs";
-import { live, running } from "./drivers.mjs";
+import { live, running, stepped, ticksAfter } from "./drivers.mjs";
 
 const FIXTURE = `${REPO}/tests/e2e/fixtures/devices.json`;
 const SLUG = "devices-e2e";
@@ -17,41 +17,85 @@ let browser;
 before(async () => { browser = await launchBrowser(); });
 after(async () => { await browser?.close(); });
 
-/** In the page, before any script: one scripted pad that `window.__pad` describes. */
+/**
+ * In the page, before any script: one scripted pad that `window.__pad` describes. Like a
+ * browser's, its `timestamp` is the time of its last change: a virtual clock (ms, started at
+ * the page's performance.now()) that each `__setPad` advances by its `dt` (default 1), so a
+ * hold lasts as long as the test says, however long the page took to see it. `reads` counts
+ * the page's getGamepads() calls since the last change.
+ */
 function gamepadShim() {
-  const pad = { connected: false, id: "Scripted pad (Vendor: 1234 Product: 5678)", axes: [0, 0, 0, 0], buttons: new Array(17).fill(false) };
+  const pad = {
+    connected: false, id: "Scripted pad (Vendor: 1234 Product: 5678)", axes: [0, 0, 0, 0], buttons: new Array(17).fill(false),
+    timestamp: 1 + performance.now(), reads: 0,
+  };
   window.__pad = pad;
   const snapshot = () => ({
-    id: pad.id, index: 0, connected: true, mapping: "standard", timestamp: performance.now(),
+    id: pad.id, index: 0, connected: true, mapping: "standard", timestamp: pad.timestamp,
     axes: [...pad.axes],
     buttons: pad.buttons.map((pressed) => ({ pressed, touched: pressed, value: pressed ? 1 : 0 })),
     vibrationActuator: null,
   });
   Object.defineProperty(Navigator.prototype, "getGamepads", {
     configurable: true,
-    value: () => (pad.connected ? [snapshot(), null, null, null] : [null, null, null, null]),
+    value: () => {
+      pad.reads += 1;
+      return pad.connected ? [snapshot(), null, null, null] : [null, null, null, null];
+    },
   });
-  window.__setPad = (patch) => {
+  window.__setPad = ({ dt = 1, ...patch }) => {
     const wasConnected = pad.connected;
     Object.assign(pad, patch);
+    pad.timestamp += dt;
+    pad.reads = 0;
     if (pad.connected && !wasConnected) window.dispatchEvent(new Event("gamepadconnected"));
   };
 }
 
+/** Changes the pad (`dt`: ms on the pad's clock since its last change) without waiting for the page. */
 const setPad = (page, patch) => page.evaluate((p) => window.__setPad(p), patch);
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-/** Pressure on gamepad axis 1, as the fixture's sip-and-puff reports it. */
-const pressure = (page, p) => setPad(page, { axes: [0, p, 0, 0] });
+
+/**
+ * Changes the pad and waits until the page has read it: two getGamepads() calls since the
+ * change, so every poll that read it has handled it (a poll reads and handles in one task).
+ * A live trial that has just ended (at its goal) polls no more: then there is nothing to wait for.
+ */
+async function padRead(page, patch) {
+  await setPad(page, patch);
+  await page.waitForFunction(() => window.__pad.reads >= 2 || window.__remotehriLive?.done === true, null, { timeout: 10_000 });
+}
+
+/** Pressure on gamepad axis 1, as the fixture's sip-and-puff reports it; the page has read it. */
+const pressure = (page, p, dt) => padRead(page, { axes: [0, p, 0, 0], ...(dt === undefined ? {} : { dt }) });
+
+/**
+ * In a live trial: changes the pad, waits until the page has read it and a tick has applied
+ * what the page sent (a snapshot's `ack` reached the page's `sent`); returns that tick.
+ */
+async function padApplied(page, patch) {
+  await padRead(page, patch);
+  const handle = await page.waitForFunction(() => {
+    const l = window.__remotehriLive;
+    return l && (l.done || l.ack >= l.sent) ? { tick: l.tick } : null;
+  }, null, { timeout: 10_000 });
+  return (await handle.jsonValue()).tick;
+}
+
+/** Holds pressure `p` for at least `ticks` ticks of the live trial. */
+async function breathe(page, p, ticks = 1) {
+  const tick = await padApplied(page, { axes: [0, p, 0, 0] });
+  if (ticks > 1) await ticksAfter(page, tick, ticks - 1);
+}
 
 async function deviceCheck(page) {
   const signal = page.getByTestId("device-signal");
   await signal.waitFor();
   assert.equal(await signal.getAttribute("data-state"), "waiting");
   assert.match(await page.getByTestId("trial").innerText(), /Press a button on your device/);
-  await setPad(page, { connected: true });
-  await setPad(page, { buttons: [true, ...new Array(16).fill(false)] }); // the gesture that shows the pad
+  await padRead(page, { connected: true });
+  await padRead(page, { buttons: [true, ...new Array(16).fill(false)] }); // the gesture that shows the pad
   await page.waitForFunction(() => document.querySelector('[data-testid="device-signal"]')?.dataset.state === "connected");
-  await setPad(page, { buttons: new Array(17).fill(false) });
+  await padRead(page, { buttons: new Array(17).fill(false) });
   await pressure(page, 0.45);
   const classified = () => page.getByTestId("device-signal").getAttribute("data-classified");
   await page.waitForFunction(() => document.querySelector('[data-testid="device-signal"]')?.dataset.classified === "soft_puff");
@@ -59,7 +103,7 @@ async function deviceCheck(page) {
   await page.getByTestId("threshold-puff-softLimit").fill("0.3");
   await page.getByTestId("threshold-puff-hard").fill("0.4");
   await pressure(page, 0);
-  await sleep(100);
+  await page.waitForFunction(() => document.querySelector('[data-testid="device-signal"]')?.dataset.classified === "none");
   await pressure(page, 0.45);
   await page.waitForFunction(() => document.querySelector('[data-testid="device-signal"]')?.dataset.classified === "hard_puff");
   assert.equal(await classified(), "hard_puff");
@@ -70,16 +114,20 @@ async function deviceCheck(page) {
 /** What this participant does when prompted: the soft actions swapped, the hard ones right. */
 const PRODUCED = { soft_puff: -0.25, soft_sip: 0.2, hard_puff: 0.8, hard_sip: -0.8 };
 
-/** The input-distortion test answered with the pad: each prompt's action (as this participant produces it), then rest. */
+/**
+ * The input-distortion test answered with the pad: each prompt's action (as this participant
+ * produces it), then rest. A soft breath counts at its release after 120 ms in the band by the
+ * pad's clock: this one lasts 250 ms on it (a hard one 150 ms), whatever the page's frame rate.
+ */
 async function calibrationByPad(page) {
   await page.getByTestId("calibration-start").click();
   for (let i = 0; i < 4; i += 1) {
     const prompt = page.locator(`[data-testid="calibration-prompt"][data-index="${i}"]`);
-    await prompt.waitFor();
+    await prompt.waitFor(); // its device window is open: it opens in the commit that shows the prompt
     const p = PRODUCED[await prompt.getAttribute("data-prompt")];
     await pressure(page, p);
-    await sleep(Math.abs(p) > 0.5 ? 150 : 250); // a soft breath counts at its release, after 120 ms in the band
-    await pressure(page, 0);
+    await pressure(page, 0, Math.abs(p) > 0.5 ? 150 : 250);
+    await prompt.waitFor({ state: "detached" }); // answered
   }
   await page.getByTestId("calibration-done").waitFor();
   await page.getByTestId("continue").and(page.locator(":enabled")).click();
@@ -87,7 +135,7 @@ async function calibrationByPad(page) {
 
 /** The pad drives the robot once it has rested (the trial waits for rest before it sends any of it). */
 async function padLive(page) {
-  await pressure(page, 0);
+  await setPad(page, { axes: [0, 0, 0, 0] });
   await page.waitForFunction(() => document.querySelector('[data-testid="live-device"]')?.dataset.phase === "live");
 }
 
@@ -95,48 +143,61 @@ async function padLive(page) {
 async function correctedTrial(page) {
   await running(page, 2);
   await padLive(page);
-  await pressure(page, -0.25);
+  await breathe(page, -0.25);
   const done = page.getByTestId("live-done");
   await done.waitFor({ timeout: 20_000 });
-  await pressure(page, 0);
+  await setPad(page, { axes: [0, 0, 0, 0] });
   assert.equal(await done.getAttribute("data-success"), "true");
   await page.getByTestId("continue").and(page.locator(":enabled")).waitFor();
   await page.keyboard.press("x");
 }
 
-/** Soft puffs and sips along the active mode's axis; one hard puff (mode_next) when it is reached. */
+/**
+ * Soft puffs and sips along the active mode's axis; one hard puff (mode_next) when it is
+ * reached. Far off, the robot runs on a held soft breath, checked every tick; near, it moves in
+ * nudges (a breath, then rest) and is looked at again standing still, so it stops within the
+ * band however late the page's breaths reach the server.
+ */
 async function pressureTrial(page) {
   await running(page, 3);
   const panel = page.getByTestId("device-signal");
   await panel.waitFor();
   await padLive(page);
   const deadline = Date.now() + 30_000;
+  const BAND = 0.012; // |x error| at the switch: the goal (0.03 around it) is reached in mode 1 without a second breath
   let breaths = 0;
-  while (Date.now() < deadline) {
+  let held = 0;
+  const hold = async (p) => {
+    if (p !== held) await breathe(page, p);
+    held = p;
+  };
+  for (;;) {
     const state = await live(page);
     if (state.done) break;
+    assert.ok(Date.now() < deadline, `the robot did not reach the mug: ${JSON.stringify(state.snapshot.pose)}`);
     const { pose, mode } = state.snapshot;
     const error = mode === 0 ? 0.4 - pose.x : mode === 1 ? 0.5 - pose.y : 0;
     if (Math.hypot(0.4 - pose.x, 0.5 - pose.y) < 0.02) { // there: the goal ends the trial
-      await pressure(page, 0);
-      await sleep(50);
+      await hold(0);
+      await stepped(page, state.tick);
       continue;
     }
-    if (Math.abs(error) > 0.008) {
-      await pressure(page, error > 0 ? 0.2 : -0.25); // soft puff (0.1..0.3) or soft sip (0.1..0.4)
-      await sleep(20);
+    if (Math.abs(error) > BAND) {
+      await hold(error > 0 ? 0.2 : -0.25); // soft puff (0.1..0.3) or soft sip (0.1..0.4)
+      if (Math.abs(error) < 0.04) await hold(0); // near: a nudge
+      await stepped(page, state.tick);
       continue;
     }
-    await pressure(page, 0);
-    await sleep(80);
-    for (const p of [0.25, 0.8, 0.8, 0.25, 0]) { // one hard breath: modeNext
-      await pressure(page, p);
-      await sleep(40);
-    }
+    await hold(0);
+    // One hard breath (modeNext): up through the soft band, hard for two ticks or more, down and out.
+    await padRead(page, { axes: [0, 0.25, 0, 0] });
+    await breathe(page, 0.8, 2);
+    await breathe(page, 0.25);
+    await breathe(page, 0);
     breaths += 1;
     await page.waitForFunction((m) => window.__remotehriLive?.snapshot?.mode !== m || window.__remotehriLive?.done, mode, { timeout: 3000 });
   }
-  await pressure(page, 0);
+  await setPad(page, { axes: [0, 0, 0, 0] });
   const done = page.getByTestId("live-done");
   await done.waitFor({ timeout: 5000 });
   assert.equal(await done.getAttribute("data-success"), "true");
@@ -151,16 +212,18 @@ const MODE_OF_AXIS = { y: 0, z: 1 }; // mode 0 moves {x, y}, mode 1 {x, z}
 /**
  * The stick towards the cup in the active mode; when the mode's axes are there, the button of
  * the mode whose axis is still off (the hand's y can drift a little while it moves in x and z).
+ * Paced by the snapshots: each move is applied by the server before the next is chosen.
  */
 async function joystickTrial(page) {
   await running(page, 4);
   const goal = [0.40, 0.08, 0.33];
   const deadline = Date.now() + 30_000;
-  const stick = (x, y, button = null) => setPad(page, { axes: [x, y, 0, 0], buttons: Array.from({ length: 17 }, (_, k) => k === button) });
+  const stick = (x, y, button = null) => padApplied(page, { axes: [x, y, 0, 0], buttons: Array.from({ length: 17 }, (_, k) => k === button) });
   await padLive(page);
-  while (Date.now() < deadline) {
+  for (;;) {
     const state = await live(page);
     if (state.done) break;
+    assert.ok(Date.now() < deadline, `the hand did not reach the cup: ${JSON.stringify(state.snapshot.hand)}`);
     const hand = state.snapshot.hand.position;
     const errors = { x: goal[0] - hand[0], y: goal[1] - hand[1], z: goal[2] - hand[2] };
     const axes = state.snapshot.mode_axes;
@@ -169,20 +232,19 @@ async function joystickTrial(page) {
       const norm = Math.hypot(...wanted);
       const scale = Math.min(1, Math.max(norm, 0.4)) / norm;
       await stick(wanted[0] * scale, -(wanted[1] ?? 0) * scale); // forward is negative on the Gamepad API's y
-      await sleep(20);
+      await stepped(page, state.tick);
       continue;
     }
     const off = Object.keys(MODE_OF_AXIS).find((a) => !axes.includes(a) && Math.abs(errors[a]) > 0.004);
-    await stick(0, 0);
-    await sleep(60);
+    const rest = await stick(0, 0);
+    await ticksAfter(page, rest, 1); // the hand has stopped
     if (off === undefined) continue; // there: the goal ends the trial
     const mode = state.snapshot.mode;
     await stick(0, 0, MODE_OF_AXIS[off]);
-    await sleep(60);
     await stick(0, 0);
     await page.waitForFunction((m) => window.__remotehriLive?.snapshot?.mode !== m || window.__remotehriLive?.done, mode, { timeout: 3000 });
   }
-  await stick(0, 0);
+  await setPad(page, { axes: [0, 0, 0, 0], buttons: new Array(17).fill(false) });
   const done = page.getByTestId("live-done");
   await done.waitFor({ timeout: 5000 });
   assert.equal(await done.getAttribute("data-success"), "true");
