@@ -35,7 +35,7 @@ def create_app(settings: Settings, loaded: list[Experiment] | None = None) -> Fa
     app.state.settings = settings
     app.state.catalog = catalog
     app.state.flow = ParticipantFlow(database, catalog)
-    app.state.live = LiveTrials(app.state.flow)
+    app.state.live = LiveTrials(app.state.flow, settings.live_clock)
 
     @app.exception_handler(FlowError)
     async def _flow_error(_request: Request, error: FlowError) -> JSONResponse:

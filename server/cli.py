@@ -80,7 +80,10 @@ def _serve(args: argparse.Namespace) -> int:
     loaded = _load(args.experiments)
     if loaded is None:
         return 2
-    settings = _settings(args, experiments=[Path(t) for t in args.experiments])
+    extra: dict[str, object] = {"experiments": [Path(t) for t in args.experiments]}
+    if args.clock:
+        extra["live_clock"] = args.clock
+    settings = _settings(args, **extra)
     app = create_app(settings, loaded)  # type: ignore[arg-type]
     _quiet_garbage_collector()
     slugs = ", ".join(f"/e/{e.slug}" for e in app.state.catalog.current.values())
@@ -134,6 +137,7 @@ def _simulate(args: argparse.Namespace) -> int:
         server=args.server,
         seed=args.seed,
         distortion=args.distortion,
+        real_time=args.real_time,
     )
 
 
@@ -160,6 +164,13 @@ def parser() -> argparse.ArgumentParser:
     serve.add_argument("--port", type=int, default=8000)
     serve.add_argument("--database", help=f"SQLAlchemy URL (default {DEFAULT_DATABASE_URL})")
     serve.add_argument("--log-level", default="warning")
+    serve.add_argument(
+        "--clock",
+        choices=["wall", "lockstep"],
+        default=None,
+        help="when live trials tick: wall (participants; the default) or lockstep (bots and "
+        "tests: a tick runs when the client's step message grants it)",
+    )
     serve.set_defaults(run=_serve)
 
     validate = commands.add_parser("validate", help="check experiment files; exit 2 on problems")
@@ -192,6 +203,12 @@ def parser() -> argparse.ArgumentParser:
         metavar="W",
         help="replace each interface-level action a bot produces by a uniformly random one "
         "with probability W (Sec. 4.3.1's delta-plus-uniform user model)",
+    )
+    simulate.add_argument(
+        "--real-time",
+        action="store_true",
+        help="run the started server's live trials on the wall clock, as participants get them "
+        "(default: lock-step, as fast as the server steps them; a --server keeps its own clock)",
     )
     simulate.set_defaults(run=_simulate)
 

@@ -35,6 +35,8 @@ from stimuli.worlds.base import Command, World
 
 Policy = Callable[[World, dict[str, Any], dict[str, Any]], tuple[list[str], list[str]]]
 INPUT_PERIOD_S = 0.05
+#: A lock-step server that sends nothing for this long (wall seconds) has stalled.
+LOCKSTEP_READ_TIMEOUT_S = 60.0
 
 
 def grid_policy(
@@ -54,17 +56,43 @@ def _hold_along(
     return [("+" if errors[a] > 0 else "-") + a for a in axes if abs(errors[a]) > tolerance[a]]
 
 
+def _switch_mode(
+    scene: dict[str, Any], errors: dict[str, float], tolerance: dict[str, float]
+) -> list[str]:
+    """The press that moves on to an axis still off: ``mode_next`` where the paradigm offers
+    it, else (direct switching: Fig. 5.5's buttons) ``mode:<k>`` of the mode holding the axis
+    with the largest error relative to its tolerance."""
+    offered = scene.get("mode_actions") or ["mode_next"]
+    if "mode_next" in offered:
+        return ["mode_next"]
+    off = [a for a in errors if abs(errors[a]) > tolerance[a]]
+    if not off:
+        return []
+    worst = max(off, key=lambda a: abs(errors[a]) / tolerance[a])
+    for k, mode in enumerate(scene["modes"]):
+        if worst in mode["axes"] and f"mode:{k}" in offered:
+            return [f"mode:{k}"]
+    return []
+
+
 def point_robot_policy(
     world: World, scene: dict[str, Any], snapshot: dict[str, Any]
 ) -> tuple[list[str], list[str]]:
-    """Drive the current mode's axes towards the target goal; switch mode when they are done."""
-    goals = scene["goals"]
-    goal = goals[scene["target_goal"]] if scene.get("target_goal") is not None else goals[0]
+    """Drive the current mode's axes towards the next turn location (chapter 4's L-shaped
+    paths: the goal counts only after them), then the target goal; switch mode when they are
+    done. A turn location without a heading leaves the heading as it is."""
+    goals, turns = scene["goals"], scene.get("turn_locations") or []
     pose = snapshot["pose"]
+    visited = int(snapshot.get("waypoints_visited", len(turns)))
+    if visited < len(turns):
+        goal = turns[visited]
+    else:
+        goal = goals[scene["target_goal"]] if scene.get("target_goal") is not None else goals[0]
+    heading = pose["theta"] if goal.get("theta") is None else goal["theta"]
     error = {
         "x": goal["x"] - pose["x"],
         "y": goal["y"] - pose["y"],
-        "theta": math.remainder(goal["theta"] - pose["theta"], math.tau),
+        "theta": math.remainder(heading - pose["theta"], math.tau),
     }
     tolerance = {
         "x": 0.4 * scene["position_threshold"],
@@ -72,9 +100,7 @@ def point_robot_policy(
         "theta": 0.4 * scene["angle_threshold"],
     }
     held = _hold_along(error, tolerance, scene["modes"][snapshot["mode"]]["axes"])
-    if held:
-        return held, []
-    return [], ["mode_next"]
+    return (held, []) if held else ([], _switch_mode(scene, error, tolerance))
 
 
 def planar_arm_policy(
@@ -120,7 +146,7 @@ def arm6_policy(
     p_tol, r_tol = 0.3 * scene["position_threshold"], 0.3 * scene["orientation_threshold"]
     tolerance = {a: p_tol for a in ("x", "y", "z")} | {a: r_tol for a in ("roll", "pitch", "yaw")}
     held = _hold_along(errors, tolerance, list(snapshot["mode_axes"]))
-    return (held, []) if held else ([], ["mode_next"])
+    return (held, []) if held else ([], _switch_mode(scene, errors, tolerance))
 
 
 _DRIVE_CHOICES: tuple[tuple[str, ...], ...] = (
@@ -279,8 +305,10 @@ async def drive_live_trial(
 ) -> tuple[dict[str, Any], dict[str, Any]]:
     """Run one live trial to its end; return (the stored summary, the SessionState that follows).
 
-    ``distortion`` W (None: none) replaces each produced interface-level action by a uniformly
-    random one with probability W (module docstring)."""
+    On a lock-step server (``welcome.clock``) the bot grants the ticks each input is held for
+    (``step``) and reads until the last of them, so the trial runs as fast as the server steps
+    it; ``timeout_s`` is then trial time. ``distortion`` W (None: none) replaces each produced
+    interface-level action by a uniformly random one with probability W (module docstring)."""
     kind = trial["trial_type"]
     entry = REGISTRY[kind]
     assert entry.world is not None
@@ -298,6 +326,8 @@ async def drive_live_trial(
             raise RuntimeError(f"live trial {trial['trial_index']} refused: {welcome}")
         keys = {meaning: key for key, meaning in welcome["control"]["keys"].items()}
         scene, snapshot = welcome["scene"], welcome["snapshot"]
+        lockstep = welcome.get("clock") == "lockstep"
+        tick_hz, tick, trial_t = float(welcome["tick_hz"]), int(welcome["tick"]), welcome["t"]
         w = distortion or 0.0
         device_spec = getattr(spec, "input", None)
         bot = (
@@ -319,12 +349,16 @@ async def drive_live_trial(
             finally:
                 await inbox.put(None)
 
+        def now() -> float:
+            """The trial's clock: the server's trial time in lock-step, else the wall clock."""
+            return float(trial_t) if lockstep else time.monotonic()
+
         reader = asyncio.ensure_future(read())
-        deadline = time.monotonic() + timeout_s
+        deadline = now() + timeout_s
         seq = 0
-        last_where, moved_at = _where(snapshot), time.monotonic()
+        last_where, moved_at = _where(snapshot), now()
         try:
-            while time.monotonic() < deadline:
+            while now() < deadline:
                 if bot is not None:
                     if not frames:
                         frames.extend(bot.frames(*policy(world, scene, snapshot), snapshot))
@@ -333,12 +367,12 @@ async def drive_live_trial(
                     held, pressed = policy(world, scene, snapshot)
                     where = _where(snapshot)
                     if where != last_where or not held:
-                        last_where, moved_at = where, time.monotonic()
-                    elif time.monotonic() - moved_at > STUCK_S and ("mode_next" in keys or device):
+                        last_where, moved_at = where, now()
+                    elif now() - moved_at > STUCK_S and ("mode_next" in keys or device):
                         # Held keys move nothing (an assistance pulling the other way, a
                         # wall): do what a person would, try another mode.
                         held, pressed = [], ["mode_next"]
-                        moved_at = time.monotonic()
+                        moved_at = now()
                     if device is not None:
                         held, pressed = through_device(
                             held,
@@ -353,31 +387,45 @@ async def drive_live_trial(
                         pressed=tuple(keys[m] for m in pressed if m in keys),
                     )
                 seq += 1
-                now = time.monotonic() * 1000
+                sent_at = 1000.0 * now()
                 message_out = {
                     "v": 1,
                     "type": "input",
                     "seq": seq,
-                    "t": now,
+                    "t": sent_at,
                     **frame.fields(),
-                    "events": [{"key": key, "down": True, "t": now} for key in frame.pressed],
+                    "events": [{"key": key, "down": True, "t": sent_at} for key in frame.pressed],
                 }
+                # Held until the next input (a person reacts at that pace).
+                hold = (
+                    INPUT_PERIOD_S * rng.uniform(0.8, 1.5) if frame.hold_s is None else frame.hold_s
+                )
+                ticks = max(1, round(hold * tick_hz))
                 with contextlib.suppress(ConnectionClosed):  # "done" may already be waiting
                     await ws.send(json.dumps(message_out))
-                # Read what arrives until the next input is due (a person reacts at that pace).
-                hold = frame.hold_s
-                until = time.monotonic() + (
-                    INPUT_PERIOD_S * rng.uniform(0.8, 1.5) if hold is None else hold
-                )
-                while (left := until - time.monotonic()) > 0:
+                    if lockstep:
+                        await ws.send(json.dumps({"v": 1, "type": "step", "ticks": ticks}))
+                until, target = time.monotonic() + hold, tick + ticks
+                while True:
+                    if lockstep:
+                        left = LOCKSTEP_READ_TIMEOUT_S
+                    elif (left := until - time.monotonic()) <= 0:
+                        break
                     try:
                         message = await asyncio.wait_for(inbox.get(), left)
                     except TimeoutError:
+                        if lockstep:
+                            raise RuntimeError(
+                                f"live trial {trial['trial_index']}: no tick {target} from the "
+                                f"lock-step server in {LOCKSTEP_READ_TIMEOUT_S:g} s"
+                            ) from None
                         break
                     if message is None:
                         raise RuntimeError(f"live trial {trial['trial_index']} closed before done")
                     if message["type"] == "snapshot":
-                        snapshot = message["snapshot"]
+                        snapshot, tick, trial_t = message["snapshot"], message["tick"], message["t"]
+                        if lockstep and tick >= target:
+                            break
                     elif message["type"] == "done":
                         return message["summary"], message["state"]
                     elif message["type"] == "error":
@@ -386,4 +434,5 @@ async def drive_live_trial(
             reader.cancel()
         raise TimeoutError(
             f"live trial {trial['trial_index']} ({kind}) not done in {timeout_s:g} s"
+            + (" of trial time" if lockstep else "")
         )

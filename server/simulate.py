@@ -36,14 +36,16 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 from urllib.parse import urlsplit
 
 import httpx
 
 from server.core.experiment_file import ExperimentFileError, load_experiment
+from server.core.settings import ClockKind
 from server.device_bots import distorted
 from server.live_bots import can_drive, drive_live_trial
+from server.simulate_progress import show_progress
 from stimuli.interfaces.devices import INTERFACES, default_mapping
 from stimuli.interfaces.modes import ModeSwitching
 
@@ -292,6 +294,11 @@ class BotRecord:
     anomalies: list[str] = field(default_factory=list)
 
     @property
+    def position(self) -> int | None:
+        """How many of its trials the bot has answered."""
+        return len(self.posted) if self.session_id is not None else None
+
+    @property
     def external_id(self) -> str:
         return self.url_params["PROLIFIC_PID"]
 
@@ -358,6 +365,7 @@ class SimulationReport:
     bots: list[BotRecord]
     verification: Verification | None = None
     notes: list[str] = field(default_factory=list)
+    interrupted: bool = False
 
     @property
     def started(self) -> int:
@@ -391,6 +399,8 @@ class SimulationReport:
     def problems(self) -> list[str]:
         """Everything that went wrong during the run (not the verification)."""
         found: list[str] = []
+        if self.interrupted:
+            found.append(f"interrupted (Ctrl-C) after {self.duration_s:.1f} s: a partial run")
         if self.timed_out:
             found.append(f"the run hit its time limit after {self.duration_s:.1f} s")
         for bot in self.bots:
@@ -546,7 +556,7 @@ class _Run:
                 record.failure = str(failure)
             except asyncio.CancelledError:
                 if record.status not in ("completed", "failed"):
-                    record.status = "timed out"
+                    record.status = "stopped"
                 raise
 
 
@@ -718,11 +728,14 @@ async def simulate_async(
     timeout_s: float = 600.0,
     behaviour: BotBehaviour | None = None,
     backend: str | None = None,
+    progress: TextIO | None = None,
 ) -> SimulationReport:
     """Run ``participants`` bots (``concurrency`` at a time) against a server; no verification.
 
     ``base_url`` must be a loopback URL. The run stops after ``timeout_s``: bots still going
-    are cancelled and reported as timed out.
+    are cancelled and reported as timed out. Cancelled (Ctrl-C under ``asyncio.run``), it
+    returns the partial report, marked ``interrupted``. With ``progress`` a live line of how
+    far the bots are goes there.
     """
     base_url = check_loopback(base_url)
     if not 1 <= participants <= MAX_PARTICIPANTS:
@@ -759,10 +772,15 @@ async def simulate_async(
     tasks = [
         asyncio.create_task(run.bot(bot, random.Random(master.getrandbits(64)))) for bot in bots
     ]
-    _done, pending = await asyncio.wait(tasks, timeout=timeout_s)
-    for task in pending:
+    shown = asyncio.create_task(show_progress(bots, began, progress)) if progress else None
+    interrupted = False
+    try:
+        _done, pending = await asyncio.wait(tasks, timeout=timeout_s)
+    except asyncio.CancelledError:
+        interrupted, pending = True, {task for task in tasks if not task.done()}
+    for task in (*pending, *([shown] if shown else [])):
         task.cancel()
-    await asyncio.gather(*pending, return_exceptions=True)
+    await asyncio.gather(*pending, *([shown] if shown else []), return_exceptions=True)
     duration = time.perf_counter() - began
     report = SimulationReport(
         slug=slug,
@@ -772,9 +790,10 @@ async def simulate_async(
         participants=participants,
         concurrency=concurrency,
         duration_s=duration,
-        timed_out=bool(pending),
+        timed_out=bool(pending) and not interrupted,
         metrics=run.metrics,
         bots=bots,
+        interrupted=interrupted,
     )
     if not run.reloads_allowed:
         report.notes.append(f"resume policy {policy!r}: the bots did not reload")
@@ -939,10 +958,14 @@ def _free_port() -> int:
 
 
 @contextmanager
-def serving(experiment: Path, database_url: str, timeout_s: float = 60.0) -> Iterator[str]:
+def serving(
+    experiment: Path, database_url: str, timeout_s: float = 60.0, clock: ClockKind = "wall"
+) -> Iterator[str]:
     """Run ``remotehri serve`` for ``experiment`` on ``database_url`` on loopback; yield its URL.
 
-    The server is a subprocess on a free port; it is stopped when the block ends.
+    The server is a subprocess on a free port (``clock``: how its live trials tick), in a
+    session of its own so that a Ctrl-C stops the bots first; it is stopped when the block
+    ends.
     """
     port = _free_port()
     command = [
@@ -959,12 +982,16 @@ def serving(experiment: Path, database_url: str, timeout_s: float = 60.0) -> Ite
         database_url,
         "--log-level",
         "warning",
+        "--clock",
+        clock,
     ]
     python_path = os.pathsep.join(p for p in (str(REPO_ROOT), os.environ.get("PYTHONPATH")) if p)
     env = {**os.environ, "PYTHONPATH": python_path}
     url = f"http://127.0.0.1:{port}"
     with tempfile.TemporaryFile() as output:
-        process = subprocess.Popen(command, env=env, stdout=output, stderr=subprocess.STDOUT)
+        process = subprocess.Popen(
+            command, env=env, stdout=output, stderr=subprocess.STDOUT, start_new_session=True
+        )
 
         def log() -> str:
             output.seek(0)
@@ -1016,13 +1043,16 @@ def simulate(
     behaviour: BotBehaviour | None = None,
     admin_token: str | None = None,
     verify: bool = True,
+    real_time: bool = False,
+    progress: TextIO | None = None,
 ) -> SimulationReport:
     """Run the bots and verify the stored data; return the report.
 
     With ``server`` the bots use that running (loopback) server, and the data is verified
-    through the admin export when ``admin_token`` (default: ``REMOTEHRI_ADMIN_TOKEN``) is set.
-    Otherwise a server is started on ``database`` (a temporary SQLite file when None) and the
-    database is read afterwards.
+    through the admin export when ``admin_token`` (default: ``REMOTEHRI_ADMIN_TOKEN``) is set;
+    its live trials run on its clock. Otherwise a server is started on ``database`` (a
+    temporary SQLite file when None), in lock-step unless ``real_time``, so the bots take every
+    live trial in trial time, as fast as the server steps it; the database is read afterwards.
     """
     if database and server:
         raise SimulationError("give either a database or a server, not both")
@@ -1039,6 +1069,7 @@ def simulate(
         "seed": seed,
         "timeout_s": timeout_s,
         "behaviour": behaviour,
+        "progress": progress,
     }
     if server:
         base_url = check_loopback(server)
@@ -1053,7 +1084,8 @@ def simulate(
         temporary = database is None
         url = database or f"sqlite:///{Path(folder) / 'simulate.sqlite3'}"
         backend = _backend_name(url) + (" (temporary file)" if temporary else "")
-        with serving(Path(experiment), url) as base_url:
+        backend += ", wall clock" if real_time else ", lock-step clock"
+        with serving(Path(experiment), url, clock="wall" if real_time else "lockstep") as base_url:
             report = asyncio.run(simulate_async(base_url, slug, backend=backend, **options))
         if verify:
             report.verification = verify_in_database(url, slug, report.bots)
@@ -1068,6 +1100,7 @@ def run_simulation(
     server: str | None,
     seed: int | None,
     distortion: float | None = None,
+    real_time: bool = False,
 ) -> int:
     """``remotehri simulate``: run, print the summary and the verification; the exit code.
 
@@ -1078,7 +1111,15 @@ def run_simulation(
     behaviour = BotBehaviour(distortion=distortion) if distortion is not None else None
     try:
         report = simulate(
-            experiment, participants, concurrency, database, server, seed, behaviour=behaviour
+            experiment,
+            participants,
+            concurrency,
+            database,
+            server,
+            seed,
+            behaviour=behaviour,
+            real_time=real_time,
+            progress=sys.stderr,
         )
     except SimulationError as error:
         print(f"remotehri simulate: {error}", file=sys.stderr)

@@ -7,9 +7,11 @@ registry lives outside both packages so that worlds may import their specs freel
 
 from __future__ import annotations
 
+import functools
+import importlib
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from stimuli.specs.active import (
     ContinuousWorldDynamicSpec,
@@ -34,11 +36,19 @@ from stimuli.specs.passive import (
 )
 from stimuli.specs.point_robot import PointRobotModesSpec
 from stimuli.specs.tuning import AssistanceTuningSpec
-from stimuli.worlds.arm import Arm6Dof, PlanarArm
-from stimuli.worlds.base import World
-from stimuli.worlds.diff_drive import ContinuousWorld, ContinuousWorldDynamic
-from stimuli.worlds.grid import GridWorld, GridWorldModes, GridWorldSE2Modes
-from stimuli.worlds.point_robot import PointRobotModes
+
+if TYPE_CHECKING:
+    from stimuli.worlds.base import World
+
+
+@functools.cache
+def _import(target: str) -> Any:
+    """``"package.module:Name.attribute"`` -> that object (imported on first use)."""
+    module, _, attributes = target.partition(":")
+    found: Any = importlib.import_module(module)
+    for name in attributes.split("."):
+        found = getattr(found, name)
+    return found
 
 
 @dataclass(frozen=True)
@@ -47,12 +57,21 @@ class StimulusEntry:
 
     ``active`` stimuli are simulated on the server during a live trial by the world that
     ``world`` builds from the spec; ``renderer`` names the client component that draws them.
+    The world is named by import string (``world_factory``) and imported on first use, so a
+    process that serves no arm never pays for MuJoCo, nor any process for it at start-up.
     """
 
     spec: type[TrialSpec]
     active: bool
     renderer: str
-    world: Callable[[Any], World] | None = None
+    world_factory: str | None = None
+
+    @property
+    def world(self) -> Callable[[Any], World] | None:
+        if self.world_factory is None:
+            return None
+        factory: Callable[[Any], World] = _import(self.world_factory)
+        return factory
 
 
 REGISTRY: dict[str, StimulusEntry] = {
@@ -70,26 +89,41 @@ REGISTRY: dict[str, StimulusEntry] = {
         InterfaceCalibrationSpec, False, "interface-calibration"
     ),
     "device-check": StimulusEntry(DeviceCheckSpec, False, "device-check"),
-    "grid-world": StimulusEntry(GridWorldSpec, True, "grid-world", GridWorld.from_spec),
+    "grid-world": StimulusEntry(
+        GridWorldSpec, True, "grid-world", "stimuli.worlds.grid:GridWorld.from_spec"
+    ),
     "grid-world-modes": StimulusEntry(
-        GridWorldModesSpec, True, "grid-world-modes", GridWorldModes.from_spec
+        GridWorldModesSpec, True, "grid-world-modes", "stimuli.worlds.grid:GridWorldModes.from_spec"
     ),
     "grid-world-se2-modes": StimulusEntry(
-        GridWorldSE2ModesSpec, True, "grid-world-se2-modes", GridWorldSE2Modes.from_spec
+        GridWorldSE2ModesSpec,
+        True,
+        "grid-world-se2-modes",
+        "stimuli.worlds.grid:GridWorldSE2Modes.from_spec",
     ),
     "continuous-world": StimulusEntry(
-        ContinuousWorldSpec, True, "continuous-world", ContinuousWorld.from_spec
+        ContinuousWorldSpec,
+        True,
+        "continuous-world",
+        "stimuli.worlds.diff_drive:ContinuousWorld.from_spec",
     ),
     "continuous-world-dynamic": StimulusEntry(
         ContinuousWorldDynamicSpec,
         True,
         "continuous-world-dynamic",
-        ContinuousWorldDynamic.from_spec,
+        "stimuli.worlds.diff_drive:ContinuousWorldDynamic.from_spec",
     ),
-    "robot-arm": StimulusEntry(RobotArmSpec, True, "robot-arm", PlanarArm.from_spec),
-    "robot-arm-6dof": StimulusEntry(Arm6DofSpec, True, "robot-arm-6dof", Arm6Dof.from_spec),
+    "robot-arm": StimulusEntry(
+        RobotArmSpec, True, "robot-arm", "stimuli.worlds.arm:PlanarArm.from_spec"
+    ),
+    "robot-arm-6dof": StimulusEntry(
+        Arm6DofSpec, True, "robot-arm-6dof", "stimuli.worlds.arm:Arm6Dof.from_spec"
+    ),
     "point-robot-modes": StimulusEntry(
-        PointRobotModesSpec, True, "point-robot-modes", PointRobotModes.from_spec
+        PointRobotModesSpec,
+        True,
+        "point-robot-modes",
+        "stimuli.worlds.point_robot:PointRobotModes.from_spec",
     ),
 }
 

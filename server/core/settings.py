@@ -10,6 +10,9 @@ from pydantic_settings import BaseSettings, SettingsConfigDict
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_DATABASE_URL = "sqlite:///data/remotehri.sqlite3"
+#: When live trials tick (``server.services.live.clock``): on the wall clock for participants,
+#: in lock-step with the client for bots and tests.
+ClockKind = Literal["wall", "lockstep"]
 
 
 class Settings(BaseSettings):
@@ -28,6 +31,7 @@ class Settings(BaseSettings):
     client_dist: Path = REPO_ROOT / "client" / "dist"
     max_body_bytes: int = 32 * 1024 * 1024
     cookie_secure: bool = False
+    live_clock: ClockKind = "wall"
 
     @model_validator(mode="after")
     def _safe_outside_development(self) -> Settings:
@@ -37,4 +41,8 @@ class Settings(BaseSettings):
             raise ValueError(
                 "REMOTEHRI_ADMIN_TOKEN must be set to at least 24 characters in production"
             )
+        if self.environment == "production" and self.live_clock != "wall":
+            # A lock-step client decides how fast its trial runs: fine for bots, never for
+            # participants, whose worlds would take the CPU of everybody else's ticks.
+            raise ValueError("REMOTEHRI_LIVE_CLOCK=lockstep is for bots and tests, not production")
         return self

@@ -2359,6 +2359,26 @@ export interface components {
             token: string;
         };
         /**
+         * Step
+         * @description Lock-step servers only (``welcome.clock == "lockstep"``): run ``ticks`` more ticks on
+         *     the latest input, then send the snapshot of the last one.
+         */
+        Step: {
+            /** Ticks */
+            ticks: number;
+            /**
+             * Type
+             * @constant
+             */
+            type: "step";
+            /**
+             * V
+             * @default 1
+             * @constant
+             */
+            v: 1;
+        };
+        /**
          * SurveySpec
          * @description ``survey``: questions only (RemoteHRI's text/select/slider and the modern types).
          */
@@ -2707,6 +2727,13 @@ export interface components {
             assistance: {
                 [key: string]: unknown;
             } | null;
+            /**
+             * Clock
+             * @description wall: the server ticks at tick_hz on its own; lockstep (bots and tests, `remotehri serve --clock lockstep`): a tick runs only when a step message grants it.
+             * @default wall
+             * @enum {string}
+             */
+            clock: "wall" | "lockstep";
             control: components["schemas"]["Control"];
             /** Resumed */
             resumed: boolean;

@@ -2,8 +2,9 @@
 send the latest snapshot, log every tick.
 
 Three tasks share the connection: the receiver (validates and applies input), the ticker
-(deadline-scheduled at the trial's rate; a slow client never stalls it) and the sender (sends
-only the newest snapshot, so a slow client skips frames instead of queueing them).
+(ticks when the clock says: at the trial's rate on the wall clock, so a slow client never
+stalls it, or when a lock-step client grants a tick; ``clock``) and the sender (sends only the
+newest snapshot, so a slow client skips frames instead of queueing them).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from starlette.websockets import WebSocket, WebSocketDisconnect, WebSocketState
 
 from server.core.experiment_file import json_path
 from server.services.errors import FlowError
+from server.services.live.clock import LockstepClock, TickClock, make_clock
 from server.services.live.protocol import (
     MAX_MESSAGE_BYTES,
     CloseCode,
@@ -32,6 +34,7 @@ from server.services.live.protocol import (
     Input,
     Ping,
     Pong,
+    Step,
     TickReport,
     Visibility,
     Welcome,
@@ -151,13 +154,20 @@ class LiveConnection:
         self.trial_index = trial_index
         self.input = InputState()
         self.send_lock = asyncio.Lock()
-        self.latest: str | None = None
+        self.latest: dict[str, Any] | None = None
         self.new_frame = asyncio.Event()
         self.stats = TickStats()
         self.buffer: list[StepRow] = []
         self.flushing: asyncio.Future[None] | None = None
+        # Set once the trial is open (its rate is known); until then the wall clock's time.
+        self.clock: TickClock | None = None
         self._allowance = MAX_MESSAGES_PER_S
         self._allowance_at = time.monotonic()
+
+    def now(self) -> float:
+        """The clock's time: input age and the message rate count in trial time, so a
+        lock-step bot meets the same limits per tick as a person."""
+        return time.monotonic() if self.clock is None else self.clock.now()
 
     async def send(self, message: Any) -> None:
         text = message if isinstance(message, str) else message.model_dump_json()
@@ -200,7 +210,7 @@ class LiveConnection:
             if first["type"] == "json_invalid":
                 message = "the message is not JSON"
             elif first["type"] == "union_tag_invalid" or first["type"] == "union_tag_not_found":
-                message = "expected a message with type hello, input, visibility or ping"
+                message = "expected a message with type hello, input, visibility, ping or step"
             else:
                 message = f"{first['msg']} (at {json_path(loc[1:]) or 'the message'})"
             await self.send(
@@ -209,7 +219,7 @@ class LiveConnection:
             return None
 
     def _within_rate(self) -> bool:
-        now = time.monotonic()
+        now = self.now()
         self._allowance = min(
             MAX_MESSAGES_PER_S, self._allowance + (now - self._allowance_at) * MAX_MESSAGES_PER_S
         )
@@ -223,7 +233,18 @@ class LiveConnection:
         while True:
             message = await self.receive()
             if isinstance(message, Input):
-                self.input.apply(message, time.monotonic())
+                self.input.apply(message, self.now())
+            elif isinstance(message, Step):
+                if isinstance(self.clock, LockstepClock):
+                    self.clock.grant(message.ticks)
+                else:
+                    await self.send(
+                        Error(
+                            code="bad_message",
+                            message="step needs a lock-step server (remotehri serve --clock "
+                            "lockstep); this one ticks on the wall clock",
+                        )
+                    )
             elif isinstance(message, Visibility):
                 self.input.hidden = message.hidden
             elif isinstance(message, Ping):
@@ -239,7 +260,9 @@ class LiveConnection:
             self.new_frame.clear()
             frame = self.latest
             if frame is not None:
-                await self.send(frame)
+                # json.dumps, not the pydantic Snapshot model: building the model for every
+                # frame costs more than stepping most worlds (a test checks the shape).
+                await self.send(json.dumps(frame, separators=(",", ":")))
 
     # -- ticking --------------------------------------------------------------------------
 
@@ -262,7 +285,7 @@ class LiveConnection:
         return trial.device.read(sample, int(getattr(trial.world, "mode", 0)))
 
     def _tick(self, trial: OpenedTrial, period: float) -> tuple[StepRow, bool, bool]:
-        now = time.monotonic()
+        now = self.now()
         stale = self.input.hidden or now - self.input.received_at > STALE_INPUT_S
         held = [] if stale else self.input.keys
         pressed = self.input.take_pressed()
@@ -306,41 +329,31 @@ class LiveConnection:
             events=result.events,
             assistance=internals,
         )
-        # Serialised with json.dumps: building the pydantic Snapshot model for every frame costs
-        # more than stepping most worlds. The shape is protocol.Snapshot's (a test checks it).
-        self.latest = json.dumps(
-            {
-                "v": 1,
-                "type": "snapshot",
-                "tick": trial.tick,
-                "t": trial.world.time,
-                "ack": self.input.seq,
-                "snapshot": snapshot,
-                "events": result.events,
-                **({} if internals is None else {"assistance": _shown(internals)}),
-            },
-            separators=(",", ":"),
-        )
-        self.new_frame.set()
+        # protocol.Snapshot's shape; serialised by the sender, only for the frames it sends.
+        self.latest = {
+            "v": 1,
+            "type": "snapshot",
+            "tick": trial.tick,
+            "t": trial.world.time,
+            "ack": self.input.seq,
+            "snapshot": snapshot,
+            "events": result.events,
+            **({} if internals is None else {"assistance": _shown(internals)}),
+        }
         return row, result.done, result.success
 
-    async def ticker(self, trial: OpenedTrial) -> bool:
+    async def ticker(self, trial: OpenedTrial, clock: TickClock) -> bool:
         """Tick until the world is done; return success. Steps wait in ``self.buffer`` and go
         to the database every ``FLUSH_EVERY_TICKS`` ticks, one flush at a time."""
         period = 1.0 / trial.tick_hz
-        deadline = time.monotonic()
         while True:
-            deadline += period
-            delay = deadline - time.monotonic()
-            if delay > 0:
-                await asyncio.sleep(delay)
-            started = time.monotonic()
-            lateness = started - deadline
-            if lateness > 5 * period:
-                deadline = started  # fell far behind (a stalled process): skip, do not spiral
+            lateness = await clock.next_tick()
+            started = time.perf_counter()
             row, done, success = self._tick(trial, period)
-            self.stats.lateness.append(max(0.0, lateness))
-            self.stats.cost.append(time.monotonic() - started)
+            if clock.frame_due():
+                self.new_frame.set()
+            self.stats.lateness.append(lateness)
+            self.stats.cost.append(time.perf_counter() - started)
             self.stats.ticks += 1
             self.buffer.append(row)
             if done:
@@ -374,6 +387,8 @@ class LiveConnection:
             return
         if trial is None:
             return
+        self.clock = clock = make_clock(self.trials.clock, 1.0 / trial.tick_hz)
+        self._allowance_at = clock.now()
         await self.send(
             Welcome(
                 trial_index=trial.trial_index,
@@ -388,13 +403,14 @@ class LiveConnection:
                     actions=list(offered_actions(trial.world)),
                     keys=self._keys(trial),
                 ),
+                clock=clock.kind,
                 assistance=None if trial.assist is None else trial.assist.describe(),
             )
         )
-        self.input.received_at = time.monotonic()
+        self.input.received_at = clock.now()
         receiver = asyncio.ensure_future(self.receiver())
         sender = asyncio.ensure_future(self.sender())
-        ticker = asyncio.ensure_future(self.ticker(trial))
+        ticker = asyncio.ensure_future(self.ticker(trial, clock))
         try:
             await asyncio.wait({receiver, ticker}, return_when=asyncio.FIRST_COMPLETED)
             if ticker.done():

@@ -10,11 +10,14 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter
 
+from server.core.settings import ClockKind
 from stimuli.specs.input_device import MAX_AXES, MAX_BUTTONS, MAX_KEY_LENGTH
 
 PROTOCOL_VERSION = 1
 MAX_MESSAGE_BYTES = 64 * 1024
 MAX_KEYS = 32
+#: The most ticks one ``step`` message grants (10 s at 60 Hz).
+MAX_STEP_TICKS = 600
 
 KeyName = Annotated[str, Field(min_length=1, max_length=MAX_KEY_LENGTH)]
 
@@ -70,8 +73,16 @@ class Ping(_Message):
     t: float
 
 
-ClientMessage = Annotated[Hello | Input | Visibility | Ping, Field(discriminator="type")]
-client_message: TypeAdapter[Hello | Input | Visibility | Ping] = TypeAdapter(ClientMessage)
+class Step(_Message):
+    """Lock-step servers only (``welcome.clock == "lockstep"``): run ``ticks`` more ticks on
+    the latest input, then send the snapshot of the last one."""
+
+    type: Literal["step"]
+    ticks: int = Field(ge=1, le=MAX_STEP_TICKS)
+
+
+ClientMessage = Annotated[Hello | Input | Visibility | Ping | Step, Field(discriminator="type")]
+client_message: TypeAdapter[Hello | Input | Visibility | Ping | Step] = TypeAdapter(ClientMessage)
 
 
 class Control(BaseModel):
@@ -92,6 +103,11 @@ class Welcome(_Message):
     scene: dict[str, Any]
     snapshot: dict[str, Any]
     control: Control
+    clock: ClockKind = Field(
+        default="wall",
+        description="wall: the server ticks at tick_hz on its own; lockstep (bots and tests, "
+        "`remotehri serve --clock lockstep`): a tick runs only when a step message grants it.",
+    )
     assistance: dict[str, Any] | None = Field(
         default=None,
         description="The shared-control back end (inference, autonomy, arbitration) when the "
@@ -157,5 +173,5 @@ class CloseCode:
     FLOOD = 4429
 
 
-LIVE_CLIENT_MESSAGES: tuple[type[BaseModel], ...] = (Hello, Input, Visibility, Ping)
+LIVE_CLIENT_MESSAGES: tuple[type[BaseModel], ...] = (Hello, Input, Visibility, Ping, Step)
 LIVE_SERVER_MESSAGES: tuple[type[BaseModel], ...] = (Welcome, Snapshot, Done, Error, Pong)

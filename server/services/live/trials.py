@@ -9,6 +9,7 @@ from typing import Any
 from sqlalchemy import insert, select
 from sqlalchemy.orm import Session
 
+from server.core.settings import ClockKind
 from server.persistence.models import LiveRun, ParticipantSession, TrialStep
 from server.services.device_settings import session_input_spec
 from server.services.errors import FlowError
@@ -107,9 +108,10 @@ def trial_seed(session_seed: int, trial_index: int) -> int:
 class LiveTrials:
     """Opening, flushing and finishing live trials over the participant flow's database."""
 
-    def __init__(self, flow: ParticipantFlow) -> None:
+    def __init__(self, flow: ParticipantFlow, clock: ClockKind = "wall") -> None:
         self.flow = flow
         self.database = flow.database
+        self.clock = clock
 
     def open(self, session_id: str, token: str, trial_index: int) -> OpenedTrial:
         """Authenticate, check that ``trial_index`` is the session's current live trial, take
