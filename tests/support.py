@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import secrets
+import select
 import signal
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -58,63 +61,111 @@ def new_postgres_database() -> str:
     return POSTGRES_ADMIN_URL.rsplit("/", 1)[0] + f"/{name}"
 
 
+class _Zygote:
+    """The test process's forking server (``tests.zygote``), started on first use."""
+
+    process: subprocess.Popen[str] | None = None
+
+    @classmethod
+    def fork(cls, argv: list[str], env: dict[str, str], log: Path) -> int:
+        if cls.process is None or cls.process.poll() is not None:
+            cls.process = subprocess.Popen(
+                [sys.executable, "-m", "tests.zygote"],
+                cwd=REPO,
+                stdin=subprocess.PIPE,
+                stdout=subprocess.PIPE,
+                text=True,
+            )
+        assert cls.process.stdin is not None and cls.process.stdout is not None
+        request = {"argv": argv, "env": env, "cwd": str(REPO), "log": str(log)}
+        cls.process.stdin.write(json.dumps(request) + "\n")
+        cls.process.stdin.flush()
+        return int(cls.process.stdout.readline())
+
+
+class ForkedProcess:
+    """A server forked by the zygote: not our child, so watched through a pidfd."""
+
+    def __init__(self, pid: int, log: Path) -> None:
+        self.pid = pid
+        self.log = log
+        self._pidfd = os.pidfd_open(pid)
+
+    def poll(self) -> bool:
+        """Whether it has ended."""
+        return bool(select.select([self._pidfd], [], [], 0)[0])
+
+    def wait(self, timeout: float) -> bool:
+        """Wait up to ``timeout`` seconds for it to end; whether it did."""
+        return bool(select.select([self._pidfd], [], [], timeout)[0])
+
+    def signal(self, number: int) -> None:
+        with contextlib.suppress(ProcessLookupError):
+            signal.pidfd_send_signal(self._pidfd, number)
+
+    def output(self) -> str:
+        return self.log.read_text(errors="replace")[-8000:]
+
+
 @dataclass
 class ServerProcess:
-    """``remotehri serve`` in its own process on loopback."""
+    """``remotehri serve`` in its own process on loopback (forked by ``tests.zygote``, which
+    has imported the server once, so a start costs the migrations, not the imports)."""
 
     experiments: list[Path]
     database_url: str
     port: int = field(default_factory=free_port)
     env: dict[str, str] = field(default_factory=dict)
-    process: subprocess.Popen[bytes] | None = None
+    #: How live trials tick: "wall" (as participants get them) or "lockstep" (the test grants
+    #: every tick with a ``step`` message: no test waits on the wall clock).
+    clock: str = "wall"
+    process: ForkedProcess | None = None
 
     @property
     def url(self) -> str:
         return f"http://127.0.0.1:{self.port}"
 
     def start(self, timeout: float = 30.0) -> ServerProcess:
-        command = [
-            sys.executable,
-            "-m",
-            "server.cli",
+        argv = [
             "serve",
             *map(str, self.experiments),
             "--port",
             str(self.port),
             "--database",
             self.database_url,
+            "--clock",
+            self.clock,
         ]
         env = {**os.environ, "REMOTEHRI_ADMIN_TOKEN": "test-admin-token-0123456789", **self.env}
-        self.process = subprocess.Popen(
-            command, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT
-        )
+        log = Path(tempfile.mkstemp(prefix="remotehri-test-server-", suffix=".log")[1])
+        self.process = ForkedProcess(_Zygote.fork(argv, env, log), log)
         deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            if self.process.poll() is not None:
-                output = self.process.stdout.read().decode() if self.process.stdout else ""
-                raise RuntimeError(f"server exited with {self.process.returncode}:\n{output}")
-            try:
-                if httpx.get(f"{self.url}/api/health", timeout=1).status_code == 200:
-                    return self
-            except httpx.HTTPError:
-                pass
-            time.sleep(0.1)
+        with httpx.Client(timeout=1) as http:
+            while time.monotonic() < deadline:
+                if self.process.poll():
+                    raise RuntimeError(f"server exited:\n{self.process.output()}")
+                try:
+                    if http.get(f"{self.url}/api/health").status_code == 200:
+                        return self
+                except httpx.HTTPError:
+                    # Not listening yet: wait for the process to end or a moment to pass.
+                    self.process.wait(0.05)
         self.stop()
-        raise RuntimeError("server did not come up")
+        raise RuntimeError(f"server did not come up:\n{self.process.output()}")
 
     def kill(self) -> None:
         """SIGKILL: no shutdown handlers, no flushing."""
-        if self.process and self.process.poll() is None:
-            self.process.send_signal(signal.SIGKILL)
-            self.process.wait(10)
+        if self.process and not self.process.poll():
+            self.process.signal(signal.SIGKILL)
+            assert self.process.wait(10), "the server survived SIGKILL"
 
     def stop(self) -> None:
-        if self.process and self.process.poll() is None:
-            self.process.terminate()
-            try:
-                self.process.wait(10)
-            except subprocess.TimeoutExpired:
+        if self.process and not self.process.poll():
+            self.process.signal(signal.SIGTERM)
+            if not self.process.wait(10):
                 self.kill()
+        if self.process:
+            self.process.log.unlink(missing_ok=True)
 
 
 @contextmanager

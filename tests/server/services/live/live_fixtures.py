@@ -56,7 +56,13 @@ def write_point_robot_experiment(folder: Path, slug: str = "live") -> Path:
 
 
 class LiveClient:
-    """A participant's websocket to one live trial."""
+    """A participant's websocket to one live trial, on either clock.
+
+    On a lock-step server (``welcome.clock``) every wait is in ticks the client grants: ``pump``
+    and ``drive`` step the trial for their duration in trial time and ``until`` steps until
+    the message comes, so nothing waits on the wall clock; on a wall-clock server they read for
+    that long in real time, as a browser would.
+    """
 
     def __init__(self, base_url: str, participant: Participant, trial_index: int) -> None:
         url = base_url.replace("http://", "ws://")
@@ -65,6 +71,11 @@ class LiveClient:
         )
         self.token = participant.token
         self.seq = 0
+        self.lockstep = False
+        self.tick_hz = 60.0
+        self.tick = 0
+        #: The newest snapshot or done.
+        self.last: dict[str, Any] = {}
 
     def send(self, message: dict[str, Any] | str) -> None:
         """Send ``message``; after the server has ended the trial and closed the socket, input is
@@ -74,11 +85,18 @@ class LiveClient:
 
     def recv(self, timeout: float = 5.0) -> dict[str, Any]:
         message: dict[str, Any] = json.loads(self.ws.recv(timeout=timeout))
+        if message["type"] in ("snapshot", "done"):
+            self.last = message
+            self.tick = int(message.get("tick", self.tick))
         return message
 
     def hello(self) -> dict[str, Any]:
         self.send({"type": "hello", "token": self.token})
-        return self.recv()
+        welcome = self.recv()
+        if welcome["type"] == "welcome":
+            self.lockstep = welcome["clock"] == "lockstep"
+            self.tick_hz, self.tick = float(welcome["tick_hz"]), int(welcome["tick"])
+        return welcome
 
     def hold(self, keys: list[str], pressed: list[str] | None = None) -> None:
         self.seq += 1
@@ -93,19 +111,60 @@ class LiveClient:
             }
         )
 
+    def step(self, ticks: int) -> dict[str, Any]:
+        """Lock-step: grant ``ticks`` ticks; the snapshot of the last of them, or done (or the
+        error the server answered the step with)."""
+        assert self.lockstep, "step needs a lock-step server (running_server(clock='lockstep'))"
+        target = self.tick + ticks
+        self.send({"type": "step", "ticks": ticks})
+        while True:
+            message = self.recv()
+            if message["type"] == "done" or message["type"] == "error":
+                return message
+            if message["type"] == "snapshot" and self.tick >= target:
+                return message
+
+    def ticks(self, seconds: float) -> int:
+        return max(1, round(seconds * self.tick_hz))
+
     def until(self, kind: str, timeout: float = 10.0) -> dict[str, Any]:
-        """Skip messages until one of ``kind`` arrives."""
+        """Skip messages until one of ``kind`` arrives (in lock-step, granting ticks one at a
+        time while waiting for a snapshot or done)."""
         deadline = time.monotonic() + timeout
         while True:
-            message = self.recv(max(0.1, deadline - time.monotonic()))
+            if self.lockstep and kind in ("snapshot", "done") and self.last.get("type") != "done":
+                message = self.step(1)
+            else:
+                message = self.recv(max(0.1, deadline - time.monotonic()))
             if message["type"] == kind:
                 return message
+            assert time.monotonic() < deadline, f"no {kind} in {timeout} s (last: {message})"
+
+    def pump(self, seconds: float) -> dict[str, Any]:
+        """Let the trial run for ``seconds`` (less if it ends); the last snapshot or done."""
+        if self.lockstep:
+            if self.last.get("type") != "done":
+                self.step(self.ticks(seconds))
+            return self.last
+        end = time.monotonic() + seconds
+        while (left := end - time.monotonic()) > 0 and self.last.get("type") != "done":
+            try:
+                self.recv(timeout=left)
+            except (TimeoutError, ConnectionClosed):
+                break
+        return self.last
 
     def drive(self, keys: list[str], seconds: float) -> dict[str, Any]:
         """Hold ``keys`` for ``seconds`` (re-sending input every 50 ms); return the last snapshot."""
+        if self.lockstep:
+            end = self.tick + self.ticks(seconds)
+            while self.tick < end and self.last.get("type") != "done":
+                self.hold(keys)
+                self.step(min(3, end - self.tick))
+            return self.last
         last: dict[str, Any] = {}
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
+        end_t = time.monotonic() + seconds
+        while time.monotonic() < end_t:
             self.hold(keys)
             stop = time.monotonic() + 0.05
             while time.monotonic() < stop:
@@ -119,5 +178,33 @@ class LiveClient:
                     return last
         return last
 
+    def done(self) -> bool:
+        return self.last.get("type") == "done"
+
     def close(self) -> None:
         self.ws.close()
+
+
+def stored_steps(base_url: str, slug: str, session_id: str) -> list[dict[str, Any]]:
+    """The session's rows of the export's steps.csv, JSON columns decoded."""
+    from tests.server.test_participant_flow import _export, _rows
+
+    rows = [r for r in _rows(_export(base_url, slug)["steps.csv"]) if r["session_id"] == session_id]
+    for row in rows:
+        for column in ("input", "command", "events", "snapshot", "assistance"):
+            row[column] = json.loads(row[column]) if row[column] else None
+    return rows
+
+
+def wait_for_steps(
+    base_url: str, slug: str, session_id: str, tick: int, timeout: float = 20.0
+) -> list[dict[str, Any]]:
+    """Poll the export until the session's steps reach ``tick`` (the server stores the last
+    ones when the connection ends, off the event loop); those steps."""
+    deadline = time.monotonic() + timeout
+    while True:
+        rows = stored_steps(base_url, slug, session_id)
+        if rows and max(int(r["tick"]) for r in rows) >= tick:
+            return rows
+        # Each export takes a round trip to the server: the poll paces itself.
+        assert time.monotonic() < deadline, f"steps up to tick {tick} not stored in {timeout} s"

@@ -13,14 +13,13 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from websockets.exceptions import ConnectionClosed
 
 from server.core.experiment_file import ExperimentFileError, parse_experiment
 from server.services.live.protocol import Input
 from stimuli.specs.arm6 import Arm6DofSpec
 from stimuli.specs.input_device import MAX_AXES, MAX_BUTTONS
 from stimuli.worlds.arm import Arm6Dof
-from tests.server.services.live.live_fixtures import LiveClient, write_experiment
+from tests.server.services.live.live_fixtures import LiveClient, wait_for_steps, write_experiment
 from tests.server.test_participant_flow import _export, _rows
 from tests.support import Participant, running_server
 
@@ -34,10 +33,6 @@ BREATH = (0.3, 0.8, 0.8, 0.8, 0.3, 0.0)
 class DeviceClient(LiveClient):
     """A participant whose browser sends gamepad samples, as the Gamepad API reports them."""
 
-    def __init__(self, base_url: str, participant: Participant, trial_index: int) -> None:
-        super().__init__(base_url, participant, trial_index)
-        self.last: dict[str, Any] = {}
-
     def sample(self, axes: list[float] | None = None, buttons: list[bool] | None = None) -> None:
         self.seq += 1
         message: dict[str, Any] = {"type": "input", "seq": self.seq, "t": time.monotonic() * 1000}
@@ -46,21 +41,6 @@ class DeviceClient(LiveClient):
         if buttons is not None:
             message["buttons"] = buttons
         self.send(message)
-
-    def pump(self, seconds: float) -> dict[str, Any]:
-        """Read for ``seconds`` (less if the trial ends); the last snapshot or done."""
-        end = time.monotonic() + seconds
-        while (left := end - time.monotonic()) > 0 and self.last.get("type") != "done":
-            try:
-                message = self.recv(timeout=left)
-            except (TimeoutError, ConnectionClosed):
-                break
-            if message["type"] in ("snapshot", "done"):
-                self.last = message
-        return self.last
-
-    def done(self) -> bool:
-        return self.last.get("type") == "done"
 
 
 def _experiment(folder: Path, trials: list[dict[str, Any]]) -> Path:
@@ -122,7 +102,7 @@ def test_a_point_robot_driven_by_a_sip_and_puff_pressure_signal_reaches_the_goal
     }
     path = _experiment(tmp_path, [trial])
     breaths = 0
-    with running_server([path], database_url) as server:
+    with running_server([path], database_url, clock="lockstep") as server:
         p = Participant(server.url, "devices", {"PROLIFIC_PID": "dev-snp"})
         p.start()
         client = DeviceClient(server.url, p, 0)
@@ -187,7 +167,7 @@ def test_an_arm_driven_by_a_two_axis_joystick_and_a_mode_button_reaches_the_goal
     trial = _arm_trial()
     goal = trial["goals"][0]["position"]
     path = _experiment(tmp_path, [trial])
-    with running_server([path], database_url) as server:
+    with running_server([path], database_url, clock="lockstep") as server:
         p = Participant(server.url, "devices", {"PROLIFIC_PID": "dev-joy"})
         p.start()
         client = DeviceClient(server.url, p, 0)
@@ -255,7 +235,7 @@ def test_stale_device_input_stops_the_robot(tmp_path: Path, database_url: str) -
         "input": {"device": "gamepad-joystick"},
     }
     path = _experiment(tmp_path, [trial])
-    with running_server([path], database_url) as server:
+    with running_server([path], database_url, clock="lockstep") as server:
         p = Participant(server.url, "devices", {"PROLIFIC_PID": "dev-stale"})
         p.start()
         client = DeviceClient(server.url, p, 0)
@@ -265,8 +245,7 @@ def test_stale_device_input_stops_the_robot(tmp_path: Path, database_url: str) -
         assert moved > 0.2
         assert client.pump(0.4)["snapshot"]["pose"]["x"] == moved
         client.close()
-        time.sleep(0.3)
-        steps = _steps(server.url)
+        steps = wait_for_steps(server.url, "devices", p.session_id, client.tick)
         stale = [s for s in steps if s["input"]["stale"]]
         assert stale and all(s["command"]["velocity"] == [0.0, 0.0, 0.0] for s in stale)
         assert all(s["input"]["deflection"] == [0.0, 0.0] for s in stale)
@@ -300,7 +279,7 @@ def test_corrective_assistance_is_fed_by_the_sip_and_puff_pressure(
         },
     }
     path = _experiment(tmp_path, [trial])
-    with running_server([path], database_url) as server:
+    with running_server([path], database_url, clock="lockstep") as server:
         p = Participant(server.url, "devices", {"PROLIFIC_PID": "dev-corr"})
         p.start()
         client = DeviceClient(server.url, p, 0)

@@ -5,14 +5,17 @@ from __future__ import annotations
 import csv
 import io
 import json
-import time
 from pathlib import Path
 
 import pytest
 from websockets.exceptions import ConnectionClosed
 
 from server.services.live.protocol import Snapshot
-from tests.server.services.live.live_fixtures import LiveClient, write_point_robot_experiment
+from tests.server.services.live.live_fixtures import (
+    LiveClient,
+    wait_for_steps,
+    write_point_robot_experiment,
+)
 from tests.server.test_participant_flow import _export, _rows
 from tests.support import Participant, running_server
 
@@ -73,45 +76,38 @@ def test_a_point_robot_trial_runs_live_and_every_tick_is_logged(
 
 def test_stale_input_and_hidden_tabs_stop_the_robot(tmp_path: Path) -> None:
     path = write_point_robot_experiment(tmp_path)
-    with running_server([path], f"sqlite:///{tmp_path / 'db.sqlite3'}") as server:
+    with running_server([path], f"sqlite:///{tmp_path / 'db.sqlite3'}", clock="lockstep") as server:
         p = _to_live_trial(server.url, "stale")
         client = LiveClient(server.url, p, 1)
         client.hello()
         client.hold(["d"])  # one input, then silence
-        time.sleep(0.6)
+        client.pump(0.6)
         client.send({"type": "visibility", "hidden": True})
         client.drive(["d"], 0.3)  # hidden: held keys do nothing
         client.close()
-    steps = _rows(_export_after(path, tmp_path)["steps.csv"])
-    stale_after = [json.loads(s["input"]) for s in steps]
-    moving = [i for i, s in enumerate(steps) if json.loads(s["command"])["velocity"][0] != 0]
-    assert moving, "the first input moved the robot"
-    # At 60 Hz, 250 ms of silence is 15 ticks: the robot never moved longer than that (+ slack).
-    assert len(moving) <= 20
-    assert any(i["stale"] for i in stale_after)
-
-
-def _export_after(path: Path, tmp_path: Path) -> dict[str, str]:
-    with running_server([path], f"sqlite:///{tmp_path / 'db.sqlite3'}") as server:
-        return _export(server.url, "live")
+        steps = wait_for_steps(server.url, "live", p.session_id, client.tick)
+    moving = [s for s in steps if s["command"]["velocity"][0] != 0]
+    # 250 ms of silence at 60 Hz: the robot moved for the first 15 ticks (0.25 s of trial
+    # time) and then stopped; hidden, the held key did nothing either.
+    assert [int(s["tick"]) for s in moving] == list(range(1, 16))
+    assert all(s["input"]["stale"] for s in steps[15:])
+    assert len(steps) == client.tick == 36 + 18
 
 
 def test_a_reconnect_resumes_from_the_last_logged_tick(tmp_path: Path, database_url: str) -> None:
     path = write_point_robot_experiment(tmp_path)
-    with running_server([path], database_url) as server:
+    with running_server([path], database_url, clock="lockstep") as server:
         p = _to_live_trial(server.url, "resume")
         first = LiveClient(server.url, p, 1)
         first.hello()
         moved = first.drive(["d"], 0.4)
         first.close()
-        time.sleep(0.3)  # the server flushes what it stepped
+        wait_for_steps(server.url, "live", p.session_id, moved["tick"])
         second = LiveClient(server.url, p, 1)
         welcome = second.hello()
         assert welcome["resumed"] is True
-        assert welcome["tick"] >= moved["tick"] - 1
-        assert welcome["snapshot"]["pose"]["x"] == pytest.approx(
-            moved["snapshot"]["pose"]["x"], abs=0.02
-        )
+        assert welcome["tick"] == moved["tick"] == 24
+        assert welcome["snapshot"] == moved["snapshot"]
         done = second.drive(["d"], 3.0)
         assert done["type"] == "done" and done["success"]
         steps = _rows(_export(server.url, "live")["steps.csv"])
@@ -121,7 +117,7 @@ def test_a_reconnect_resumes_from_the_last_logged_tick(tmp_path: Path, database_
 
 def test_protocol_errors_get_clear_answers_and_the_server_keeps_serving(tmp_path: Path) -> None:
     path = write_point_robot_experiment(tmp_path)
-    with running_server([path], f"sqlite:///{tmp_path / 'db.sqlite3'}") as server:
+    with running_server([path], f"sqlite:///{tmp_path / 'db.sqlite3'}", clock="lockstep") as server:
         p = _to_live_trial(server.url, "errors")
         bystander = _to_live_trial(server.url, "bystander")
         other = LiveClient(server.url, bystander, 1)
@@ -182,7 +178,7 @@ def test_protocol_errors_get_clear_answers_and_the_server_keeps_serving(tmp_path
 
 def test_a_second_window_takes_the_trial_over(tmp_path: Path) -> None:
     path = write_point_robot_experiment(tmp_path)
-    with running_server([path], f"sqlite:///{tmp_path / 'db.sqlite3'}") as server:
+    with running_server([path], f"sqlite:///{tmp_path / 'db.sqlite3'}", clock="lockstep") as server:
         p = _to_live_trial(server.url, "two-windows")
         old = LiveClient(server.url, p, 1)
         old.hello()
@@ -233,7 +229,7 @@ def test_quick_presses_are_queued_not_merged(tmp_path: Path) -> None:
             }
         )
     )
-    with running_server([path], f"sqlite:///{tmp_path / 'db.sqlite3'}") as server:
+    with running_server([path], f"sqlite:///{tmp_path / 'db.sqlite3'}", clock="lockstep") as server:
         p = _to_live_trial(server.url, "presses")
         client = LiveClient(server.url, p, 1)
         welcome = client.hello()

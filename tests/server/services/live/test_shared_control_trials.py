@@ -4,13 +4,12 @@ internals are logged, and a tuned arbitration starts from the participant's cues
 from __future__ import annotations
 
 import json
-import time
 from pathlib import Path
 from typing import Any
 
 import pytest
 
-from tests.server.services.live.live_fixtures import LiveClient, write_experiment
+from tests.server.services.live.live_fixtures import LiveClient, wait_for_steps, write_experiment
 from tests.server.test_participant_flow import _export, _rows
 from tests.support import Participant, running_server
 
@@ -44,7 +43,7 @@ def test_blending_assists_the_participant_and_logs_its_internals(
         {"inference": {"type": "dynamic-field", "tau": 2}, "arbitration": {"preset": "chapter5"}}
     )
     path = _experiment(tmp_path, [trial])
-    with running_server([path], database_url) as server:
+    with running_server([path], database_url, clock="lockstep") as server:
         p = Participant(server.url, "assisted", {"PROLIFIC_PID": "sc-1"})
         p.start()
         client = LiveClient(server.url, p, 0)
@@ -77,7 +76,7 @@ def test_a_tuned_arbitration_starts_from_the_cues_given_before_it(
 ) -> None:
     tuned = _point_robot({"arbitration": {"type": "confidence", "preset": "mid", "tuned": True}})
     path = _experiment(tmp_path, [{"stimulusType": "assistance-tuning"}, tuned])
-    with running_server([path], database_url) as server:
+    with running_server([path], database_url, clock="lockstep") as server:
         p = Participant(server.url, "assisted", {"PROLIFIC_PID": "sc-2"})
         p.start()
         refused = p.post(p.state()["trial"], {"cues": ["more", "loads more"]})
@@ -115,7 +114,7 @@ def test_corrective_assistance_turns_every_slipped_sip_into_a_puff(
         }
     )
     path = _experiment(tmp_path, [trial])
-    with running_server([path], database_url) as server:
+    with running_server([path], database_url, clock="lockstep") as server:
         p = Participant(server.url, "assisted", {"PROLIFIC_PID": "sc-3"})
         p.start()
         client = LiveClient(server.url, p, 0)
@@ -156,7 +155,7 @@ def test_a_calibrated_internal_model_is_fitted_from_the_sessions_prompted_trials
         *[{"prompt": "move_neg", "response": "soft_sip", "rt_ms": 700}] * 6,
         {"prompt": "mode_next", "response": None, "rt_ms": 5000},  # a timeout
     ]
-    with running_server([path], database_url) as server:
+    with running_server([path], database_url, clock="lockstep") as server:
         p = Participant(server.url, "assisted", {"PROLIFIC_PID": "sc-4"})
         p.start()
         bad = p.post(p.state()["trial"], {"trials": [{"prompt": "fly", "response": "soft_puff"}]})
@@ -259,7 +258,7 @@ def test_repeated_calibrations_fit_the_live_trial_from_their_final_attempts_only
         ],
         "training": [{**t, "attempt": 1} for t in answered([("soft_puff", "hard_sip")])],
     }
-    with running_server([path], database_url) as server:
+    with running_server([path], database_url, clock="lockstep") as server:
         p = Participant(server.url, "assisted", {"PROLIFIC_PID": "sc-cal2"})
         p.start()
         trial = p.state()["trial"]
@@ -307,7 +306,7 @@ def test_a_resumed_trial_continues_from_the_last_logged_belief(
     trial = _point_robot({"inference": {"type": "dynamic-field", "tau": 1}})
     trial["goals"][1] = {"x": 0.2, "y": 0.2, "theta": 0.0, "name": "box"}  # straight below
     path = _experiment(tmp_path, [trial])
-    with running_server([path], database_url) as server:
+    with running_server([path], database_url, clock="lockstep") as server:
         p = Participant(server.url, "assisted", {"PROLIFIC_PID": "sc-5"})
         p.start()
         first = LiveClient(server.url, p, 0)
@@ -316,7 +315,7 @@ def test_a_resumed_trial_continues_from_the_last_logged_belief(
         before = moved["assistance"]["belief"]
         assert before[0] > 0.7  # pushing +x, level with the mug: away from the uniform 0.5
         first.close()
-        time.sleep(0.3)  # the server flushes what it stepped
+        wait_for_steps(server.url, "assisted", p.session_id, moved["tick"])
         second = LiveClient(server.url, p, 0)
         welcome = second.hello()
         assert welcome["resumed"] is True
@@ -327,9 +326,8 @@ def test_a_resumed_trial_continues_from_the_last_logged_belief(
         resumed = snapshot["assistance"]["belief"]
         assert resumed[0] > 0.7
         second.close()
-        time.sleep(0.3)
-        steps = _rows(_export(server.url, "assisted")["steps.csv"])
-        logged = {int(s["tick"]): json.loads(s["assistance"])["belief"] for s in steps}
+        steps = wait_for_steps(server.url, "assisted", p.session_id, snapshot["tick"])
+        logged = {int(s["tick"]): s["assistance"]["belief"] for s in steps}
         assert resumed == pytest.approx(logged[welcome["tick"]], abs=0.01)
         assert logged[welcome["tick"]][0] == pytest.approx(before[0], abs=0.02)
 
@@ -347,7 +345,7 @@ def test_a_disambiguation_request_switches_to_the_mode_that_tells_the_goals_apar
         "sharedControl": {"disambiguation": {"requestKey": "Enter"}},
     }
     path = _experiment(tmp_path, [arm])
-    with running_server([path], database_url) as server:
+    with running_server([path], database_url, clock="lockstep") as server:
         p = Participant(server.url, "assisted", {"PROLIFIC_PID": "sc-ch5"})
         p.start()
         client = LiveClient(server.url, p, 0)
@@ -362,19 +360,16 @@ def test_a_disambiguation_request_switches_to_the_mode_that_tells_the_goals_apar
                 switched = frame
                 break
         assert switched is not None, "the request switched the mode"
-        client.drive([], 0.7)  # the server flushes logged steps every half second
         client.close()
-        steps = _rows(_export(server.url, "assisted")["steps.csv"])
+        steps = wait_for_steps(server.url, "assisted", p.session_id, switched["tick"])
         requests = [
-            json.loads(s["assistance"])["disambiguation"]
-            for s in steps
-            if "disambiguation" in json.loads(s["assistance"])
+            s["assistance"]["disambiguation"] for s in steps if "disambiguation" in s["assistance"]
         ]
         assert len(requests) == 1
         (request,) = requests
         assert request["mode"] == 1 and request["dimension"] == 1
         assert request["d_m"][1] == max(request["d_m"]) > 0.0
-        assert any("mode:1" in json.loads(s["command"])["actions"] for s in steps)
+        assert any("mode:1" in s["command"]["actions"] for s in steps)
 
 
 def test_turn_taking_hands_over_after_the_participant_idles_and_back_after_the_nudge(
@@ -393,7 +388,7 @@ def test_turn_taking_hands_over_after_the_participant_idles_and_back_after_the_n
         "sharedControl": {"turnTaking": {"idleS": 0.5, "countdownS": 0.5}},
     }
     path = _experiment(tmp_path, [robot])
-    with running_server([path], database_url) as server:
+    with running_server([path], database_url, clock="lockstep") as server:
         p = Participant(server.url, "assisted", {"PROLIFIC_PID": "sc-ch6"})
         p.start()
         client = LiveClient(server.url, p, 0)
@@ -401,8 +396,8 @@ def test_turn_taking_hands_over_after_the_participant_idles_and_back_after_the_n
         assert welcome["assistance"]["kind"] == "turn-taking"
         client.drive(["d"], 0.6)  # the human's turn: +x for a moment
         turns: list[str] = []
-        end = time.monotonic() + 8.0
-        while time.monotonic() < end:
+        end = client.tick + 8 * 60
+        while client.tick < end:
             client.hold([])  # present but idle
             frame = client.until("snapshot")
             turn = frame["assistance"]["turn"]
@@ -411,10 +406,11 @@ def test_turn_taking_hands_over_after_the_participant_idles_and_back_after_the_n
             if turns[-2:] == ["autonomy", "human"]:
                 break
         assert turns[:1] == ["human"] and "countdown" in turns and "autonomy" in turns, turns
-        client.drive([], 0.7)
         client.close()
-        steps = _rows(_export(server.url, "assisted")["steps.csv"])
-        logged = [json.loads(s["assistance"]) for s in steps]
+        logged = [
+            s["assistance"]
+            for s in wait_for_steps(server.url, "assisted", p.session_id, client.tick)
+        ]
         assert {t["turn"] for t in logged} >= {"human", "countdown", "autonomy"}
         nudges = [t["nudge"] for t in logged if t.get("nudge")]
         assert nudges and nudges[0]["strategy"] in ("disambiguate", "goal")
