@@ -21,7 +21,7 @@ test: setup build
 	scripts/system-deps.sh
 	@set -e; PGURL=$$(scripts/postgres.sh start); \
 	$(MAKE) --no-print-directory lint client-test; \
-	REMOTEHRI_TEST_POSTGRES_URL=$$PGURL REMOTEHRI_REQUIRE_POSTGRES=1 $(BIN)/pytest -q -p no:cacheprovider; \
+	REMOTEHRI_TEST_POSTGRES_URL=$$PGURL REMOTEHRI_REQUIRE_POSTGRES=1 $(BIN)/pytest -q -p no:cacheprovider -n auto --maxprocesses=4; \
 	REMOTEHRI_TEST_POSTGRES_URL=$$PGURL $(MAKE) --no-print-directory e2e
 
 setup: $(PY_STAMP) $(NODE_STAMP)

@@ -26,6 +26,7 @@ import websockets
 from websockets.exceptions import ConnectionClosed
 
 from server.device_bots import DeviceBot, Frame, distorted
+from server.services.live.trials import DEFAULT_TIME_LIMIT_S
 from stimuli.interfaces.device_input import EVENT_ACTIONS
 from stimuli.interfaces.emulation import LABELS
 from stimuli.interfaces.mapping import MOVE_NEG, MOVE_POS
@@ -35,6 +36,8 @@ from stimuli.worlds.base import Command, World
 
 Policy = Callable[[World, dict[str, Any], dict[str, Any]], tuple[list[str], list[str]]]
 INPUT_PERIOD_S = 0.05
+#: How long a bot drives a trial on the wall clock before it gives up.
+WALL_TIMEOUT_S = 120.0
 #: A lock-step server that sends nothing for this long (wall seconds) has stalled.
 LOCKSTEP_READ_TIMEOUT_S = 60.0
 
@@ -300,14 +303,15 @@ async def drive_live_trial(
     token: str,
     trial: dict[str, Any],
     rng: random.Random,
-    timeout_s: float = 120.0,
+    timeout_s: float | None = None,
     distortion: float | None = None,
 ) -> tuple[dict[str, Any], dict[str, Any]]:
     """Run one live trial to its end; return (the stored summary, the SessionState that follows).
 
     On a lock-step server (``welcome.clock``) the bot grants the ticks each input is held for
     (``step``) and reads until the last of them, so the trial runs as fast as the server steps
-    it; ``timeout_s`` is then trial time. ``distortion`` W (None: none) replaces each produced
+    it; ``timeout_s`` is then trial time (by default a little more than the trial's time limit,
+    which ends it anyway; on the wall clock 120 s). ``distortion`` W (None: none) replaces each produced
     interface-level action by a uniformly random one with probability W (module docstring)."""
     kind = trial["trial_type"]
     entry = REGISTRY[kind]
@@ -354,6 +358,11 @@ async def drive_live_trial(
             return float(trial_t) if lockstep else time.monotonic()
 
         reader = asyncio.ensure_future(read())
+        if timeout_s is None:
+            limit = (
+                scene.get("time_limit") or trial["spec"].get("timeLimit") or DEFAULT_TIME_LIMIT_S
+            )
+            timeout_s = float(limit) + 5.0 if lockstep else WALL_TIMEOUT_S
         deadline = now() + timeout_s
         seq = 0
         last_where, moved_at = _where(snapshot), now()

@@ -2,9 +2,16 @@
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 import random
+import re
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
 from pathlib import Path
 from typing import Any
 
@@ -23,8 +30,16 @@ from server.simulate import (
     simulate,
     verify_rows,
 )
+from server.simulate_progress import progress_line
 from stimuli.registry import REGISTRY
-from tests.support import ADMIN_HEADERS, DEMO, passive_demo, remotehri_files, running_server
+from tests.support import (
+    ADMIN_HEADERS,
+    DEMO,
+    REPO,
+    passive_demo,
+    remotehri_files,
+    running_server,
+)
 
 ADMIN_TOKEN = ADMIN_HEADERS["Authorization"].removeprefix("Bearer ")
 
@@ -270,31 +285,66 @@ def _time_limited_copies(folder: Path, seconds: float) -> list[Path]:
     return copies
 
 
-def test_bots_take_every_remotehri_file_through_a_running_server(tmp_path: Path) -> None:
-    # SQLite only: the same flow on PostgreSQL is covered by the fifty-participant test, and
-    # these live trials take minutes of wall-clock time per backend.
+@pytest.mark.parametrize("name", [path.name for path in remotehri_files()])
+def test_bots_take_every_remotehri_file_through_a_running_server(tmp_path: Path, name: str) -> None:
+    # SQLite only: the same flow on PostgreSQL is covered by the fifty-participant test. The
+    # server runs in lock-step, so the live trials take their CPU, not their duration.
     database_url = f"sqlite:///{tmp_path / 'db.sqlite3'}"
-    files = _time_limited_copies(tmp_path, 10.0)
-    with running_server(files, database_url) as server:
-        reports = [
-            simulate(
-                path,
-                participants=2,
-                concurrency=2,
-                server=server.url,
-                seed=i,
-                admin_token=ADMIN_TOKEN,
-            )
-            for i, path in enumerate(files)
-        ]
+    (path,) = [copy for copy in _time_limited_copies(tmp_path, 10.0) if copy.name == name]
+    with running_server([path], database_url, clock="lockstep") as server:
+        report = simulate(
+            path, participants=2, concurrency=2, server=server.url, seed=7, admin_token=ADMIN_TOKEN
+        )
+    assert report.problems == [], report.problems
+    assert report.verification is not None and report.verification.ok, report.verification
+    assert report.verification.source == "admin export"
+    assert report.completed == 2
     database = Database(database_url)
     try:
-        for path, report in zip(files, reports, strict=True):
-            assert report.problems == [], (path, report.problems)
-            assert report.verification is not None and report.verification.ok, report.verification
-            assert report.verification.source == "admin export"
-            assert report.completed == 2
-            expected, stored = _trial_count_of_completed(database, report.slug)
-            assert stored == expected == report.results_posted, path
+        expected, stored = _trial_count_of_completed(database, report.slug)
     finally:
         database.dispose()
+    assert stored == expected == report.results_posted
+
+
+def test_ctrl_c_stops_the_bots_and_prints_what_they_stored(tmp_path: Path) -> None:
+    database = tmp_path / "interrupted.sqlite3"
+    ch4 = REPO / "experiments" / "ch4-interface-aware" / "Experiment.json"
+    command = [sys.executable, "-m", "server.cli", "simulate", str(ch4), "--participants", "2"]
+    run = subprocess.Popen(
+        [*command, "--database", f"sqlite:///{database}"],
+        cwd=REPO,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        # A background job of a non-interactive shell ignores SIGINT; a person's terminal not.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    try:
+        deadline = time.monotonic() + 120
+        stored = 0
+        while stored < 3:  # polled: each query waits for the file and the writer's lock
+            assert run.poll() is None and time.monotonic() < deadline, "no results stored"
+            with contextlib.suppress(sqlite3.Error), sqlite3.connect(database, timeout=5) as db:
+                stored = db.execute("SELECT count(*) FROM trial_results").fetchone()[0]
+        run.send_signal(signal.SIGINT)
+        out, _err = run.communicate(timeout=120)
+    finally:
+        if run.poll() is None:
+            run.kill()
+    assert run.returncode == 1, out
+    assert "problem: interrupted (Ctrl-C)" in out
+    assert re.search(r"participants  2 started, 0 completed of 2", out), out
+    assert re.search(r"verified: 2 sessions, \d+ trial rows, 0 lost, 0 duplicated", out), out
+
+
+def test_the_progress_line_says_how_far_the_bots_are() -> None:
+    bots = [BotRecord(number=n, url_params={"PROLIFIC_PID": str(n)}) for n in range(4)]
+    bots[0].status, bots[0].session_id, bots[0].trial_count = "completed", "a", 3
+    bots[0].posted = {i: ("t", {}) for i in range(3)}
+    bots[1].status, bots[1].session_id, bots[1].trial_count = "active", "b", 3
+    bots[1].posted, bots[1].live_trials = {0: ("t", {})}, 2
+    bots[2].status = "failed"
+    assert progress_line(bots, 12.34) == (
+        "  12.3 s  2/4 done (1 completed, 1 failed)  1 running: trials 1/3  2 live trials"
+    )
