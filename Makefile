@@ -12,17 +12,25 @@ CLIENT_SOURCES := $(shell find client/src -type f 2>/dev/null) client/index.html
 PORT ?= 8000
 DEMO_DB ?= sqlite:///data/demo.sqlite3
 
-.PHONY: serve test setup build lint typecheck pytest e2e client-test openapi clean reproduce lock
+.PHONY: serve test setup build checks lint typecheck pytest e2e client-test openapi clean reproduce lock
 
 serve: setup build
 	$(BIN)/remotehri serve experiments/demo/Experiment.json --host 127.0.0.1 --port $(PORT) --database $(DEMO_DB)
 
+# Three lanes at once, each printed whole when it ends: the checks (lint, types, vitest), pytest
+# (on every core) and the browser tests (mostly waiting on live trials in real time).
 test: setup build
 	scripts/system-deps.sh
 	@set -e; PGURL=$$(scripts/postgres.sh start); \
-	$(MAKE) --no-print-directory lint client-test; \
-	REMOTEHRI_TEST_POSTGRES_URL=$$PGURL REMOTEHRI_REQUIRE_POSTGRES=1 $(BIN)/pytest -q -p no:cacheprovider -n auto --maxprocesses=4; \
-	REMOTEHRI_TEST_POSTGRES_URL=$$PGURL $(MAKE) --no-print-directory e2e
+	REMOTEHRI_TEST_POSTGRES_URL=$$PGURL REMOTEHRI_REQUIRE_POSTGRES=1 \
+	$(MAKE) --no-print-directory -j3 --output-sync=target checks pytest e2e
+
+checks: setup
+	$(MAKE) --no-print-directory lint
+	$(MAKE) --no-print-directory client-test
+
+pytest: $(PY_STAMP)
+	$(BIN)/pytest -q -p no:cacheprovider -n auto --maxprocesses=4
 
 setup: $(PY_STAMP) $(NODE_STAMP)
 
