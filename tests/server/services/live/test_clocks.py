@@ -11,28 +11,17 @@ import pytest
 from sqlalchemy import create_engine, text
 
 from tests.server.services.live.live_fixtures import LiveClient, stored_steps, write_experiment
+from tests.server.services.live.test_shared_control_trials import _point_robot
 from tests.support import Participant, running_server
 
 pytestmark = pytest.mark.filterwarnings("ignore:connect\\(\\) must be used as a context manager")
 
-#: The export's columns that name the session rather than describe the trial.
-SESSION_COLUMNS = {"session_id", "external_id", "PROLIFIC_PID", "STUDY_ID", "SESSION_ID"}
+#: The steps table's column that names the session rather than describes the trial.
+SESSION_COLUMNS = {"session_id"}
 
-ASSISTED = {
-    "stimulusType": "point-robot-modes",
-    "start": {"x": 0.2, "y": 0.6, "theta": 0.0},
-    "goals": [
-        {"x": 0.6, "y": 0.62, "theta": 0.0, "name": "mug"},
-        {"x": 0.6, "y": 0.2, "theta": 0.0, "name": "box"},
-    ],
-    "positionThreshold": 0.03,
-    "maxLinearSpeed": 0.3,
-    "timeLimit": 30,
-    "sharedControl": {
-        "inference": {"type": "dynamic-field", "tau": 2},
-        "arbitration": {"preset": "chapter5"},
-    },
-}
+ASSISTED = _point_robot(
+    {"inference": {"type": "dynamic-field", "tau": 2}, "arbitration": {"preset": "chapter5"}}
+)
 
 
 def _script(frame: int) -> tuple[list[str], list[str]]:
