@@ -88,3 +88,12 @@ def test_production_settings_need_an_admin_token() -> None:
     with pytest.raises(ValidationError):
         Settings(environment="production", admin_token="short")
     assert Settings(environment="production", admin_token="x" * 24).admin_token
+
+
+def test_a_lock_step_clock_is_for_bots_and_tests_not_production() -> None:
+    # A lock-step client decides how fast its trial runs, so a participant could take the CPU
+    # of everybody else's ticks.
+    with pytest.raises(ValidationError, match="REMOTEHRI_LIVE_CLOCK=lockstep"):
+        Settings(environment="production", admin_token="x" * 24, live_clock="lockstep")
+    assert Settings(live_clock="lockstep").live_clock == "lockstep"
+    assert Settings().live_clock == "wall"

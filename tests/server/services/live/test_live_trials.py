@@ -42,6 +42,9 @@ def test_a_point_robot_trial_runs_live_and_every_tick_is_logged(
         assert welcome["type"] == "welcome" and not welcome["resumed"]
         assert welcome["tick_hz"] == 60 and welcome["control"]["axes"] == ["x", "y", "theta"]
         assert welcome["control"]["keys"]["d"] == "+x"
+        assert welcome["clock"] == "wall"
+        client.send({"type": "step", "ticks": 5})  # only a lock-step server takes steps
+        assert "needs a lock-step server" in client.until("error")["message"]
         start = welcome["snapshot"]["pose"]
         # Holding the +y key in the x mode moves nothing (the mode restriction, through the loop).
         still = client.drive(["w"], 0.3)
