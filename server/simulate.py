@@ -66,6 +66,8 @@ OMIT_OPTIONAL_PROBABILITY = 0.3
 # The endpoints whose latencies are reported, in table order.
 ENDPOINTS = ("experiment", "start", "resume", "state", "result")
 MAX_PARTICIPANTS = 100_000
+#: How long a bot keeps an idle connection: less than the server's keep-alive timeout (5 s).
+KEEPALIVE_S = 2.0
 
 _WORDS = ("robot", "smooth", "slow", "fast", "helpful", "clear", "moved", "goal", "easy", "hard")
 
@@ -493,12 +495,17 @@ class _Run:
         """An HTTP client of its own for one bot (one small pool, like one browser).
 
         A single shared pool gets slow with many connections (httpcore scans every connection
-        for every request), which would measure the client instead of the server.
+        for every request), which would measure the client instead of the server. Idle
+        connections are dropped before uvicorn's 5 s keep-alive timeout closes them: a request
+        sent on a connection the server is closing that moment fails with a ReadError (seen
+        with 50 bots on a loaded machine).
         """
         return httpx.AsyncClient(
             base_url=self.base_url,
             timeout=self.behaviour.request_timeout_s,
-            limits=httpx.Limits(max_connections=4, max_keepalive_connections=2),
+            limits=httpx.Limits(
+                max_connections=4, max_keepalive_connections=2, keepalive_expiry=KEEPALIVE_S
+            ),
             headers={"User-Agent": "remotehri-simulate/1"},
             verify=self._tls,
         )
