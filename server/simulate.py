@@ -779,15 +779,15 @@ async def simulate_async(
     tasks = [
         asyncio.create_task(run.bot(bot, random.Random(master.getrandbits(64)))) for bot in bots
     ]
-    shown = asyncio.create_task(show_progress(bots, began, progress)) if progress else None
+    shown = [asyncio.create_task(show_progress(bots, began, progress))] if progress else []
     interrupted = False
     try:
         _done, pending = await asyncio.wait(tasks, timeout=timeout_s)
     except asyncio.CancelledError:
         interrupted, pending = True, {task for task in tasks if not task.done()}
-    for task in (*pending, *([shown] if shown else [])):
+    for task in (*pending, *shown):
         task.cancel()
-    await asyncio.gather(*pending, *([shown] if shown else []), return_exceptions=True)
+    await asyncio.gather(*pending, *shown, return_exceptions=True)
     duration = time.perf_counter() - began
     report = SimulationReport(
         slug=slug,
