@@ -5,7 +5,6 @@ samples, the classified actions and the modes."""
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from collections.abc import Callable
@@ -19,8 +18,12 @@ from server.services.live.protocol import Input
 from stimuli.specs.arm6 import Arm6DofSpec
 from stimuli.specs.input_device import MAX_AXES, MAX_BUTTONS
 from stimuli.worlds.arm import Arm6Dof
-from tests.server.services.live.live_fixtures import LiveClient, wait_for_steps, write_experiment
-from tests.server.test_participant_flow import _export, _rows
+from tests.server.services.live.live_fixtures import (
+    LiveClient,
+    stored_steps,
+    wait_for_steps,
+    write_experiment,
+)
 from tests.support import Participant, running_server
 
 pytestmark = pytest.mark.filterwarnings("ignore:connect\\(\\) must be used as a context manager")
@@ -45,14 +48,6 @@ class DeviceClient(LiveClient):
 
 def _experiment(folder: Path, trials: list[dict[str, Any]]) -> Path:
     return write_experiment(folder, "devices", trials)
-
-
-def _steps(base_url: str) -> list[dict[str, Any]]:
-    rows = _rows(_export(base_url, "devices")["steps.csv"])
-    for row in rows:
-        for column in ("input", "command", "events", "snapshot", "assistance"):
-            row[column] = json.loads(row[column]) if row[column] else None
-    return rows
 
 
 def _drive(client: DeviceClient, step: Callable[[dict[str, Any]], bool], timeout: float) -> None:
@@ -132,7 +127,7 @@ def test_a_point_robot_driven_by_a_sip_and_puff_pressure_signal_reaches_the_goal
         assert client.last["success"] is True, client.last
         assert client.last["summary"]["mode_switches"] == breaths == 1
 
-        steps = _steps(server.url)
+        steps = stored_steps(server.url, "devices", p.session_id)
         inputs = [s["input"] for s in steps]
         assert all("axes" in i and "measured" in i for i in inputs[1:])
         hard = [i for i in inputs if i.get("classified") == "hard_puff"]
@@ -202,7 +197,7 @@ def test_an_arm_driven_by_a_two_axis_joystick_and_a_mode_button_reaches_the_goal
         assert client.last["success"] is True, client.last
         assert client.last["summary"]["mode_switches"] == 1
 
-        steps = _steps(server.url)
+        steps = stored_steps(server.url, "devices", p.session_id)
         switches = [e for s in steps for e in s["events"] if e["kind"] == "mode_switch"]
         assert [(e["action"], e["from"], e["to"]) for e in switches] == [("mode:1", 0, 1)]
         assert [s["input"]["measured"] for s in steps].count("button:1") == 1
@@ -294,7 +289,7 @@ def test_corrective_assistance_is_fed_by_the_sip_and_puff_pressure(
         assert client.done() and client.last["success"] is True, client.last
         assert client.last["summary"]["goal_name"] == "mug"
 
-        steps = _steps(server.url)
+        steps = stored_steps(server.url, "devices", p.session_id)
         sipped = [s for s in steps if s["input"]["measured"] == "soft_sip"]
         assert len(sipped) > 60  # over a second of sipping at 60 Hz
         for s in sipped:
