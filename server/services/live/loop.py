@@ -189,7 +189,15 @@ class LiveConnection:
 
     async def receive(self) -> Any | None:
         """The next valid client message; None after answering an invalid one with an error."""
-        text = await self.ws.receive_text()
+        frame = await self.ws.receive()
+        if frame["type"] == "websocket.disconnect":
+            raise WebSocketDisconnect(frame.get("code", CloseCode.NORMAL))
+        text = frame.get("text")
+        if text is None:
+            await self.fail(
+                "bad_message", "messages are JSON in text frames, not binary", CloseCode.UNSUPPORTED
+            )
+            raise WebSocketDisconnect(CloseCode.UNSUPPORTED)
         if not self._within_rate():
             await self.fail(
                 "flood", f"more than {MAX_MESSAGES_PER_S:g} messages per second", CloseCode.FLOOD

@@ -23,7 +23,8 @@ KeyName = Annotated[str, Field(min_length=1, max_length=MAX_KEY_LENGTH)]
 
 
 class _Message(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    # NaN and infinities are no input a device produces, and no backend stores them in JSON.
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     v: Literal[1] = 1
 
@@ -36,7 +37,8 @@ class Hello(_Message):
 
 
 class KeyEvent(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    # NaN and infinities are no input a device produces, and no backend stores them in JSON.
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     key: KeyName
     down: bool
@@ -165,6 +167,7 @@ class CloseCode:
     """Websocket close codes (4xxx are application codes)."""
 
     NORMAL = 1000
+    UNSUPPORTED = 1003
     TOO_BIG = 1009
     BAD_REQUEST = 4400
     UNAUTHORIZED = 4401

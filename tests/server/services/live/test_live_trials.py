@@ -159,6 +159,11 @@ def test_protocol_errors_get_clear_answers_and_the_server_keeps_serving(tmp_path
         client.send({"type": "input", "seq": "one", "t": 0})
         bad = client.until("error")
         assert bad["path"] == "seq"
+        # No device produces NaN or an infinity, and no backend stores them in JSON.
+        client.send('{"v": 1, "type": "input", "seq": 1, "t": 0, "axes": [0.5, NaN]}')
+        assert client.until("error")["path"] == "axes[1]"
+        client.send('{"v": 1, "type": "input", "seq": 1, "t": 0, "pressure": -Infinity}')
+        assert client.until("error")["path"] == "pressure"
         client.send({"type": "ping", "t": 5})
         assert client.until("pong")["t"] == 5  # still served after the errors
 
@@ -166,6 +171,14 @@ def test_protocol_errors_get_clear_answers_and_the_server_keeps_serving(tmp_path
         with pytest.raises(ConnectionClosed) as closed:
             client.until("never")
         assert closed.value.rcvd is not None and closed.value.rcvd.code in (1009, 4400)
+
+        binary = LiveClient(server.url, p, 1)
+        binary.hello()
+        binary.ws.send(b"\x00\x01")
+        assert "not binary" in binary.until("error")["message"]
+        with pytest.raises(ConnectionClosed) as closed:
+            binary.until("never")
+        assert closed.value.rcvd is not None and closed.value.rcvd.code == 1003
 
         flooder = LiveClient(server.url, p, 1)
         flooder.hello()
