@@ -310,9 +310,10 @@ async def drive_live_trial(
 
     On a lock-step server (``welcome.clock``) the bot grants the ticks each input is held for
     (``step``) and reads until the last of them, so the trial runs as fast as the server steps
-    it; ``timeout_s`` is then trial time (by default a little more than the trial's time limit,
-    which ends it anyway; on the wall clock 120 s). ``distortion`` W (None: none) replaces each produced
-    interface-level action by a uniformly random one with probability W (module docstring)."""
+    it; ``timeout_s`` is then trial time (default: a little over the trial's time limit, which
+    ends it anyway; on the wall clock 120 s). ``distortion`` W (None: none) replaces each
+    produced interface-level action by a uniformly random one with probability W (module
+    docstring)."""
     kind = trial["trial_type"]
     entry = REGISTRY[kind]
     assert entry.world is not None
@@ -414,7 +415,7 @@ async def drive_live_trial(
                     await ws.send(json.dumps(message_out))
                     if lockstep:
                         await ws.send(json.dumps({"v": 1, "type": "step", "ticks": ticks}))
-                until, target = time.monotonic() + hold, tick + ticks
+                until, target = time.monotonic() + hold, tick + ticks  # wall, lock-step
                 while True:
                     if lockstep:
                         left = LOCKSTEP_READ_TIMEOUT_S

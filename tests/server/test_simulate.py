@@ -259,38 +259,37 @@ def test_fifty_concurrent_participants_lose_and_duplicate_nothing(
     assert len(pairs) == len(csv_rows)
 
 
-def _time_limited_copies(folder: Path, seconds: float) -> list[Path]:
-    """Copies of RemoteHRI's files whose live trials end after ``seconds``.
+def _time_limited_copy(path: Path, folder: Path, seconds: float) -> Path:
+    """A copy of the RemoteHRI file ``path`` whose live trials end after ``seconds``.
 
     One of them (Experiment_ContDyn.json, trial 2) cannot be finished by anyone: its turning
     friction exceeds its turning acceleration. Live trials end at their time limit (600 s by
-    default); the copies keep the test short. Everything else is the file as it is.
+    default); the copy keeps the test short. Everything else is the file as it is.
     """
-    copies = []
-    for path in remotehri_files():
-        document = json.loads(path.read_text())
-        lists = [document.get("preExperiment", [])]
-        lists += [
-            b.get(part, [])
-            for b in document["blocks"]
-            for part in ("preTrials", "trials", "postTrials")
-        ]
-        for trials in lists:
-            for trial in trials:
-                if REGISTRY[trial["stimulusType"]].world is not None:
-                    trial.setdefault("timeLimit", seconds)
-        copy = folder / path.name
-        copy.write_text(json.dumps(document))
-        copies.append(copy)
-    return copies
+    document = json.loads(path.read_text())
+    lists = [document.get("preExperiment", [])]
+    lists += [
+        b.get(part, [])
+        for b in document["blocks"]
+        for part in ("preTrials", "trials", "postTrials")
+    ]
+    for trials in lists:
+        for trial in trials:
+            if REGISTRY[trial["stimulusType"]].world is not None:
+                trial.setdefault("timeLimit", seconds)
+    copy = folder / path.name
+    copy.write_text(json.dumps(document))
+    return copy
 
 
-@pytest.mark.parametrize("name", [path.name for path in remotehri_files()])
-def test_bots_take_every_remotehri_file_through_a_running_server(tmp_path: Path, name: str) -> None:
+@pytest.mark.parametrize("original", remotehri_files(), ids=lambda path: path.name)
+def test_bots_take_every_remotehri_file_through_a_running_server(
+    tmp_path: Path, original: Path
+) -> None:
     # SQLite only: the same flow on PostgreSQL is covered by the fifty-participant test. The
     # server runs in lock-step, so the live trials take their CPU, not their duration.
     database_url = f"sqlite:///{tmp_path / 'db.sqlite3'}"
-    (path,) = [copy for copy in _time_limited_copies(tmp_path, 10.0) if copy.name == name]
+    path = _time_limited_copy(original, tmp_path, 10.0)
     with running_server([path], database_url, clock="lockstep") as server:
         report = simulate(
             path, participants=2, concurrency=2, server=server.url, seed=7, admin_token=ADMIN_TOKEN

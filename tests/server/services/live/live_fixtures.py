@@ -155,28 +155,19 @@ class LiveClient:
         return self.last
 
     def drive(self, keys: list[str], seconds: float) -> dict[str, Any]:
-        """Hold ``keys`` for ``seconds`` (re-sending input every 50 ms); return the last snapshot."""
+        """Hold ``keys`` for ``seconds`` (re-sending input every 50 ms, 3 ticks); the last
+        snapshot or done."""
         if self.lockstep:
             end = self.tick + self.ticks(seconds)
-            while self.tick < end and self.last.get("type") != "done":
+            while self.tick < end and not self.done():
                 self.hold(keys)
                 self.step(min(3, end - self.tick))
             return self.last
-        last: dict[str, Any] = {}
         end_t = time.monotonic() + seconds
-        while time.monotonic() < end_t:
+        while (left := end_t - time.monotonic()) > 0 and not self.done():
             self.hold(keys)
-            stop = time.monotonic() + 0.05
-            while time.monotonic() < stop:
-                try:
-                    message = self.recv(timeout=0.05)
-                except TimeoutError:
-                    break
-                if message["type"] in ("snapshot", "done"):
-                    last = message
-                if message["type"] == "done":
-                    return last
-        return last
+            self.pump(min(0.05, left))
+        return self.last
 
     def done(self) -> bool:
         return self.last.get("type") == "done"
