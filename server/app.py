@@ -10,12 +10,15 @@ from fastapi import FastAPI, Request, Response
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, JSONResponse
 from fastapi.staticfiles import StaticFiles
+from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.routing import compile_path
 
 from server.core.db import Database
 from server.core.experiment_file import Experiment, json_path
-from server.core.settings import Settings
+from server.core.settings import Settings, check_database_location
 from server.persistence.schema import upgrade
 from server.routes import admin, experiments, files, legacy, live, sessions
+from server.routes.documented import document_errors
 from server.services.catalog import Catalog, load_all
 from server.services.errors import FlowError
 from server.services.live.protocol import LIVE_CLIENT_MESSAGES, LIVE_SERVER_MESSAGES
@@ -26,9 +29,11 @@ from stimuli.registry import REGISTRY
 
 def create_app(settings: Settings, loaded: list[Experiment] | None = None) -> FastAPI:
     """Build the app: migrate the database, register the experiments' versions, mount routes."""
+    served = loaded if loaded is not None else load_all(settings.experiments)
+    check_database_location(settings.database_url, [e.directory for e in served if e.directory])
     database = Database(settings.database_url)
     upgrade(database)
-    catalog = Catalog(database, loaded if loaded is not None else load_all(settings.experiments))
+    catalog = Catalog(database, served)
     catalog.register()
 
     app = FastAPI(title="remotehri", version="1", summary="Crowdsourced HRI experiments")
@@ -40,6 +45,18 @@ def create_app(settings: Settings, loaded: list[Experiment] | None = None) -> Fa
     @app.exception_handler(FlowError)
     async def _flow_error(_request: Request, error: FlowError) -> JSONResponse:
         return JSONResponse({"detail": error.body()}, status_code=error.status)
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http_error(_request: Request, error: StarletteHTTPException) -> JSONResponse:
+        # Routing's own refusals (405 on a path's other methods, 404 of a missing asset) in
+        # the same error shape as every other answer.
+        code = {404: "not_found", 405: "method_not_allowed"}.get(
+            error.status_code, "invalid_request"
+        )
+        body = FlowError(error.status_code, code, str(error.detail))
+        return JSONResponse(
+            {"detail": body.body()}, status_code=error.status_code, headers=error.headers
+        )
 
     @app.exception_handler(RequestValidationError)
     async def _invalid(_request: Request, error: RequestValidationError) -> JSONResponse:
@@ -109,6 +126,7 @@ def _publish_spec_schemas(app: FastAPI) -> None:
             "oneOf": [{"$ref": ref} for ref in mapping.values()],
             "discriminator": {"propertyName": "stimulusType", "mapping": mapping},
         }
+        document_errors(schema)
         app.openapi_schema = schema
         return schema
 
@@ -145,7 +163,13 @@ def _mount_client(app: FastAPI, dist: Path) -> None:
         app.mount("/assets", StaticFiles(directory=dist / "assets"), name="assets")
 
     @app.get("/{path:path}", include_in_schema=False)
-    def client(path: str) -> Response:
+    def client(path: str, request: Request) -> Response:
+        allowed = _documented_methods(app, request)
+        if allowed:
+            error = FlowError(405, "method_not_allowed", f"/{path} takes {', '.join(allowed)}")
+            return JSONResponse(
+                {"detail": error.body()}, status_code=405, headers={"Allow": ", ".join(allowed)}
+            )
         if path.startswith("api/"):
             raise FlowError(404, "not_found", f"no API route /{path}")
         candidate = (dist / path).resolve()
@@ -158,3 +182,14 @@ def _mount_client(app: FastAPI, dist: Path) -> None:
             media_type="text/plain",
             status_code=503,
         )
+
+
+def _documented_methods(app: FastAPI, request: Request) -> list[str]:
+    """The documented methods of the request's path (a GET of a POST-only route would otherwise
+    fall through to the client's pages)."""
+    path = request.url.path
+    allowed: set[str] = set()
+    for template, operations in app.openapi()["paths"].items():
+        if compile_path(template)[0].match(path):
+            allowed |= {method.upper() for method in operations}
+    return sorted(allowed)

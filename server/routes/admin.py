@@ -8,11 +8,14 @@ from fastapi import APIRouter, Response
 from starlette.concurrency import run_in_threadpool
 
 from server.routes.deps import Admin, CatalogDep, Flow
+from server.routes.documented import errors
 from server.services.catalog import UnknownExperiment
 from server.services.errors import FlowError
 from server.services.export import ExportFormat, export_zip, session_rows
 
-router = APIRouter(prefix="/api/admin", tags=["admin"], dependencies=[Admin])
+router = APIRouter(
+    prefix="/api/admin", tags=["admin"], dependencies=[Admin], responses=errors(401, 403, 404, 422)
+)
 
 
 def _slug(catalog: CatalogDep, slug: str) -> str:
@@ -29,7 +32,16 @@ def list_sessions(slug: str, flow: Flow, catalog: CatalogDep) -> list[dict[str, 
         return list(session_rows(db, _slug(catalog, slug)))
 
 
-@router.get("/experiments/{slug}/export")
+@router.get(
+    "/experiments/{slug}/export",
+    response_class=Response,
+    responses={
+        200: {
+            "description": "A zip of the tables (README, Data).",
+            "content": {"application/zip": {"schema": {"type": "string", "format": "binary"}}},
+        }
+    },
+)
 async def export(
     slug: str, flow: Flow, catalog: CatalogDep, format: ExportFormat = "csv"
 ) -> Response:

@@ -5,6 +5,7 @@ from __future__ import annotations
 from fastapi import APIRouter
 
 from server.routes.deps import CatalogDep
+from server.routes.documented import errors
 from server.services.catalog import UnknownExperiment
 from server.services.errors import FlowError
 from server.services.views import ExperimentDetail, ExperimentSummary
@@ -21,7 +22,7 @@ def list_experiments(catalog: CatalogDep) -> list[ExperimentSummary]:
     ]
 
 
-@router.get("/{slug}", response_model=ExperimentDetail)
+@router.get("/{slug}", response_model=ExperimentDetail, responses=errors(404, 422))
 def get_experiment(slug: str, catalog: CatalogDep) -> ExperimentDetail:
     """One served experiment."""
     try:
