@@ -26,6 +26,7 @@ from server.services.errors import FlowError
 from server.services.live.clock import LockstepClock, TickClock, make_clock
 from server.services.live.protocol import (
     MAX_MESSAGE_BYTES,
+    MAX_PENDING_PRESSES,
     CloseCode,
     Control,
     Done,
@@ -61,7 +62,10 @@ class InputState:
     """The latest input, as the receiver leaves it for the ticker."""
 
     keys: list[str] = field(default_factory=list)
-    pressed: list[str] = field(default_factory=list)
+    #: Presses waiting for ticks, oldest first; at most ``MAX_PENDING_PRESSES``.
+    pressed: deque[str] = field(default_factory=lambda: deque(maxlen=MAX_PENDING_PRESSES))
+    #: Presses pushed out of ``pressed`` by newer ones since the last ``take_dropped``.
+    dropped: int = 0
     seq: int = -1
     received_at: float = 0.0
     hidden: bool = False
@@ -72,7 +76,9 @@ class InputState:
             return  # out of order or repeated: the newer input already applies
         self.seq = message.seq
         self.keys = list(message.keys)
-        self.pressed += [e.key for e in message.events if e.down]
+        downs = [e.key for e in message.events if e.down]
+        self.dropped += max(0, len(self.pressed) + len(downs) - MAX_PENDING_PRESSES)
+        self.pressed.extend(downs)  # a bounded deque: the oldest presses give way
         self.received_at = now
         self.raw = {
             k: v
@@ -86,15 +92,17 @@ class InputState:
 
     def take_pressed(self) -> list[str]:
         """The presses of this tick: up to the first repeated key; the rest wait for the next
-        ticks, so two quick presses of one key make two moves."""
+        ticks, so two quick presses of one key make two moves. At most
+        ``MAX_PENDING_PRESSES`` of them, whatever a client sends."""
         taken: list[str] = []
-        for i, key in enumerate(self.pressed):
-            if key in taken:
-                self.pressed = self.pressed[i:]
-                return taken
-            taken.append(key)
-        self.pressed = []
+        while self.pressed and self.pressed[0] not in taken:
+            taken.append(self.pressed.popleft())
         return taken
+
+    def take_dropped(self) -> int:
+        """How many presses a flood pushed out since the last call (0 for a person)."""
+        dropped, self.dropped = self.dropped, 0
+        return dropped
 
 
 def _shown(internals: dict[str, Any]) -> dict[str, Any]:
@@ -297,6 +305,7 @@ class LiveConnection:
         stale = self.input.hidden or now - self.input.received_at > STALE_INPUT_S
         held = [] if stale else self.input.keys
         pressed = self.input.take_pressed()
+        dropped = self.input.take_dropped()
         if self.input.hidden:
             pressed = []
         reading = self._read_device(trial, held, pressed, stale)
@@ -327,6 +336,7 @@ class LiveConnection:
             input={
                 "keys": held,
                 "pressed": pressed,
+                **({"dropped_presses": dropped} if dropped else {}),
                 "seq": self.input.seq,
                 "stale": stale,
                 **self.input.raw,

@@ -16,6 +16,13 @@ from stimuli.specs.input_device import MAX_AXES, MAX_BUTTONS, MAX_KEY_LENGTH
 PROTOCOL_VERSION = 1
 MAX_MESSAGE_BYTES = 64 * 1024
 MAX_KEYS = 32
+#: Key transitions one ``input`` message may carry.
+MAX_EVENTS = 64
+#: Key presses that may wait for ticks (a tick takes presses up to the first repeated key).
+#: A person presses a few keys per second and every tick takes at least one, so only a flood
+#: fills it; beyond it the oldest presses are dropped (the step log counts them), which keeps
+#: the newest intent and bounds the work of a tick and the delay of a press alike.
+MAX_PENDING_PRESSES = 32
 #: The most ticks one ``step`` message grants (10 s at 60 Hz).
 MAX_STEP_TICKS = 600
 
@@ -57,7 +64,7 @@ class Input(_Message):
     seq: int = Field(ge=0)
     t: float = Field(description="Client time (performance.now(), ms).")
     keys: list[KeyName] = Field(default_factory=list, max_length=MAX_KEYS)
-    events: list[KeyEvent] = Field(default_factory=list, max_length=64)
+    events: list[KeyEvent] = Field(default_factory=list, max_length=MAX_EVENTS)
     axes: list[float] | None = Field(default=None, max_length=MAX_AXES)
     buttons: list[bool] | None = Field(default=None, max_length=MAX_BUTTONS)
     pressure: float | None = None
