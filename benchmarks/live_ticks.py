@@ -180,7 +180,9 @@ def concurrency(
 ) -> list[tuple[int, int, float, float]]:
     """(K, connections reporting, worst lateness p99 ms, median cost p99 ms) per load."""
     folder = Path(tempfile.mkdtemp(prefix="remotehri-bench-"))
-    experiment = folder / "bench.json"
+    # In a folder of its own: the server refuses a database inside an experiment's folder.
+    (folder / "study").mkdir()
+    experiment = folder / "study" / "bench.json"
     trial = {**trial, "timeLimit": 3600} if "timeLimit" in trial else trial
     experiment.write_text(json.dumps({"slug": "bench", "blocks": [{"trials": [trial]}]}))
     rows = []

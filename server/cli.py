@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 from server.core.experiment_file import ExperimentFileError, load_experiment
-from server.core.settings import DEFAULT_DATABASE_URL, Settings
+from server.core.settings import DEFAULT_DATABASE_URL, Settings, UnsafeDatabaseLocation
 
 
 def _validate(args: argparse.Namespace) -> int:
@@ -84,7 +84,11 @@ def _serve(args: argparse.Namespace) -> int:
     if args.clock:
         extra["live_clock"] = args.clock
     settings = _settings(args, **extra)
-    app = create_app(settings, loaded)  # type: ignore[arg-type]
+    try:
+        app = create_app(settings, loaded)  # type: ignore[arg-type]
+    except UnsafeDatabaseLocation as error:
+        print(f"Not serving: {error}", file=sys.stderr)
+        return 2
     _quiet_garbage_collector()
     slugs = ", ".join(f"/e/{e.slug}" for e in app.state.catalog.current.values())
     print(

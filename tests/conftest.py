@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.support import POSTGRES_ADMIN_URL, new_postgres_database
+from tests.support import POSTGRES_ADMIN_URL, new_postgres_database, sqlite_url
 
 BACKENDS = ["sqlite", pytest.param("postgresql", marks=pytest.mark.postgres)]
 
@@ -35,7 +35,7 @@ def make_database_url(tmp_path: Path) -> Callable[[str], str]:
 
     def make(backend: str) -> str:
         if backend == "sqlite":
-            return f"sqlite:///{tmp_path / f'db{next(counter)}.sqlite3'}"
+            return sqlite_url(tmp_path, f"db{next(counter)}")
         return new_postgres_database()
 
     return make

@@ -37,6 +37,12 @@ def passive_demo(folder: Path) -> Path:
     return path
 
 
+def sqlite_url(folder: Path, name: str = "db") -> str:
+    """A SQLite file for a test whose experiments lie in ``folder`` (its ``tmp_path``): beside
+    the folder, not in it, since a server refuses a database inside an experiment's folder."""
+    return f"sqlite:///{folder.parent / f'{folder.name}-{name}.sqlite3'}"
+
+
 def remotehri_files() -> list[Path]:
     files = sorted(SHARED_EXPERIMENTS.glob("*.json"))
     assert files, f"no RemoteHRI experiment files in {SHARED_EXPERIMENTS}"
@@ -67,7 +73,7 @@ class _Zygote:
     process: subprocess.Popen[str] | None = None
 
     @classmethod
-    def fork(cls, argv: list[str], env: dict[str, str], log: Path) -> int:
+    def fork(cls, argv: list[str], env: dict[str, str], log: Path, cwd: Path = REPO) -> int:
         if cls.process is None or cls.process.poll() is not None:
             cls.process = subprocess.Popen(
                 [sys.executable, "-m", "tests.zygote"],
@@ -77,7 +83,7 @@ class _Zygote:
                 text=True,
             )
         assert cls.process.stdin is not None and cls.process.stdout is not None
-        request = {"argv": argv, "env": env, "cwd": str(REPO), "log": str(log)}
+        request = {"argv": argv, "env": env, "cwd": str(cwd), "log": str(log)}
         cls.process.stdin.write(json.dumps(request) + "\n")
         cls.process.stdin.flush()
         return int(cls.process.stdout.readline())
@@ -113,12 +119,14 @@ class ServerProcess:
     has imported the server once, so a start costs the migrations, not the imports)."""
 
     experiments: list[Path]
-    database_url: str
+    #: None: no ``--database``, the server's default.
+    database_url: str | None
     port: int = field(default_factory=free_port)
     env: dict[str, str] = field(default_factory=dict)
     #: How live trials tick: "wall" (as participants get them) or "lockstep" (the test grants
     #: every tick with a ``step`` message: no test waits on the wall clock).
     clock: str = "wall"
+    cwd: Path = REPO
     process: ForkedProcess | None = None
 
     @property
@@ -131,14 +139,13 @@ class ServerProcess:
             *map(str, self.experiments),
             "--port",
             str(self.port),
-            "--database",
-            self.database_url,
+            *(["--database", self.database_url] if self.database_url else []),
             "--clock",
             self.clock,
         ]
         env = {**os.environ, "REMOTEHRI_ADMIN_TOKEN": "test-admin-token-0123456789", **self.env}
         log = Path(tempfile.mkstemp(prefix="remotehri-test-server-", suffix=".log")[1])
-        self.process = ForkedProcess(_Zygote.fork(argv, env, log), log)
+        self.process = ForkedProcess(_Zygote.fork(argv, env, log, self.cwd), log)
         deadline = time.monotonic() + timeout
         with httpx.Client(timeout=1) as http:
             while time.monotonic() < deadline:

@@ -2,14 +2,38 @@
 
 from __future__ import annotations
 
+import os
+from collections.abc import Iterable
 from pathlib import Path
-from typing import Literal
+from typing import Annotated, Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field, StringConstraints, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
+from sqlalchemy.engine import make_url
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
-DEFAULT_DATABASE_URL = "sqlite:///data/remotehri.sqlite3"
+#: A web origin a Content-Security-Policy source may name: scheme, host (``*.`` for its
+#: subdomains), optional port; nothing that could end the header or add a directive.
+ORIGIN = r"^https?://(\*\.)?[A-Za-z0-9-]+(\.[A-Za-z0-9-]+)*(:[0-9]{1,5})?$"
+
+
+def data_directory() -> Path:
+    """Where this user's server data lives: ``$XDG_DATA_HOME/remotehri``, else
+    ``~/.local/share/remotehri`` (an absolute path, whatever the working directory)."""
+    xdg = os.environ.get("XDG_DATA_HOME", "")
+    # The XDG spec says a relative value is invalid and must be ignored.
+    base = Path(xdg) if xdg and Path(xdg).is_absolute() else Path.home() / ".local" / "share"
+    return base / "remotehri"
+
+
+def default_database_url() -> str:
+    """The SQLite file used when no database is named: outside every experiment folder, so
+    the media route can never reach it (its folder is created when the database is opened)."""
+    return f"sqlite:///{data_directory() / 'remotehri.sqlite3'}"
+
+
+#: The default at import time, for help texts; ``Settings`` asks ``default_database_url()``.
+DEFAULT_DATABASE_URL = default_database_url()
 #: When live trials tick (``server.services.live.clock``): on the wall clock for participants,
 #: in lock-step with the client for bots and tests.
 ClockKind = Literal["wall", "lockstep"]
@@ -25,13 +49,19 @@ class Settings(BaseSettings):
     model_config = SettingsConfigDict(env_prefix="REMOTEHRI_", extra="ignore")
 
     environment: Literal["development", "production", "test"] = "development"
-    database_url: str = DEFAULT_DATABASE_URL
+    database_url: str = Field(default_factory=default_database_url)
     experiments: list[Path] = Field(default_factory=list)
     admin_token: str | None = None
     client_dist: Path = REPO_ROOT / "client" / "dist"
     max_body_bytes: int = 32 * 1024 * 1024
     cookie_secure: bool = False
     live_clock: ClockKind = "wall"
+    #: Hosts of externally hosted stimulus media (``["https://media.example.org"]``), added to
+    #: the Content-Security-Policy's img-src and media-src; by default media come from the
+    #: server itself.
+    media_origins: list[Annotated[str, StringConstraints(pattern=ORIGIN)]] = Field(
+        default_factory=list
+    )
 
     @model_validator(mode="after")
     def _safe_outside_development(self) -> Settings:
@@ -46,3 +76,42 @@ class Settings(BaseSettings):
             # participants, whose worlds would take the CPU of everybody else's ticks.
             raise ValueError("REMOTEHRI_LIVE_CLOCK=lockstep is for bots and tests, not production")
         return self
+
+
+class UnsafeDatabaseLocation(ValueError):
+    """A SQLite database file inside a folder whose media the server serves."""
+
+
+def sqlite_file(database_url: str) -> Path | None:
+    """The absolute, resolved path of the file a SQLite URL names; None for in-memory
+    databases and other backends. A relative path is relative to the working directory, as
+    SQLite opens it."""
+    url = make_url(database_url)
+    if url.get_backend_name() != "sqlite":
+        return None
+    name = url.database or ""
+    if url.query.get("uri") in ("true", "1") and name.startswith("file:"):
+        name = name.removeprefix("file:")
+    if name in ("", ":memory:") or name.startswith(":memory:") or url.query.get("mode") == "memory":
+        return None
+    return Path(name).expanduser().resolve()
+
+
+def check_database_location(database_url: str, served_folders: Iterable[Path]) -> None:
+    """Raise ``UnsafeDatabaseLocation`` if the SQLite file lies in (or below) a served folder.
+
+    ``/files/<slug>/`` serves media from each experiment's folder; a database there (with its
+    ``-wal`` and ``-shm`` files beside it) holds every participant's ids and answers.
+    """
+    database = sqlite_file(database_url)
+    if database is None:
+        return
+    for folder in served_folders:
+        root = folder.resolve()
+        if database.is_relative_to(root):
+            raise UnsafeDatabaseLocation(
+                f"the SQLite database {database} lies inside the experiment folder {root}, "
+                f"whose media are served under /files/: keep it outside (the default is "
+                f"{sqlite_file(default_database_url())}; name another with --database or "
+                "REMOTEHRI_DATABASE_URL)"
+            )

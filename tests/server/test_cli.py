@@ -15,7 +15,7 @@ from pydantic import ValidationError
 from server.core.settings import Settings
 from tests.server.flow_fixtures import write_experiment
 from tests.server.test_participant_flow import _answer, _finish
-from tests.support import REPO, SHARED_EXPERIMENTS, Participant, running_server
+from tests.support import REPO, SHARED_EXPERIMENTS, Participant, running_server, sqlite_url
 
 
 def test_serving_a_folder_serves_every_experiment_in_it(tmp_path: Path) -> None:
@@ -39,7 +39,7 @@ def test_serving_a_folder_serves_every_experiment_in_it(tmp_path: Path) -> None:
 
 def test_export_command_writes_every_format(tmp_path: Path) -> None:
     path = write_experiment(tmp_path)
-    database = f"sqlite:///{tmp_path / 'db.sqlite3'}"
+    database = sqlite_url(tmp_path)
     with running_server([path], database) as server:
         for pid in ("a", "b"):
             p = Participant(server.url, "flow", {"PROLIFIC_PID": pid})

@@ -13,7 +13,7 @@ import httpx
 import pytest
 
 from tests.server.flow_fixtures import write_experiment
-from tests.support import ADMIN_HEADERS, Participant, running_server
+from tests.support import ADMIN_HEADERS, Participant, running_server, sqlite_url
 
 
 def _answer(trial: dict[str, Any]) -> Any:
@@ -253,7 +253,7 @@ def test_large_bodies_are_accepted(tmp_path: Path, database_url: str) -> None:
 
 def test_unknown_experiment_and_bad_tokens(tmp_path: Path) -> None:
     path = write_experiment(tmp_path)
-    with running_server([path], f"sqlite:///{tmp_path / 'db.sqlite3'}") as server:
+    with running_server([path], sqlite_url(tmp_path)) as server:
         http = httpx.Client(base_url=server.url)
         missing = http.post("/api/experiments/nope/sessions", json={})
         assert missing.status_code == 404 and missing.json()["detail"]["code"] == "not_found"
@@ -288,7 +288,7 @@ def test_each_order_is_the_recorded_seeds_order(tmp_path: Path, database_url: st
 @pytest.mark.parametrize("count", [30])
 def test_conditions_are_balanced(tmp_path: Path, count: int) -> None:
     path = write_experiment(tmp_path, conditions=["assist", "manual", "mixed"])
-    with running_server([path], f"sqlite:///{tmp_path / 'db.sqlite3'}") as server:
+    with running_server([path], sqlite_url(tmp_path)) as server:
         for i in range(count):
             Participant(server.url, "flow", {"PROLIFIC_PID": f"c{i}"}).start()
         sessions = _rows(_export(server.url, "flow")["sessions.csv"])

@@ -39,6 +39,7 @@ from tests.support import (
     passive_demo,
     remotehri_files,
     running_server,
+    sqlite_url,
 )
 
 ADMIN_TOKEN = ADMIN_HEADERS["Authorization"].removeprefix("Bearer ")
@@ -288,7 +289,7 @@ def test_bots_take_every_remotehri_file_through_a_running_server(
 ) -> None:
     # SQLite only: the same flow on PostgreSQL is covered by the fifty-participant test. The
     # server runs in lock-step, so the live trials take their CPU, not their duration.
-    database_url = f"sqlite:///{tmp_path / 'db.sqlite3'}"
+    database_url = sqlite_url(tmp_path)
     path = _time_limited_copy(original, tmp_path, 10.0)
     with running_server([path], database_url, clock="lockstep") as server:
         report = simulate(

@@ -18,6 +18,7 @@ from server.simulate import BotBehaviour, SimulationError, plausible_prompted_tr
 from stimuli.specs.arm6 import Arm6DofSpec
 from stimuli.specs.point_robot import PointRobotModesSpec
 from stimuli.worlds.arm import Arm6Dof
+from tests.support import sqlite_url
 
 SLUG = "devices-sim"
 
@@ -79,7 +80,7 @@ def _experiment(folder: Path) -> Path:
 
 
 def test_bots_drive_every_device_with_distortion_and_lose_nothing(tmp_path: Path) -> None:
-    database_url = f"sqlite:///{tmp_path / 'devices.sqlite3'}"
+    database_url = sqlite_url(tmp_path, "devices")
     report = simulate(
         _experiment(tmp_path),
         participants=2,
@@ -214,6 +215,6 @@ def test_a_distortion_outside_zero_to_one_is_refused(tmp_path: Path) -> None:
         simulate(
             _experiment(tmp_path),
             participants=1,
-            database=f"sqlite:///{tmp_path / 'x.sqlite3'}",
+            database=sqlite_url(tmp_path, "x"),
             behaviour=BotBehaviour(distortion=1.5),
         )

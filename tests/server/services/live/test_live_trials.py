@@ -17,7 +17,7 @@ from tests.server.services.live.live_fixtures import (
     write_point_robot_experiment,
 )
 from tests.server.test_participant_flow import _export, _rows
-from tests.support import Participant, running_server
+from tests.support import Participant, running_server, sqlite_url
 
 pytestmark = pytest.mark.filterwarnings("ignore:connect\\(\\) must be used as a context manager")
 
@@ -79,7 +79,7 @@ def test_a_point_robot_trial_runs_live_and_every_tick_is_logged(
 
 def test_stale_input_and_hidden_tabs_stop_the_robot(tmp_path: Path) -> None:
     path = write_point_robot_experiment(tmp_path)
-    with running_server([path], f"sqlite:///{tmp_path / 'db.sqlite3'}", clock="lockstep") as server:
+    with running_server([path], sqlite_url(tmp_path), clock="lockstep") as server:
         p = _to_live_trial(server.url, "stale")
         client = LiveClient(server.url, p, 1)
         client.hello()
@@ -120,7 +120,7 @@ def test_a_reconnect_resumes_from_the_last_logged_tick(tmp_path: Path, database_
 
 def test_protocol_errors_get_clear_answers_and_the_server_keeps_serving(tmp_path: Path) -> None:
     path = write_point_robot_experiment(tmp_path)
-    with running_server([path], f"sqlite:///{tmp_path / 'db.sqlite3'}", clock="lockstep") as server:
+    with running_server([path], sqlite_url(tmp_path), clock="lockstep") as server:
         p = _to_live_trial(server.url, "errors")
         bystander = _to_live_trial(server.url, "bystander")
         other = LiveClient(server.url, bystander, 1)
@@ -194,7 +194,7 @@ def test_protocol_errors_get_clear_answers_and_the_server_keeps_serving(tmp_path
 
 def test_a_second_window_takes_the_trial_over(tmp_path: Path) -> None:
     path = write_point_robot_experiment(tmp_path)
-    with running_server([path], f"sqlite:///{tmp_path / 'db.sqlite3'}", clock="lockstep") as server:
+    with running_server([path], sqlite_url(tmp_path), clock="lockstep") as server:
         p = _to_live_trial(server.url, "two-windows")
         old = LiveClient(server.url, p, 1)
         old.hello()
@@ -214,7 +214,7 @@ def test_a_second_window_takes_the_trial_over(tmp_path: Path) -> None:
 
 def test_a_live_trial_cannot_be_skipped_over_http(tmp_path: Path) -> None:
     path = write_point_robot_experiment(tmp_path)
-    with running_server([path], f"sqlite:///{tmp_path / 'db.sqlite3'}") as server:
+    with running_server([path], sqlite_url(tmp_path)) as server:
         p = _to_live_trial(server.url, "skipper")
         reply = p.post(p.state()["trial"], {"skipped": True})
         assert reply.status_code == 409 and reply.json()["detail"]["code"] == "live_trial"
@@ -245,7 +245,7 @@ def test_quick_presses_are_queued_not_merged(tmp_path: Path) -> None:
             }
         )
     )
-    with running_server([path], f"sqlite:///{tmp_path / 'db.sqlite3'}", clock="lockstep") as server:
+    with running_server([path], sqlite_url(tmp_path), clock="lockstep") as server:
         p = _to_live_trial(server.url, "presses")
         client = LiveClient(server.url, p, 1)
         welcome = client.hello()
