@@ -54,6 +54,9 @@ class Settings(BaseSettings):
     admin_token: str | None = None
     client_dist: Path = REPO_ROOT / "client" / "dist"
     max_body_bytes: int = 32 * 1024 * 1024
+    #: A RemoteHRI client's answer or key-press batch (``/getNextStimulus``): far above a real
+    #: one, small enough that parsing it never holds the server for long.
+    legacy_max_body_bytes: int = Field(default=1024 * 1024, gt=0)
     cookie_secure: bool = False
     live_clock: ClockKind = "wall"
     #: Hosts of externally hosted stimulus media (``["https://media.example.org"]``), added to

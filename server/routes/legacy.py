@@ -6,24 +6,44 @@ id and token, and everything else is in the database like any other session.
 
 from __future__ import annotations
 
+import json
+import math
 from datetime import UTC, datetime
 from typing import Annotated, Any
 
 from fastapi import APIRouter, Cookie, Header, Request, Response
 from starlette.concurrency import run_in_threadpool
 
+from server.core.experiment_file import Experiment
 from server.routes.deps import CatalogDep, Flow, SettingsDep
+from server.services.catalog import Catalog, UnknownExperiment
 from server.services.errors import FlowError
+from server.services.json_values import MAX_DEPTH, unstorable
 from server.services.participants import ParticipantFlow
 from server.services.views import ResultSubmission, SessionState
 
 router = APIRouter(tags=["remotehri"])
 COOKIE = "remotehri_session"
 LegacyCookie = Annotated[str | None, Cookie(alias=COOKIE)]
+#: The keys of a ``/getNextStimulus`` body that are stored (the answer and its client times).
+STORED_KEYS = ("answer", "clockTime", "latency")
 
 
-def _default_slug(catalog: CatalogDep, requested: str | None) -> str:
-    return requested or next(iter(catalog.current))
+def _experiment(catalog: Catalog, requested: str | None) -> Experiment:
+    """The experiment named by ``?experiment=``, else the first one served."""
+    if requested is None:
+        if not catalog.current:
+            raise FlowError(404, "not_found", "this server serves no experiment")
+        return next(iter(catalog.current.values()))
+    try:
+        return catalog.get(requested)
+    except UnknownExperiment:
+        raise FlowError(
+            404,
+            "not_found",
+            f"no experiment is served under {requested!r}",
+            [("experiment", "is not the slug of a served experiment")],
+        ) from None
 
 
 def _credentials(cookie: str | None) -> tuple[str, str]:
@@ -55,7 +75,7 @@ def _stimulus(state: SessionState, participant: str) -> dict[str, Any]:
 @router.get("/getExperimentName")
 def get_experiment_name(catalog: CatalogDep, experiment: str | None = None) -> dict[str, str]:
     """RemoteHRI: the experiment's name."""
-    return {"name": catalog.get(_default_slug(catalog, experiment)).name}
+    return {"name": _experiment(catalog, experiment).name}
 
 
 @router.get("/startExperiment")
@@ -70,9 +90,9 @@ def start_experiment(
 ) -> dict[str, str]:
     """RemoteHRI: start (or, under the resume policy, resume) the cookie's session."""
     params = dict(request.query_params)
-    slug = _default_slug(catalog, params.pop("experiment", None))
+    experiment = _experiment(catalog, params.pop("experiment", None))
     resume = _credentials(cookie) if cookie and "." in cookie else None
-    started = flow.start(slug, params, resume, user_agent, via="remotehri")
+    started = flow.start(experiment.slug, params, resume, user_agent, via="remotehri")
     response.set_cookie(
         COOKIE,
         f"{started.session.id}.{started.token}",
@@ -83,59 +103,119 @@ def start_experiment(
     )
     return {
         "Data": "Experiment session initialized",
-        "Experiment": catalog.get(slug).name,
+        "Experiment": experiment.name,
         "Time": datetime.now(UTC).isoformat(),
     }
 
 
-@router.post("/getNextStimulus")
-async def get_next_stimulus(
-    request: Request, flow: Flow, cookie: LegacyCookie = None
-) -> dict[str, Any]:
-    """RemoteHRI: current stimulus, a key-press batch (``dumpQuery``), or an answer and the next."""
+async def _read_body(request: Request, limit: int) -> bytes:
+    """The request body, refused with 413 as soon as it grows past ``limit`` bytes."""
+    too_large = FlowError(
+        413,
+        "invalid_request",
+        f"Invalid request - the body is larger than {limit} bytes.",
+        [("body", f"must be at most {limit} bytes")],
+    )
+    declared = request.headers.get("content-length", "")
+    if declared.isdigit() and int(declared) > limit:
+        raise too_large
+    chunks, size = [], 0
+    async for chunk in request.stream():
+        size += len(chunk)
+        if size > limit:
+            raise too_large
+        chunks.append(chunk)
+    return b"".join(chunks)
+
+
+def _parse_body(raw: bytes) -> dict[str, Any]:
+    """The JSON object of a ``/getNextStimulus`` body (run off the event loop: it may be a MiB)."""
     try:
-        body = await request.json()
-    except ValueError:
+        body = json.loads(raw)
+    except RecursionError:
+        raise FlowError(
+            422,
+            "invalid_request",
+            f"Invalid request - the body is nested deeper than {MAX_DEPTH} levels.",
+            [("body", f"must be nested at most {MAX_DEPTH} levels deep")],
+        ) from None
+    except ValueError:  # not JSON, not UTF-8, or an integer of more than 4300 digits
         raise FlowError(400, "invalid_request", "Invalid request - the body is not JSON.") from None
     if not isinstance(body, dict):
         raise FlowError(400, "invalid_request", "Invalid request - the body must be a JSON object.")
+    problems = [p for key in STORED_KEYS if key in body for p in unstorable(body[key], key)]
+    if problems:
+        raise FlowError(422, "invalid_request", "Invalid request - it cannot be stored.", problems)
+    return body
+
+
+@router.post("/getNextStimulus")
+async def get_next_stimulus(
+    request: Request, flow: Flow, settings: SettingsDep, cookie: LegacyCookie = None
+) -> dict[str, Any]:
+    """RemoteHRI: current stimulus, a key-press batch (``dumpQuery``), or an answer and the next."""
     session_id, token = _credentials(cookie)
+    raw = await _read_body(request, settings.legacy_max_body_bytes)
+    body = await run_in_threadpool(_parse_body, raw)
     return await _next(flow, session_id, token, body)
+
+
+def _trial_index(body: dict[str, Any], answer: Any) -> int | None:
+    index = body.get("trialIndex")
+    if index is None and isinstance(answer, dict):
+        index = answer.get("trialIndex")
+    if index is not None and (isinstance(index, bool) or not isinstance(index, int) or index < 0):
+        raise FlowError(
+            400,
+            "invalid_request",
+            "trialIndex must be a whole number, 0 or more",
+            [("trialIndex", "must be a whole number, 0 or more")],
+        )
+    return index
+
+
+def _rt_ms(latency: Any) -> float | None:
+    """RemoteHRI's ``latency`` (seconds) in milliseconds; None when it is not a number >= 0."""
+    if not isinstance(latency, int | float) or isinstance(latency, bool) or latency < 0:
+        return None
+    try:
+        rt_ms = float(latency) * 1000.0
+    except OverflowError:  # an integer literal beyond any float, e.g. 10**400
+        rt_ms = math.inf
+    if not math.isfinite(rt_ms):
+        raise FlowError(
+            422,
+            "invalid_request",
+            "latency is too large to be a response time",
+            [("latency", "must be a finite number of seconds")],
+        )
+    return rt_ms
 
 
 async def _next(
     flow: ParticipantFlow, session_id: str, token: str, body: dict[str, Any]
 ) -> dict[str, Any]:
     answer = body.get("answer")
-    index = body.get("trialIndex")
-    if index is None and isinstance(answer, dict):
-        index = answer.get("trialIndex")
-    if index is not None and (isinstance(index, bool) or not isinstance(index, int)):
-        raise FlowError(
-            400,
-            "invalid_request",
-            "trialIndex must be a whole number",
-            [("trialIndex", "must be a whole number")],
-        )
+    index = _trial_index(body, answer)
     progress = True
     if body.get("dumpQuery"):
         progress = not _js_truthy(answer)
         if answer is not None:
             # Bound to the trial it names, so a batch that arrives after its trial's answer is
             # still filed under that trial (RemoteHRI filed it under the next one).
-            await run_in_threadpool(flow.add_event, session_id, token, "keypresses", answer, index)
+            await run_in_threadpool(
+                flow.add_event, session_id, token, "keypresses", answer, index, "answer"
+            )
     elif _js_truthy(answer):
+        rt_ms = _rt_ms(body.get("latency"))
         _, session = await run_in_threadpool(flow.load, session_id, token)
         trial_index = session.current_index if index is None else index
         order = session.trial_order
-        latency = body.get("latency")
         submission = ResultSubmission(
             trial_index=trial_index,
-            trial_id=order[trial_index]["trial_id"] if 0 <= trial_index < len(order) else "",
+            trial_id=order[trial_index]["trial_id"] if trial_index < len(order) else "",
             response=answer,
-            rt_ms=float(latency) * 1000.0
-            if isinstance(latency, int | float) and not isinstance(latency, bool) and latency >= 0
-            else None,
+            rt_ms=rt_ms,
             client={k: body[k] for k in ("clockTime", "latency") if k in body},
         )
         await run_in_threadpool(flow.record, session_id, token, submission, False)
@@ -148,7 +228,7 @@ def end_experiment(
     response: Response, flow: Flow, catalog: CatalogDep, cookie: LegacyCookie = None
 ) -> dict[str, str]:
     """RemoteHRI: end the session (the data is already stored) and clear the cookie."""
-    name = next(iter(catalog.current.values())).name
+    name = next(iter(catalog.current.values())).name if catalog.current else ""
     if cookie and "." in cookie:
         session_id, token = _credentials(cookie)
         state = flow.state(session_id, token)

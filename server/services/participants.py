@@ -464,14 +464,30 @@ class ParticipantFlow:
             session.ended_at = now
 
     def add_event(
-        self, session_id: str, token: str | None, kind: str, payload: Any, trial_index: int | None
+        self,
+        session_id: str,
+        token: str | None,
+        kind: str,
+        payload: Any,
+        trial_index: int | None,
+        field: str = "payload",
     ) -> ParticipantSession:
-        """Store a session event (e.g. a batch of RemoteHRI key presses) bound to a trial."""
+        """Store a session event (e.g. a batch of RemoteHRI key presses) bound to a trial;
+        ``field`` names the payload in errors (the request's key that carried it)."""
+        problems = unstorable(payload, field)
+        if problems:
+            raise FlowError(422, "invalid_request", "the data cannot be stored", problems)
         with self.database.transaction() as db:
             session = self.authenticate(db, session_id, token)
             index = session.current_index if trial_index is None else trial_index
-            if not 0 <= index < max(len(session.trial_order), 1):
-                raise FlowError(409, "out_of_order", f"trial index {index} is not in this session")
+            count = max(len(session.trial_order), 1)
+            if not 0 <= index < count:
+                raise FlowError(
+                    409,
+                    "out_of_order",
+                    f"trial index {index} is not in this session",
+                    [("trial_index", f"must be below {count}")],
+                )
             db.add(
                 SessionEvent(session_pk=session.pk, trial_index=index, kind=kind, payload=payload)
             )
