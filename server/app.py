@@ -17,7 +17,7 @@ from server.core.db import Database
 from server.core.experiment_file import Experiment, json_path
 from server.core.settings import Settings, check_database_location
 from server.persistence.schema import upgrade
-from server.routes import admin, experiments, files, legacy, live, sessions
+from server.routes import admin, experiments, files, legacy, live, security_headers, sessions
 from server.routes.documented import document_errors
 from server.services.catalog import Catalog, load_all
 from server.services.errors import FlowError
@@ -86,6 +86,7 @@ def create_app(settings: Settings, loaded: list[Experiment] | None = None) -> Fa
 
     _mount_client(app, settings.client_dist)
     _publish_spec_schemas(app)
+    security_headers.install(app, settings.media_origins)
     return app
 
 
