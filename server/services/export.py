@@ -233,20 +233,30 @@ TABLES: dict[str, tuple[list[str], Rows]] = {
 }
 
 
-def _cell(value: Any) -> Any:
+#: What a spreadsheet program reads as the start of a formula (OWASP's "CSV injection" list).
+FORMULA_STARTS = ("=", "+", "-", "@", "\t", "\r")
+
+
+def csv_cell(value: Any) -> Any:
+    """A CSV cell: JSON for nested values and booleans, "" for None, numbers as they are, and
+    a text that a spreadsheet would run as a formula (``=HYPERLINK(...)``) behind a ``'``."""
     if isinstance(value, dict | list | bool):
         return json.dumps(value, ensure_ascii=False, separators=(",", ":"))
+    if isinstance(value, str) and value.startswith(FORMULA_STARTS):
+        return "'" + value
     return "" if value is None else value
 
 
 def csv_text(columns: list[str], rows: Iterator[dict[str, Any]]) -> str:
-    """CSV with a BOM (so spreadsheet programs read UTF-8); JSON cells for nested values."""
+    """CSV with a BOM (so spreadsheet programs read UTF-8); JSON cells for nested values; text
+    cells that start like a formula are prefixed with ``'`` (JSON exports keep them exact)."""
     out = io.StringIO()
     out.write("\ufeff")
-    writer = csv.writer(out, lineterminator="\n")
+    # RFC 4180 line ends: the writer then quotes every field holding a CR or an LF.
+    writer = csv.writer(out, lineterminator="\r\n")
     writer.writerow(columns)
     for row in rows:
-        writer.writerow([_cell(row.get(c)) for c in columns])
+        writer.writerow([csv_cell(row.get(c)) for c in columns])
     return out.getvalue()
 
 
@@ -338,7 +348,7 @@ def write_export(
     written = []
     for name, text in export_files(database, catalog, slug, fmt):
         path = out / name
-        path.write_text(text, encoding="utf-8")
+        path.write_text(text, encoding="utf-8", newline="")
         written.append(path)
     return written
 
