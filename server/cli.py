@@ -142,6 +142,7 @@ def _simulate(args: argparse.Namespace) -> int:
         seed=args.seed,
         distortion=args.distortion,
         real_time=args.real_time,
+        retry_for_s=args.retry_for,
     )
 
 
@@ -213,6 +214,15 @@ def parser() -> argparse.ArgumentParser:
         action="store_true",
         help="run the started server's live trials on the wall clock, as participants get them "
         "(default: lock-step, as fast as the server steps them; a --server keeps its own clock)",
+    )
+    simulate.add_argument(
+        "--retry-for",
+        type=float,
+        default=30.0,
+        metavar="SECONDS",
+        help="how long a bot keeps retrying a request or live connection that fails (connection "
+        "errors, 5xx, 429 after its Retry-After, a dropped websocket), with backoff from 0.1 s "
+        "doubling to 2 s, before it gives up (default 30; 0: never retry)",
     )
     simulate.set_defaults(run=_simulate)
 

@@ -41,6 +41,14 @@ from urllib.parse import urlsplit
 
 import httpx
 
+from server.bot_retry import (
+    TRANSIENT_STATUSES,
+    Backoff,
+    GaveUp,
+    RetryPolicy,
+    RetryTally,
+    retry_after_s,
+)
 from server.core.experiment_file import ExperimentFileError, load_experiment
 from server.core.settings import ClockKind
 from server.device_bots import distorted
@@ -264,23 +272,37 @@ def plausible_response(
 
 @dataclass(frozen=True)
 class BotBehaviour:
-    """How the bots behave: think time, how often they retry and reload, request limits, and
-    ``distortion`` W: with probability W an interface-level action they produce (in a live
-    trial through an assistive device or its emulation, or as a calibration answer) is
-    replaced by a uniformly random one (Sec. 4.3.1); None: no user model at all."""
+    """How the bots behave: think time, how often they re-post on purpose and reload, request
+    limits, how they ride out errors (``retry``: connection errors, 5xx, 429 and dropped live
+    connections are tried again with backoff for ``retry.retry_for_s``), and ``distortion``
+    W: with probability W an interface-level action they produce (in a live trial through an
+    assistive device or its emulation, or as a calibration answer) is replaced by a uniformly
+    random one (Sec. 4.3.1); None: no user model at all."""
 
     think_s: tuple[float, float] = (0.0, 0.02)
     retry_probability: float = 0.15
     concurrent_retry_share: float = 0.4
     reload_probability: float = 0.1
-    max_attempts: int = 4
     request_timeout_s: float = 30.0
     distortion: float | None = None
+    retry: RetryPolicy = field(default_factory=RetryPolicy)
+
+
+class _Unseen:
+    """The response of a live trial the server stored while the connection was down: the
+    bot never got its ``done``, so only the trial id can be checked."""
+
+    def __repr__(self) -> str:
+        return "<stored while the connection was down>"
+
+
+UNSEEN = _Unseen()
 
 
 @dataclass
 class BotRecord:
-    """What one bot did and what the server acknowledged to it."""
+    """What one bot did and what the server acknowledged to it (``posted``: trial index ->
+    (trial id, response), the response ``UNSEEN`` when the bot could not see it)."""
 
     number: int
     url_params: dict[str, str]
@@ -307,11 +329,13 @@ class BotRecord:
 
 @dataclass
 class Metrics:
-    """Request counts, latencies (seconds) by endpoint and HTTP errors by status and code."""
+    """Request counts, latencies (seconds) by endpoint, unexpected HTTP errors by status and
+    code, and the retries that rode out errors (``recovery``)."""
 
     requests: int = 0
     latencies: dict[str, list[float]] = field(default_factory=lambda: defaultdict(list))
     http_errors: Counter[str] = field(default_factory=Counter)
+    recovery: RetryTally = field(default_factory=RetryTally)
 
 
 @dataclass
@@ -437,8 +461,9 @@ class SimulationReport:
             f"(seed {self.seed})",
             f"  participants  {self.started} started, {self.completed} completed "
             f"of {self.participants} (concurrency {self.concurrency})",
-            f"  results       {self.results_posted} posted, {self.retries} retries, "
+            f"  results       {self.results_posted} posted, {self.retries} deliberate re-posts, "
             f"{self.reloads} reloads",
+            f"  recovery      {self.metrics.recovery.line()}",
             f"  requests      {self.metrics.requests} in {self.duration_s:.2f} s "
             f"= {self.requests_per_s:.1f} requests/s",
             f"  HTTP errors   {errors}",
@@ -518,30 +543,45 @@ class _Run:
         path: str,
         body: Any = None,
         token: str | None = None,
+        backoff: Backoff | None = None,
     ) -> httpx.Response:
-        """One request, timed; transport errors and 5xx answers are retried a few times."""
+        """One request, timed. Transport errors, 5xx and 429 answers are tried again with the
+        behaviour's backoff (``backoff``: the caller's, to learn whether it retried) until
+        they have failed for ``retry.retry_for_s``; then a bot failure. Every request the bots
+        send is idempotent (a result re-posted for its trial index stores nothing new, a
+        start names its participant), so a retry of one the server did carry out is harmless.
+
+        Retried errors count in ``metrics.recovery``; a 500 (a server bug, not an outage) also
+        counts as an unexpected HTTP error, as does every other 4xx and 5xx answer returned.
+        """
         headers = {"Authorization": f"Bearer {token}"} if token else {}
-        last = ""
-        for attempt in range(self.behaviour.max_attempts):
+        backoff = backoff or self.backoff(f"{method} {path}")
+        while True:
             began = time.perf_counter()
             self.metrics.requests += 1
+            retry_after: float | None = None
             try:
                 response = await client.request(method, path, json=body, headers=headers)
             except httpx.TransportError as error:
-                self.metrics.http_errors[type(error).__name__] += 1
-                last = f"{type(error).__name__}: {error}"
+                reason, detail = type(error).__name__, f"{type(error).__name__}: {error}"
             else:
                 self.metrics.latencies[endpoint].append(time.perf_counter() - began)
-                if response.status_code >= 400:
-                    key = f"{response.status_code} {_error_code(response)}".strip()
+                status = response.status_code
+                if status >= 400 and status not in TRANSIENT_STATUSES:
+                    key = f"{status} {_error_code(response)}".strip()
                     self.metrics.http_errors[key] += 1
-                if response.status_code < 500:
+                if status < 500 and status != 429:
                     return response
-                last = f"HTTP {response.status_code} {response.text[:300]}"
-            await asyncio.sleep(min(1.0, 0.05 * 2**attempt))
-        raise _BotFailure(
-            f"{method} {path} failed {self.behaviour.max_attempts} times; last: {last}"
-        )
+                reason, detail = f"HTTP {status}", f"HTTP {status} {response.text[:300]}"
+                retry_after = retry_after_s(response.headers.get("Retry-After"))
+            try:
+                await backoff.pause(reason, retry_after, detail)
+            except GaveUp as error:
+                raise _BotFailure(str(error)) from None
+
+    def backoff(self, what: str) -> Backoff:
+        """A fresh retry budget for one operation, counted in the run's ``recovery``."""
+        return Backoff(self.behaviour.retry, self.metrics.recovery, what)
 
     async def experiment_policy(self) -> str:
         """The experiment's resume policy (bots reload only under ``resume``)."""
@@ -579,10 +619,16 @@ class _Bot:
         self.rng = rng
 
     async def _call(
-        self, endpoint: str, method: str, path: str, body: Any = None, auth: bool = True
+        self,
+        endpoint: str,
+        method: str,
+        path: str,
+        body: Any = None,
+        auth: bool = True,
+        backoff: Backoff | None = None,
     ) -> httpx.Response:
         token = self.record.token if auth else None
-        return await self.run.call(self.client, endpoint, method, path, body, token)
+        return await self.run.call(self.client, endpoint, method, path, body, token, backoff)
 
     async def _state(self) -> dict[str, Any]:
         response = await self._call("state", "GET", f"/api/sessions/{self.record.session_id}")
@@ -591,17 +637,22 @@ class _Bot:
     async def participate(self) -> None:
         """Start a session and answer trial after trial until the session is no longer active."""
         record, rng, behaviour = self.record, self.rng, self.run.behaviour
+        path = f"/api/experiments/{self.run.slug}/sessions"
+        starting = self.run.backoff(f"POST {path}")
         response = await self._call(
             "start",
             "POST",
-            f"/api/experiments/{self.run.slug}/sessions",
+            path,
             {"url_params": record.url_params, "resume": None},
             auth=False,
+            backoff=starting,
         )
-        started = _ok(response, "start")
+        # A retried start may find the session its lost first attempt created: the server
+        # resumes it for the same PROLIFIC_PID (or refuses under resume policy "block").
+        started = _ok(response, "start (retried)" if starting.retried else "start")
         record.session_id, record.token = started["session_id"], started["token"]
         record.status = "active"
-        if started.get("resumed"):
+        if started.get("resumed") and not starting.retried:
             record.anomalies.append("the first start with a new PROLIFIC_PID says resumed=true")
         state = await self._state()
         trial_count = int(state["trial_count"])
@@ -623,10 +674,17 @@ class _Bot:
                         trial,
                         rng,
                         distortion=behaviour.distortion,
+                        retry=behaviour.retry,
+                        tally=self.run.metrics.recovery,
                     )
+                except GaveUp as error:
+                    raise _BotFailure(str(error)) from None
                 except Exception as error:
                     raise _BotFailure(f"live trial {trial['trial_index']}: {error}") from error
-                record.posted[int(trial["trial_index"])] = (str(trial["trial_id"]), summary)
+                record.posted[int(trial["trial_index"])] = (
+                    str(trial["trial_id"]),
+                    UNSEEN if summary is None else summary,
+                )
                 record.live_trials += 1
                 state = await self._state()
                 continue
@@ -723,6 +781,9 @@ def _checked(behaviour: BotBehaviour) -> BotBehaviour:
     w = behaviour.distortion
     if w is not None and not (math.isfinite(w) and 0.0 <= w <= 1.0):
         raise SimulationError(f"distortion must be between 0 and 1, not {w}")
+    problems = behaviour.retry.problems()
+    if problems:
+        raise SimulationError("retry: " + "; ".join(problems))
     return behaviour
 
 
@@ -877,7 +938,8 @@ def verify_rows(
         for index, (trial_id, response) in sorted(bot.posted.items()):
             found = stored.get(index)
             if found is not None and (
-                found["trial_id"] != trial_id or found["response"] != response
+                found["trial_id"] != trial_id
+                or (response is not UNSEEN and found["response"] != response)
             ):
                 check.altered += 1
                 check.problems.append(
@@ -1108,14 +1170,22 @@ def run_simulation(
     seed: int | None,
     distortion: float | None = None,
     real_time: bool = False,
+    retry_for_s: float = RetryPolicy.retry_for_s,
 ) -> int:
     """``remotehri simulate``: run, print the summary and the verification; the exit code.
 
     0 when every bot completed without surprises and nothing was lost or duplicated, 1 with
     the discrepancies, 2 when the simulation could not run. ``distortion`` is the bots'
-    ``BotBehaviour.distortion``.
+    ``BotBehaviour.distortion``; ``retry_for_s`` how long a bot keeps retrying a failing
+    request or live connection (``RetryPolicy.retry_for_s``).
     """
-    behaviour = BotBehaviour(distortion=distortion) if distortion is not None else None
+    if not (math.isfinite(retry_for_s) and retry_for_s >= 0):
+        print(
+            f"remotehri simulate: --retry-for must be a number of seconds >= 0, not {retry_for_s}",
+            file=sys.stderr,
+        )
+        return 2
+    behaviour = BotBehaviour(distortion=distortion, retry=RetryPolicy(retry_for_s=retry_for_s))
     try:
         report = simulate(
             experiment,

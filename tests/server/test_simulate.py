@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
 import csv
 import json
@@ -11,19 +12,30 @@ import signal
 import sqlite3
 import subprocess
 import sys
+import threading
 import time
+from collections.abc import Iterator
+from datetime import UTC, datetime
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 from typing import Any
 
 import pytest
 
+from server.bot_retry import Backoff, GaveUp, RetryPolicy, RetryTally, retry_after_s
+from server.cli import main
 from server.core.db import Database
 from server.core.experiment_file import load_experiment
+from server.live_bots import _LiveDriver, drive_live_trial
 from server.services.catalog import Catalog
 from server.services.export import session_rows, trial_rows, write_export
 from server.simulate import (
+    UNSEEN,
+    BotBehaviour,
     BotRecord,
     SimulationError,
+    _BotFailure,
+    _Run,
     check_loopback,
     plausible_response,
     run_simulation,
@@ -32,10 +44,12 @@ from server.simulate import (
 )
 from server.simulate_progress import progress_line
 from stimuli.registry import REGISTRY
+from tests.server.services.live.live_fixtures import write_point_robot_experiment
 from tests.support import (
     ADMIN_HEADERS,
     DEMO,
     REPO,
+    Participant,
     passive_demo,
     remotehri_files,
     running_server,
@@ -219,6 +233,11 @@ def test_verification_reports_lost_and_duplicated_rows() -> None:
     assert (doubled.lost, doubled.duplicated) == (0, 2)
     altered = verify_rows([bot], [session], [row(0), row(1), row(2)], "test")
     assert altered.altered == 1 and not altered.ok
+    # A live result stored while the bot's connection was down: only its trial id is known.
+    bot.posted[1] = ("t1", UNSEEN)
+    assert verify_rows([bot], [session], [row(0), row(1), row(2)], "test").ok
+    bot.posted[1] = ("t9", UNSEEN)
+    assert verify_rows([bot], [session], [row(0), row(1), row(2)], "test").altered == 1
 
 
 def _trial_count_of_completed(database: Database, slug: str) -> tuple[int, int]:
@@ -348,3 +367,163 @@ def test_the_progress_line_says_how_far_the_bots_are() -> None:
     assert progress_line(bots, 12.34) == (
         "  12.3 s  2/4 done (1 completed, 1 failed)  1 running: trials 1/3  2 live trials"
     )
+
+
+# -- riding out errors ------------------------------------------------------------------------
+
+
+def test_backoff_doubles_from_a_tenth_of_a_second_to_two_with_jitter() -> None:
+    policy, rng = RetryPolicy(), random.Random(1)
+    for attempt in range(12):
+        step = min(2.0, 0.1 * 2**attempt)
+        for _ in range(50):
+            assert step / 2 <= policy.delay(attempt, rng) <= step
+    assert len({round(policy.delay(3, rng), 6) for _ in range(20)}) > 10  # jittered
+    assert RetryPolicy(retry_for_s=-1).problems() == [
+        "retry_for_s must be a finite number of seconds >= 0, not -1"
+    ]
+    assert RetryPolicy(first_s=1, cap_s=0.5).problems()
+
+
+def test_retry_after_is_read_in_seconds_or_as_an_http_date() -> None:
+    now = datetime(2025, 1, 1, 12, 0, 0, tzinfo=UTC)
+    assert retry_after_s("3", now) == 3.0
+    assert retry_after_s(" 0 ", now) == 0.0
+    assert retry_after_s("Wed, 01 Jan 2025 12:00:07 GMT", now) == 7.0
+    assert retry_after_s("Wed, 01 Jan 2025 11:00:00 GMT", now) == 0.0  # already past
+    for unreadable in (None, "", "soon", "-1", "1.5e3"):
+        assert retry_after_s(unreadable, now) is None
+
+
+def test_a_backoff_gives_up_after_its_budget_or_when_asked_to_wait_longer() -> None:
+    async def exhaust(policy: RetryPolicy, retry_after: float | None) -> tuple[RetryTally, str]:
+        tally = RetryTally()
+        backoff = Backoff(policy, tally, "GET /x")
+        with pytest.raises(GaveUp) as gave_up:
+            while True:
+                await backoff.pause("HTTP 503", retry_after, "HTTP 503 busy")
+        return tally, str(gave_up.value)
+
+    began = time.monotonic()
+    tally, message = asyncio.run(exhaust(RetryPolicy(0.3, 0.02, 0.05), None))
+    assert 0.3 <= time.monotonic() - began < 3
+    assert tally.retries >= 6 and tally.reasons == {"HTTP 503": tally.retries}
+    assert 0.25 <= tally.waited_s <= tally.longest_s + 1e-6
+    assert "GET /x: still failing after" in message and "last: HTTP 503 busy" in message
+    # Asked to come back after the budget: no point waiting, and never earlier than asked.
+    began = time.monotonic()
+    tally, message = asyncio.run(exhaust(RetryPolicy(5.0), 60.0))
+    assert time.monotonic() - began < 1 and tally.retries == 0
+    assert "the server asks to wait 60 s" in message
+    # Never retrying: the first failure is final.
+    tally, _ = asyncio.run(exhaust(RetryPolicy(0.0), None))
+    assert tally.retries == 0
+
+
+class _Scripted(BaseHTTPRequestHandler):
+    """Answers each GET with the next (status, headers) of the server's script, then 200."""
+
+    def do_GET(self) -> None:
+        server: Any = self.server
+        server.arrivals.append(time.monotonic())
+        status, headers = server.script.pop(0) if server.script else (200, {})
+        body = json.dumps({"detail": {"code": "busy"}} if status >= 400 else {"ok": True})
+        self.send_response(status)
+        for name, value in {**headers, "Content-Type": "application/json"}.items():
+            self.send_header(name, value)
+        self.send_header("Content-Length", str(len(body)))
+        self.end_headers()
+        self.wfile.write(body.encode())
+
+    def log_message(self, format: str, *args: Any) -> None:
+        pass
+
+
+@contextlib.contextmanager
+def _scripted_server(script: list[tuple[int, dict[str, str]]]) -> Iterator[Any]:
+    server: Any = ThreadingHTTPServer(("127.0.0.1", 0), _Scripted)
+    server.script, server.arrivals = script, []
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    try:
+        yield server
+    finally:
+        server.shutdown()
+        server.server_close()
+
+
+def test_a_bot_request_honours_retry_after_and_rides_out_5xx() -> None:
+    script = [(429, {"Retry-After": "1"}), (503, {}), (500, {}), (502, {})]
+    with _scripted_server(script) as server:
+        url = f"http://127.0.0.1:{server.server_address[1]}"
+        run = _Run(url, "x", "run", BotBehaviour(), 1)
+
+        async def get() -> int:
+            async with run.client() as client:
+                return (await run.call(client, "state", "GET", "/script")).status_code
+
+        assert asyncio.run(get()) == 200
+    arrivals = server.arrivals
+    assert len(arrivals) == 5
+    assert arrivals[1] - arrivals[0] >= 1.0  # the Retry-After, longer than the backoff's 0.1 s
+    recovery = run.metrics.recovery
+    assert recovery.reasons == {"HTTP 429": 1, "HTTP 503": 1, "HTTP 500": 1, "HTTP 502": 1}
+    assert recovery.waited_s >= 1.0
+    # Retried outages are no surprise; a 500 is a server bug even when the retry went through.
+    assert run.metrics.http_errors == {"500 busy": 1}
+
+
+def test_a_bot_request_gives_up_when_the_server_stays_away_for_its_retry_budget() -> None:
+    with _scripted_server([(503, {})] * 100) as server:
+        url = f"http://127.0.0.1:{server.server_address[1]}"
+        run = _Run(url, "x", "run", BotBehaviour(retry=RetryPolicy(0.4, 0.05, 0.1)), 1)
+
+        async def get() -> None:
+            async with run.client() as client:
+                await run.call(client, "state", "GET", "/script")
+
+        with pytest.raises(_BotFailure, match=r"GET /script: still failing after 0\.\d s"):
+            asyncio.run(get())
+    assert 3 <= len(server.arrivals) <= 12
+
+
+def test_a_live_trial_stored_before_a_drop_is_taken_as_done_on_the_reconnect(
+    tmp_path: Path,
+) -> None:
+    path = write_point_robot_experiment(tmp_path)
+    with running_server([path], sqlite_url(tmp_path), clock="lockstep") as server:
+        p = Participant(server.url, "live", {"PROLIFIC_PID": "drop"})
+        p.start()
+        trial = p.answer_current()["trial"]
+        summary, state = asyncio.run(
+            drive_live_trial(server.url, p.session_id, p.token, trial, random.Random(0))
+        )
+        assert summary is not None and state is not None and state["status"] == "completed"
+
+        # The server stored the result, then died before its done reached the bot: the
+        # reconnect is told the trial is no longer current.
+        def reconnect(dropped_at: int | None) -> Any:
+            driver = _LiveDriver(
+                server.url,
+                p.session_id,
+                p.token,
+                trial,
+                random.Random(0),
+                None,
+                None,
+                RetryPolicy(),
+                RetryTally(),
+            )
+            driver.dropped_at = dropped_at
+            return asyncio.run(driver.run())
+
+        assert reconnect(dropped_at=40) == (None, None)
+        # Without a drop the same answer is a real refusal.
+        with pytest.raises(RuntimeError, match="not_current"):
+            reconnect(dropped_at=None)
+
+
+def test_retry_for_must_be_a_number_of_seconds(capsys: pytest.CaptureFixture[str]) -> None:
+    for value in ("-1", "nan", "inf"):
+        assert main(["simulate", str(DEMO), "--retry-for", value]) == 2
+        assert "--retry-for must be a number of seconds >= 0" in capsys.readouterr().err
