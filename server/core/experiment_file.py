@@ -15,6 +15,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
+from server.core.json_text import JsonTextError, decode_json, document_problems, read_bounded
 from stimuli.registry import REGISTRY
 from stimuli.specs.base import TrialSpec
 
@@ -112,7 +113,8 @@ class ExperimentFileError(Exception):
     """An experiment file that cannot be served; ``problems`` holds (json path, message) pairs."""
 
     def __init__(self, source: str, problems: list[tuple[str, str]]) -> None:
-        self.source = source
+        # A file name that is not UTF-8 (surrogate-escaped by the OS layer) must still print.
+        self.source = source.encode("utf-8", "backslashreplace").decode("utf-8")
         self.problems = problems
         super().__init__("\n".join(self.lines()))
 
@@ -185,9 +187,19 @@ def parse_trial(raw: dict[str, Any], path: str) -> tuple[TrialSpec | None, list[
             (f"{path}.stimulusType", f"unknown stimulus type {kind!r}; expected one of {known}")
         ]
     try:
-        return entry.spec.model_validate(raw), []
+        spec = entry.spec.model_validate(raw)
     except ValidationError as error:
         return None, _problems(error, path)
+    # Numbers written as strings are read by the model: "1" * 400 is an integer no browser holds.
+    served = document_problems(spec.model_dump(mode="json", exclude_none=True), path)
+    return (None, served) if served else (spec, [])
+
+
+def _json_kind(value: Any) -> str:
+    if isinstance(value, bool) or value is None:
+        return json.dumps(value)
+    kinds = {list: "an array", str: "a string", int: "a number", float: "a number"}
+    return kinds.get(type(value), f"a Python {type(value).__name__}")
 
 
 def parse_experiment(document: Any, source: str, path: Path | None = None) -> Experiment:
@@ -196,8 +208,12 @@ def parse_experiment(document: Any, source: str, path: Path | None = None) -> Ex
     The top level and every trial are checked independently, so one run reports all problems.
     """
     if not isinstance(document, dict):
-        raise ExperimentFileError(source, [("", "the top level must be a JSON object")])
-    problems: list[tuple[str, str]] = []
+        message = f"the top level must be a JSON object, not {_json_kind(document)}"
+        raise ExperimentFileError(source, [("", message)])
+    # Before any model sees it: a value no backend or browser can hold is refused whole.
+    problems = document_problems(document)
+    if problems:
+        raise ExperimentFileError(source, problems)
     model = None
     try:
         model = ExperimentFile.model_validate(document)
@@ -233,24 +249,25 @@ def parse_experiment(document: Any, source: str, path: Path | None = None) -> Ex
     return Experiment(slug, name, version_of(document), path, model, document, trials)
 
 
+def parse_experiment_bytes(data: bytes, source: str, path: Path | None = None) -> Experiment:
+    """Decode and validate the bytes of an Experiment.json (strict JSON, see ``json_text``)."""
+    try:
+        document = decode_json(data)
+    except JsonTextError as error:
+        raise ExperimentFileError(source, error.problems) from None
+    return parse_experiment(document, source, path)
+
+
 def load_experiment(path: Path) -> Experiment:
     """Read and validate one Experiment.json file."""
     source = str(path)
     try:
-        text = path.read_text(encoding="utf-8-sig")
+        data = read_bounded(path)
     except OSError as error:
         raise ExperimentFileError(
-            source, [("", f"cannot read the file: {error.strerror}")]
+            source, [("", f"cannot read the file: {error.strerror or error}")]
         ) from None
-    except UnicodeDecodeError:
-        raise ExperimentFileError(source, [("", "the file is not UTF-8 text")]) from None
-    try:
-        document = json.loads(text)
-    except json.JSONDecodeError as error:
-        raise ExperimentFileError(
-            source, [("", f"invalid JSON at line {error.lineno} column {error.colno}: {error.msg}")]
-        ) from None
-    return parse_experiment(document, source, path)
+    return parse_experiment_bytes(data, source, path)
 
 
 def experiment_files(target: Path) -> list[Path]:
@@ -266,8 +283,8 @@ def experiment_files(target: Path) -> list[Path]:
         if any(part.startswith(".") or part == "node_modules" for part in candidate.parts):
             continue
         try:
-            document = json.loads(candidate.read_text(encoding="utf-8-sig"))
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+            document = decode_json(read_bounded(candidate))
+        except (OSError, JsonTextError):
             found.append(candidate)  # reported as broken by load_experiment
             continue
         if isinstance(document, dict) and ("blocks" in document or "preExperiment" in document):

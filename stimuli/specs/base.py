@@ -8,9 +8,15 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 
 class SpecModel(BaseModel):
-    """Base of every spec model: RemoteHRI's camelCase keys, unknown keys kept and passed on."""
+    """Base of every spec model: RemoteHRI's camelCase keys, unknown keys kept and passed on.
 
-    model_config = ConfigDict(extra="allow", populate_by_name=True, str_strip_whitespace=False)
+    Every float field is finite: numbers written as strings ("NaN", "-Infinity", "1e999") would
+    otherwise become NaN or infinities that no JSON, browser or world can use.
+    """
+
+    model_config = ConfigDict(
+        extra="allow", populate_by_name=True, str_strip_whitespace=False, allow_inf_nan=False
+    )
 
 
 class TrialSpec(SpecModel):

@@ -89,7 +89,8 @@ class Question(SpecModel):
             self.max = 100.0 if self.max is None else self.max
             if self.initial is None:
                 # RemoteHRI starts a slider at floor((min + max) / 2).
-                self.initial = float(math.floor((self.min + self.max) / 2))
+                # Halved first: min + max of two finite extremes (-1.7e308 each) overflows.
+                self.initial = float(math.floor(self.min / 2 + self.max / 2))
         if self.min is not None and self.max is not None and self.min > self.max:
             raise ValueError(f"'min' ({self.min}) is larger than 'max' ({self.max})")
         if self.type in ("likert", "likert-matrix"):

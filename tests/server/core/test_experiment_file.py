@@ -3,14 +3,22 @@
 from __future__ import annotations
 
 import json
+import math
+import os
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
-from server.core.experiment_file import ExperimentFileError, load_experiment, parse_experiment
+from server.core.experiment_file import (
+    ExperimentFileError,
+    load_experiment,
+    parse_experiment,
+    parse_experiment_bytes,
+)
 from server.core.json_schema import experiment_json_schema
+from server.core.json_text import MAX_BYTES
 from tests.support import DEMO, REPO, remotehri_files
 
 
@@ -263,3 +271,264 @@ def test_the_chapter_6_replica_takes_turns_in_both_conditions() -> None:
         (kind,) = kinds
         conditions[kind] = conditions.get(kind, 0) + 1
     assert conditions == {"disambiguation": 3, "control": 3}
+
+
+# Hostile files (issue 11): each is refused with the JSON path of the value (and its line and
+# column), by `validate` with exit code 2 and by `serve`, never with a traceback.
+TRIAL = '{"stimulusType": "text-display", "text": "x", "extra": @}'
+HOSTILE_TEXT = '{"blocks": [{"trials": [' + TRIAL + "]}]}"
+EXTRA = "blocks[0].trials[0].extra"
+HOSTILE = {
+    "huge-int": ("1" * 5000, EXTRA, "the integer 111111111111...111111 (5000 digits) is too large"),
+    "deep": ("[" * 5000 + "]" * 5000, EXTRA + "[0]" * 59, "is nested deeper than 64 levels"),
+    "surrogate": ('"a\\ud800"', EXTRA, "contains \\ud800 (character 2), half of a UTF-16"),
+    "minus-infinity": ("-Infinity", EXTRA, "-Infinity is not JSON"),
+    "infinity": ("Infinity", EXTRA, "Infinity is not JSON"),
+    "nan": ("NaN", EXTRA, "NaN is not JSON"),
+    "1e999": ("1e999", EXTRA, "the number 1e999 is too large"),
+    "nul": ('"a\\u0000b"', EXTRA, "contains a NUL character (\\u0000)"),
+    "nul-key": ('{"a\\u0000": 1}', EXTRA + '["a\\u0000"]', "the key contains a NUL character"),
+}
+
+
+def hostile_file(folder: Path, name: str) -> Path:
+    path = folder / f"{name}.json"
+    path.write_text(HOSTILE_TEXT.replace("@", HOSTILE[name][0]))
+    return path
+
+
+@pytest.mark.parametrize("name", HOSTILE)
+def test_a_hostile_value_is_refused_with_its_path_line_and_column(
+    tmp_path: Path, name: str
+) -> None:
+    _, path, message = HOSTILE[name]
+    with pytest.raises(ExperimentFileError) as caught:
+        load_experiment(hostile_file(tmp_path, name))
+    ((where, what),) = caught.value.problems
+    assert where == path
+    assert what.startswith(message)
+    # The line and column of the value; a container deeper than the limit is pointed at itself.
+    shift = {"deep": 59, "nul-key": len('{"a\\u0000": ')}.get(name, 0)
+    column = f"line 1, column {HOSTILE_TEXT.index('@') + 1 + shift}"
+    assert what.endswith(f"({column})")
+
+
+def test_slider_min_in_a_hostile_file_is_refused() -> None:
+    # The attacker's example: Python's json reads -Infinity as a float for the slider's min.
+    text = (
+        '{"blocks": [{"trials": [{"stimulusType": "survey", "questions": '
+        '[{"type": "slider", "text": "?", "min": -Infinity, "max": 1e999}]}]}]}'
+    )
+    with pytest.raises(ExperimentFileError) as caught:
+        parse_experiment_bytes(text.encode(), "x")
+    assert [p for p, _ in caught.value.problems] == [
+        "blocks[0].trials[0].questions[0].min",
+        "blocks[0].trials[0].questions[0].max",
+    ]
+
+
+DUPLICATED = """{"blocks": [{"trials": [
+  {"stimulusType": "text-display", "text": "x",
+   "stimulusType": "image", "src": "a.png", "meta": {"k": 1, "k": 2, "k": 3}}
+]}]}"""
+
+
+def test_duplicated_keys_are_refused_with_the_object_path_and_the_key() -> None:
+    with pytest.raises(ExperimentFileError) as caught:
+        parse_experiment_bytes(DUPLICATED.encode(), "x")
+    assert caught.value.problems == [
+        (
+            "blocks[0].trials[0]",
+            'the key "stimulusType" appears twice in this object (line 3, column 4)',
+        ),
+        (
+            "blocks[0].trials[0].meta",
+            'the key "k" appears 3 times in this object (line 3, column 62)',
+        ),
+    ]
+
+
+def test_nesting_up_to_the_limit_is_accepted_and_one_more_level_is_not() -> None:
+    def text(levels: int) -> bytes:
+        # The top object, "blocks", the block, "trials" and the trial are five levels.
+        inner = "[" * (levels - 5) + "]" * (levels - 5)
+        return HOSTILE_TEXT.replace("@", inner).encode()
+
+    parse_experiment_bytes(text(64), "x")
+    with pytest.raises(ExperimentFileError) as caught:
+        parse_experiment_bytes(text(65), "x")
+    ((path, message),) = caught.value.problems
+    assert path == EXTRA + "[0]" * 59 and message.startswith("is nested deeper than 64 levels")
+
+
+def test_extreme_but_finite_numbers_are_accepted() -> None:
+    values = ["1.7976931348623157e308", "-5e-324", "-0.0", "1e-999", str(2**1023), "-" + "9" * 308]
+    for value in values:
+        experiment = parse_experiment_bytes(HOSTILE_TEXT.replace("@", value).encode(), value)
+        assert experiment.trials["blocks[0].trials[0]"].raw["extra"] == json.loads(value)
+
+
+@pytest.mark.parametrize(
+    ("data", "message"),
+    [
+        (b"", "the file is empty"),
+        (b" \n\t ", "the file is empty"),
+        (b"[]", "the top level must be a JSON object, not an array"),
+        (b'"blocks"', "the top level must be a JSON object, not a string"),
+        (b"null", "the top level must be a JSON object, not null"),
+        (
+            b'{"experimentName": "caf\xe9"}',
+            "the file is not UTF-8 text: byte 0xE9 at line 1, column 24 (save it as UTF-8)",
+        ),
+        (
+            '{"a": 1}'.encode("utf-16"),
+            "the file is UTF-16 text (it starts with a UTF-16 byte order mark): save it as UTF-8",
+        ),
+        (
+            '{"a": 1}'.encode("utf-32"),
+            "the file is UTF-32 text (it starts with a UTF-32 byte order mark): save it as UTF-8",
+        ),
+        (
+            '{"a": 1}'.encode("utf-16-le"),
+            "the file holds a NUL byte at offset 1: it is not UTF-8 text (UTF-16?)",
+        ),
+        (b"\xef\xbb\xbf", "the file is empty"),
+    ],
+)
+def test_files_that_are_not_json_objects_get_a_clear_error(data: bytes, message: str) -> None:
+    with pytest.raises(ExperimentFileError) as caught:
+        parse_experiment_bytes(data, "x")
+    assert caught.value.problems == [("", message)]
+
+
+def test_a_utf8_byte_order_mark_is_allowed() -> None:
+    data = b"\xef\xbb\xbf" + HOSTILE_TEXT.replace("@", '"\\ud83d\\ude00 \u00e9"').encode()
+    experiment = parse_experiment_bytes(data, "x")
+    assert experiment.trials["blocks[0].trials[0]"].raw["extra"] == "\U0001f600 \u00e9"
+
+
+def test_a_huge_file_is_refused_without_reading_it_whole(tmp_path: Path) -> None:
+    path = tmp_path / "huge.json"
+    with path.open("wb") as out:
+        out.truncate(MAX_BYTES * 4)  # sparse: costs no disk, reads as NUL bytes
+    with pytest.raises(ExperimentFileError) as caught:
+        load_experiment(path)
+    assert caught.value.problems == [("", "the file is larger than 16 MiB (16777216 bytes)")]
+    with pytest.raises(ExperimentFileError) as caught:
+        load_experiment(Path("/dev/zero"))
+    assert caught.value.problems == [("", "the file is larger than 16 MiB (16777216 bytes)")]
+
+
+def test_many_problems_are_listed_up_to_a_bound() -> None:
+    trials = ",".join([TRIAL.replace("@", "NaN")] * 500)
+    with pytest.raises(ExperimentFileError) as caught:
+        parse_experiment_bytes(('{"blocks": [{"trials": [' + trials + "]}]}").encode(), "x")
+    problems = caught.value.problems
+    assert len(problems) == 101
+    assert problems[99][0] == "blocks[0].trials[99].extra"
+    assert problems[100] == ("", "more problems follow; only the first 100 are listed")
+
+
+@pytest.mark.parametrize(
+    ("value", "problem"),
+    [
+        (math.nan, "must be a finite number (NaN and Infinity are not JSON)"),
+        (-math.inf, "must be a finite number (NaN and Infinity are not JSON)"),
+        (10**5000, "the integer of about 5001 digits is too large"),
+        ("\ud800", "contains \\ud800 (character 1)"),
+        ("a\x00", "contains a NUL character"),
+        ((1, 2), "is not a JSON value (a Python tuple)"),
+    ],
+    ids=["nan", "-inf", "huge-int", "surrogate", "nul", "tuple"],
+)
+def test_a_decoded_document_is_checked_as_strictly_as_text(value: object, problem: str) -> None:
+    # Documents also come from the database (earlier versions) and from tests, not only text.
+    document = {"blocks": [{"trials": [{"stimulusType": "text-display", "text": "x"}]}]}
+    document["blocks"][0]["trials"][0]["extra"] = value  # type: ignore[index]
+    with pytest.raises(ExperimentFileError) as caught:
+        parse_experiment(document, "x")
+    ((path, message),) = caught.value.problems
+    assert path == EXTRA and message.startswith(problem)
+
+
+def test_a_deeply_nested_document_is_refused_without_recursing_into_it() -> None:
+    deep: list[object] = []
+    for _ in range(100_000):
+        deep = [deep]
+    document = {"blocks": [{"trials": [{"stimulusType": "text-display", "extra": deep}]}]}
+    with pytest.raises(ExperimentFileError) as caught:
+        parse_experiment(document, "x")
+    assert caught.value.problems[0][1] == "is nested deeper than 64 levels"
+
+
+@pytest.mark.parametrize(
+    ("question", "problem"),
+    [
+        ({"min": "-Infinity"}, ("min", "Input should be a finite number")),
+        ({"max": "NaN"}, ("max", "Input should be a finite number")),
+        ({"step": "1e999"}, ("step", "Input should be a finite number")),
+    ],
+)
+def test_numbers_written_as_strings_must_be_finite(
+    question: dict[str, object], problem: tuple[str, str]
+) -> None:
+    document = {
+        "blocks": [
+            {"trials": [{"stimulusType": "survey", "questions": [{"type": "slider", **question}]}]}
+        ]
+    }
+    with pytest.raises(ExperimentFileError) as caught:
+        parse_experiment(document, "x")
+    assert caught.value.problems == [(f"blocks[0].trials[0].questions[0].{problem[0]}", problem[1])]
+
+
+def test_a_slider_between_the_extremes_of_a_double_starts_in_the_middle() -> None:
+    # floor((min + max) / 2) overflowed to infinity and raised OverflowError (a traceback).
+    question = {"type": "slider", "text": "?", "min": -1.7e308, "max": -1.7e308}
+    document = {"blocks": [{"trials": [{"stimulusType": "survey", "questions": [question]}]}]}
+    served = parse_experiment(document, "x").trials["blocks[0].trials[0]"].served_spec()
+    assert served["questions"][0]["initial"] == -1.7e308
+
+
+def test_an_integer_written_as_a_string_must_fit_a_double() -> None:
+    # The model reads "1" * 400 as an integer that no browser (nor a later world) holds.
+    demo = json.loads(DEMO.read_text())
+    trial = next(
+        t for b in demo["blocks"] for t in b["trials"] if t["stimulusType"] == "continuous-world"
+    )
+    trial["gridApproximation"] = "1" * 400
+    document = {"blocks": [{"trials": [trial]}]}
+    with pytest.raises(ExperimentFileError) as caught:
+        parse_experiment(document, "x")
+    assert [p for p, _ in caught.value.problems] == ["blocks[0].trials[0].gridApproximation"]
+
+
+def test_validate_and_serve_refuse_hostile_files_with_the_same_messages(tmp_path: Path) -> None:
+    files = [hostile_file(tmp_path, name) for name in HOSTILE]
+    odd_name = tmp_path / os.fsdecode(b"caf\xe9.json")  # not UTF-8: must still print
+    odd_name.write_text(HOSTILE_TEXT.replace("@", "NaN"))
+    files.append(odd_name)
+    validate = subprocess.run(
+        [sys.executable, "-m", "server.cli", "validate", *map(str, files)],
+        capture_output=True,
+        cwd=REPO,
+    )
+    assert validate.returncode == 2, validate.stderr
+    assert validate.stderr == b""
+    lines = validate.stdout.decode().splitlines()
+    assert len(lines) == len(files)
+    serve = subprocess.run(
+        [sys.executable, "-m", "server.cli", "serve", *map(str, files), "--port", "1"],
+        capture_output=True,
+        cwd=REPO,
+        timeout=60,
+    )
+    assert serve.returncode == 2
+    assert b"Traceback" not in serve.stderr
+    refused = serve.stderr.decode().splitlines()
+    assert refused[0] == "Not serving: the experiments have problems."
+    assert refused[1:] == lines
+    for name, line in zip(HOSTILE, lines, strict=False):
+        _, path, message = HOSTILE[name]
+        assert line.startswith(f"{tmp_path / name}.json: {path}: {message}")
+    assert lines[-1].startswith(f"{tmp_path}/caf\\udce9.json: {EXTRA}: NaN is not JSON")
