@@ -77,7 +77,6 @@ PERMISSIONS_POLICY = ", ".join(
         "usb=()",
         "serial=()",
         "hid=()",
-        "bluetooth=()",
         "midi=()",
         "browsing-topics=()",
     ]

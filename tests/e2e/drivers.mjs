@@ -75,13 +75,17 @@ export function painted(page) {
 }
 
 /** Waits for a condition on the newest snapshot (a function of `snapshot`, evaluated in the page). */
-export function until(page, predicate, arg, timeout = 10_000) {
-  return page.waitForFunction(([source, a]) => {
+export async function until(page, predicate, arg, timeout = 10_000) {
+  // Playwright defines the predicate in the page: the page's Content-Security-Policy (no
+  // 'unsafe-eval') refuses an eval or `new Function` of the page's own scripts.
+  const name = `__until${(untilCount += 1)}`;
+  await page.evaluate(`window.${name} = (${predicate.toString()});`);
+  return page.waitForFunction(([n, a]) => {
     const s = window.__remotehriLive?.snapshot;
-    // eslint-disable-next-line no-new-func
-    return s ? new Function("s", "a", `return (${source})(s, a)`)(s, a) : false;
-  }, [predicate.toString(), arg], { timeout, polling: 10 });
+    return s ? window[n](s, a) : false;
+  }, [name, arg], { timeout, polling: 10 });
 }
+let untilCount = 0;
 
 /** The trial ended with success: the outcome, the post text, then the continuation after its short delay. */
 export async function finish(page, postText) {
