@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Awaitable, Callable
 from pathlib import Path
 from typing import Any
 
@@ -19,11 +18,13 @@ from server.core.settings import Settings, check_database_location
 from server.persistence.schema import upgrade
 from server.routes import admin, experiments, files, legacy, live, security_headers, sessions
 from server.routes.documented import document_errors
+from server.routes.limits import install_limits
 from server.services.catalog import Catalog, load_all
 from server.services.errors import FlowError
 from server.services.live.protocol import LIVE_CLIENT_MESSAGES, LIVE_SERVER_MESSAGES
 from server.services.live.trials import LiveTrials
 from server.services.participants import ParticipantFlow
+from server.services.rate_limit import Limits
 from stimuli.registry import REGISTRY
 
 
@@ -41,6 +42,7 @@ def create_app(settings: Settings, loaded: list[Experiment] | None = None) -> Fa
     app.state.catalog = catalog
     app.state.flow = ParticipantFlow(database, catalog)
     app.state.live = LiveTrials(app.state.flow, settings.live_clock)
+    app.state.limits = Limits.from_settings(settings)
 
     @app.exception_handler(FlowError)
     async def _flow_error(_request: Request, error: FlowError) -> JSONResponse:
@@ -64,17 +66,7 @@ def create_app(settings: Settings, loaded: list[Experiment] | None = None) -> Fa
         body = FlowError(422, "invalid_request", "the request does not fit the API", problems)
         return JSONResponse({"detail": body.body()}, status_code=422)
 
-    @app.middleware("http")
-    async def _limit_body(
-        request: Request, call_next: Callable[[Request], Awaitable[Response]]
-    ) -> Response:
-        length = request.headers.get("content-length")
-        if length and length.isdigit() and int(length) > settings.max_body_bytes:
-            error = FlowError(
-                413, "invalid_request", f"the body is larger than {settings.max_body_bytes} bytes"
-            )
-            return JSONResponse({"detail": error.body()}, status_code=413)
-        return await call_next(request)
+    install_limits(app, settings, app.state.limits)
 
     for module in (experiments, sessions, admin, legacy, live, files):
         app.include_router(module.router)

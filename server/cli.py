@@ -76,6 +76,11 @@ def _serve(args: argparse.Namespace) -> int:
     import uvicorn
 
     from server.app import create_app
+    from server.connection_limits import (
+        connection_limit,
+        guarded_http_protocol,
+        raise_file_limit,
+    )
 
     loaded = _load(args.experiments)
     if loaded is None:
@@ -96,6 +101,9 @@ def _serve(args: argparse.Namespace) -> int:
         f"({app.state.flow.database.engine.dialect.name})",
         flush=True,
     )
+    # Every connection is a file descriptor: take all the kernel allows, and stop accepting
+    # (503) well before they run out, so a flood of connections cannot starve the database.
+    connections = connection_limit(settings.max_connections, raise_file_limit())
     uvicorn.run(
         app,
         host=args.host,
@@ -106,6 +114,14 @@ def _serve(args: argparse.Namespace) -> int:
         # Snapshots are small JSON at 60 Hz: compressing each costs more CPU than it saves on
         # loopback or any LAN, and every connection would hold its own zlib contexts.
         ws_per_message_deflate=False,
+        # uvicorn's default (16 MiB a message) would let 30 sockets hold half a gigabyte; a
+        # bigger frame is refused (1009) from its header, before its payload is read.
+        ws_max_size=settings.ws_max_message_bytes,
+        http=guarded_http_protocol(settings, connections),
+        limit_concurrency=connections,
+        timeout_keep_alive=settings.keep_alive_timeout_s,
+        h11_max_incomplete_event_size=settings.max_header_bytes,
+        forwarded_allow_ips=settings.forwarded_allow_ips,
     )
     return 0
 

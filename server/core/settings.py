@@ -66,6 +66,32 @@ class Settings(BaseSettings):
         default_factory=list
     )
 
+    # Limits on what one client may take (README "Deploying": a reverse proxy can add stricter
+    # ones). Rates are per address and generous: a lab's participants may share one NAT.
+    session_starts_per_minute: float = Field(default=60.0, gt=0)
+    session_start_burst: int = Field(default=300, ge=1)
+    admin_failures_per_minute: float = Field(default=10.0, gt=0)
+    admin_failure_burst: int = Field(default=20, ge=1)
+    #: Addresses the rate limits remember (the least recently seen are forgotten first).
+    rate_limit_addresses: int = Field(default=10_000, ge=1)
+    #: Open connections (HTTP and websocket) beyond which new ones get a 503; lowered to what
+    #: the process's file-descriptor limit allows.
+    max_connections: int = Field(default=4096, ge=16)
+    #: A connection must complete its request's headers within this (slowloris), and may send
+    #: at most ``max_header_bytes`` of them.
+    header_timeout_s: float = Field(default=10.0, gt=0)
+    max_header_bytes: int = Field(default=64 * 1024, ge=4096)
+    #: A request body must arrive within this, or the request gets a 408.
+    body_timeout_s: float = Field(default=30.0, gt=0)
+    #: An idle keep-alive connection is closed after this.
+    keep_alive_timeout_s: int = Field(default=5, ge=1)
+    #: The largest websocket message (the live protocol needs 64 KiB); a bigger frame is
+    #: refused with close code 1009 before its payload is read.
+    ws_max_message_bytes: int = Field(default=64 * 1024, ge=1024)
+    #: Proxies whose X-Forwarded-For / X-Forwarded-Proto are believed (comma-separated
+    #: addresses or networks, "*" for any): the rate limits count the address they name.
+    forwarded_allow_ips: str = "127.0.0.1"
+
     @model_validator(mode="after")
     def _safe_outside_development(self) -> Settings:
         if self.environment == "production" and (

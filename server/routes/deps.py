@@ -11,6 +11,7 @@ from server.core.settings import Settings
 from server.services.catalog import Catalog
 from server.services.errors import FlowError
 from server.services.participants import ParticipantFlow
+from server.services.rate_limit import Limits, RateLimited
 
 
 def get_flow(request: Request) -> ParticipantFlow:
@@ -28,23 +29,50 @@ def get_settings(request: Request) -> Settings:
     return settings
 
 
+def get_limits(request: Request) -> Limits:
+    limits: Limits = request.app.state.limits
+    return limits
+
+
 def bearer_token(authorization: Annotated[str | None, Header()] = None) -> str | None:
+    """The token of an ``Authorization: Bearer`` header; refused unless ASCII (every token
+    this server issues is)."""
     if authorization and authorization.lower().startswith("bearer "):
-        return authorization[7:].strip()
+        token = authorization[7:].strip()
+        if not token.isascii():
+            raise FlowError(
+                401,
+                "unauthorized",
+                "the bearer token has non-ASCII characters: no token of this server has",
+                [("headers.authorization", "must be ASCII")],
+            )
+        return token
     return None
 
 
 def require_admin(
+    request: Request,
     settings: Annotated[Settings, Depends(get_settings)],
+    limits: Annotated[Limits, Depends(get_limits)],
     token: Annotated[str | None, Depends(bearer_token)],
 ) -> None:
+    """Let the request through with the admin token; wrong tokens are counted per address
+    and, past the limit, answered 429 without being checked."""
     if not settings.admin_token:
         raise FlowError(
             403,
             "unauthorized",
             "data download is off: start the server with REMOTEHRI_ADMIN_TOKEN set",
         )
-    if token is None or not hmac.compare_digest(token, settings.admin_token):
+    address = request.client.host if request.client else "unknown"
+    wait = limits.admin_failures.wait(address)
+    if wait > 0:
+        raise RateLimited("wrong admin tokens", wait)
+    if token is None:
+        raise FlowError(401, "unauthorized", "wrong or missing admin token")
+    # Bytes, not str: compare_digest refuses str with non-ASCII characters (a TypeError).
+    if not hmac.compare_digest(token.encode(), settings.admin_token.encode()):
+        limits.admin_failures.take(address)
         raise FlowError(401, "unauthorized", "wrong or missing admin token")
 
 
