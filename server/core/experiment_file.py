@@ -31,6 +31,7 @@ RECRUITMENT_PARAMETERS = (
 PARTICIPANT_ID_PARAMETERS = ("PROLIFIC_PID", "workerId", "participantId")
 
 ResumePolicy = Literal["resume", "restart", "block"]
+CrossDeviceStart = Literal["refuse", "new-attempt"]
 
 
 class Block(BaseModel):
@@ -60,6 +61,13 @@ class ExperimentFile(BaseModel):
     blocks: list[Block] = Field(default_factory=list)
     postExperiment: list[dict[str, Any]] = Field(default_factory=list)
     resumePolicy: ResumePolicy = "resume"
+    crossDeviceStart: CrossDeviceStart = Field(
+        default="refuse",
+        description="A link whose participant id (PROLIFIC_PID, workerId) has a session in "
+        "progress, opened in a browser without that session's credentials: 'refuse' (409) or "
+        "'new-attempt' (a new session flagged as a repeated attempt). The session in progress "
+        "is never handed over.",
+    )
     completionCode: str | None = None
     completionRedirectUrl: str | None = Field(default=None, pattern=r"^https?://")
     completionMessage: str = "Thank you! Your answers have been saved."

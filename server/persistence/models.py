@@ -54,15 +54,16 @@ class ParticipantSession(Base):
 
     __tablename__ = "participant_sessions"
     __table_args__ = (
-        # The same person (Prolific or MTurk worker id) never holds two live sessions of one
-        # experiment; an abandoned session (resume policy "restart") frees the id.
+        # Each session of one person (Prolific or MTurk worker id) in one experiment is a
+        # numbered attempt; two starts racing for the same number cannot both win.
         Index(
-            "uq_sessions_external_id",
+            "uq_sessions_external_attempt",
             "experiment_slug",
             "external_id",
+            "attempt",
             unique=True,
-            sqlite_where=text("external_id IS NOT NULL AND status != 'abandoned'"),
-            postgresql_where=text("external_id IS NOT NULL AND status != 'abandoned'"),
+            sqlite_where=text("external_id IS NOT NULL"),
+            postgresql_where=text("external_id IS NOT NULL"),
         ),
     )
 
@@ -78,6 +79,11 @@ class ParticipantSession(Base):
     current_started_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utcnow)
     status: Mapped[str] = mapped_column(String(16), default="active")
     external_id: Mapped[str | None] = mapped_column(String(200))
+    #: 1 for a person's first session of the experiment, n for their n-th (a restart, or a
+    #: start on another device under ``crossDeviceStart: "new-attempt"``).
+    attempt: Mapped[int] = mapped_column(Integer, default=1, server_default=text("1"))
+    #: The id of the same person's session this one followed (None for a first attempt).
+    repeat_of: Mapped[str | None] = mapped_column(String(32))
     prolific_pid: Mapped[str | None] = mapped_column(String(200))
     study_id: Mapped[str | None] = mapped_column(String(200))
     prolific_session_id: Mapped[str | None] = mapped_column(String(200))

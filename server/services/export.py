@@ -51,6 +51,8 @@ SESSION_COLUMNS = [
     "worker_id",
     "assignment_id",
     "hit_id",
+    "attempt",
+    "repeat_of",
     "url_params",
     "user_agent",
     "via",
@@ -73,6 +75,7 @@ SUMMARY_COLUMNS = ["success", "time_s", "path_length", "mode_switches", "collisi
 TRIAL_COLUMNS = [
     "session_id",
     *EXTERNAL_COLUMNS,
+    "attempt",
     "condition",
     "seed",
     "trial_index",
@@ -116,6 +119,8 @@ def session_rows(db: Session, slug: str) -> Iterator[dict[str, Any]]:
             "condition": s.condition,
             "seed": s.seed,
             **{c: getattr(s, c) for c in EXTERNAL_COLUMNS},
+            "attempt": s.attempt,
+            "repeat_of": s.repeat_of,
             "url_params": s.url_params,
             "user_agent": s.user_agent,
             "via": s.via,
@@ -131,6 +136,7 @@ def trial_rows(db: Session, slug: str) -> Iterator[dict[str, Any]]:
         yield {
             "session_id": s.id,
             **{c: getattr(s, c) for c in EXTERNAL_COLUMNS},
+            "attempt": s.attempt,
             "condition": s.condition,
             "seed": s.seed,
             "trial_index": result.trial_index,
@@ -313,6 +319,8 @@ def remotehri_documents(
             "EndTime": _iso(s.ended_at),
             "CurrentStimulus": s.current_index,
             "Status": s.status,
+            "Attempt": s.attempt,
+            "RepeatOf": s.repeat_of,
             **{REMOTEHRI_FORM_PARAMETERS.get(k, k): v for k, v in s.url_params.items()},
             "Stimuli": stimuli,
         }

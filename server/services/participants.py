@@ -57,7 +57,9 @@ _COLUMN_FOR_PARAM = {
 
 
 def _hash(token: str) -> str:
-    return hashlib.sha256(token.encode()).hexdigest()
+    # surrogatepass: a token sent as JSON may hold a lone surrogate; it still hashes (and
+    # matches nothing) instead of raising.
+    return hashlib.sha256(token.encode("utf-8", "surrogatepass")).hexdigest()
 
 
 def _now() -> datetime:
@@ -93,7 +95,11 @@ class ParticipantFlow:
         user_agent: str | None = None,
         via: str = "api",
     ) -> Started:
-        """Start a session, or resume one under the experiment's resume policy."""
+        """Start a session, or resume one under the experiment's resume policy.
+
+        Only the stored credentials (``resume``: session id and token) resume a session; a
+        participant id alone never hands one over (see ``_start``).
+        """
         try:
             experiment = self.catalog.get(slug)
         except UnknownExperiment:
@@ -106,7 +112,7 @@ class ParticipantFlow:
                     return self._start(db, experiment, params, external_id, resume, user_agent, via)
             except IntegrityError:
                 # Another request started this external id at the same moment: its session now
-                # exists, so the second attempt finds and resumes it.
+                # exists, so the second attempt sees it and decides again.
                 if attempt:
                     raise
         raise AssertionError("unreachable")
@@ -129,6 +135,29 @@ class ParticipantFlow:
             raise FlowError(422, "invalid_request", "a URL parameter is too long", problems)
         return {k: v for k, v in url_params.items() if k in wanted and v != ""}
 
+    def _credentialed(
+        self,
+        db: Session,
+        experiment: Experiment,
+        external_id: str | None,
+        resume: tuple[str, str] | None,
+    ) -> ParticipantSession | None:
+        """The session the stored credentials name, if they are right for this link."""
+        if resume is None:
+            return None
+        found = self._find(db, resume[0], lock=True)
+        if (
+            found is not None
+            and found.experiment_slug == experiment.slug
+            and hmac.compare_digest(found.token_hash, _hash(resume[1]))
+            # A browser shared by two people: the link names someone else.
+            and (external_id is None or found.external_id in (None, external_id))
+            # Replaced by a restart: the browser starts afresh.
+            and found.status != "abandoned"
+        ):
+            return found
+        return None
+
     def _start(
         self,
         db: Session,
@@ -139,72 +168,99 @@ class ParticipantFlow:
         user_agent: str | None,
         via: str,
     ) -> Started:
-        policy = experiment.model.resumePolicy
-        previous = None
-        token = None
-        if resume is not None:
-            found = self._find(db, resume[0])
-            if (
-                found is not None
-                and found.experiment_slug == experiment.slug
-                and hmac.compare_digest(found.token_hash, _hash(resume[1]))
-                # A browser shared by two people: the link names someone else.
-                and (external_id is None or found.external_id in (None, external_id))
-            ):
-                previous, token = found, resume[1]
-        if previous is None and external_id is not None:
-            previous = db.scalars(
+        """Resume, restart, or refuse by the resume policy; ``_create`` a session otherwise.
+
+        With the stored credentials of an active session: ``resume`` returns it (same token),
+        ``restart`` abandons it for a new attempt, ``block`` refuses. Without them, a session
+        of the same external id that is in progress is never touched: the start is refused
+        (409 ``started_elsewhere``), or under ``crossDeviceStart: "new-attempt"`` gets a new
+        session flagged as a repeated attempt. A finished external id is refused (409
+        ``already_participated``) unless the credentials name that finished session.
+        """
+        model = experiment.model
+        own = self._credentialed(db, experiment, external_id, resume)
+        token = resume[1] if own is not None and resume is not None else None
+        if own is not None and own.status in ("completed", "declined") and token is not None:
+            return Started(own, token, True)
+        # The person: the link's id, else that of the session the credentials name.
+        person = external_id if external_id is not None or own is None else own.external_id
+        earlier = self._attempts(db, experiment, person)
+        if any(s.status in ("completed", "declined") for s in earlier):
+            raise FlowError(
+                409,
+                "already_participated",
+                "You have already taken part in this study. Thank you!",
+            )
+        in_progress = own or next((s for s in earlier if s.status == "active"), None)
+        if in_progress is not None and model.resumePolicy == "block":
+            raise FlowError(
+                409,
+                "resume_blocked",
+                "This study cannot be resumed once started. Please contact the "
+                "researcher if you were interrupted.",
+            )
+        if own is not None and token is not None:
+            if model.resumePolicy == "resume":
+                self._event(db, own, "resumed", {"via": via})
+                return Started(own, token, True)
+            own.status = "abandoned"
+            own.ended_at = _now()
+            self._event(db, own, "abandoned", {"reason": "restart policy"})
+            db.flush()
+        elif in_progress is not None:
+            if model.crossDeviceStart != "new-attempt":
+                raise FlowError(
+                    409,
+                    "started_elsewhere",
+                    "This study is already in progress for you in another browser or on "
+                    "another device. Please continue it there, or contact the researcher.",
+                )
+            self._event(db, in_progress, "repeated_elsewhere", {"via": via})
+        follows = in_progress or (earlier[-1] if earlier else None)
+        started = self._create(db, experiment, params, person, user_agent, via, earlier, follows)
+        if in_progress is not None and own is None:
+            self._event(
+                db,
+                started.session,
+                "repeated_attempt",
+                {
+                    "attempt": started.session.attempt,
+                    "repeat_of": in_progress.id,
+                    "reason": "started without the credentials of the session in progress",
+                },
+                0,
+            )
+        return started
+
+    @staticmethod
+    def _attempts(
+        db: Session, experiment: Experiment, external_id: str | None
+    ) -> list[ParticipantSession]:
+        """Every session of ``external_id`` in this experiment (locked), first attempt first."""
+        if external_id is None:
+            return []
+        return list(
+            db.scalars(
                 select(ParticipantSession)
                 .where(
                     ParticipantSession.experiment_slug == experiment.slug,
                     ParticipantSession.external_id == external_id,
-                    ParticipantSession.status != "abandoned",
                 )
+                .order_by(ParticipantSession.pk)
                 .with_for_update()
-            ).first()
-            if previous is not None and previous.status in ("completed", "declined"):
-                raise FlowError(
-                    409,
-                    "already_participated",
-                    "You have already taken part in this study. Thank you!",
-                )
-        if previous is not None and previous.status != "abandoned":
-            if previous.status in ("completed", "declined") and token is not None:
-                return Started(previous, token, True)
-            if policy == "block":
-                raise FlowError(
-                    409,
-                    "resume_blocked",
-                    "This study cannot be resumed once started. Please contact the "
-                    "researcher if you were interrupted.",
-                )
-            if policy == "resume":
-                if token is None:
-                    # Reopened from another browser with the same external id: the new token
-                    # replaces the old one.
-                    token = secrets.token_urlsafe(32)
-                    previous.token_hash = _hash(token)
-                db.add(
-                    SessionEvent(
-                        session_pk=previous.pk,
-                        trial_index=previous.current_index,
-                        kind="resumed",
-                        payload={"via": via},
-                    )
-                )
-                return Started(previous, token, True)
-            previous.status = "abandoned"
-            previous.ended_at = _now()
-            db.add(
-                SessionEvent(
-                    session_pk=previous.pk,
-                    trial_index=previous.current_index,
-                    kind="abandoned",
-                    payload={"reason": "restart policy"},
-                )
             )
-            db.flush()
-        return self._create(db, experiment, params, external_id, user_agent, via)
+        )
+
+    @staticmethod
+    def _event(
+        db: Session,
+        session: ParticipantSession,
+        kind: str,
+        payload: dict[str, Any],
+        trial_index: int | None = None,
+    ) -> None:
+        index = session.current_index if trial_index is None else trial_index
+        db.add(SessionEvent(session_pk=session.pk, trial_index=index, kind=kind, payload=payload))
 
     def _create(
         self,
@@ -214,7 +270,11 @@ class ParticipantFlow:
         external_id: str | None,
         user_agent: str | None,
         via: str,
+        earlier: list[ParticipantSession],
+        follows: ParticipantSession | None,
     ) -> Started:
+        """A new session: the attempt after ``earlier`` (the external id's sessions so far),
+        recorded as a repeat of ``follows``."""
         seed = secrets.randbits(63)
         condition = self._assign_condition(db, experiment, seed)
         token = secrets.token_urlsafe(32)
@@ -231,6 +291,8 @@ class ParticipantFlow:
             current_started_at=now,
             status="active",
             external_id=external_id,
+            attempt=max((s.attempt for s in earlier), default=0) + 1,
+            repeat_of=follows.id if follows is not None else None,
             url_params=params,
             user_agent=(user_agent or "")[:1000] or None,
             via=via,
@@ -242,14 +304,7 @@ class ParticipantFlow:
             raise FlowError(409, "invalid_request", f"condition {condition!r} leaves no trials")
         db.add(session)
         db.flush()
-        db.add(
-            SessionEvent(
-                session_pk=session.pk,
-                trial_index=0,
-                kind="started",
-                payload={"via": via, "seed": seed, "condition": condition},
-            )
-        )
+        self._event(db, session, "started", {"via": via, "seed": seed, "condition": condition}, 0)
         return Started(session, token, False)
 
     def _assign_condition(self, db: Session, experiment: Experiment, seed: int) -> str | None:
@@ -277,6 +332,8 @@ class ParticipantFlow:
 
     @staticmethod
     def _find(db: Session, session_id: str, lock: bool = False) -> ParticipantSession | None:
+        if not (session_id.isascii() and session_id.isalnum()):
+            return None  # ids are hex: this one names no session (and NUL never reaches SQL)
         query = select(ParticipantSession).where(ParticipantSession.id == session_id)
         if lock:
             query = query.with_for_update()

@@ -180,21 +180,17 @@ def test_resume_after_reload_and_from_another_browser(tmp_path: Path, database_u
         reload = p.start(resume=True)
         assert reload.json() == {"session_id": session_id, "token": token, "resumed": True}
         assert p.state()["trial"] == state["trial"]
-        # Another browser with the same Prolific id gets the session with a new token.
+        # Another browser with the same Prolific id but without the credentials is refused:
+        # an id alone never hands a session over (tests/security/test_sessions.py).
         other = Participant(server.url, "flow", {"PROLIFIC_PID": "pid-r"})
         reply = other.start()
-        assert reply.json()["session_id"] == session_id and reply.json()["resumed"]
-        assert other.token != token
-        assert other.state()["trial"] == state["trial"]
-        stale = p.http.get(
-            f"/api/sessions/{session_id}", headers={"Authorization": f"Bearer {token}"}
-        )
-        assert stale.status_code == 401
-        assert stale.json()["detail"]["code"] == "unauthorized"
+        assert reply.status_code == 409
+        assert reply.json()["detail"]["code"] == "started_elsewhere"
+        assert p.state()["trial"] == state["trial"]  # the token still works
         # A second person on the same browser (stored credentials, another Prolific id) gets
         # their own session.
         shared = Participant(server.url, "flow", {"PROLIFIC_PID": "pid-other"})
-        shared.session_id, shared.token = other.session_id, other.token
+        shared.session_id, shared.token = session_id, token
         fresh = shared.start(resume=True).json()
         assert fresh["session_id"] != session_id and not fresh["resumed"]
 
@@ -212,6 +208,10 @@ def test_restart_and_block_policies(tmp_path: Path, database_url: str) -> None:
         assert p.session_id != old and p.state()["trial_index"] == 0
         sessions = _rows(_export(server.url, "restart")["sessions.csv"])
         assert sorted(s["status"] for s in sessions) == ["abandoned", "active"]
+        assert sorted((s["attempt"], s["status"]) for s in sessions) == [
+            ("1", "abandoned"),
+            ("2", "active"),
+        ]
 
         b = Participant(server.url, "block", {"workerId": "w1"})
         b.start()
