@@ -91,9 +91,9 @@ def study_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[ServerPro
 @pytest.mark.parametrize("path", REFUSED)
 def test_nothing_but_named_media_is_served(study_server: ServerProcess, path: str) -> None:
     reply = httpx.get(f"{study_server.url}/files/demo/{path}")
-    assert reply.status_code == 404, reply.content[:200]
-    detail = reply.json()["detail"]
-    assert detail["code"] == "not_found"
+    # 400 for the NUL byte, refused by the limits middleware before any route.
+    expected = (400, "invalid_request") if "%00" in path else (404, "not_found")
+    assert (reply.status_code, reply.json()["detail"]["code"]) == expected, reply.content[:200]
     assert b"5f1e0123456789abcdef0123" not in reply.content
     assert reply.headers["x-content-type-options"] == "nosniff"
 
