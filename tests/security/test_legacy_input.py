@@ -128,7 +128,7 @@ def test_a_huge_answer_is_refused_as_it_arrives_and_the_server_keeps_answering(
         # 30 MB of small lists: the most work per byte for a JSON parser and a scan.
         items = b"[0,0.5]," * (30_000_000 // 8)
         huge = b'{"answer": {"log": [' + items + b"0]}}"
-        stop, latencies = threading.Event(), []
+        stop, answered, latencies = threading.Event(), threading.Event(), []
 
         def poll_health() -> None:
             with httpx.Client(base_url=server.url, timeout=60) as probe:
@@ -136,9 +136,12 @@ def test_a_huge_answer_is_refused_as_it_arrives_and_the_server_keeps_answering(
                     began = time.monotonic()
                     assert probe.get("/api/health").status_code == 200
                     latencies.append(time.monotonic() - began)
+                    answered.set()
 
         poller = threading.Thread(target=poll_health)
         poller.start()
+        # The refusals take milliseconds: measure from a probe that is already answering.
+        assert answered.wait(10), "the health probe got no answer"
         try:
             chunks = (huge[i : i + 65536] for i in range(0, len(huge), 65536))
             for content in (huge, chunks):  # with a Content-Length, then chunked
