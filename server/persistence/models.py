@@ -117,6 +117,12 @@ class TrialResult(Base):
     time_elapsed_ms: Mapped[float] = mapped_column(Float)
     client: Mapped[dict[str, Any]]
     experiment_version: Mapped[str] = mapped_column(String(64))
+    #: Who produced ``response``: "server" (a live trial's result, measured by the server's
+    #: run of the world) or "client" (whatever a browser posted: every passive answer, and a
+    #: RemoteHRI client's own report of a live trial it ran itself).
+    result_source: Mapped[str] = mapped_column(
+        String(16), default="client", server_default=text("'client'")
+    )
 
 
 class SessionEvent(Base):

@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import math
 from datetime import UTC, datetime
+from functools import partial
 from typing import Annotated, Any
 
 from fastapi import APIRouter, Cookie, Header, Request, Response
@@ -218,7 +219,14 @@ async def _next(
             rt_ms=rt_ms,
             client={k: body[k] for k in ("clockTime", "latency") if k in body},
         )
-        await run_in_threadpool(flow.record, session_id, token, submission, False)
+        # A RemoteHRI client runs live trials itself: its answer is stored as client-reported,
+        # never as the server's measurement.
+        await run_in_threadpool(
+            partial(flow.record, validate=False, client_reported=True),
+            session_id,
+            token,
+            submission,
+        )
     state, session = await run_in_threadpool(flow.load, session_id, token)
     return {"data": _stimulus(state, f"P{session.pk}"), "progress": progress}
 

@@ -70,8 +70,11 @@ EXTERNAL_COLUMNS = [
     "assignment_id",
     "hit_id",
 ]
-# A live trial's result summarises the run; these keys of it get columns of their own.
+# A live trial's result summarises the run; these keys of it get columns of their own: the
+# server's measurement, and apart from it what a client reported of a run it made itself
+# (RemoteHRI's client runs its worlds in the browser).
 SUMMARY_COLUMNS = ["success", "time_s", "path_length", "mode_switches", "collisions"]
+CLIENT_SUMMARY_COLUMNS = [f"client_{key}" for key in SUMMARY_COLUMNS]
 TRIAL_COLUMNS = [
     "session_id",
     *EXTERNAL_COLUMNS,
@@ -88,7 +91,9 @@ TRIAL_COLUMNS = [
     "started_at",
     "ended_at",
     "experiment_version",
+    "result_source",
     *SUMMARY_COLUMNS,
+    *CLIENT_SUMMARY_COLUMNS,
 ]
 EVENT_COLUMNS = ["session_id", "trial_index", "kind", "payload", "created_at"]
 
@@ -149,13 +154,22 @@ def trial_rows(db: Session, slug: str) -> Iterator[dict[str, Any]]:
             "started_at": _iso(result.started_at),
             "ended_at": _iso(result.ended_at),
             "experiment_version": result.experiment_version,
-            **_summary(result.response if result.trial_type in LIVE_TYPES else None),
+            "result_source": result.result_source,
+            **_summaries(result),
         }
 
 
-def _summary(response: Any) -> dict[str, Any]:
-    summary = response if isinstance(response, dict) else {}
-    return {key: summary.get(key) for key in SUMMARY_COLUMNS}
+def _summaries(result: TrialResult) -> dict[str, Any]:
+    """The summary columns of a live trial's result: the server-measured ones when the server
+    ran it, the ``client_`` ones when a client reported it; never one in place of the other."""
+    summary = result.response if isinstance(result.response, dict) else {}
+    live = result.trial_type in LIVE_TYPES
+    server = live and result.result_source == "server"
+    client = live and result.result_source == "client"
+    return {
+        **{key: summary.get(key) if server else None for key in SUMMARY_COLUMNS},
+        **{f"client_{key}": summary.get(key) if client else None for key in SUMMARY_COLUMNS},
+    }
 
 
 STEP_COLUMNS = [
@@ -303,6 +317,7 @@ def remotehri_documents(
                     {
                         "ClockTime": _iso(result.ended_at),
                         "Answer": answer,
+                        "ResultSource": result.result_source,
                         "Latency": None if result.rt_ms is None else result.rt_ms / 1000.0,
                         "TrialNumber": index + 1,
                     }

@@ -432,8 +432,10 @@ class ParticipantFlow:
         token: str | None,
         submission: ResultSubmission,
         validate: bool = True,
+        client_reported: bool = False,
     ) -> SessionState:
-        """Store one trial result, once, in one transaction; return the state that follows.
+        """Store one trial result, once, in one transaction; return the state that follows
+        (``validate`` and ``client_reported`` as for ``store``).
 
         Re-posting a stored trial index stores nothing and returns the current state, so a
         client may retry freely.
@@ -441,16 +443,32 @@ class ParticipantFlow:
         try:
             with self.database.transaction() as db:
                 session = self.authenticate(db, session_id, token, lock=True)
-                self.store(db, session, submission, validate)
+                self.store(db, session, submission, validate, client_reported)
                 return self.describe(db, session)
         except IntegrityError:
             # A concurrent duplicate of the same post won the race; report what it stored.
             return self.state(session_id, token)
 
     def store(
-        self, db: Session, session: ParticipantSession, submission: ResultSubmission, validate: bool
+        self,
+        db: Session,
+        session: ParticipantSession,
+        submission: ResultSubmission,
+        validate: bool,
+        client_reported: bool = False,
     ) -> None:
-        """Store ``submission`` for ``session`` inside the caller's transaction (see ``record``)."""
+        """Store ``submission`` for ``session`` inside the caller's transaction (see ``record``).
+
+        ``validate``: this project's client posted it; it must fit the trial, and a live trial
+        refuses it (the server measures that one). Without ``validate`` it is the live loop's
+        server-measured result, or with ``client_reported`` a RemoteHRI client's answer, taken
+        as it is (RemoteHRI's answers have their own shapes, and its client runs its worlds
+        itself) on a session started through RemoteHRI's routes, validated on any other. The
+        stored ``result_source`` says which: "server" for the live loop, else "client".
+        """
+        if client_reported and session.via != "remotehri":
+            validate = True
+        source = "client" if validate or client_reported else "server"
         index = submission.trial_index
         order = session.trial_order
         problems = unstorable(submission.response, "response") + unstorable(
@@ -507,6 +525,7 @@ class ParticipantFlow:
                 time_elapsed_ms=(now - _aware(session.started_at)).total_seconds() * 1000.0,
                 client=submission.client,
                 experiment_version=session.experiment_version,
+                result_source=source,
             )
         )
         db.flush()  # the unique (session, trial index) constraint fires here, not at commit

@@ -13,7 +13,7 @@ from typing import Any
 
 import httpx
 
-from tests.support import ADMIN_HEADERS, remotehri_files, running_server
+from tests.support import ADMIN_HEADERS, remotehri_files, running_server, sqlite_url
 
 SLUG = "experimentold"
 
@@ -121,7 +121,7 @@ def test_a_huge_answer_is_refused_as_it_arrives_and_the_server_keeps_answering(
     tmp_path: Path,
 ) -> None:
     source = next(p for p in remotehri_files() if p.name == "Experiment_GW.json")
-    with running_server([source], f"sqlite:///{tmp_path / 'db.sqlite3'}") as server:
+    with running_server([source], sqlite_url(tmp_path)) as server:
         http = httpx.Client(base_url=server.url, timeout=60)
         http.get("/startExperiment")
         http.post("/getNextStimulus", json={"answer": {"ok": 1}})  # past the text trial
