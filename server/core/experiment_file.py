@@ -15,7 +15,13 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from server.core.json_text import JsonTextError, decode_json, document_problems, read_bounded
+from server.core.json_text import (
+    JsonTextError,
+    child_path,
+    decode_json,
+    document_problems,
+    read_bounded,
+)
 from stimuli.registry import REGISTRY
 from stimuli.specs.base import TrialSpec
 
@@ -131,23 +137,30 @@ class ExperimentFileError(Exception):
 
 
 def json_path(loc: tuple[int | str, ...], prefix: str = "") -> str:
-    """``('blocks', 1, 'trials', 2)`` -> ``blocks[1].trials[2]``."""
+    """``('blocks', 1, 'trials', 2)`` -> ``blocks[1].trials[2]`` (odd keys as ``["a b"]``)."""
     out = prefix
     for part in loc:
-        if isinstance(part, int):
-            out += f"[{part}]"
-        else:
-            out += f".{part}" if out else str(part)
+        out = f"{out}[{part}]" if isinstance(part, int) else child_path(out, str(part))
     return out
 
 
-def _problems(error: ValidationError, prefix: str = "") -> list[tuple[str, str]]:
+def _problems(
+    error: ValidationError,
+    prefix: str = "",
+    raw: dict[str, Any] | None = None,
+    legacy_paths: dict[str, str] | None = None,
+) -> list[tuple[str, str]]:
     problems = []
     for item in error.errors(include_url=False):
         message = item["msg"].removeprefix("Value error, ")
         if item["type"] == "extra_forbidden":
             message = "unknown key"
-        problems.append((json_path(tuple(item["loc"]), prefix), message))
+        loc = tuple(item["loc"])
+        if raw is not None and legacy_paths and loc and loc[0] not in raw:
+            # The model filled this field from a legacy key: point at the key the file has.
+            legacy = legacy_paths.get(json_path(loc))
+            loc = (legacy,) if legacy is not None else loc
+        problems.append((json_path(loc, prefix), message))
     return problems
 
 
@@ -197,7 +210,7 @@ def parse_trial(raw: dict[str, Any], path: str) -> tuple[TrialSpec | None, list[
     try:
         spec = entry.spec.model_validate(raw)
     except ValidationError as error:
-        return None, _problems(error, path)
+        return None, _problems(error, path, raw, entry.spec.legacy_paths)
     # Numbers written as strings are read by the model: "1" * 400 is an integer no browser holds.
     served = document_problems(spec.model_dump(mode="json", exclude_none=True), path)
     return (None, served) if served else (spec, [])

@@ -6,7 +6,7 @@ server-side simulations convert to SI inside ``stimuli.worlds``.
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 from pydantic import Field, field_validator, model_validator
 
@@ -44,6 +44,11 @@ class GridWorldSpec(TrialSpec):
     autonomousAgent: GridCell | None = None
     tickTime: float | None = Field(default=None, gt=0, description="ms between obstacle moves")
     visualizeGridLines: bool = True
+
+    legacy_paths: ClassVar[dict[str, str]] = {
+        "humanAgent.x": "robotLocationX",
+        "humanAgent.y": "robotLocationY",
+    }
 
     @model_validator(mode="before")
     @classmethod

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
@@ -32,6 +32,10 @@ class TrialSpec(SpecModel):
     continueWith: Literal["button", "anyKey"] = "button"
     continueLabel: str = "Continue"
     blockName: str | None = Field(default=None, description="Set by RemoteHRI's server; ignored.")
+
+    #: Fields the model fills from a legacy key, and that key: a problem with the field is
+    #: reported at the key the file has (``{"humanAgent.x": "robotLocationX"}``).
+    legacy_paths: ClassVar[dict[str, str]] = {}
 
     def validate_response(self, response: Any) -> list[tuple[str, str]]:
         """Problems with a participant's response to this trial as (path, message) pairs.

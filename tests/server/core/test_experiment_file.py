@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from server.cli import main
 from server.core.experiment_file import (
     ExperimentFileError,
     load_experiment,
@@ -443,8 +444,8 @@ def test_many_problems_are_listed_up_to_a_bound() -> None:
 )
 def test_a_decoded_document_is_checked_as_strictly_as_text(value: object, problem: str) -> None:
     # Documents also come from the database (earlier versions) and from tests, not only text.
-    document = {"blocks": [{"trials": [{"stimulusType": "text-display", "text": "x"}]}]}
-    document["blocks"][0]["trials"][0]["extra"] = value  # type: ignore[index]
+    trial = {"stimulusType": "text-display", "text": "x", "extra": value}
+    document = {"blocks": [{"trials": [trial]}]}
     with pytest.raises(ExperimentFileError) as caught:
         parse_experiment(document, "x")
     ((path, message),) = caught.value.problems
@@ -503,7 +504,9 @@ def test_an_integer_written_as_a_string_must_fit_a_double() -> None:
     assert [p for p, _ in caught.value.problems] == ["blocks[0].trials[0].gridApproximation"]
 
 
-def test_validate_and_serve_refuse_hostile_files_with_the_same_messages(tmp_path: Path) -> None:
+def test_validate_and_serve_refuse_hostile_files_with_the_same_messages(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     files = [hostile_file(tmp_path, name) for name in HOSTILE]
     odd_name = tmp_path / os.fsdecode(b"caf\xe9.json")  # not UTF-8: must still print
     odd_name.write_text(HOSTILE_TEXT.replace("@", "NaN"))
@@ -517,18 +520,30 @@ def test_validate_and_serve_refuse_hostile_files_with_the_same_messages(tmp_path
     assert validate.stderr == b""
     lines = validate.stdout.decode().splitlines()
     assert len(lines) == len(files)
-    serve = subprocess.run(
-        [sys.executable, "-m", "server.cli", "serve", *map(str, files), "--port", "1"],
-        capture_output=True,
-        cwd=REPO,
-        timeout=60,
-    )
-    assert serve.returncode == 2
-    assert b"Traceback" not in serve.stderr
-    refused = serve.stderr.decode().splitlines()
+    # In this process: `serve` refuses before it imports or binds anything more.
+    assert main(["serve", *map(str, files), "--port", "1"]) == 2
+    refused = capsys.readouterr().err.splitlines()
     assert refused[0] == "Not serving: the experiments have problems."
     assert refused[1:] == lines
     for name, line in zip(HOSTILE, lines, strict=False):
         _, path, message = HOSTILE[name]
         assert line.startswith(f"{tmp_path / name}.json: {path}: {message}")
     assert lines[-1].startswith(f"{tmp_path}/caf\\udce9.json: {EXTRA}: NaN is not JSON")
+
+
+def test_a_bad_legacy_key_is_reported_where_the_file_has_it() -> None:
+    # robotLocationX/Y fill humanAgent: "humanAgent.x" is not a path of the file.
+    trial = {"stimulusType": "grid-world", "width": 5, "height": 5, "goalLocationX": 0}
+    trial |= {"goalLocationY": 0, "robotLocationX": "left", "robotLocationY": 1}
+    with pytest.raises(ExperimentFileError) as caught:
+        parse_experiment({"blocks": [{"trials": [trial]}]}, "x")
+    assert [p for p, _ in caught.value.problems] == ["blocks[0].trials[0].robotLocationX"]
+
+
+def test_odd_keys_are_quoted_in_paths() -> None:
+    path = REPO / "experiments" / "ch6-turn-taking" / "Experiment.json"
+    document = json.loads(path.read_text())
+    document["blocks"][0]["trials"][0]["sharedControl"][""] = 1
+    with pytest.raises(ExperimentFileError) as caught:
+        parse_experiment(document, "x")
+    assert caught.value.problems == [('blocks[0].trials[0].sharedControl[""]', "unknown key")]
