@@ -547,3 +547,18 @@ def test_odd_keys_are_quoted_in_paths() -> None:
     with pytest.raises(ExperimentFileError) as caught:
         parse_experiment(document, "x")
     assert caught.value.problems == [('blocks[0].trials[0].sharedControl[""]', "unknown key")]
+
+
+def test_a_folder_with_hostile_files_is_refused_file_by_file(tmp_path: Path) -> None:
+    # Looking for experiments in a folder decoded every *.json with Python's json: a deep or
+    # huge-integer file raised RecursionError or ValueError there, before any message.
+    from server.services.catalog import load_all
+
+    for name in ("deep", "huge-int", "nan"):
+        hostile_file(tmp_path, name)
+    (tmp_path / "big.json").write_bytes(b" " * (MAX_BYTES + 1))
+    with pytest.raises(ExperimentFileError) as caught:
+        load_all([tmp_path])
+    assert [p.split(": ")[0] for p, _ in caught.value.problems] == [
+        str(tmp_path / f"{name}.json") for name in ("big", "deep", "huge-int", "nan")
+    ]
