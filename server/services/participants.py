@@ -14,7 +14,7 @@ from dataclasses import dataclass, replace
 from datetime import UTC, datetime
 from typing import Any
 
-from sqlalchemy import func, select
+from sqlalchemy import func, select, text
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
@@ -37,6 +37,8 @@ from stimuli.registry import REGISTRY
 from stimuli.specs.base import TrialSpec
 
 MAX_PARAM_LENGTH = 200
+# The key space of the advisory locks that serialise one person's session starts (PostgreSQL).
+_PG_START_LOCKS = 0x52485354
 # RemoteHRI's pre-experiment form sends age, sex, hand and race as a, s, h, r.
 REMOTEHRI_FORM_PARAMETERS = {
     "a": "Age",
@@ -179,8 +181,8 @@ class ParticipantFlow:
         """
         model = experiment.model
         own = self._credentialed(db, experiment, external_id, resume)
-        token = resume[1] if own is not None and resume is not None else None
-        if own is not None and own.status in ("completed", "declined") and token is not None:
+        token = resume[1] if resume is not None else ""  # used only with ``own``
+        if own is not None and own.status in ("completed", "declined"):
             return Started(own, token, True)
         # The person: the link's id, else that of the session the credentials name.
         person = external_id if external_id is not None or own is None else own.external_id
@@ -199,7 +201,7 @@ class ParticipantFlow:
                 "This study cannot be resumed once started. Please contact the "
                 "researcher if you were interrupted.",
             )
-        if own is not None and token is not None:
+        if own is not None:
             if model.resumePolicy == "resume":
                 self._event(db, own, "resumed", {"via": via})
                 return Started(own, token, True)
@@ -236,9 +238,23 @@ class ParticipantFlow:
     def _attempts(
         db: Session, experiment: Experiment, external_id: str | None
     ) -> list[ParticipantSession]:
-        """Every session of ``external_id`` in this experiment (locked), first attempt first."""
+        """Every session of ``external_id`` in this experiment, first attempt first, with the
+        person's starts serialised until the transaction ends."""
         if external_id is None:
             return []
+        if db.get_bind().dialect.name == "postgresql":
+            # Row locks cannot cover a session not yet inserted: concurrent starts of one
+            # person take turns on an advisory lock instead (SQLite's writers always do).
+            person = hashlib.blake2b(f"{experiment.slug}\x00{external_id}".encode(), digest_size=4)
+            db.execute(
+                text(
+                    "SELECT pg_advisory_xact_lock(CAST(:space AS integer), CAST(:key AS integer))"
+                ),
+                {
+                    "space": _PG_START_LOCKS,
+                    "key": int.from_bytes(person.digest(), "big", signed=True),
+                },
+            )
         return list(
             db.scalars(
                 select(ParticipantSession)

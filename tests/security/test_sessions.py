@@ -8,6 +8,7 @@ import csv
 import io
 import json
 import zipfile
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -216,3 +217,29 @@ def test_the_migration_numbers_the_attempts_of_restarted_sessions(database_url: 
         ("s4", 1, None),
         ("s5", 3, "s3"),
     ]
+
+
+@pytest.mark.parametrize("cross_device", ["refuse", "new-attempt"])
+def test_concurrent_starts_of_one_id_take_turns(
+    tmp_path: Path, database_url: str, cross_device: str
+) -> None:
+    path = write_experiment(tmp_path / "e", slug="flow", crossDeviceStart=cross_device)
+    with running_server([path], database_url) as server:
+
+        def start(_: int) -> httpx.Response:
+            return httpx.post(
+                f"{server.url}/api/experiments/flow/sessions",
+                json={"url_params": dict(PID)},
+                timeout=30,
+            )
+
+        with ThreadPoolExecutor(8) as pool:
+            replies = list(pool.map(start, range(8)))
+        statuses = sorted(r.status_code for r in replies)
+        sessions = _rows(_export(server.url, "flow")["sessions.csv"])
+        if cross_device == "refuse":
+            assert statuses == [200] + [409] * 7, [r.text for r in replies]
+            assert len(sessions) == 1
+        else:
+            assert statuses == [200] * 8, [r.text for r in replies]
+            assert sorted(int(s["attempt"]) for s in sessions) == list(range(1, 9))
