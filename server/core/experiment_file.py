@@ -196,8 +196,10 @@ def _trial_lists(document: dict[str, Any]) -> list[tuple[str, str | None, list[A
     return lists
 
 
-def parse_trial(raw: dict[str, Any], path: str) -> tuple[TrialSpec | None, list[tuple[str, str]]]:
-    """Validate one trial through the stimulus registry."""
+def parse_trial(
+    raw: dict[str, Any], path: str, *, stored: bool = False
+) -> tuple[TrialSpec | None, list[tuple[str, str]]]:
+    """Validate one trial through the stimulus registry (``stored``: see parse_experiment)."""
     kind = raw.get("stimulusType")
     if kind is None:
         return None, [(f"{path}.stimulusType", "is missing")]
@@ -212,6 +214,8 @@ def parse_trial(raw: dict[str, Any], path: str) -> tuple[TrialSpec | None, list[
     except ValidationError as error:
         return None, _problems(error, path, raw, entry.spec.legacy_paths)
     # Numbers written as strings are read by the model: "1" * 400 is an integer no browser holds.
+    if stored:
+        return spec, []
     served = document_problems(spec.model_dump(mode="json", exclude_none=True), path)
     return (None, served) if served else (spec, [])
 
@@ -223,16 +227,21 @@ def _json_kind(value: Any) -> str:
     return kinds.get(type(value), f"a Python {type(value).__name__}")
 
 
-def parse_experiment(document: Any, source: str, path: Path | None = None) -> Experiment:
+def parse_experiment(
+    document: Any, source: str, path: Path | None = None, *, stored: bool = False
+) -> Experiment:
     """Validate a decoded Experiment.json; raise ExperimentFileError listing every problem.
 
     The top level and every trial are checked independently, so one run reports all problems.
+    ``stored``: a version read back from the database, served when it was first loaded; its
+    values are not checked again (an older, laxer loader may have let NaN into SQLite), so the
+    sessions that cite it still resume and export.
     """
     if not isinstance(document, dict):
         message = f"the top level must be a JSON object, not {_json_kind(document)}"
         raise ExperimentFileError(source, [("", message)])
     # Before any model sees it: a value no backend or browser can hold is refused whole.
-    problems = document_problems(document)
+    problems = [] if stored else document_problems(document)
     if problems:
         raise ExperimentFileError(source, problems)
     model = None
@@ -247,7 +256,7 @@ def parse_experiment(document: Any, source: str, path: Path | None = None) -> Ex
             if not isinstance(raw, dict):
                 continue  # reported by the top-level model
             trial_id = f"{list_path}[{i}]"
-            spec, trial_problems = parse_trial(raw, trial_id)
+            spec, trial_problems = parse_trial(raw, trial_id, stored=stored)
             problems += trial_problems
             if spec is not None:
                 trials[trial_id] = TrialDefinition(trial_id, block_name, spec, raw)

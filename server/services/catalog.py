@@ -109,6 +109,6 @@ class Catalog:
             select(ExperimentVersion).where(ExperimentVersion.version == version)
         ).one()
         path = Path(row.source_path) if row.source_path else None
-        found = parse_experiment(row.document, row.source_path or row.slug, path)
+        found = parse_experiment(row.document, row.source_path or row.slug, path, stored=True)
         self._versions[version] = found
         return found

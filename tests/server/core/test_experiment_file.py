@@ -17,6 +17,7 @@ from server.core.experiment_file import (
     load_experiment,
     parse_experiment,
     parse_experiment_bytes,
+    version_of,
 )
 from server.core.json_schema import experiment_json_schema
 from server.core.json_text import MAX_BYTES
@@ -562,3 +563,26 @@ def test_a_folder_with_hostile_files_is_refused_file_by_file(tmp_path: Path) -> 
     assert [p.split(": ")[0] for p, _ in caught.value.problems] == [
         str(tmp_path / f"{name}.json") for name in ("big", "deep", "huge-int", "nan")
     ]
+
+
+def test_a_stored_version_accepted_before_the_strict_loader_still_loads(tmp_path: Path) -> None:
+    # SQLite stores NaN; a version served before NaN was refused must still resume and export.
+    from server.core.db import Database
+    from server.persistence.models import ExperimentVersion
+    from server.persistence.schema import upgrade
+    from server.services.catalog import Catalog
+
+    old = {"blocks": [{"trials": [{"stimulusType": "text-display", "text": "x", "k": math.nan}]}]}
+    database = Database(f"sqlite:///{tmp_path / 'old.sqlite3'}")
+    upgrade(database)
+    with database.transaction() as db:
+        db.add(
+            ExperimentVersion(
+                version=version_of(old), slug="old", name="old", document=old, source_path=None
+            )
+        )
+    catalog = Catalog(database, [load_experiment(DEMO)])
+    with database.reader() as db:
+        experiment = catalog.version(db, version_of(old))
+    assert experiment.version == version_of(old)
+    assert list(experiment.trials) == ["blocks[0].trials[0]"]
