@@ -176,6 +176,8 @@ class CloseCode:
     NORMAL = 1000
     UNSUPPORTED = 1003
     TOO_BIG = 1009
+    #: The trial's world or pipeline failed; the trial was stored as failed.
+    INTERNAL_ERROR = 1011
     BAD_REQUEST = 4400
     UNAUTHORIZED = 4401
     NOT_CURRENT = 4404
