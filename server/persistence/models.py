@@ -84,6 +84,8 @@ class ParticipantSession(Base):
     attempt: Mapped[int] = mapped_column(Integer, default=1, server_default=text("1"))
     #: The id of the same person's session this one followed (None for a first attempt).
     repeat_of: Mapped[str | None] = mapped_column(String(32))
+    #: SHA-256 of the client's ``start_key``: a retried start that lost its answer finds it.
+    start_key_hash: Mapped[str | None] = mapped_column(String(64), index=True)
     prolific_pid: Mapped[str | None] = mapped_column(String(200))
     study_id: Mapped[str | None] = mapped_column(String(200))
     prolific_session_id: Mapped[str | None] = mapped_column(String(200))

@@ -35,7 +35,7 @@ def start_session(
 ) -> StartResponse:
     """Start a session or resume one under the experiment's resume policy."""
     resume = (body.resume.session_id, body.resume.token) if body.resume else None
-    started = flow.start(slug, body.url_params, resume, user_agent)
+    started = flow.start(slug, body.url_params, resume, user_agent, start_key=body.start_key)
     return StartResponse(
         session_id=started.session.id, token=started.token, resumed=started.resumed
     )

@@ -80,6 +80,19 @@ class Started:
     resumed: bool
 
 
+@dataclass(frozen=True)
+class _StartRequest:
+    """What a start asks for: the recorded link parameters and whom they name, the stored
+    credentials, the hash of the client's start key, and where it came from."""
+
+    params: dict[str, str]
+    external_id: str | None
+    resume: tuple[str, str] | None
+    start_key_hash: str | None
+    user_agent: str | None
+    via: str
+
+
 class ParticipantFlow:
     """Participant-facing operations over one database and catalog."""
 
@@ -96,22 +109,31 @@ class ParticipantFlow:
         resume: tuple[str, str] | None = None,
         user_agent: str | None = None,
         via: str = "api",
+        start_key: str | None = None,
     ) -> Started:
         """Start a session, or resume one under the experiment's resume policy.
 
-        Only the stored credentials (``resume``: session id and token) resume a session; a
-        participant id alone never hands one over (see ``_start``).
+        Only the stored credentials (``resume``: session id and token) resume a session, or a
+        retried start's ``start_key`` the session that start made; a participant id alone
+        never hands one over (see ``_start``).
         """
         try:
             experiment = self.catalog.get(slug)
         except UnknownExperiment:
             raise FlowError(404, "not_found", f"no experiment is served under {slug!r}") from None
         params = self._recorded_params(experiment, url_params, via)
-        external_id = next((params[k] for k in PARTICIPANT_ID_PARAMETERS if params.get(k)), None)
+        request = _StartRequest(
+            params=params,
+            external_id=next((params[k] for k in PARTICIPANT_ID_PARAMETERS if params.get(k)), None),
+            resume=resume,
+            start_key_hash=None if start_key is None else _hash(start_key),
+            user_agent=user_agent,
+            via=via,
+        )
         for attempt in range(2):
             try:
                 with self.database.transaction() as db:
-                    return self._start(db, experiment, params, external_id, resume, user_agent, via)
+                    return self._start(db, experiment, request)
             except IntegrityError:
                 # Another request started this external id at the same moment: its session now
                 # exists, so the second attempt sees it and decides again.
@@ -138,54 +160,74 @@ class ParticipantFlow:
         return {k: v for k, v in url_params.items() if k in wanted and v != ""}
 
     def _credentialed(
-        self,
-        db: Session,
-        experiment: Experiment,
-        external_id: str | None,
-        resume: tuple[str, str] | None,
+        self, db: Session, experiment: Experiment, request: _StartRequest
     ) -> ParticipantSession | None:
         """The session the stored credentials name, if they are right for this link."""
-        if resume is None:
+        if request.resume is None:
             return None
-        found = self._find(db, resume[0], lock=True)
+        found = self._find(db, request.resume[0], lock=True)
         if (
             found is not None
             and found.experiment_slug == experiment.slug
-            and hmac.compare_digest(found.token_hash, _hash(resume[1]))
-            # A browser shared by two people: the link names someone else.
-            and (external_id is None or found.external_id in (None, external_id))
+            and hmac.compare_digest(found.token_hash, _hash(request.resume[1]))
+            and self._same_person(found, request)
             # Replaced by a restart: the browser starts afresh.
             and found.status != "abandoned"
         ):
             return found
         return None
 
-    def _start(
-        self,
-        db: Session,
-        experiment: Experiment,
-        params: dict[str, str],
-        external_id: str | None,
-        resume: tuple[str, str] | None,
-        user_agent: str | None,
-        via: str,
-    ) -> Started:
+    @staticmethod
+    def _same_person(session: ParticipantSession, request: _StartRequest) -> bool:
+        # A browser shared by two people: the link names someone else.
+        return request.external_id is None or session.external_id in (None, request.external_id)
+
+    def _retried(
+        self, db: Session, experiment: Experiment, request: _StartRequest
+    ) -> ParticipantSession | None:
+        """The session an earlier start with the same ``start_key`` made (its answer lost)."""
+        if request.start_key_hash is None:
+            return None
+        found = db.scalars(
+            select(ParticipantSession)
+            .where(
+                ParticipantSession.experiment_slug == experiment.slug,
+                ParticipantSession.start_key_hash == request.start_key_hash,
+                ParticipantSession.status != "abandoned",
+            )
+            .order_by(ParticipantSession.pk.desc())
+            .with_for_update()
+        )
+        return next((s for s in found if self._same_person(s, request)), None)
+
+    def _start(self, db: Session, experiment: Experiment, request: _StartRequest) -> Started:
         """Resume, restart, or refuse by the resume policy; ``_create`` a session otherwise.
 
         With the stored credentials of an active session: ``resume`` returns it (same token),
-        ``restart`` abandons it for a new attempt, ``block`` refuses. Without them, a session
-        of the same external id that is in progress is never touched: the start is refused
-        (409 ``started_elsewhere``), or under ``crossDeviceStart: "new-attempt"`` gets a new
-        session flagged as a repeated attempt. A finished external id is refused (409
-        ``already_participated``) unless the credentials name that finished session.
+        ``restart`` abandons it for a new attempt, ``block`` refuses. A retry of a start whose
+        answer was lost (the same ``start_key``) gets the session that start made, with a new
+        token. Otherwise a session of the same external id that is in progress is never
+        touched: the start is refused (409 ``started_elsewhere``), or under
+        ``crossDeviceStart: "new-attempt"`` gets a new session flagged as a repeated attempt.
+        A finished external id is refused (409 ``already_participated``) unless the
+        credentials name that finished session.
         """
-        model = experiment.model
-        own = self._credentialed(db, experiment, external_id, resume)
-        token = resume[1] if resume is not None else ""  # used only with ``own``
+        model, via = experiment.model, request.via
+        own = self._credentialed(db, experiment, request)
+        token = request.resume[1] if request.resume is not None else ""  # used only with own
         if own is not None and own.status in ("completed", "declined"):
             return Started(own, token, True)
         # The person: the link's id, else that of the session the credentials name.
-        person = external_id if external_id is not None or own is None else own.external_id
+        person = request.external_id
+        if person is None and own is not None:
+            person = own.external_id
+        self._take_turns(db, experiment, person or request.start_key_hash)
+        retried = self._retried(db, experiment, request) if own is None else None
+        if retried is not None:
+            token = secrets.token_urlsafe(32)
+            retried.token_hash = _hash(token)
+            self._event(db, retried, "resumed", {"via": via, "by": "start_key"})
+            return Started(retried, token, True)
         earlier = self._attempts(db, experiment, person)
         if any(s.status in ("completed", "declined") for s in earlier):
             raise FlowError(
@@ -219,7 +261,9 @@ class ParticipantFlow:
                 )
             self._event(db, in_progress, "repeated_elsewhere", {"via": via})
         follows = in_progress or (earlier[-1] if earlier else None)
-        started = self._create(db, experiment, params, person, user_agent, via, earlier, follows)
+        started = self._create(
+            db, experiment, replace(request, external_id=person), earlier, follows
+        )
         if in_progress is not None and own is None:
             self._event(
                 db,
@@ -235,26 +279,25 @@ class ParticipantFlow:
         return started
 
     @staticmethod
+    def _take_turns(db: Session, experiment: Experiment, person: str | None) -> None:
+        """Serialise, until the transaction ends, the starts of one person (or start key)."""
+        if person is None or db.get_bind().dialect.name != "postgresql":
+            return  # SQLite's writers always take turns
+        # Row locks cannot cover a session not yet inserted: concurrent starts of one person
+        # take turns on an advisory lock instead.
+        digest = hashlib.blake2b(f"{experiment.slug}\x00{person}".encode(), digest_size=4)
+        db.execute(
+            text("SELECT pg_advisory_xact_lock(CAST(:space AS integer), CAST(:key AS integer))"),
+            {"space": _PG_START_LOCKS, "key": int.from_bytes(digest.digest(), "big", signed=True)},
+        )
+
+    @staticmethod
     def _attempts(
         db: Session, experiment: Experiment, external_id: str | None
     ) -> list[ParticipantSession]:
-        """Every session of ``external_id`` in this experiment, first attempt first, with the
-        person's starts serialised until the transaction ends."""
+        """Every session of ``external_id`` in this experiment, first attempt first."""
         if external_id is None:
             return []
-        if db.get_bind().dialect.name == "postgresql":
-            # Row locks cannot cover a session not yet inserted: concurrent starts of one
-            # person take turns on an advisory lock instead (SQLite's writers always do).
-            person = hashlib.blake2b(f"{experiment.slug}\x00{external_id}".encode(), digest_size=4)
-            db.execute(
-                text(
-                    "SELECT pg_advisory_xact_lock(CAST(:space AS integer), CAST(:key AS integer))"
-                ),
-                {
-                    "space": _PG_START_LOCKS,
-                    "key": int.from_bytes(person.digest(), "big", signed=True),
-                },
-            )
         return list(
             db.scalars(
                 select(ParticipantSession)
@@ -282,10 +325,7 @@ class ParticipantFlow:
         self,
         db: Session,
         experiment: Experiment,
-        params: dict[str, str],
-        external_id: str | None,
-        user_agent: str | None,
-        via: str,
+        request: _StartRequest,
         earlier: list[ParticipantSession],
         follows: ParticipantSession | None,
     ) -> Started:
@@ -295,6 +335,7 @@ class ParticipantFlow:
         condition = self._assign_condition(db, experiment, seed)
         token = secrets.token_urlsafe(32)
         now = _now()
+        params = request.params
         session = ParticipantSession(
             id=secrets.token_hex(16),
             token_hash=_hash(token),
@@ -306,12 +347,13 @@ class ParticipantFlow:
             current_index=0,
             current_started_at=now,
             status="active",
-            external_id=external_id,
+            external_id=request.external_id,
             attempt=max((s.attempt for s in earlier), default=0) + 1,
             repeat_of=follows.id if follows is not None else None,
+            start_key_hash=request.start_key_hash,
             url_params=params,
-            user_agent=(user_agent or "")[:1000] or None,
-            via=via,
+            user_agent=(request.user_agent or "")[:1000] or None,
+            via=request.via,
             started_at=now,
             updated_at=now,
             **{column: params.get(param) for param, column in _COLUMN_FOR_PARAM.items()},
@@ -320,7 +362,9 @@ class ParticipantFlow:
             raise FlowError(409, "invalid_request", f"condition {condition!r} leaves no trials")
         db.add(session)
         db.flush()
-        self._event(db, session, "started", {"via": via, "seed": seed, "condition": condition}, 0)
+        self._event(
+            db, session, "started", {"via": request.via, "seed": seed, "condition": condition}, 0
+        )
         return Started(session, token, False)
 
     def _assign_condition(self, db: Session, experiment: Experiment, seed: int) -> str | None:

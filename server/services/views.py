@@ -48,6 +48,15 @@ class SessionCredentials(BaseModel):
 class StartRequest(BaseModel):
     url_params: dict[str, str] = Field(default_factory=dict)
     resume: SessionCredentials | None = None
+    start_key: str | None = Field(
+        default=None,
+        min_length=16,
+        max_length=128,
+        pattern=r"^[A-Za-z0-9_-]+$",
+        description="A random key the client makes before its first start and sends again "
+        "with every retry of that start: a retry whose first answer was lost gets the session "
+        "that start made (with a new token) instead of a 409 started_elsewhere.",
+    )
 
 
 class StartResponse(BaseModel):

@@ -243,3 +243,40 @@ def test_concurrent_starts_of_one_id_take_turns(
         else:
             assert statuses == [200] * 8, [r.text for r in replies]
             assert sorted(int(s["attempt"]) for s in sessions) == list(range(1, 9))
+
+
+@pytest.mark.parametrize("policy", ["resume", "block"])
+def test_a_retried_start_with_its_start_key_gets_the_session_it_made(
+    tmp_path: Path, database_url: str, policy: str
+) -> None:
+    path = write_experiment(tmp_path / "e", slug="flow", resumePolicy=policy)
+    with running_server([path], database_url) as server:
+        url = f"{server.url}/api/experiments/flow/sessions"
+        key = "k" * 16 + "-retry_0"
+
+        def start(params: dict[str, str], start_key: str | None) -> httpx.Response:
+            return httpx.post(url, json={"url_params": params, "start_key": start_key})
+
+        lost = start(PID, key).json()  # its answer never reached the participant
+        retry = start(PID, key)
+        assert retry.status_code == 200, retry.text
+        assert retry.json()["session_id"] == lost["session_id"] and retry.json()["resumed"]
+        headers = {"Authorization": f"Bearer {retry.json()['token']}"}
+        state = httpx.get(f"{server.url}/api/sessions/{lost['session_id']}", headers=headers)
+        assert state.status_code == 200 and state.json()["trial_index"] == 0
+        # The key is no credential for anybody else: another key, no key, another person.
+        code = "resume_blocked" if policy == "block" else "started_elsewhere"
+        _refused(start(PID, "x" * 16), code)
+        _refused(start(PID, None), code)
+        other = start({"PROLIFIC_PID": "someone-else"}, key)
+        assert other.status_code == 200 and other.json()["session_id"] != lost["session_id"]
+        assert start(PID, key).json()["session_id"] == lost["session_id"]
+        anonymous = start({}, "a" * 20).json()
+        assert start({}, "a" * 20).json()["session_id"] == anonymous["session_id"]
+        for bad in ("short", "x" * 129, "not a key!" * 2):
+            reply = start(PID, bad)
+            assert reply.status_code == 422 and reply.json()["detail"]["errors"][0]["path"] == (
+                "body.start_key"
+            )
+        sessions = _rows(_export(server.url, "flow")["sessions.csv"])
+        assert [s["status"] for s in sessions if s["external_id"] == "victim-pid"] == ["active"]

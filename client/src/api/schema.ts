@@ -2339,6 +2339,11 @@ export interface components {
         /** StartRequest */
         StartRequest: {
             resume?: components["schemas"]["SessionCredentials"] | null;
+            /**
+             * Start Key
+             * @description A random key the client makes before its first start and sends again with every retry of that start: a retry whose first answer was lost gets the session that start made (with a new token) instead of a 409 started_elsewhere.
+             */
+            start_key?: string | null;
             /** Url Params */
             url_params?: {
                 [key: string]: string;
