@@ -8,6 +8,7 @@ export interface PendingResult {
 
 export const credentialsKey = (slug: string): string => `remotehri:${slug}`;
 export const pendingKey = (slug: string): string => `remotehri:${slug}:pending`;
+export const startKeyKey = (slug: string): string => `remotehri:${slug}:start`;
 
 function storage(): Storage | null {
   try {
@@ -71,3 +72,16 @@ export const clearCredentials = (slug: string): void => remove(credentialsKey(sl
 export const loadPending = (slug: string): PendingResult | null => parsePending(readJson(pendingKey(slug)));
 export const savePending = (slug: string, pending: PendingResult): void => writeJson(pendingKey(slug), pending);
 export const clearPending = (slug: string): void => remove(pendingKey(slug));
+
+/** The key of a start not yet answered: a reload re-sends it, so a start whose answer was lost
+ * gets the session it made (the server refuses a participant id started elsewhere). */
+export function loadStartKey(slug: string): string {
+  const stored = readJson(startKeyKey(slug));
+  if (typeof stored === "string" && /^[A-Za-z0-9_-]{16,128}$/.test(stored)) return stored;
+  const bytes = new Uint8Array(24);
+  crypto.getRandomValues(bytes);
+  const key = btoa(String.fromCharCode(...bytes)).replaceAll("+", "-").replaceAll("/", "_");
+  writeJson(startKeyKey(slug), key);
+  return key;
+}
+export const clearStartKey = (slug: string): void => remove(startKeyKey(slug));

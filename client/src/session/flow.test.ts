@@ -1,7 +1,7 @@
 // @vitest-environment jsdom
 import { beforeEach, describe, expect, it } from "vitest";
 import { ApiError } from "../api/errors";
-import { loadCredentials, loadPending, pendingKey, savePending, credentialsKey } from "../lib/storage";
+import { loadCredentials, loadPending, pendingKey, savePending, credentialsKey, startKeyKey } from "../lib/storage";
 import { fakeApi, state, trial } from "../test/fakeApi";
 import { makeSpec } from "../test/specs";
 import { startOrResume, stopFromError } from "./flow";
@@ -15,10 +15,25 @@ describe("startOrResume", () => {
   it("starts with every query parameter and no stored credentials, then stores them", async () => {
     const { api, calls } = fakeApi({ get: async () => state(survey) });
     const started = await startOrResume(api, "demo", "?PROLIFIC_PID=p1&STUDY_ID=x", direct);
-    expect(calls.start).toEqual([{ url_params: { PROLIFIC_PID: "p1", STUDY_ID: "x" }, resume: null }]);
+    expect(calls.start).toEqual([
+      { url_params: { PROLIFIC_PID: "p1", STUDY_ID: "x" }, resume: null, start_key: expect.stringMatching(/^[A-Za-z0-9_-]{32}$/) },
+    ]);
     expect(started.state.trial?.trial_index).toBe(1);
     expect(loadCredentials("demo")).toEqual({ session_id: "s1", token: "t1" });
     expect(JSON.parse(localStorage.getItem("remotehri:demo") ?? "{}")).toEqual({ session_id: "s1", token: "t1" });
+  });
+
+  it("re-sends the key of a start whose answer was lost, and forgets it once answered", async () => {
+    const lost = new ApiError(503, { code: "server_error", message: "down", errors: [] });
+    const failing = fakeApi({ start: async () => Promise.reject(lost) });
+    await expect(startOrResume(failing.api, "demo", "?PROLIFIC_PID=p1", direct)).rejects.toBe(lost);
+    const { api, calls } = fakeApi({ get: async () => state(survey) });
+    await startOrResume(api, "demo", "?PROLIFIC_PID=p1", direct);
+    expect(calls.start[0]?.start_key).toBe(failing.calls.start[0]?.start_key);
+    expect(localStorage.getItem(startKeyKey("demo"))).toBeNull();
+    const again = fakeApi({ get: async () => state(survey) });
+    await startOrResume(again.api, "demo", "?PROLIFIC_PID=p1", direct);
+    expect(again.calls.start[0]?.start_key).not.toBe(calls.start[0]?.start_key);
   });
 
   it("offers stored credentials for resuming", async () => {
@@ -90,5 +105,11 @@ describe("startOrResume", () => {
     const stop = stopFromError(blocked);
     expect(stop.code).toBe("resume_blocked");
     expect(stop.message).toBe("You cannot restart this study.");
+  });
+
+  it("tells a participant whose study is open elsewhere to go on there, without a reload", () => {
+    const elsewhere = new ApiError(409, { code: "started_elsewhere", message: "Please continue it there.", errors: [] });
+    const stop = stopFromError(elsewhere);
+    expect(stop).toMatchObject({ code: "started_elsewhere", title: "This study is open elsewhere", canReload: false });
   });
 });

@@ -4,8 +4,10 @@ import type { Credentials, ErrorItem, SessionState } from "../api/types";
 import {
   clearCredentials,
   clearPending,
+  clearStartKey,
   loadCredentials,
   loadPending,
+  loadStartKey,
   saveCredentials,
 } from "../lib/storage";
 import { queryParams } from "../lib/urls";
@@ -36,7 +38,10 @@ export async function startOrResume(api: Api, slug: string, search: string, with
   for (let round = 0; ; round += 1) {
     let creds: Credentials;
     try {
-      const started = await withRetry(() => api.startSession(slug, { url_params: urlParams, resume: stored }));
+      const startKey = loadStartKey(slug);
+      const started = await withRetry(() =>
+        api.startSession(slug, { url_params: urlParams, resume: stored, start_key: startKey }),
+      );
       creds = { session_id: started.session_id, token: started.token };
     } catch (error) {
       // Credentials the server no longer knows: forget them and start afresh, once.
@@ -48,6 +53,7 @@ export async function startOrResume(api: Api, slug: string, search: string, with
       throw error;
     }
     saveCredentials(slug, creds);
+    clearStartKey(slug);
 
     let rejection: Started["rejection"] = null;
     const pending = loadPending(slug);
@@ -88,6 +94,8 @@ export function stopFromError(error: unknown): Stop {
     switch (code) {
       case "already_participated":
         return { code, title: "You have already taken part", message, errors, canReload: false };
+      case "started_elsewhere":
+        return { code, title: "This study is open elsewhere", message, errors, canReload: false };
       case "resume_blocked":
         return { code, title: "This study cannot be started again", message, errors, canReload: false };
       case "not_found":
