@@ -15,6 +15,7 @@ _MEANING = {
     413: "The body is larger than the server accepts.",
     422: "The request does not fit the API: each problem names its field.",
     429: "Too many requests from this address: retry after the Retry-After seconds.",
+    503: "The server has too many connections: retry soon.",
 }
 
 
@@ -29,8 +30,8 @@ def document_errors(schema: dict[str, Any]) -> None:
     """Make ``schema`` say what the app really sends on errors.
 
     FastAPI documents its own validation body (``HTTPValidationError``) for 422; the app sends
-    ``ErrorResponse`` for every error (``server.app``'s handlers), and the body limit answers 413
-    on any route that takes a body.
+    ``ErrorResponse`` for every error (``server.app``'s handlers), the body limit answers 413 on
+    any route that takes a body, and the limits in front of every route 400 and 503.
     """
     components = schema.get("components", {}).get("schemas", {})
     components.pop("HTTPValidationError", None)
@@ -44,11 +45,14 @@ def document_errors(schema: dict[str, Any]) -> None:
                     "description": _MEANING[422],
                     "content": {"application/json": {"schema": error_ref}},
                 }
-            if method in ("post", "put", "patch"):
+            # Every route: a NUL in the URL or a body that is not UTF-8 JSON is a 400; past the
+            # connection limit, a 503 (server.routes.limits, server.connection_limits).
+            everywhere = (400, 503, 413) if method in ("post", "put", "patch") else (400, 503)
+            for status in everywhere:
                 responses.setdefault(
-                    "413",
+                    str(status),
                     {
-                        "description": _MEANING[413],
+                        "description": _MEANING[status],
                         "content": {"application/json": {"schema": error_ref}},
                     },
                 )

@@ -7,6 +7,7 @@ from fastapi.responses import FileResponse
 
 from server.core.experiment_file import Experiment
 from server.routes.deps import CatalogDep
+from server.routes.documented import errors
 from server.services.catalog import UnknownExperiment
 from server.services.errors import FlowError
 from server.services.media import MEDIA_FOLDERS, media_type, referenced_paths, servable
@@ -28,7 +29,7 @@ def _referenced_by(experiment: Experiment) -> frozenset[str]:
     return found
 
 
-@router.get("/files/{slug}/{path:path}")
+@router.get("/files/{slug}/{path:path}", responses=errors(404, 422))
 def experiment_file(slug: str, path: str, catalog: CatalogDep) -> FileResponse:
     """A media file from the experiment's folder (never the experiment's JSON files)."""
     try:

@@ -17,6 +17,7 @@ from starlette.concurrency import run_in_threadpool
 
 from server.core.experiment_file import Experiment
 from server.routes.deps import CatalogDep, Flow, SettingsDep
+from server.routes.documented import errors
 from server.services.catalog import Catalog, UnknownExperiment
 from server.services.errors import FlowError
 from server.services.json_values import MAX_DEPTH, unstorable
@@ -28,6 +29,18 @@ COOKIE = "remotehri_session"
 LegacyCookie = Annotated[str | None, Cookie(alias=COOKIE)]
 #: The keys of a ``/getNextStimulus`` body that are stored (the answer and its client times).
 STORED_KEYS = ("answer", "clockTime", "latency")
+#: What RemoteHRI's client posts to ``/getNextStimulus`` (read by hand: the body is bounded and
+#: parsed off the event loop, see ``_read_body``).
+LEGACY_NEXT_STIMULUS: dict[str, Any] = {
+    "type": "object",
+    "properties": {
+        "answer": {"description": "The trial's answer, or a batch of key presses (dumpQuery)."},
+        "trialIndex": {"type": "integer", "minimum": 0},
+        "dumpQuery": {"type": "boolean"},
+        "latency": {"type": "number", "minimum": 0, "description": "Seconds."},
+        "clockTime": {},
+    },
+}
 
 
 def _experiment(catalog: Catalog, requested: str | None) -> Experiment:
@@ -49,9 +62,7 @@ def _experiment(catalog: Catalog, requested: str | None) -> Experiment:
 
 def _credentials(cookie: str | None) -> tuple[str, str]:
     if not cookie or "." not in cookie:
-        raise FlowError(
-            400, "invalid_request", "no experiment session: call /startExperiment first"
-        )
+        raise FlowError(401, "unauthorized", "no experiment session: call /startExperiment first")
     session_id, token = cookie.split(".", 1)
     return session_id, token
 
@@ -73,13 +84,13 @@ def _stimulus(state: SessionState, participant: str) -> dict[str, Any]:
     }
 
 
-@router.get("/getExperimentName")
+@router.get("/getExperimentName", responses=errors(404, 422))
 def get_experiment_name(catalog: CatalogDep, experiment: str | None = None) -> dict[str, str]:
     """RemoteHRI: the experiment's name."""
     return {"name": _experiment(catalog, experiment).name}
 
 
-@router.get("/startExperiment")
+@router.get("/startExperiment", responses=errors(404, 409, 422, 429))
 def start_experiment(
     request: Request,
     response: Response,
@@ -150,7 +161,16 @@ def _parse_body(raw: bytes) -> dict[str, Any]:
     return body
 
 
-@router.post("/getNextStimulus")
+@router.post(
+    "/getNextStimulus",
+    responses=errors(400, 401, 409, 422),
+    openapi_extra={
+        "requestBody": {
+            "required": True,
+            "content": {"application/json": {"schema": LEGACY_NEXT_STIMULUS}},
+        }
+    },
+)
 async def get_next_stimulus(
     request: Request, flow: Flow, settings: SettingsDep, cookie: LegacyCookie = None
 ) -> dict[str, Any]:
@@ -231,7 +251,7 @@ async def _next(
     return {"data": _stimulus(state, f"P{session.pk}"), "progress": progress}
 
 
-@router.get("/endExperiment")
+@router.get("/endExperiment", responses=errors(401, 422))
 def end_experiment(
     response: Response, flow: Flow, catalog: CatalogDep, cookie: LegacyCookie = None
 ) -> dict[str, str]:

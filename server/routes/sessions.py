@@ -7,8 +7,8 @@ from typing import Annotated
 from fastapi import APIRouter, Header
 
 from server.routes.deps import Flow, Token
+from server.routes.documented import errors
 from server.services.views import (
-    ErrorResponse,
     ResultSubmission,
     SessionState,
     StartRequest,
@@ -18,15 +18,11 @@ from server.services.views import (
 router = APIRouter(
     prefix="/api",
     tags=["sessions"],
-    responses={
-        401: {"model": ErrorResponse},
-        409: {"model": ErrorResponse},
-        422: {"model": ErrorResponse},
-    },
+    responses=errors(401, 404, 409, 422),
 )
 
 
-@router.post("/experiments/{slug}/sessions", response_model=StartResponse)
+@router.post("/experiments/{slug}/sessions", response_model=StartResponse, responses=errors(429))
 def start_session(
     slug: str,
     body: StartRequest,

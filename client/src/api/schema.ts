@@ -2802,6 +2802,15 @@ export interface operations {
                     "application/zip": string;
                 };
             };
+            /** @description The request is not one this route understands (e.g. no session cookie). */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
             /** @description Unknown session, wrong token or wrong admin token. */
             401: {
                 headers: {
@@ -2831,6 +2840,15 @@ export interface operations {
             };
             /** @description The request does not fit the API: each problem names its field. */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The server has too many connections: retry soon. */
+            503: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -2864,6 +2882,15 @@ export interface operations {
                     }[];
                 };
             };
+            /** @description The request is not one this route understands (e.g. no session cookie). */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
             /** @description Unknown session, wrong token or wrong admin token. */
             401: {
                 headers: {
@@ -2900,6 +2927,15 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorResponse"];
                 };
             };
+            /** @description The server has too many connections: retry soon. */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
         };
     };
     list_experiments_api_experiments_get: {
@@ -2918,6 +2954,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["ExperimentSummary"][];
+                };
+            };
+            /** @description The request is not one this route understands (e.g. no session cookie). */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The server has too many connections: retry soon. */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
                 };
             };
         };
@@ -2942,6 +2996,15 @@ export interface operations {
                     "application/json": components["schemas"]["ExperimentDetail"];
                 };
             };
+            /** @description The request is not one this route understands (e.g. no session cookie). */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
             /** @description No such experiment, session or file. */
             404: {
                 headers: {
@@ -2953,6 +3016,15 @@ export interface operations {
             };
             /** @description The request does not fit the API: each problem names its field. */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The server has too many connections: retry soon. */
+            503: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -2988,7 +3060,16 @@ export interface operations {
                     "application/json": components["schemas"]["StartResponse"];
                 };
             };
-            /** @description Unauthorized */
+            /** @description The request is not one this route understands (e.g. no session cookie). */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description Unknown session, wrong token or wrong admin token. */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -2997,7 +3078,16 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorResponse"];
                 };
             };
-            /** @description Conflict */
+            /** @description No such experiment, session or file. */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The request conflicts with the session's state (order, status, policy). */
             409: {
                 headers: {
                     [name: string]: unknown;
@@ -3017,6 +3107,24 @@ export interface operations {
             };
             /** @description The request does not fit the API: each problem names its field. */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description Too many requests from this address: retry after the Retry-After seconds. */
+            429: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The server has too many connections: retry soon. */
+            503: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -3046,6 +3154,24 @@ export interface operations {
                     };
                 };
             };
+            /** @description The request is not one this route understands (e.g. no session cookie). */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The server has too many connections: retry soon. */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
         };
     };
     get_session_api_sessions__session_id__get: {
@@ -3070,7 +3196,16 @@ export interface operations {
                     "application/json": components["schemas"]["SessionState"];
                 };
             };
-            /** @description Unauthorized */
+            /** @description The request is not one this route understands (e.g. no session cookie). */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description Unknown session, wrong token or wrong admin token. */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -3079,7 +3214,16 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorResponse"];
                 };
             };
-            /** @description Conflict */
+            /** @description No such experiment, session or file. */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The request conflicts with the session's state (order, status, policy). */
             409: {
                 headers: {
                     [name: string]: unknown;
@@ -3090,6 +3234,15 @@ export interface operations {
             };
             /** @description The request does not fit the API: each problem names its field. */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The server has too many connections: retry soon. */
+            503: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -3125,7 +3278,16 @@ export interface operations {
                     "application/json": components["schemas"]["SessionState"];
                 };
             };
-            /** @description Unauthorized */
+            /** @description The request is not one this route understands (e.g. no session cookie). */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description Unknown session, wrong token or wrong admin token. */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -3134,7 +3296,16 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorResponse"];
                 };
             };
-            /** @description Conflict */
+            /** @description No such experiment, session or file. */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The request conflicts with the session's state (order, status, policy). */
             409: {
                 headers: {
                     [name: string]: unknown;
@@ -3154,6 +3325,15 @@ export interface operations {
             };
             /** @description The request does not fit the API: each problem names its field. */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The server has too many connections: retry soon. */
+            503: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -3185,8 +3365,35 @@ export interface operations {
                     };
                 };
             };
+            /** @description The request is not one this route understands (e.g. no session cookie). */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description Unknown session, wrong token or wrong admin token. */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
             /** @description The request does not fit the API: each problem names its field. */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The server has too many connections: retry soon. */
+            503: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -3217,8 +3424,35 @@ export interface operations {
                     "application/json": unknown;
                 };
             };
+            /** @description The request is not one this route understands (e.g. no session cookie). */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description No such experiment, session or file. */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
             /** @description The request does not fit the API: each problem names its field. */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The server has too many connections: retry soon. */
+            503: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -3250,8 +3484,35 @@ export interface operations {
                     };
                 };
             };
+            /** @description The request is not one this route understands (e.g. no session cookie). */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description No such experiment, session or file. */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
             /** @description The request does not fit the API: each problem names its field. */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The server has too many connections: retry soon. */
+            503: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -3270,7 +3531,19 @@ export interface operations {
                 remotehri_session?: string | null;
             };
         };
-        requestBody?: never;
+        requestBody: {
+            content: {
+                "application/json": {
+                    /** @description The trial's answer, or a batch of key presses (dumpQuery). */
+                    answer?: unknown;
+                    clockTime?: unknown;
+                    dumpQuery?: boolean;
+                    /** @description Seconds. */
+                    latency?: number;
+                    trialIndex?: number;
+                };
+            };
+        };
         responses: {
             /** @description Successful Response */
             200: {
@@ -3281,6 +3554,33 @@ export interface operations {
                     "application/json": {
                         [key: string]: unknown;
                     };
+                };
+            };
+            /** @description The request is not one this route understands (e.g. no session cookie). */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description Unknown session, wrong token or wrong admin token. */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The request conflicts with the session's state (order, status, policy). */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
                 };
             };
             /** @description The body is larger than the server accepts. */
@@ -3294,6 +3594,15 @@ export interface operations {
             };
             /** @description The request does not fit the API: each problem names its field. */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The server has too many connections: retry soon. */
+            503: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -3327,8 +3636,53 @@ export interface operations {
                     };
                 };
             };
+            /** @description The request is not one this route understands (e.g. no session cookie). */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description No such experiment, session or file. */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The request conflicts with the session's state (order, status, policy). */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
             /** @description The request does not fit the API: each problem names its field. */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description Too many requests from this address: retry after the Retry-After seconds. */
+            429: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The server has too many connections: retry soon. */
+            503: {
                 headers: {
                     [name: string]: unknown;
                 };

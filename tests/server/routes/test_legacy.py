@@ -94,7 +94,7 @@ def test_bad_bodies_get_clear_errors(tmp_path: Path) -> None:
     with running_server([source], f"sqlite:///{tmp_path / 'db.sqlite3'}") as server:
         http = httpx.Client(base_url=server.url, timeout=30)
         no_session = http.post("/getNextStimulus", json={})
-        assert no_session.status_code == 400
+        assert no_session.status_code == 401
         assert "startExperiment" in no_session.json()["detail"]["message"]
         http.get("/startExperiment")
         not_json = http.post(
