@@ -113,6 +113,10 @@ class ForkedProcess:
         return self.log.read_text(errors="replace")[-8000:]
 
 
+class PortTaken(RuntimeError):
+    """The server could not bind its port: another process took it first."""
+
+
 @dataclass
 class ServerProcess:
     """``remotehri serve`` in its own process on loopback (forked by ``tests.zygote``, which
@@ -128,12 +132,27 @@ class ServerProcess:
     clock: str = "wall"
     cwd: Path = REPO
     process: ForkedProcess | None = None
+    #: Whether this server has come up once (a restart must keep the port).
+    started: bool = False
 
     @property
     def url(self) -> str:
         return f"http://127.0.0.1:{self.port}"
 
     def start(self, timeout: float = 30.0) -> ServerProcess:
+        """Start the server and wait for its health check. A port taken between ``free_port``
+        and the bind (other test processes start servers too) is traded for another, unless
+        this server ran before: a restart keeps its port."""
+        for _ in range(3):
+            try:
+                return self._start(timeout)
+            except PortTaken:
+                if self.started:
+                    raise
+                self.port = free_port()
+        return self._start(timeout)
+
+    def _start(self, timeout: float) -> ServerProcess:
         argv = [
             "serve",
             *map(str, self.experiments),
@@ -150,9 +169,13 @@ class ServerProcess:
         with httpx.Client(timeout=1) as http:
             while time.monotonic() < deadline:
                 if self.process.poll():
-                    raise RuntimeError(f"server exited:\n{self.process.output()}")
+                    output = self.process.output()
+                    if "address already in use" in output:
+                        raise PortTaken(output)
+                    raise RuntimeError(f"server exited:\n{output}")
                 try:
                     if http.get(f"{self.url}/api/health").status_code == 200:
+                        self.started = True
                         return self
                 except httpx.HTTPError:
                     # Not listening yet: wait for the process to end or a moment to pass.
