@@ -54,8 +54,9 @@ from pydantic import Field, field_validator, model_validator
 
 from stimuli.interfaces.devices import INTERFACES, mode_table
 from stimuli.interfaces.modes import Paradigm, paradigm_actions
-from stimuli.specs.base import AxesMode, SpecModel, TrialSpec
+from stimuli.specs.base import AxesMode, SpecModel
 from stimuli.specs.input_device import InputDevice, fit_input
+from stimuli.specs.limits import MAX_EXTENT_M, MAX_SIZE_M, MAX_TIME_LIMIT_S, LiveSpec
 from stimuli.specs.shared_control import SharedControlSpec, check_fit
 from stimuli.worlds.arm_kinematics import (
     ARM6_CHAIN,
@@ -76,7 +77,9 @@ Interface = Literal[
     "full",
 ]
 Finite = Annotated[float, Field(allow_inf_nan=False)]
-Vec3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
+#: A coordinate (m) of the base frame.
+Coordinate = Annotated[float, Field(allow_inf_nan=False, ge=-MAX_EXTENT_M, le=MAX_EXTENT_M)]
+Vec3 = Annotated[list[Coordinate], Field(min_length=3, max_length=3)]
 
 #: Each ``interface`` but ``full`` as the device and table variant of
 #: ``stimuli.interfaces.devices`` whose modes and default paradigm it takes.
@@ -153,6 +156,8 @@ class GoalObject(SpecModel):
     def _positive(cls, value: list[float]) -> list[float]:
         if any(v <= 0 for v in value):
             raise ValueError("every size must be positive")
+        if any(v > MAX_SIZE_M for v in value):
+            raise ValueError(f"every size must be at most {MAX_SIZE_M:g} m")
         return value
 
 
@@ -170,7 +175,7 @@ class Workspace(SpecModel):
         return self
 
 
-class Arm6DofSpec(TrialSpec):
+class Arm6DofSpec(LiveSpec):
     """``robot-arm-6dof``: reach one of several goal objects with a 6-DoF arm (SI units).
 
     ``modes`` overrides the ``interface``'s table and ``modeSwitching`` its default paradigm.
@@ -198,9 +203,11 @@ class Arm6DofSpec(TrialSpec):
     maxLinearSpeed: Finite = Field(default=0.2, gt=0, le=2, description="m/s, per axis")
     maxAngularSpeed: Finite = Field(default=0.6, gt=0, le=6, description="rad/s, per axis")
     maxJointSpeed: Finite = Field(default=1.0, gt=0, le=10, description="rad/s")
-    positionThreshold: Finite = Field(default=0.03, gt=0, description="m")
+    positionThreshold: Finite = Field(default=0.03, gt=0, le=MAX_EXTENT_M, description="m")
     orientationThreshold: Finite = Field(default=0.25, gt=0, le=math.pi, description="rad")
-    timeLimit: Finite | None = Field(default=120.0, gt=0, description="s; null for none")
+    timeLimit: Finite | None = Field(
+        default=120.0, gt=0, le=MAX_TIME_LIMIT_S, description="s; null for none"
+    )
     workspace: Workspace = Field(default_factory=Workspace)
     sharedControl: SharedControlSpec | None = Field(
         default=None, description="the shared-control back end that assists this trial"

@@ -30,8 +30,19 @@ from typing import Annotated, Literal
 from pydantic import AliasChoices, Field, model_validator
 
 from stimuli.interfaces.modes import Paradigm, paradigm_actions
-from stimuli.specs.base import AxesMode, SpecModel, TrialSpec
+from stimuli.specs.base import AxesMode, SpecModel
 from stimuli.specs.input_device import InputDevice, fit_input
+from stimuli.specs.limits import (
+    MAX_ANGLE_RAD,
+    MAX_EXTENT_M,
+    MAX_SPEED_M_S,
+    MAX_TIME_LIMIT_S,
+    MAX_TURN_RAD_S,
+    MAX_TURN_TAKING_STATES,
+    MIN_SIZE_M,
+    LiveSpec,
+    refuse,
+)
 from stimuli.specs.shared_control import SharedControlSpec, check_fit
 
 #: The controllable dimensions K of the point robot (Sec. 3.1.2), in ``Command.velocity`` order.
@@ -39,6 +50,8 @@ AXES: tuple[str, str, str] = ("x", "y", "theta")
 
 Axis = Literal["x", "y", "theta"]
 Finite = Annotated[float, Field(allow_inf_nan=False)]
+#: An angle (rad; the worlds wrap it).
+Radians = Annotated[float, Field(allow_inf_nan=False, ge=-MAX_ANGLE_RAD, le=MAX_ANGLE_RAD)]
 
 DEFAULT_MODE_NAMES: dict[tuple[str, ...], str] = {
     ("x",): "Horizontal",
@@ -52,7 +65,7 @@ class Pose(SpecModel):
 
     x: Finite
     y: Finite
-    theta: Finite = 0.0
+    theta: Radians = 0.0
 
 
 class PointGoal(Pose):
@@ -70,7 +83,7 @@ class TurnLocation(SpecModel):
 
     x: Finite
     y: Finite
-    theta: Finite | None = None
+    theta: Radians | None = None
     name: str | None = None
 
 
@@ -109,7 +122,7 @@ class Discretisation(SpecModel):
     ntheta: int = Field(default=8, ge=1, le=360)
 
 
-class PointRobotModesSpec(TrialSpec):
+class PointRobotModesSpec(LiveSpec):
     """``point-robot-modes``: a 3-DoF point robot controlled through control modes (SI units).
 
     ``start`` ``None`` draws a start pose from the trial's seed (uniform over the workspace and
@@ -124,19 +137,23 @@ class PointRobotModesSpec(TrialSpec):
 
     stimulusType: Literal["point-robot-modes"] = "point-robot-modes"
     continueWith: Literal["button", "anyKey"] = "anyKey"
-    workspaceWidth: Finite = Field(default=1.0, gt=0, le=1000, description="m")
-    workspaceHeight: Finite = Field(default=1.0, gt=0, le=1000, description="m")
+    workspaceWidth: Finite = Field(default=1.0, ge=MIN_SIZE_M, le=MAX_EXTENT_M, description="m")
+    workspaceHeight: Finite = Field(default=1.0, ge=MIN_SIZE_M, le=MAX_EXTENT_M, description="m")
     start: Pose | None = None
     goals: list[PointGoal] = Field(min_length=1, max_length=100)
     targetGoal: int | None = Field(default=None, ge=0)
-    positionThreshold: Finite = Field(default=0.05, gt=0, description="m")
+    positionThreshold: Finite = Field(default=0.05, gt=0, le=MAX_EXTENT_M, description="m")
     angleThreshold: Finite = Field(default=math.pi / 8, gt=0, le=math.pi, description="rad")
-    timeLimit: Finite | None = Field(default=50.0, gt=0, description="s; null for none")
+    timeLimit: Finite | None = Field(
+        default=50.0, gt=0, le=MAX_TIME_LIMIT_S, description="s; null for none"
+    )
     modes: list[ControlMode] = Field(default_factory=default_modes, min_length=1, max_length=10)
     initialMode: int | None = Field(default=0, ge=0)
     modeSwitching: Paradigm = "bidirectional-cyclic"
-    maxLinearSpeed: Finite = Field(default=0.2, gt=0, description="m/s, per axis")
-    maxAngularSpeed: Finite = Field(default=math.pi / 4, gt=0, description="rad/s")
+    maxLinearSpeed: Finite = Field(default=0.2, gt=0, le=MAX_SPEED_M_S, description="m/s, per axis")
+    maxAngularSpeed: Finite = Field(
+        default=math.pi / 4, gt=0, le=MAX_TURN_RAD_S, description="rad/s"
+    )
     turnLocations: list[TurnLocation] = Field(default_factory=list, max_length=100)
     discretisation: Discretisation = Field(
         default_factory=Discretisation,
@@ -176,6 +193,22 @@ class PointRobotModesSpec(TrialSpec):
         self.input = fit_input(
             self.input, [list(m.axes) for m in self.modes], self.modeSwitching, self.sharedControl
         )
+        grid = self.discretisation
+        states = grid.nx * grid.ny * grid.ntheta * len(self.modes)
+        turns = self.sharedControl is not None and self.sharedControl.turnTaking is not None
+        if turns and states > MAX_TURN_TAKING_STATES:
+            # Turn taking solves an MDP over every state when the trial opens.
+            refuse(
+                [
+                    (
+                        ("discretisation",),
+                        f"turn taking would solve an MDP of {grid.nx} x {grid.ny} x "
+                        f"{grid.ntheta} x {len(self.modes)} modes = {states} states, more "
+                        f"than {MAX_TURN_TAKING_STATES}",
+                    )
+                ],
+                grid.model_dump(),
+            )
         places: list[tuple[str, float, float]] = [
             (f"goals[{i}]", goal.x, goal.y) for i, goal in enumerate(self.goals)
         ]

@@ -658,7 +658,9 @@ export interface components {
         };
         /**
          * ContinuousAgent
-         * @description A differential-drive robot in world pixels; speeds in px/s and deg/s.
+         * @description A differential-drive robot in world pixels; speeds in px/s and deg/s (bounds:
+         *     ``stimuli.specs.limits``). ``lv`` (px/frame, RemoteHRI's initial speed of the dynamic
+         *     world) is read as an extra key.
          */
         ContinuousAgent: {
             /**
@@ -2140,7 +2142,8 @@ export interface components {
         };
         /**
          * RectObstacle
-         * @description An axis-aligned wall: top-left corner and size in world pixels.
+         * @description An axis-aligned wall: top-left corner and size in world pixels; ``velocityX`` and
+         *     ``velocityY`` (or ``deltaX``/``deltaY``, px/s, extra keys) move it.
          */
         RectObstacle: {
             /** Height */

@@ -328,7 +328,7 @@ def test_a_long_stall_replays_at_most_max_ticks() -> None:
         goalLocationY=0,
         obstacles=obstacles((1, 0), dx=1),
         humanAgent={"x": 0, "y": 0},
-        tickTime=1,
+        tickTime=10,
     )
     w.step(Command(), 3600.0)
     assert w.snapshot()["ticks"] == MAX_TICKS_PER_STEP
