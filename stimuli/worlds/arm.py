@@ -6,7 +6,9 @@ normalised velocity, resolved into joint rates, integrated with a fixed step of
 ``INTEGRATION_STEP`` seconds. ``step(command, dt)`` runs as many fixed steps as fit into the
 clock: after any sequence of calls the world has run ``floor(time / INTEGRATION_STEP)``
 steps (``ticks`` in the snapshot), so the outcome does not depend on how the caller slices
-time, and a restored snapshot continues bit for bit.
+time, and a restored snapshot continues bit for bit. One call integrates at most
+``MAX_STEPS_PER_CALL`` of them (one second of motion; a tick's cost stays bounded whatever
+``dt``): the clock still counts the rest, whose motion is dropped, as after a stall.
 
 Order inside one tick (as in ``stimuli.worlds.point_robot``): motion under the mode active at
 the start of the tick (the mode the participant saw when issuing the command), then the
@@ -61,6 +63,8 @@ INTEGRATION_STEP = 1.0 / 240.0
 #: face before it is shortened. The velocity clipping works on the current pose, so the
 #: linearisation error of one step (well below this) is corrected by the next.
 CONTACT_TOLERANCE = 1e-4
+#: The most fixed steps one ``step`` integrates (one second); a longer ``dt`` drops the rest.
+MAX_STEPS_PER_CALL = 240
 #: Tolerance on tick counting (fractions of a step), for sums of ``dt`` that drift.
 _TICK_EPS = 1e-6
 _BISECTIONS = 8
@@ -96,6 +100,14 @@ def _finite_velocity(command: Command, axes: Sequence[str]) -> Vector:
 def _check_dt(dt: float) -> None:
     if not (math.isfinite(dt) and dt > 0):
         raise ValueError(f"dt must be a positive number of seconds, not {dt!r}")
+
+
+def _steps_due(new_time: float, ticks: int) -> int:
+    """The fixed steps that fall due by ``new_time`` after ``ticks`` of them (at least 0)."""
+    due = new_time / INTEGRATION_STEP + _TICK_EPS
+    if not math.isfinite(due):
+        raise ValueError(f"the clock of {new_time!r} s is beyond any trial")
+    return max(math.floor(due) - ticks, 0)
 
 
 def _bisect(
@@ -421,9 +433,9 @@ class PlanarArm(World):
         velocity = _checked_command(command, dt, self.control_axes, self.actions)
         events: list[JSON] = []
         new_time = self.time + dt
-        n_steps = math.floor(new_time / INTEGRATION_STEP + _TICK_EPS) - self.ticks
+        n_steps = _steps_due(new_time, self.ticks)
         blocked = limited = False
-        for _ in range(max(n_steps, 0)):
+        for _ in range(min(n_steps, MAX_STEPS_PER_CALL)):
             b, lim = self._fixed_step(velocity)
             blocked, limited = blocked or b, limited or lim
         self.chain.set_q(self.q)
@@ -456,7 +468,7 @@ class PlanarArm(World):
                 self.held_angle = self.hand_pose[2]
 
         self.time = new_time
-        self.ticks += max(n_steps, 0)
+        self.ticks += n_steps
         self.steps += 1
         if self._reached():
             score, distance = self.closeness()
@@ -867,11 +879,11 @@ class Arm6Dof(World):
         xdot = velocity * self.speed_limits
         events: list[JSON] = []
         new_time = self.time + dt
-        n_steps = max(math.floor(new_time / INTEGRATION_STEP + _TICK_EPS) - self.ticks, 0)
+        n_steps = _steps_due(new_time, self.ticks)
         blocked = False
         limited: set[int] = set()
         if np.any(xdot != 0.0):
-            for _ in range(n_steps):
+            for _ in range(min(n_steps, MAX_STEPS_PER_CALL)):
                 b, at_limit = self._fixed_step(xdot)
                 blocked = blocked or b
                 limited.update(at_limit)

@@ -10,6 +10,7 @@ exactly its joint vector.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 
 import mujoco  # type: ignore[import-untyped]
@@ -122,6 +123,14 @@ def arm6_xml(timestep: float) -> str:
     return "\n".join(lines)
 
 
+@functools.lru_cache(maxsize=64)
+def compiled(xml: str) -> mujoco.MjModel:
+    """The model of an MJCF string, compiled once per string: compiling costs milliseconds,
+    and every trial of an arm type (and every validation of its file) builds the same one.
+    Models are only read (kinematics write to ``MjData``), so worlds may share them."""
+    return mujoco.MjModel.from_xml_string(xml)
+
+
 class KinematicChain:
     """A serial chain of hinge joints in MuJoCo: set ``q``, read poses and the Jacobian.
 
@@ -129,7 +138,7 @@ class KinematicChain:
     """
 
     def __init__(self, xml: str, site: str = EE_SITE) -> None:
-        self.model = mujoco.MjModel.from_xml_string(xml)
+        self.model = compiled(xml)
         self.data = mujoco.MjData(self.model)
         self.site_id = int(mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, site))
         if self.site_id < 0:

@@ -76,6 +76,10 @@ Time: ``step(command, dt)`` splits ``dt`` into ``n`` equal sub-steps of at most
 a contact is detected at most ``d = thickness/4`` deep, where the shortest way out is back
 the way the robot came (``d < thickness/2``), and once detected the solver removes the
 approaching velocity; so a robot never passes through a wall at any speed a trial sets.
+A step never takes more than ``MAX_SUBSTEPS`` sub-steps, whatever ``dt`` and the trial's
+parameters, so a tick's cost is bounded; a trial that would need more at its own ``fps``
+(a robot so fast, or walls so thin, that the no-tunnelling bound asks for more) is refused
+when its world is built, so at the trial's rate the cap never costs that guarantee.
 
 A snapshot holds the whole state. Each ``step`` builds its pymunk space afresh from that
 state (about 0.1 ms), so hidden solver state (warm-started impulses, bias velocities, the
@@ -174,6 +178,7 @@ __all__ = [
     "CONTACT_RELEASE_S",
     "DEFAULT_GOAL_TOLERANCE_DEG",
     "MAX_STEP_FRACTION",
+    "MAX_SUBSTEPS",
     "METRES_PER_PX",
     "REPLAN_INTERVAL_S",
     "SUBSTEP_S",
@@ -187,6 +192,8 @@ __all__ = [
 
 #: The longest physics sub-step (s).
 SUBSTEP_S = 1.0 / 240.0
+#: The most sub-steps of one ``step`` (a bound on a tick's cost: about 50 us each).
+MAX_SUBSTEPS = 240
 #: The farthest any point of a robot moves in one sub-step, as a fraction of the thinnest
 #: obstacle or robot dimension (the no-tunnelling bound, see the module docstring).
 MAX_STEP_FRACTION = 0.25
@@ -363,6 +370,14 @@ class ContinuousWorld(World):
         self._reach_px = max(
             r.max_speed / _PX + r.max_turn * r.radius_px for r in self.robot_params.values()
         ) + max([math.hypot(*o.velocity) for o in params.obstacles] or [0.0])
+        needed = self._reach_px / params.fps / self.max_step_px
+        if not needed <= MAX_SUBSTEPS:
+            raise ValueError(
+                f"at {params.fps:g} fps a robot point moves up to {self._reach_px / params.fps:.4g} "
+                f"px per tick: {needed:.4g} sub-steps of at most {self.max_step_px:.4g} px (a "
+                f"quarter of the thinnest robot or obstacle side), more than the {MAX_SUBSTEPS} a "
+                "tick may take; make the robots or obstacles slower, or the thinnest ones thicker"
+            )
         thick = max(params.width, params.height)
         walls = {
             "x_min": Rect(-thick, -thick, thick, params.height + 2 * thick),
@@ -448,7 +463,7 @@ class ContinuousWorld(World):
             self.started = True
         if "autonomous" in self.robots:
             self._maybe_replan(events)
-        n = max(math.ceil(dt / SUBSTEP_S - 1e-9), math.ceil(self._reach_px * dt / self.max_step_px))
+        n = self.substeps(dt)
         h = dt / n
         live = self._build()
         for _ in range(n):
@@ -457,6 +472,15 @@ class ContinuousWorld(World):
                 break
         self._read_back(live)
         return StepResult(events, self.done, self.done)
+
+    def substeps(self, dt: float) -> int:
+        """The sub-steps of a ``step`` of ``dt`` seconds: each at most ``SUBSTEP_S`` long and
+        moving no robot point more than ``max_step_px``, but never more than ``MAX_SUBSTEPS``."""
+        # Both counts are compared as floats: one too large for an int counts as the cap.
+        needed = max(dt / SUBSTEP_S - 1e-9, self._reach_px * dt / self.max_step_px)
+        if not needed <= MAX_SUBSTEPS:
+            return MAX_SUBSTEPS
+        return max(1, math.ceil(needed))
 
     def scene(self) -> JSON:
         p = self.params

@@ -65,6 +65,7 @@ wheelchair's footprint plus clearance), so ``summary()["path_length"]`` is in me
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from itertools import pairwise
@@ -93,8 +94,12 @@ DEFAULT_TICK_MS = 600.0
 #: Metres per cell for ``path_length``.
 CELL_SIZE_M = 1.0
 #: At most this many world ticks per ``step``; a longer ``dt`` drops the rest (a stalled loop
-#: must not replay minutes of motion in one call).
-MAX_TICKS_PER_STEP = 1000
+#: must not replay minutes of motion in one call, and a tick's cost stays bounded).
+MAX_TICKS_PER_STEP = 100
+#: The most states one search of the autonomous agent expands (a few ms per thousand); a
+#: plan that needs more counts as none for that tick (the agent waits). The largest real grid
+#: with an agent (8 x 8) needs a few dozen.
+MAX_AGENT_EXPANSIONS = 2000
 #: Two headings (degrees) closer than this are equal.
 ANGLE_TOLERANCE_DEG = 1e-6
 #: RemoteHRI's spec allows at most 10 modes; one ``"mode:<k>"`` action each.
@@ -354,6 +359,8 @@ class GridWorld(World):
         self._done = False
         self._success = False
         self._done_time: float | None = None
+        # The last failed search of each kind (avoiding the human or not), by what it saw.
+        self._failed_plans: dict[bool, tuple[object, ...]] = {}
         return self.snapshot()
 
     def step(self, command: Command, dt: float) -> StepResult:
@@ -715,28 +722,55 @@ class GridWorld(World):
         """The autonomous agent's A* path of poses (its current pose first), or ``None``.
 
         It avoids every obstacle where it is now and, with ``avoid_human``, the human's cell
-        unless that is the goal; in SE(2) a turn is a step of cost 1 like a move.
+        unless that is the goal; in SE(2) a turn is a step of cost 1 like a move. A search
+        that expands more than ``MAX_AGENT_EXPANSIONS`` states gives up (``None``): it runs
+        inside a tick, whose cost must stay bounded on any grid.
         """
-        if self._agent is None:
+        agent = self._agent
+        if agent is None:
             return None
+        key = self._plan_key()
+        if self._failed_plans.get(avoid_human) == key:
+            return None  # nothing it depends on moved since it failed
         blocked = set(self._cells)
         if avoid_human and self._human is not None and self._human.cell != self.goal:
             blocked.add(self._human.cell)
+        width, height, goal = self.width, self.height, self.goal
+        # States are (x, y, angle) tuples, not GridPose: hashing them is several times cheaper.
+        State = tuple[int, int, float]
 
-        def neighbors(p: GridPose) -> Iterable[tuple[GridPose, float]]:
+        def neighbors(p: State) -> Iterable[tuple[State, float]]:
+            x, y, angle = p
             for _, dx, dy in GRID_MOVES:
-                cell = (p.x + dx, p.y + dy)
-                if self._inside(cell) and cell not in blocked:
-                    yield GridPose(cell[0], cell[1], p.angle), 1.0
-            for _, angle in self._turns(p.angle):
-                yield GridPose(p.x, p.y, angle), 1.0
+                nx, ny = x + dx, y + dy
+                if 0 <= nx < width and 0 <= ny < height and (nx, ny) not in blocked:
+                    yield (nx, ny, angle), 1.0
+            for _, turned in self._turns(angle):
+                yield (x, y, turned), 1.0
 
-        return astar(
-            self._agent,
-            self._at_goal,
+        def at_goal(p: State) -> bool:
+            return self._at_goal(GridPose(*p))
+
+        def heuristic(p: State) -> float:
+            return abs(p[0] - goal[0]) + abs(p[1] - goal[1]) + self._rotation_steps(p[2])
+
+        path = astar(
+            (agent.x, agent.y, agent.angle),
+            at_goal,
             neighbors,
-            lambda p: manhattan(p.cell, self.goal) + self._rotation_steps(p.angle),
+            heuristic,
+            max_expansions=MAX_AGENT_EXPANSIONS,
         )
+        if path is None:
+            self._failed_plans[avoid_human] = key
+            return None
+        return [GridPose(*p) for p in path]
+
+    def _plan_key(self) -> tuple[object, ...]:
+        """What a plan of the agent depends on: its pose, the human's cell and the moving
+        obstacles' cells (the static ones never move)."""
+        human = None if self._human is None else self._human.cell
+        return (self._agent, human, tuple(self._cells[i] for i in self._moving))
 
     def plan_human(self) -> list[str] | None:
         """The shortest sequence of human actions to the goal, modes included, or ``None``.
@@ -795,20 +829,24 @@ class GridWorld(World):
         return plan[0] if plan else None
 
     def _initial_shortest_path(self) -> int | None:
-        """Cells on the human's A* path at the start, among the starting obstacles."""
+        """Moves on the human's shortest path at the start, among the starting obstacles
+        (breadth first: every move costs one, so this is A*'s length at a bounded cost)."""
         if self.human_start is None:
             return None
         blocked = {(o.x, o.y) for o in self.obstacles}
         start = self.human_start.cell
-
-        def neighbors(cell: Cell) -> Iterable[tuple[Cell, float]]:
+        distance = {start: 0}
+        frontier = deque([start])
+        while frontier:
+            cell = frontier.popleft()
+            if cell == self.goal:
+                return distance[cell]
             for _, dx, dy in GRID_MOVES:
                 nxt = (cell[0] + dx, cell[1] + dy)
-                if self._inside(nxt) and nxt not in blocked:
-                    yield nxt, 1.0
-
-        path = astar(start, lambda c: c == self.goal, neighbors, lambda c: manhattan(c, self.goal))
-        return None if path is None else len(path) - 1
+                if nxt not in distance and self._inside(nxt) and nxt not in blocked:
+                    distance[nxt] = distance[cell] + 1
+                    frontier.append(nxt)
+        return None
 
 
 class GridWorldModes(GridWorld):
