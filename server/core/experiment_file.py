@@ -23,6 +23,7 @@ from server.core.json_text import (
     read_bounded,
 )
 from stimuli.registry import REGISTRY
+from stimuli.smoke import smoke_trial
 from stimuli.specs.base import TrialSpec
 
 RECRUITMENT_PARAMETERS = (
@@ -217,6 +218,8 @@ def parse_trial(
     if stored:
         return spec, []
     served = document_problems(spec.model_dump(mode="json", exclude_none=True), path)
+    if not served:
+        served = smoke_trial(spec, path)  # a live trial's world is built and stepped once
     return (None, served) if served else (spec, [])
 
 

@@ -97,3 +97,14 @@ class World(ABC):
     def summary(self) -> JSON:
         """The trial's result: at least ``success``, ``time_s``, ``path_length``,
         ``mode_switches`` and ``collisions``."""
+
+
+def offered_actions(world: World) -> tuple[str, ...]:
+    """The world's actions, with mode switches limited to the ones the trial's mode-switching
+    paradigm offers (``scene()["mode_actions"]``: e.g. no ``mode_prev`` in a unidirectional
+    cyclic trial, ``mode:<k>`` only in a direct one)."""
+    offered = world.scene().get("mode_actions")
+    if not isinstance(offered, list | tuple):
+        return world.actions
+    modes = [a for a in offered if a.startswith("mode")]
+    return (*(a for a in world.actions if not a.startswith("mode")), *modes)

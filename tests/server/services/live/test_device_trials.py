@@ -76,7 +76,7 @@ def test_an_experiment_file_names_the_json_path_of_a_misfit_device() -> None:
         parse_experiment({"blocks": [{"trials": [trial]}]}, "devices.json")
     assert caught.value.problems == [
         (
-            "blocks[0].trials[0].input.modeButtons.mode:4",
+            'blocks[0].trials[0].input.modeButtons["mode:4"]',
             "direct switching offers mode:0, mode:1, mode:2, mode:3, not 'mode:4'",
         ),
         ("blocks[0].trials[0].input.modeButtons", "no button for mode:1, mode:2, mode:3"),
