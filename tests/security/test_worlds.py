@@ -101,9 +101,9 @@ def numeric_leaves(value: Any, at: Path = ()) -> Iterator[Path]:
     elif isinstance(value, list):
         for i, item in enumerate(value):
             yield from numeric_leaves(item, (*at, i))
-    elif isinstance(value, int | float) and not isinstance(value, bool):
-        yield at
-    elif isinstance(value, str) and value.lstrip("-").isdigit():
+    elif (isinstance(value, int | float) and not isinstance(value, bool)) or (
+        isinstance(value, str) and value.lstrip("-").isdigit()
+    ):
         yield at
 
 

@@ -5,6 +5,11 @@ Three tasks share the connection: the receiver (validates and applies input), th
 (ticks when the clock says: at the trial's rate on the wall clock, so a slow client never
 stalls it, or when a lock-step client grants a tick; ``clock``) and the sender (sends only the
 newest snapshot, so a slow client skips frames instead of queueing them).
+
+A world or pipeline that raises, or whose tick is not finite JSON, ends its trial: the steps
+so far are stored with the trial as failed, the client gets an ``error`` (``trial_failed``)
+and close 1011, and the session moves on. Nothing of it reaches the event loop or another
+connection.
 """
 
 from __future__ import annotations
@@ -42,13 +47,17 @@ from server.services.live.protocol import (
     client_message,
 )
 from server.services.live.trials import (
+    FAILURE_CODE,
     LiveTrials,
     OpenedTrial,
     Replaced,
     StepRow,
+    TrialFailed,
+    failure_message,
     offered_actions,
 )
 from stimuli.interfaces.device_input import Reading, Sample
+from stimuli.smoke import nonfinite_path
 
 HELLO_TIMEOUT_S = 5.0
 STALE_INPUT_S = 0.25
@@ -327,6 +336,7 @@ class LiveConnection:
             result.done, result.success = True, False
             result.events.append({"kind": "timeout", "time_limit_s": trial.time_limit_s})
         snapshot = trial.world.snapshot()
+        _check_storable(snapshot, result.events, internals)
         trial.tick += 1
         mode = snapshot.get("mode")
         row = StepRow(
@@ -367,7 +377,11 @@ class LiveConnection:
         while True:
             lateness = await clock.next_tick()
             started = time.perf_counter()
-            row, done, success = self._tick(trial, period)
+            try:
+                row, done, success = self._tick(trial, period)
+            except Exception as error:  # the world's or the pipeline's: the trial fails
+                message = failure_message(f"tick {trial.tick + 1} failed", error)
+                raise TrialFailed(message) from error
             if clock.frame_due():
                 self.new_frame.set()
             self.stats.lateness.append(lateness)
@@ -407,8 +421,8 @@ class LiveConnection:
             return
         self.clock = clock = make_clock(self.trials.clock, 1.0 / trial.tick_hz)
         self._allowance_at = clock.now()
-        await self.send(
-            Welcome(
+        try:
+            welcome = Welcome(
                 trial_index=trial.trial_index,
                 tick_hz=trial.tick_hz,
                 tick=trial.tick,
@@ -424,7 +438,10 @@ class LiveConnection:
                 clock=clock.kind,
                 assistance=None if trial.assist is None else trial.assist.describe(),
             )
-        )
+        except Exception as error:  # the world's or the pipeline's: the trial fails
+            await self._fail(trial, failure_message("the trial could not start", error))
+            return
+        await self.send(welcome)
         self.input.received_at = clock.now()
         receiver = asyncio.ensure_future(self.receiver())
         sender = asyncio.ensure_future(self.sender())
@@ -442,6 +459,34 @@ class LiveConnection:
             for task in (receiver, sender, ticker):
                 task.cancel()
             await asyncio.gather(receiver, sender, ticker, return_exceptions=True)
+
+    @staticmethod
+    def _summary(trial: OpenedTrial) -> dict[str, Any]:
+        """The trial's result: the world's summary, marked timed out, with the assistance."""
+        summary = trial.world.summary()
+        if trial.timed_out:
+            summary = {**summary, "success": False, "timed_out": True}
+        if trial.assist is not None:
+            summary = {**summary, "assistance": trial.assist.describe()}
+        _check_storable(summary, [], None)
+        return summary
+
+    async def _fail(self, trial: OpenedTrial, message: str) -> None:
+        """End a trial whose world or pipeline failed: store the steps so far and the trial
+        as failed (the session moves on), then tell the client and close 1011."""
+        try:
+            if self.flushing is not None:
+                with contextlib.suppress(Exception):
+                    await self.flushing  # a failed flush leaves its steps to this one
+                self.flushing = None
+            await run_in_threadpool(self.trials.fail, trial, self.buffer, message)
+            self.buffer = []
+        except Replaced:
+            await self.fail(
+                "replaced", "this trial was opened in another window", CloseCode.REPLACED
+            )
+            return
+        await self.fail(FAILURE_CODE, message, CloseCode.INTERNAL_ERROR)
 
     @staticmethod
     def _keys(trial: OpenedTrial) -> dict[str, str]:
@@ -473,18 +518,23 @@ class LiveConnection:
             close = CloseCode.UNAUTHORIZED if error.status == 401 else CloseCode.NOT_CURRENT
             await self.fail(error.code, error.message, close)
             return None
+        except TrialFailed as failed:  # already stored as failed: the session has moved on
+            await self.fail(FAILURE_CODE, failed.message, CloseCode.INTERNAL_ERROR)
+            return None
 
     async def _finish(self, trial: OpenedTrial, ticker: asyncio.Future[bool]) -> None:
         try:
             success = ticker.result()
             if self.flushing is not None:
                 await self.flushing
-            summary = trial.world.summary()
-            if trial.timed_out:
-                summary = {**summary, "success": False, "timed_out": True}
-            if trial.assist is not None:
-                summary = {**summary, "assistance": trial.assist.describe()}
+            try:
+                summary = self._summary(trial)
+            except Exception as error:  # the world's or the pipeline's: the trial fails
+                raise TrialFailed(failure_message("the trial's summary failed", error)) from error
             state = await run_in_threadpool(self.trials.finish, trial, self.buffer, summary)
+        except TrialFailed as failed:
+            await self._fail(trial, failed.message)
+            return
         except Replaced:
             await self.fail(
                 "replaced", "this trial was opened in another window", CloseCode.REPLACED
@@ -494,3 +544,16 @@ class LiveConnection:
             Done(success=success, summary=summary, state=json.loads(state.model_dump_json()))
         )
         await self.close(CloseCode.NORMAL, "trial finished")
+
+
+def _check_storable(snapshot: Any, events: Any, internals: Any) -> None:
+    """Raise ``ValueError`` unless a tick's snapshot, events and assistance internals are
+    finite JSON (what the steps table and every client can hold)."""
+    try:
+        json.dumps((snapshot, events, internals), allow_nan=False)
+    except ValueError:
+        for what, value in (("snapshot", snapshot), ("events", events), ("assistance", internals)):
+            path = nonfinite_path(value, what)
+            if path is not None:
+                raise ValueError(f"the {what} holds a NaN or infinity at {path}") from None
+        raise

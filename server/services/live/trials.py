@@ -1,5 +1,7 @@
 """The database side of a live trial: open (authenticate, build or resume the world), flush
-steps in small transactions, and finish (last steps and the result in one transaction)."""
+steps in small transactions, and finish (last steps and the result in one transaction), or
+fail: a world or pipeline that raises or goes non-finite ends its trial with a failed result,
+so the session moves on (``docs/live-protocol.md``, "A trial that fails")."""
 
 from __future__ import annotations
 
@@ -7,10 +9,12 @@ from dataclasses import dataclass
 from typing import Any
 
 from sqlalchemy import insert, select
+from sqlalchemy.exc import SQLAlchemyError
 from sqlalchemy.orm import Session
 
+from server.core.experiment_file import Experiment
 from server.core.settings import ClockKind
-from server.persistence.models import LiveRun, ParticipantSession, TrialStep
+from server.persistence.models import LiveRun, ParticipantSession, SessionEvent, TrialStep
 from server.services.device_settings import session_input_spec
 from server.services.errors import FlowError
 from server.services.live import assistance
@@ -21,18 +25,54 @@ from stimuli.interfaces.keyboard import KeyMap
 from stimuli.registry import REGISTRY
 from stimuli.shared_control.interface_layer import InterfaceAssist
 from stimuli.shared_control.pipeline import Assistant
+from stimuli.smoke import check_finite
 from stimuli.specs.base import TrialSpec
 from stimuli.specs.input_device import InputPart
-from stimuli.worlds.base import World
+from stimuli.specs.limits import DEFAULT_TICK_HZ, DEFAULT_TIME_LIMIT_S, tick_rate, time_limit
+from stimuli.worlds.base import World, offered_actions
 
-DEFAULT_TICK_HZ = 60.0
-# RemoteHRI's worlds have no time limit; a trial nobody can finish (a goal out of reach) must
-# still end. A trial's own ``timeLimit`` (seconds) replaces this.
-DEFAULT_TIME_LIMIT_S = 600.0
+__all__ = [
+    "DEFAULT_TICK_HZ",
+    "DEFAULT_TIME_LIMIT_S",
+    "LiveTrials",
+    "OpenedTrial",
+    "Replaced",
+    "StepRow",
+    "TrialFailed",
+    "offered_actions",
+]
+
+#: The code of the ``error`` message, and of the stored result's ``error``, of a failed trial.
+FAILURE_CODE = "trial_failed"
+#: The session event that records a failed trial.
+FAILURE_EVENT = "live_trial_failed"
+_MAX_MESSAGE = 500
 
 
 class Replaced(Exception):
     """A newer connection took this live trial over."""
+
+
+class TrialFailed(Exception):
+    """The trial's world or pipeline raised or went non-finite; ``message`` says what (and is
+    what the participant is told: the trial is stored as failed and the session moves on)."""
+
+    def __init__(self, message: str) -> None:
+        self.message = message
+        super().__init__(message)
+
+
+def failure_message(what: str, error: BaseException) -> str:
+    """A one-line account of ``error`` while doing ``what``, safe to store and send (no NUL,
+    no lone surrogate, at most ``_MAX_MESSAGE`` characters)."""
+    said = (
+        str(error)
+        if isinstance(error, ValueError | TrialFailed)
+        else (f"{type(error).__name__}: {error}")
+    )
+    text = f"{what}: {said}" if said else what
+    clean = text.replace("\x00", "").encode("utf-8", "replace").decode("utf-8")
+    return clean if len(clean) <= _MAX_MESSAGE else clean[: _MAX_MESSAGE - 3] + "..."
 
 
 @dataclass
@@ -72,17 +112,6 @@ class OpenedTrial:
     timed_out: bool = False
 
 
-def offered_actions(world: World) -> tuple[str, ...]:
-    """The world's actions, with mode switches limited to the ones the trial's mode-switching
-    paradigm offers (``scene()["mode_actions"]``: e.g. no ``mode_prev`` in a unidirectional
-    cyclic trial, ``mode:<k>`` only in a direct one)."""
-    offered = world.scene().get("mode_actions")
-    if not isinstance(offered, list | tuple):
-        return world.actions
-    modes = [a for a in offered if a.startswith("mode")]
-    return (*(a for a in world.actions if not a.startswith("mode")), *modes)
-
-
 def input_device(spec: TrialSpec, world: World, assist: Assistant | None) -> DeviceReader | None:
     """The reader of the trial's ``input`` device (None: the key map drives the world), fed to
     chapter 4's layer when the trial has one."""
@@ -115,7 +144,13 @@ class LiveTrials:
 
     def open(self, session_id: str, token: str, trial_index: int) -> OpenedTrial:
         """Authenticate, check that ``trial_index`` is the session's current live trial, take
-        ownership (bumping the generation) and build the world, resumed from its last step."""
+        ownership (bumping the generation) and build the world, resumed from its last step.
+
+        A world, key map, input device or pipeline that cannot be built or restored (or
+        whose state is not finite) raises ``TrialFailed`` after the trial was stored as
+        failed, so the session moves on instead of failing the same way on every reconnect.
+        """
+        failure: str | None = None
         with self.database.transaction() as db:
             session = self.flow.authenticate(db, session_id, token, lock=True)
             if session.status != "active" or session.current_index != trial_index:
@@ -143,57 +178,86 @@ class LiveTrials:
                 )
                 db.add(run)
             run.generation += 1
-            world = entry.world(definition.spec)
-            world.reset(seed=run.seed)
             last = self._last_step(db, session, trial_index)
-            if last is not None:
-                world.restore(last.snapshot)
-            overrides = getattr(definition.spec, "keyMap", None)
             try:
-                keymap = KeyMap.for_world(
-                    world.control_axes,
-                    offered_actions(world),
-                    overrides if isinstance(overrides, dict) else None,
+                built = self._build(
+                    db, session, experiment, trial_index, definition.spec, run, last
                 )
-            except ValueError as error:
-                raise FlowError(409, "invalid_trial", str(error)) from None
-            assist = assistance.build(
-                db,
-                session,
-                experiment,
-                trial_index,
-                definition.spec,
-                world,
-                last.assistance if last is not None else None,
-            )
-            # The reader takes the session's device-check settings, as the served spec does;
-            # the world comes from the file's spec.
-            adjusted = session_input_spec(db, session, experiment, trial_index, definition.spec)
-            try:
-                device = input_device(adjusted, world, assist)
-            except ValueError as error:
-                raise FlowError(409, "invalid_trial", str(error)) from None
-            fps = getattr(definition.spec, "fps", None)
-            limit = getattr(definition.spec, "timeLimit", None)
-            return OpenedTrial(
-                session_pk=session.pk,
-                session_id=session.id,
-                token=token,
-                trial_index=trial_index,
-                trial_id=trial_id,
-                spec=definition.spec,
-                world=world,
-                keymap=keymap,
-                generation=run.generation,
-                tick=last.tick if last else 0,
-                resumed=last is not None,
-                tick_hz=float(fps) if isinstance(fps, int | float) and fps > 0 else DEFAULT_TICK_HZ,
-                time_limit_s=float(limit)
-                if isinstance(limit, int | float) and limit > 0
-                else DEFAULT_TIME_LIMIT_S,
-                assist=assist,
-                device=device,
-            )
+            except (SQLAlchemyError, FlowError):
+                raise  # the database's or the flow's: nothing wrong with the trial
+            except Exception as error:  # the trial's own code: its world or pipeline
+                failure = failure_message("the trial could not start", error)
+                self._store_failure(
+                    db,
+                    session,
+                    trial_index,
+                    trial_id,
+                    failure,
+                    tick=last.tick if last is not None else 0,
+                    t=last.t if last is not None else 0.0,
+                )
+            else:
+                world, keymap, assist, device = built
+                return OpenedTrial(
+                    session_pk=session.pk,
+                    session_id=session.id,
+                    token=token,
+                    trial_index=trial_index,
+                    trial_id=trial_id,
+                    spec=definition.spec,
+                    world=world,
+                    keymap=keymap,
+                    generation=run.generation,
+                    tick=last.tick if last else 0,
+                    resumed=last is not None,
+                    tick_hz=tick_rate(definition.spec),
+                    time_limit_s=time_limit(definition.spec),
+                    assist=assist,
+                    device=device,
+                )
+        assert failure is not None  # the transaction returned otherwise
+        raise TrialFailed(failure)
+
+    @staticmethod
+    def _build(
+        db: Session,
+        session: ParticipantSession,
+        experiment: Experiment,
+        trial_index: int,
+        spec: TrialSpec,
+        run: LiveRun,
+        last: TrialStep | None,
+    ) -> tuple[World, KeyMap, Assistant | None, DeviceReader | None]:
+        """The trial's world (reset, then restored from ``last``), key map, shared control and
+        input device; raises whatever they raise."""
+        factory = REGISTRY[spec.stimulusType].world
+        assert factory is not None
+        world = factory(spec)
+        world.reset(seed=run.seed)
+        if last is not None:
+            world.restore(last.snapshot)
+        check_finite(world.snapshot(), "the world's snapshot")
+        check_finite(world.scene(), "the world's scene")
+        overrides = getattr(spec, "keyMap", None)
+        keymap = KeyMap.for_world(
+            world.control_axes,
+            offered_actions(world),
+            overrides if isinstance(overrides, dict) else None,
+        )
+        assist = assistance.build(
+            db,
+            session,
+            experiment,
+            trial_index,
+            spec,
+            world,
+            last.assistance if last is not None else None,
+        )
+        # The reader takes the session's device-check settings, as the served spec does;
+        # the world comes from the file's spec.
+        adjusted = session_input_spec(db, session, experiment, trial_index, spec)
+        device = input_device(adjusted, world, assist)
+        return world, keymap, assist, device
 
     @staticmethod
     def _last_step(db: Session, session: ParticipantSession, trial_index: int) -> TrialStep | None:
@@ -265,3 +329,63 @@ class LiveTrials:
             self.flow.store(db, session, submission, validate=False)
             db.flush()
             return self.flow.describe(db, session)
+
+    def fail(self, trial: OpenedTrial, steps: list[StepRow], message: str) -> SessionState:
+        """Store the steps so far and the trial as failed with ``message`` (a result with
+        ``success`` false, ``failed`` true and the error, and a ``live_trial_failed`` session
+        event), in one transaction; return the next state. ``Replaced`` if another connection
+        owns the trial now (it will meet the failure itself)."""
+        with self.database.transaction() as db:
+            self._own(db, trial)
+            self._add_steps(db, trial, steps)
+            session = self.flow.authenticate(db, trial.session_id, trial.token, lock=True)
+            last = steps[-1] if steps else None
+            self._store_failure(
+                db,
+                session,
+                trial.trial_index,
+                trial.trial_id,
+                message,
+                tick=last.tick if last is not None else trial.tick,
+                t=last.t if last is not None else 0.0,
+            )
+            db.flush()
+            return self.flow.describe(db, session)
+
+    def _store_failure(
+        self,
+        db: Session,
+        session: ParticipantSession,
+        trial_index: int,
+        trial_id: str,
+        message: str,
+        tick: int,
+        t: float,
+    ) -> None:
+        """The failed result of a live trial and its session event, inside ``db``'s
+        transaction (the session moves on to the next trial)."""
+        error = {"code": FAILURE_CODE, "message": message}
+        response = {
+            "success": False,
+            "failed": True,
+            "error": error,
+            "time_s": t,
+            "ticks": tick,
+        }
+        submission = ResultSubmission(
+            trial_index=trial_index,
+            trial_id=trial_id,
+            response=response,
+            rt_ms=None,
+            client={"live": True, "ticks": tick, "failed": True},
+        )
+        if session.status == "active" and session.current_index == trial_index:
+            db.add(
+                SessionEvent(
+                    session_pk=session.pk,
+                    trial_index=trial_index,
+                    kind=FAILURE_EVENT,
+                    payload={"trial_id": trial_id, "tick": tick, "t": t, **error},
+                )
+            )
+        self.flow.store(db, session, submission, validate=False)
