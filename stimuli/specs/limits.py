@@ -3,15 +3,16 @@ simulations (every tick costs a bounded time and stays finite).
 
 The bounds are a careful physicist's, in SI: a robot between 1 mm and 1 km, worlds up to 1 km
 across, speeds up to 100 m/s, turn rates up to 100 rad/s (about 16 turns a second),
-accelerations up to 10 000 m/s^2 (1000 g), a trial of at most an hour, ticked 1 to 240 times a
-second; grids up to 200 x 200 cells. Each spec states them in its own units (RemoteHRI's pixels,
-degrees and per-frame rates, or SI), rounded to the next round number; the constants below are
-those numbers, and ``tests/stimuli/specs/test_limits.py`` checks them against the SI bounds
-through each world's unit conversion.
+accelerations up to 10 000 m/s^2 (1000 g) and 10 000 rad/s^2, a trial of at most an hour,
+ticked 1 to 240 times a second; grids up to 200 x 200 cells. Each spec states them in its own
+units (RemoteHRI's pixels, degrees and per-frame rates, or SI), rounded to a round number
+within the SI bound; the constants below are those numbers, and
+``tests/stimuli/specs/test_limits.py`` checks them against the SI bounds through each world's
+unit conversion.
 
 A value outside a bound is refused when the file loads, at the field's JSON path. Keys the
 worlds read that their spec models do not declare (``fps`` and ``timeLimit`` of any live trial,
-``lv``, ``velocityX`` ...) are checked here too (``check_extras``), so that no number reaches a
+``lv``, ``velocityX`` ...) are checked too (``extra_problems``), so that no number reaches a
 world unchecked.
 """
 
@@ -35,6 +36,7 @@ MAX_EXTENT_M = 1e3
 MAX_SPEED_M_S = 100.0
 MAX_TURN_RAD_S = 100.0
 MAX_ACCELERATION_M_S2 = 1e4
+MAX_ANGULAR_ACCELERATION_RAD_S2 = 1e4
 #: The longest trial (s); RemoteHRI's worlds without a limit stop after 600 s.
 MAX_TIME_LIMIT_S = 3600.0
 #: The tick rates a live trial may ask for (``fps``, Hz).
@@ -54,14 +56,15 @@ CONTINUOUS_MAX_EXTENT_PX = 1e5
 #: Speeds (px/s): 100 m/s.
 CONTINUOUS_MAX_SPEED_PX_S = 1e4
 #: Turn rates (deg/s; the dynamic world reads an initial ``angularVelocity`` in rad/frame,
-#: which its cap then limits): about 175 rad/s.
-CONTINUOUS_MAX_TURN_DEG_S = 1e4
+#: which its cap then limits): 87 rad/s.
+CONTINUOUS_MAX_TURN_DEG_S = 5000.0
 #: ``linearAcceleration`` and ``linearMu`` (px/s per frame; times ``fps`` px/s^2): at 240 fps
-#: 24 000 m/s^2.
-CONTINUOUS_MAX_LINEAR_RATE = 1e4
-#: ``angularAcceleration`` (deg/s per frame) and ``rotationMu`` (rad/s per frame).
-CONTINUOUS_MAX_ANGULAR_ACCELERATION = 1e4
-CONTINUOUS_MAX_ROTATION_MU = 1e3
+#: 9600 m/s^2.
+CONTINUOUS_MAX_LINEAR_RATE = 4000.0
+#: ``angularAcceleration`` (deg/s per frame) and ``rotationMu`` (rad/s per frame): at 240 fps
+#: 8400 and 9600 rad/s^2.
+CONTINUOUS_MAX_ANGULAR_ACCELERATION = 2000.0
+CONTINUOUS_MAX_ROTATION_MU = 40.0
 #: Obstacles of one trial (each tick builds its physics space afresh from all of them).
 CONTINUOUS_MAX_OBSTACLES = 200
 #: Cells of the autonomous robot's planning grid (RemoteHRI's maze: 250 x 250).
@@ -84,8 +87,8 @@ ARM_MAX_SIZE_PX = 7500.0
 ARM_MAX_WALL_PX = 500.0
 #: ``jointAngularVelocity`` (rad per 60 Hz tick): 60 rad/s.
 ARM_MAX_JOINT_RATE = 1.0
-#: ``handVelocity`` (px per 60 Hz tick): 120 m/s.
-ARM_MAX_HAND_RATE = 1000.0
+#: ``handVelocity`` (px per 60 Hz tick): 96 m/s.
+ARM_MAX_HAND_RATE = 800.0
 #: Goal coordinates (percent of the canvas or px).
 ARM_MAX_GOAL = 1e5
 

@@ -677,3 +677,32 @@ def test_cost_per_tick() -> None:
             f"{type(world).__name__}: median {median * 1e3:.3f} ms, p99 {np.percentile(costs, 99) * 1e3:.3f} ms"
         )
         assert median < 0.01
+
+
+def test_a_step_integrates_at_most_a_second_of_fixed_steps_and_keeps_the_clock() -> None:
+    from stimuli.worlds.arm import INTEGRATION_STEP, MAX_STEPS_PER_CALL
+
+    for world in (planar(), arm6()):
+        steps = 0
+        fixed_step = world._fixed_step
+
+        def counted(*args: Any, step: Any = fixed_step) -> Any:
+            nonlocal steps
+            steps += 1
+            return step(*args)
+
+        world._fixed_step = counted  # type: ignore[method-assign]
+        velocity = (1.0,) * len(world.control_axes)
+        world.step(Command(velocity=velocity), 60.0)  # a minute's stall: 14 400 fixed steps
+        assert steps == MAX_STEPS_PER_CALL
+        assert world.snapshot()["ticks"] == round(60.0 / INTEGRATION_STEP)
+        assert not world.done
+        world.step(Command(velocity=velocity), DT)
+        assert steps == MAX_STEPS_PER_CALL + 4  # and the clock goes on from there
+        assert world.snapshot()["ticks"] == round(60.0 / INTEGRATION_STEP) + 4
+
+
+def test_arm_worlds_share_their_compiled_model() -> None:
+    assert arm6().chain.model is arm6(targetGoal=1).chain.model
+    assert planar().chain.model is planar().chain.model
+    assert planar().chain.model is not planar(linkHeight=120).chain.model

@@ -764,3 +764,37 @@ def test_bad_commands_and_keys_are_refused() -> None:
         build(trial(goalAngleTolerance=-1))
     with pytest.raises(ValueError, match="autonomousStart"):
         build(trial(autonomousStart="later"))
+
+
+# -- bounded cost ------------------------------------------------------------------------------
+
+
+def test_a_step_takes_at_most_max_substeps_whatever_its_dt() -> None:
+    from stimuli.worlds.diff_drive import MAX_SUBSTEPS
+
+    world = build(trial())
+    assert world.substeps(DT) == 4
+    assert world.substeps(10.0) == world.substeps(1e300) == MAX_SUBSTEPS
+    steps: list[float] = []
+    live_step = world._substep
+
+    def counted(live: Any, u: tuple[float, float], h: float, events: list[Any]) -> None:
+        steps.append(h)
+        live_step(live, u, h, events)
+
+    world._substep = counted  # type: ignore[method-assign]
+    world.step(STOP, 10.0)  # standing still: nothing ends the step early
+    assert len(steps) == MAX_SUBSTEPS and sum(steps) == pytest.approx(10.0)
+
+
+def test_a_trial_whose_ticks_would_need_more_substeps_is_refused_when_built() -> None:
+    from stimuli.worlds.diff_drive import MAX_SUBSTEPS, DiffDriveParams
+
+    # A 1 mm robot at 100 m/s: each tick would cross a quarter of it thousands of times.
+    fast = trial(humanAgent={"x": 100, "y": 200, "velocity": 10_000, "width": 0.1, "height": 0.1})
+    spec = REGISTRY["continuous-world"].spec.model_validate(fast)
+    with pytest.raises(ValueError, match=f"more than the {MAX_SUBSTEPS} a tick may take"):
+        ContinuousWorld(DiffDriveParams.from_spec(spec, dynamic=False))  # type: ignore[arg-type]
+    # The same robot ten thousand times slower needs few.
+    slow = trial(humanAgent={"x": 100, "y": 200, "velocity": 1, "width": 0.1, "height": 0.1})
+    assert build(slow).substeps(DT) <= MAX_SUBSTEPS

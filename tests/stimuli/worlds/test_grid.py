@@ -4,11 +4,13 @@ SE(2) headings), determinism, snapshot/restore, and every grid trial of RemoteHR
 from __future__ import annotations
 
 import json
+import time
 from collections.abc import Iterator
 from itertools import pairwise
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 from stimuli.registry import REGISTRY
@@ -900,3 +902,63 @@ def test_remotehri_trial_builds_and_a_scripted_human_reaches_the_goal(trial: JSO
     if not w.scene()["moving_obstacles"] and w.agent is None:
         assert summary["path_length_cells"] == shortest  # A* is optimal: no detour, no bump
         assert summary["collisions"] == 0
+
+
+# -- bounded cost ----------------------------------------------------------------------------
+
+
+def test_the_agents_search_is_bounded_and_a_failed_one_is_not_repeated(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import stimuli.worlds.grid as grid
+
+    searches: list[int] = []
+    search = grid.astar
+
+    def counted(*args: Any, **kwargs: Any) -> Any:
+        searches.append(kwargs["max_expansions"])
+        return search(*args, **kwargs)
+
+    monkeypatch.setattr(grid, "astar", counted)
+    # The largest grid, the agent walled off from the goal: no plan, however long it looks.
+    wall = [{"locationX": 100, "locationY": y} for y in range(200)]
+    w = world(
+        width=200,
+        height=200,
+        goalLocationX=199,
+        goalLocationY=199,
+        obstacles=wall,
+        humanAgent={"x": 0, "y": 0},
+        autonomousAgent={"x": 1, "y": 1},
+        tickTime=10,
+    )
+    act(w, "down")  # the first human action starts the agent
+    started = time.perf_counter()
+    result = w.step(Command(), 1 / 60)
+    assert time.perf_counter() - started < 0.5
+    assert searches == [grid.MAX_AGENT_EXPANSIONS] * 2  # around the human, then through
+    assert any(e.get("reason") == "no_path" for e in result.events)
+    w.step(Command(), 1 / 60)
+    assert len(searches) == 2  # nothing moved: the failure is remembered, not searched again
+    act(w, "down")
+    w.step(Command(), 1 / 60)
+    assert len(searches) == 4  # the human moved: both searches run again
+
+
+def test_the_initial_shortest_path_is_a_stars() -> None:
+    from stimuli.worlds.planning import grid_astar
+
+    rng = np.random.default_rng(11)
+    for _ in range(30):
+        cells = {(int(x), int(y)) for x, y in rng.integers(0, 12, size=(40, 2))}
+        cells -= {(0, 0), (11, 11)}
+        w = world(
+            width=12,
+            height=12,
+            goalLocationX=11,
+            goalLocationY=11,
+            obstacles=[{"locationX": x, "locationY": y} for x, y in sorted(cells)],
+            humanAgent={"x": 0, "y": 0},
+        )
+        path = grid_astar(12, 12, (0, 0), (11, 11), cells)
+        assert w._shortest == (None if path is None else len(path) - 1)
