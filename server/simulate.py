@@ -108,6 +108,11 @@ def _number(question: dict[str, Any], rng: random.Random) -> int | float:
     else:
         low = float(initial) if initial is not None else 0.0
         high = low + 100.0
+    if not math.isfinite(high - low):
+        # A range wider than the largest double: mix its ends (each term finite); every
+        # double this large is a whole number, so any step divides it.
+        t = rng.random()
+        return low * (1 - t) + high * t
     if step is None or step <= 0:
         # Sliders and number fields move in whole units unless the range is narrower than one.
         step = 1.0 if high - low >= 1 else None
@@ -117,7 +122,10 @@ def _number(question: dict[str, Any], rng: random.Random) -> int | float:
         base = float(given_min) if given_min is not None else 0.0
         first = math.ceil((low - base) / step - 1e-9)
         last = math.floor((high - base) / step + 1e-9)
-        value = low if first > last else round(base + rng.randint(first, last) * step, 10)
+        value = low if first > last else base + rng.randint(first, last) * step
+        # Rounding off the float noise of the step; past 1e15 a double has no decimals to
+        # round (and round() overflows near the largest double).
+        value = round(value, 10) if abs(value) < 1e15 else value
     value = min(max(value, low), high)
     return int(value) if value.is_integer() else value
 
@@ -643,12 +651,18 @@ class _Bot:
             "start",
             "POST",
             path,
-            {"url_params": record.url_params, "resume": None},
+            # The start key is re-sent with every retry of this start: one whose first
+            # answer was lost gets back the session it made.
+            {
+                "url_params": record.url_params,
+                "resume": None,
+                "start_key": secrets.token_urlsafe(24),
+            },
             auth=False,
             backoff=starting,
         )
-        # A retried start may find the session its lost first attempt created: the server
-        # resumes it for the same PROLIFIC_PID (or refuses under resume policy "block").
+        # A retried start may find the session its lost first attempt created (or be refused
+        # under resume policy "block").
         started = _ok(response, "start (retried)" if starting.retried else "start")
         record.session_id, record.token = started["session_id"], started["token"]
         record.status = "active"

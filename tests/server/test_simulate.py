@@ -37,6 +37,7 @@ from server.simulate import (
     _BotFailure,
     _Run,
     check_loopback,
+    plausible_answer,
     plausible_response,
     run_simulation,
     simulate,
@@ -184,6 +185,18 @@ def test_plausible_response_passes_the_server_validation_of_every_type() -> None
                     assert abs(steps - round(steps)) < 1e-6, (question, answer)
     # Optional questions are sometimes left out.
     assert {"text_optional", "multiple", "matrix_optional"} <= omitted
+
+
+def test_plausible_answers_span_sliders_as_wide_as_the_largest_doubles() -> None:
+    # A valid file may set a slider between -1.7e308 and 1.7e308: the width overflows.
+    from stimuli.specs.questions import Question
+
+    rng = random.Random(1)
+    for step in (None, 1.0, 3.0):
+        question = Question(id="q", type="slider", min=-1.7e308, max=1.7e308, step=step)
+        for _ in range(20):
+            answer = plausible_answer(question.model_dump(), rng)
+            assert question.check_answer(answer) is None, answer
 
 
 def test_plausible_response_passes_for_every_trial_of_the_experiment_files() -> None:
