@@ -36,8 +36,60 @@ from stimuli.shared_control.factory import (
     snake_case,
 )
 from stimuli.specs.base import SpecModel
+from stimuli.specs.limits import MAX_TIME_LIMIT_S, Bound, Loc, Problem, refuse
 
 Unit = Annotated[float, Field(ge=0.0, le=1.0)]
+
+#: Any number among the parameters an inference, autonomy or turn-taking part passes on by
+#: name (gains, radii, scales, the entries of a prior or of a demonstration): finite, and
+#: far inside a double, so that no product of two of them overflows.
+PARAMETER = Bound(-1e6, 1e6)
+#: The parameters whose size is a cost (substeps and iterations of a tick or of the fit at
+#: load, memories, windows) or a division (time constants), by their snake_case names.
+PARAMETER_BOUNDS: dict[str, Bound] = {
+    "tau": Bound(1e-3, 1e3),
+    "max_substeps": Bound(1, 1000),
+    "horizon": Bound(1, 100_000),
+    "window": Bound(1e-3, MAX_TIME_LIMIT_S),
+    "dt": Bound(1e-3, 10.0),
+    "n_components": Bound(1, 50),
+    "kmeans_iterations": Bound(0, 1000),
+    "em_iterations": Bound(0, 1000),
+    "refine_iterations": Bound(0, 1000),
+    "seed": Bound(0, 2**32),
+    "max_autonomy_s": Bound(0.0, MAX_TIME_LIMIT_S),
+}
+#: The most numbers a part's parameters may hold (its demonstrations: 100 000 3-D positions;
+#: a dynamical-system autonomy is fitted to them when the file loads).
+MAX_PARAMETER_NUMBERS = 300_000
+
+
+def parameter_problems(parameters: dict[str, Any]) -> list[Problem]:
+    """Problems of the numbers among a part's named parameters, at their keys' paths."""
+    problems: list[Problem] = []
+    count = 0
+
+    def visit(value: Any, loc: Loc, bound: Bound) -> None:
+        nonlocal count
+        if count > MAX_PARAMETER_NUMBERS:
+            return
+        if isinstance(value, dict):
+            for key, item in value.items():
+                visit(item, (*loc, str(key)), bound)
+        elif isinstance(value, list):
+            for i, item in enumerate(value):
+                visit(item, (*loc, i), bound)
+        elif isinstance(value, int | float) and not isinstance(value, bool):
+            count += 1
+            message = bound.problem(value)
+            if message is not None:
+                problems.append((loc, message))
+
+    for key, value in parameters.items():
+        visit(value, (key,), PARAMETER_BOUNDS.get(snake_case(key), PARAMETER))
+        if count > MAX_PARAMETER_NUMBERS:
+            return [((key,), f"the parameters hold more than {MAX_PARAMETER_NUMBERS} numbers")]
+    return problems
 
 
 class StrictPart(SpecModel):
@@ -68,7 +120,10 @@ class InterfaceSpec(StrictPart):
     device: Literal["sip-and-puff", "head-array"] = "sip-and-puff"
     assistance: Literal["none", "filtered", "corrective"] = "corrective"
     entropyThreshold: float | None = Field(
-        default=None, gt=0.0, description="epsilon of Algorithm 2 (nats); null for the default"
+        default=None,
+        gt=0.0,
+        le=1e3,
+        description="epsilon of Algorithm 2 (nats); null for the default",
     )
     internalModel: UserModelSpec = Field(default_factory=UserModelSpec)
     distortionModel: UserModelSpec = Field(default_factory=UserModelSpec)
@@ -98,6 +153,7 @@ class InferenceSpec(SpecModel):
     def _buildable(self) -> InferenceSpec:
         # Built once here, so a misspelt or out-of-range parameter is refused when the file
         # loads rather than when a participant reaches the trial.
+        refuse(parameter_problems(extra_parameters(self)), self.model_extra)
         make_inference(self.type, extra_parameters(self), 2)
         return self
 
@@ -114,6 +170,7 @@ class AutonomySpec(SpecModel):
 
     @model_validator(mode="after")
     def _buildable(self) -> AutonomySpec:
+        refuse(parameter_problems(extra_parameters(self)), self.model_extra)
         if self.type == "dynamical-system":
             make_dynamical_system(extra_parameters(self))
         else:
@@ -194,13 +251,15 @@ class TurnTakingSpec(StrictPart):
     condition: Literal["disambiguation", "control"] = "disambiguation"
     idleS: float = Field(default=1.5, gt=0.0, le=30.0)
     countdownS: float = Field(default=3.5, ge=0.0, le=30.0)
-    kappa: float | None = Field(default=None, ge=0.0)
+    kappa: float | None = Field(default=None, ge=0.0, le=1e3)
     beta: float = Field(default=0.25, gt=0.0, le=1.0)
     domain: Literal["local", "global"] = "local"
     options: dict[str, Any] = Field(default_factory=dict)
 
     @model_validator(mode="after")
     def _buildable(self) -> TurnTakingSpec:
+        problems = parameter_problems(self.options)
+        refuse([(("options", *loc), message) for loc, message in problems], self.options)
         make_turn_parameters(self.parameters())
         return self
 
