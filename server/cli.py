@@ -61,15 +61,18 @@ def _quiet_garbage_collector() -> None:
 
     A full collection walks every object of the process (the ORM, pydantic models, MuJoCo
     and pymunk bindings): tens of milliseconds, during which no live trial ticks. Freezing
-    what start-up allocated takes it out of every later collection; young collections stay
-    frequent (the default 700), so the cyclic garbage of the worlds (pymunk spaces) dies young
-    and cheaply, while the older generations are collected a thousand times less often.
-    Measured with benchmarks/live_ticks.py: 10 differential-drive trials went from 20 ms to
-    about 3 ms tick-lateness p99.
+    what start-up allocated takes it out of every later collection (with the older
+    generations then collected a thousand times less often, benchmarks/live_ticks.py measured
+    10 differential-drive trials going from 20 ms to about 3 ms tick-lateness p99). The
+    thresholds are Python's again (700, 10, 10), so every collection is a small batch: collected
+    that rarely, the middle generation took a million objects from a flood of short connections
+    (each leaves some 160 objects of cyclic garbage in uvicorn's and websockets' protocols),
+    and collecting them stalled every live loop for a second (benchmarks/flood.py). Under 10
+    such trials the frequent small collections pause no longer than the young ones did.
     """
     gc.collect()
     gc.freeze()
-    gc.set_threshold(700, 1000, 1000)
+    gc.set_threshold(700, 10, 10)
 
 
 def _serve(args: argparse.Namespace) -> int:

@@ -10,6 +10,7 @@ have the error shape of every other (``{"detail": {"code", "message", "errors"}}
 from __future__ import annotations
 
 import asyncio
+import gc
 import re
 from urllib.parse import unquote_to_bytes
 
@@ -83,6 +84,8 @@ class _LimitedRequest:
         self.complete = False
         self.started = False
         self.answered = False
+        #: The body ended before its end: refused by us, or the client went away.
+        self.cut_off = False
         self.deadline = asyncio.get_running_loop().time() + limit.timeout_s
 
     async def run(self) -> None:
@@ -92,6 +95,12 @@ class _LimitedRequest:
             if not self.answered:
                 raise
             # The app failed on the body we cut off (a disconnect mid-body): already answered.
+        finally:
+            if self.cut_off:
+                # The app's buffered chunks (up to the limit) are held by the traceback of the
+                # exception that aborted it, a reference cycle: freed by the collector only,
+                # which the few allocations of a request may not wake for many such bodies.
+                gc.collect(1)
 
     async def receive(self) -> Message:
         if self.answered:
@@ -111,7 +120,9 @@ class _LimitedRequest:
             )
             await self._answer(late)
             return {"type": "http.disconnect"}
-        if message["type"] == "http.request":
+        if message["type"] == "http.disconnect":
+            self.cut_off = True
+        elif message["type"] == "http.request":
             self.received += len(message.get("body", b""))
             self.complete = not message.get("more_body", False)
             if self.received > self.limit.max_bytes:
@@ -127,7 +138,7 @@ class _LimitedRequest:
         await self._send(message)
 
     async def _answer(self, error: FlowError) -> None:
-        self.answered = True
+        self.answered = self.cut_off = True
         if not self.started:
             await error_response(error, close=True)(self.scope, self._receive, self._send)
 

@@ -174,6 +174,31 @@ def test_a_chunked_body_past_the_limit_is_refused_as_it_arrives(server: ServerPr
     assert sent < 32 * 1024 * 1024, sent  # a little past the 1 MiB limit, in socket buffers
 
 
+def _rss_mb(server: ServerProcess) -> float:
+    assert server.process is not None
+    status = Path(f"/proc/{server.process.pid}/status").read_text()
+    return (
+        int(next(line for line in status.splitlines() if line.startswith("VmRSS:")).split()[1])
+        / 1024
+    )
+
+
+def test_the_buffered_part_of_a_refused_body_is_freed_at_once(tmp_path: Path) -> None:
+    """Before: what the app had buffered of each refused body (up to the limit) stayed behind
+    in a reference cycle until the collector next ran: 32 MiB a request, piling up (316 MB
+    after 10)."""
+    env = {"REMOTEHRI_MAX_BODY_BYTES": str(32 * 1024 * 1024)}
+    with running_server([DEMO], f"sqlite:///{tmp_path / 'db.sqlite3'}", env=env) as server:
+        before = _rss_mb(server)
+        for _ in range(10):
+            conn = _connect(server, "127.0.0.14")
+            _post_chunked(conn, f"/api/experiments/{SLUG}/sessions", 64 * 1024 * 1024)
+            status, _, body = _response(_read_until_closed(conn, timeout=10))
+            _refused(status, body, 413)
+        grown = _rss_mb(server) - before
+    assert grown < 100, f"the server grew by {grown:.0f} MB"
+
+
 def test_a_declared_body_past_the_limit_is_refused_before_it_is_sent(
     server: ServerProcess,
 ) -> None:
@@ -389,3 +414,38 @@ def test_a_non_ascii_bearer_token_gets_a_401(server: ServerProcess) -> None:
             reply = http.get(route, headers=token)
             detail = _refused(reply.status_code, reply.json(), 401)
             assert "ASCII" in detail["message"], detail
+
+
+# -- garbage ---------------------------------------------------------------------------------
+
+GARBAGE_FLOOD = """
+import gc, sys
+from collections import deque
+from server.cli import _quiet_garbage_collector
+
+_quiet_garbage_collector()
+biggest = [0]
+gc.callbacks.append(
+    lambda phase, info: phase == "stop" and biggest.__setitem__(0, max(biggest[0], info["collected"]))
+)
+# Like a flood of short connections: each leaves a small cycle that lives a moment (so young
+# collections find it alive and promote it) and then dies.
+alive = deque(maxlen=500)
+for _ in range(600_000):
+    a, b = [], []
+    a.append(b)
+    b.append(a)
+    alive.append(a)
+print(biggest[0])
+"""
+
+
+def test_a_flood_of_short_lived_garbage_is_collected_in_small_pieces() -> None:
+    """Before: gen1 was collected every 1000 young collections, so a flood of connections
+    (each leaving ~160 objects of cyclic garbage in uvicorn's and websockets' protocols) piled
+    up a million objects there, and their one collection stalled every live loop for a second
+    (benchmarks/flood.py). No collection may take on more than a small batch."""
+    out = subprocess.run(
+        [sys.executable, "-c", GARBAGE_FLOOD], cwd=REPO, capture_output=True, text=True, check=True
+    )
+    assert int(out.stdout) < 50_000, out.stdout
