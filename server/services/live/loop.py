@@ -476,8 +476,10 @@ class LiveConnection:
         as failed (the session moves on), then tell the client and close 1011."""
         try:
             if self.flushing is not None:
+                # Its steps are stored, or lost with the database error it met; Replaced
+                # comes again from the failure's own transaction.
                 with contextlib.suppress(Exception):
-                    await self.flushing  # a failed flush leaves its steps to this one
+                    await self.flushing
                 self.flushing = None
             await run_in_threadpool(self.trials.fail, trial, self.buffer, message)
             self.buffer = []
@@ -486,6 +488,8 @@ class LiveConnection:
                 "replaced", "this trial was opened in another window", CloseCode.REPLACED
             )
             return
+        except FlowError:
+            pass  # the session ended meanwhile: nothing left to store, the client still hears
         await self.fail(FAILURE_CODE, message, CloseCode.INTERNAL_ERROR)
 
     @staticmethod
