@@ -15,6 +15,7 @@ import math
 import random
 import time
 from collections.abc import Iterator
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -23,9 +24,10 @@ from server.core.experiment_file import ExperimentFileError, parse_experiment
 from stimuli.registry import REGISTRY
 from stimuli.specs.limits import tick_rate
 from stimuli.worlds.base import Command
-from tests.support import remotehri_files
+from tests.support import REPO, remotehri_files
 
 MUTATIONS = 240
+SI_WORLDS = {"point-robot-modes", "robot-arm-6dof"}
 TICKS = 6
 #: Generous: a tick runs every 16 ms; the failures this guards against took 20 s and more.
 TICK_BOUND_S = 0.5
@@ -67,14 +69,15 @@ HOSTILE: tuple[float, ...] = (
 )
 SCALES: tuple[float, ...] = (1e-3, 0.1, 2, 10, 40, 100, 1e3, 1e6, -10)
 
-Path = tuple[str | int, ...]
+Loc = tuple[str | int, ...]
 
 
-def live_trials() -> list[tuple[str, dict[str, Any]]]:
-    """One live trial of each shape in RemoteHRI's files (type, keys, agents, obstacles)."""
+def live_trials(files: list[Path] | None = None) -> list[tuple[str, dict[str, Any]]]:
+    """One live trial of each shape in ``files`` (RemoteHRI's by default): type, keys,
+    agents, obstacles."""
     seen: set[tuple[Any, ...]] = set()
     out: list[tuple[str, dict[str, Any]]] = []
-    for path in remotehri_files():
+    for path in remotehri_files() if files is None else files:
         document = json.loads(path.read_text(encoding="utf-8-sig"))
         for block in document.get("blocks", []):
             for trial in block.get("trials", []):
@@ -93,7 +96,7 @@ def live_trials() -> list[tuple[str, dict[str, Any]]]:
     return out
 
 
-def numeric_leaves(value: Any, at: Path = ()) -> Iterator[Path]:
+def numeric_leaves(value: Any, at: Loc = ()) -> Iterator[Loc]:
     """Paths of the numbers (and numeric strings, as RemoteHRI's older files write them)."""
     if isinstance(value, dict):
         for key, item in value.items():
@@ -107,18 +110,18 @@ def numeric_leaves(value: Any, at: Path = ()) -> Iterator[Path]:
         yield at
 
 
-def put(trial: dict[str, Any], at: Path, value: Any) -> None:
+def put(trial: dict[str, Any], at: Loc, value: Any) -> None:
     target: Any = trial
     for part in at[:-1]:
         target = target[part]
     target[at[-1]] = value
 
 
-def extra_paths(trial: dict[str, Any]) -> list[Path]:
+def extra_paths(trial: dict[str, Any]) -> list[Loc]:
     """The undeclared keys of ``EXTRA_KEYS`` that can be set in this trial."""
-    out: list[Path] = []
+    out: list[Loc] = []
     for dotted in EXTRA_KEYS.get(trial["stimulusType"], ()):
-        parts: Path = tuple(int(p) if p.isdigit() else p for p in dotted.split("."))
+        parts: Loc = tuple(int(p) if p.isdigit() else p for p in dotted.split("."))
         target: Any = trial
         for part in parts[:-1]:
             ok = (isinstance(part, int) and isinstance(target, list) and part < len(target)) or (
@@ -170,7 +173,6 @@ def finite_json(value: Any) -> bool:
 
 
 def test_every_hostile_world_is_refused_with_a_path_or_runs_bounded_and_finite() -> None:
-    rng = random.Random(20260411)
     trials = live_trials()
     assert {t["stimulusType"] for _, t in trials} >= {
         "grid-world",
@@ -178,9 +180,24 @@ def test_every_hostile_world_is_refused_with_a_path_or_runs_bounded_and_finite()
         "continuous-world-dynamic",
         "robot-arm",
     }
+    run_mutations(trials, MUTATIONS, random.Random(20260411))
+
+
+def test_the_si_worlds_of_this_platforms_files_hold_too() -> None:
+    """The same for the point robot and the 6-DoF arm (SI units), which RemoteHRI lacks."""
+    files = [
+        REPO / "experiments" / name / "Experiment.json" for name in ("demo", "ch5-disambiguation")
+    ]
+    trials = [(s, t) for s, t in live_trials(files) if t["stimulusType"] in SI_WORLDS]
+    assert {t["stimulusType"] for _, t in trials} == SI_WORLDS
+    run_mutations(trials, MUTATIONS // 2, random.Random(20260412))
+
+
+def run_mutations(trials: list[tuple[str, dict[str, Any]]], count: int, rng: random.Random) -> None:
+    """Mutate ``count`` times round the ``trials``; check each outcome (the module docstring)."""
     refused = ran = 0
     slowest = 0.0
-    for n in range(MUTATIONS):
+    for n in range(count):
         source, trial = trials[n % len(trials)]
         raw, changes = mutate(rng, trial)
         where = f"{source} {trial['stimulusType']} {changes}"
@@ -217,7 +234,7 @@ def test_every_hostile_world_is_refused_with_a_path_or_runs_bounded_and_finite()
             assert finite_json(snapshot), (where, tick)
         assert finite_json(world.summary()), where
     # Both outcomes are exercised: the bounds refuse much, and much within them still runs.
-    assert refused > MUTATIONS // 5 and ran > MUTATIONS // 5, (refused, ran)
+    assert refused > count // 5 and ran > count // 5, (refused, ran)
     assert math.isfinite(slowest)
 
 
