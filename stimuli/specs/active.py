@@ -22,6 +22,7 @@ from stimuli.specs.limits import (
     CONTINUOUS_MAX_ANGULAR_ACCELERATION,
     CONTINUOUS_MAX_EXTENT_PX,
     CONTINUOUS_MAX_LINEAR_RATE,
+    CONTINUOUS_MAX_MOVING_OBSTACLES,
     CONTINUOUS_MAX_OBSTACLES,
     CONTINUOUS_MAX_PLAN_CELLS,
     CONTINUOUS_MAX_ROTATION_MU,
@@ -186,6 +187,7 @@ class ContinuousAgent(SpecModel):
 #: A moving obstacle's velocity (px/s): ``velocityX``/``velocityY``, or RemoteHRI's
 #: ``deltaX``/``deltaY`` read the same way.
 OBSTACLE_VELOCITY = Bound(-CONTINUOUS_MAX_SPEED_PX_S, CONTINUOUS_MAX_SPEED_PX_S)
+OBSTACLE_VELOCITY_KEYS = ("velocityX", "velocityY", "deltaX", "deltaY")
 
 
 class RectObstacle(SpecModel):
@@ -199,10 +201,15 @@ class RectObstacle(SpecModel):
 
     @model_validator(mode="after")
     def _extras(self) -> RectObstacle:
-        keys = ("velocityX", "velocityY", "deltaX", "deltaY")
-        bounds = dict.fromkeys(keys, OBSTACLE_VELOCITY)
+        bounds = dict.fromkeys(OBSTACLE_VELOCITY_KEYS, OBSTACLE_VELOCITY)
         refuse(extra_problems(self.model_extra, bounds), self.model_extra)
         return self
+
+    @property
+    def moving(self) -> bool:
+        """Whether a velocity key moves it."""
+        extra = self.model_extra or {}
+        return any(extra.get(key) not in (None, 0) for key in OBSTACLE_VELOCITY_KEYS)
 
 
 class ContinuousWorldSpec(LiveSpec):
@@ -231,6 +238,17 @@ class ContinuousWorldSpec(LiveSpec):
             ),
             self.model_extra,
         )
+        moving = sum(o.moving for o in self.obstacles)
+        if moving > CONTINUOUS_MAX_MOVING_OBSTACLES:
+            refuse(
+                [
+                    (
+                        ("obstacles",),
+                        f"{moving} obstacles move, more than {CONTINUOUS_MAX_MOVING_OBSTACLES}",
+                    )
+                ],
+                moving,
+            )
         if self.autonomousAgent is not None:
             cells = math.ceil(self.worldWidth / self.gridApproximation) * math.ceil(
                 self.worldHeight / self.gridApproximation

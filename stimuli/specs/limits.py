@@ -65,8 +65,10 @@ CONTINUOUS_MAX_LINEAR_RATE = 4000.0
 #: 8400 and 9600 rad/s^2.
 CONTINUOUS_MAX_ANGULAR_ACCELERATION = 2000.0
 CONTINUOUS_MAX_ROTATION_MU = 40.0
-#: Obstacles of one trial (each tick builds its physics space afresh from all of them).
+#: Obstacles of one trial (each tick builds its physics space afresh from all of them), and
+#: how many of them may move (each is checked against each robot at every sub-step).
 CONTINUOUS_MAX_OBSTACLES = 200
+CONTINUOUS_MAX_MOVING_OBSTACLES = 16
 #: Cells of the autonomous robot's planning grid (RemoteHRI's maze: 250 x 250).
 CONTINUOUS_MAX_PLAN_CELLS = 250_000
 

@@ -122,6 +122,7 @@ CASES: list[tuple[dict[str, Any], str, Any]] = [
     (CONTINUOUS, "timeLimit", -1),
     (CONTINUOUS, "fps", 0.01),
     (CONTINUOUS, "obstacles", [CONTINUOUS["obstacles"][0]] * 201),
+    (CONTINUOUS, "obstacles", [{**CONTINUOUS["obstacles"][0], "velocityY": 5}] * 17),
     (
         {
             **CONTINUOUS,
