@@ -32,6 +32,7 @@ from stimuli.specs.limits import (
     CONTINUOUS_MIN_SIZE_PX,
     MAX_ANGLE_DEG,
     MAX_ANGLE_RAD,
+    MAX_GRID_MOVING_OBSTACLES,
     MAX_GRID_OBSTACLES,
     MAX_GRID_SIDE,
     MAX_GRID_TICK_MS,
@@ -123,6 +124,17 @@ class GridWorldSpec(LiveSpec):
                 )
 
         check("the goal", self.goalLocationX, self.goalLocationY)
+        moving = sum(1 for o in self.obstacles if o.deltaX or o.deltaY)
+        if moving > MAX_GRID_MOVING_OBSTACLES:
+            refuse(
+                [
+                    (
+                        ("obstacles",),
+                        f"{moving} obstacles move, more than {MAX_GRID_MOVING_OBSTACLES}",
+                    )
+                ],
+                moving,
+            )
         if self.humanAgent is None and self.autonomousAgent is None:
             raise ValueError(
                 "needs a 'humanAgent' (or legacy robotLocationX/Y) or an 'autonomousAgent'"

@@ -76,9 +76,12 @@ CONTINUOUS_MAX_PLAN_CELLS = 250_000
 
 MAX_GRID_SIDE = 200
 MAX_GRID_OBSTACLES = 10_000
-#: ``tickTime`` (ms between obstacle and agent moves): 100 moves a second at most.
-MIN_GRID_TICK_MS = 10.0
+#: ``tickTime`` (ms between obstacle and agent moves; RemoteHRI's files use 600): ten moves
+#: a second at most, so a step of the slowest loop (1 Hz) runs at most ten world ticks.
+MIN_GRID_TICK_MS = 100.0
 MAX_GRID_TICK_MS = 3_600_000.0
+#: Obstacles that move (each is moved at every world tick).
+MAX_GRID_MOVING_OBSTACLES = 1000
 
 # -- RemoteHRI's planar arm: pixels of 2 mm on a 750 px (1.5 m) canvas, per-tick rates ---------
 

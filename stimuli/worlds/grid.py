@@ -87,19 +87,23 @@ from stimuli.specs.active import (
     GridWorldSpec,
 )
 from stimuli.worlds.base import JSON, Command, StepResult, World
-from stimuli.worlds.planning import GRID_MOVES, Cell, astar, manhattan
+from stimuli.worlds.planning import GRID_MOVES, Budget, Cell, astar, manhattan
 
 #: RemoteHRI's tick (ms) in every one of its grid experiment files; used when ``tickTime`` is missing.
 DEFAULT_TICK_MS = 600.0
 #: Metres per cell for ``path_length``.
 CELL_SIZE_M = 1.0
 #: At most this many world ticks per ``step``; a longer ``dt`` drops the rest (a stalled loop
-#: must not replay minutes of motion in one call, and a tick's cost stays bounded).
-MAX_TICKS_PER_STEP = 100
-#: The most states one search of the autonomous agent expands (a few ms per thousand); a
-#: plan that needs more counts as none for that tick (the agent waits). The largest real grid
-#: with an agent (8 x 8) needs a few dozen.
+#: must not replay minutes of motion in one call, and a tick's cost stays bounded). At the
+#: slowest loop (1 Hz) and the shortest ``tickTime`` (100 ms) none is dropped.
+MAX_TICKS_PER_STEP = 10
+#: The most states one search of the autonomous agent expands (15-40 us each); a plan that
+#: needs more counts as none for that tick (the agent waits). The largest real grid with an
+#: agent (8 x 8) needs a few dozen.
 MAX_AGENT_EXPANSIONS = 2000
+#: The most states all searches of one ``step`` expand together (its world ticks may each
+#: search twice); beyond it the agent waits until the next step.
+MAX_STEP_EXPANSIONS = 4000
 #: Two headings (degrees) closer than this are equal.
 ANGLE_TOLERANCE_DEG = 1e-6
 #: RemoteHRI's spec allows at most 10 modes; one ``"mode:<k>"`` action each.
@@ -361,6 +365,8 @@ class GridWorld(World):
         self._done_time: float | None = None
         # The last failed search of each kind (avoiding the human or not), by what it saw.
         self._failed_plans: dict[bool, tuple[object, ...]] = {}
+        # The expansions left to the searches of the current step (None outside a step).
+        self._budget: Budget | None = None
         return self.snapshot()
 
     def step(self, command: Command, dt: float) -> StepResult:
@@ -368,6 +374,14 @@ class GridWorld(World):
             raise ValueError(f"dt must be a finite number of seconds >= 0, not {dt}")
         if self._done:
             return StepResult(done=True, success=self._success)
+        self._budget = Budget(MAX_STEP_EXPANSIONS)
+        try:
+            return self._advance(command, dt)
+        finally:
+            self._budget = None
+
+    def _advance(self, command: Command, dt: float) -> StepResult:
+        """``step`` once ``dt`` is checked: the human's actions, then the ticks that fell due."""
         events: list[JSON] = []
         self.time += dt
         if self._check_goal(events):  # a trial that starts won ends on its first step
@@ -754,15 +768,20 @@ class GridWorld(World):
         def heuristic(p: State) -> float:
             return abs(p[0] - goal[0]) + abs(p[1] - goal[1]) + self._rotation_steps(p[2])
 
+        budget = self._budget
+        # Only a search that had its whole allowance fails for good (until something moves).
+        whole = budget is None or budget.left >= MAX_AGENT_EXPANSIONS
         path = astar(
             (agent.x, agent.y, agent.angle),
             at_goal,
             neighbors,
             heuristic,
             max_expansions=MAX_AGENT_EXPANSIONS,
+            budget=budget,
         )
         if path is None:
-            self._failed_plans[avoid_human] = key
+            if whole:
+                self._failed_plans[avoid_human] = key
             return None
         return [GridPose(*p) for p in path]
 

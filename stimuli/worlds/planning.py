@@ -12,6 +12,7 @@ from __future__ import annotations
 import heapq
 import itertools
 from collections.abc import Callable, Collection, Hashable, Iterable
+from dataclasses import dataclass
 from typing import TypeVar
 
 S = TypeVar("S", bound=Hashable)
@@ -27,19 +28,28 @@ GRID_MOVES: tuple[tuple[str, int, int], ...] = (
 )
 
 
+@dataclass
+class Budget:
+    """Expansions left to the searches that share it (e.g. those of one world step)."""
+
+    left: int
+
+
 def astar(
     start: S,
     is_goal: Callable[[S], bool],
     neighbors: Callable[[S], Iterable[tuple[S, float]]],
     heuristic: Callable[[S], float],
     max_expansions: int = 1_000_000,
+    budget: Budget | None = None,
 ) -> list[S] | None:
     """The cheapest path from ``start`` to a state where ``is_goal`` holds, or ``None``.
 
     ``neighbors(s)`` yields ``(successor, step_cost)`` with ``step_cost >= 0``; ``heuristic``
     must be admissible (never above the true cost to go) for the path to be optimal. The
     path includes ``start`` (so ``path[1]`` is the first move); a start that is already a
-    goal gives ``[start]``. ``max_expansions`` bounds the work; exceeding it returns ``None``.
+    goal gives ``[start]``. ``max_expansions`` bounds the work, and so does a shared
+    ``budget`` (each expansion takes one); exceeding either returns ``None``.
     """
     counter = itertools.count()
     h0 = heuristic(start)
@@ -60,6 +70,10 @@ def astar(
         closed.add(state)
         if len(closed) > max_expansions:
             return None
+        if budget is not None:
+            if budget.left <= 0:
+                return None
+            budget.left -= 1
         g = cost[state]
         for successor, step_cost in neighbors(state):
             if successor in closed:

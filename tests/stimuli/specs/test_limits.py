@@ -135,7 +135,12 @@ CASES: list[tuple[dict[str, Any], str, Any]] = [
         1,
     ),
     (GRID, "width", 201),
-    (GRID, "tickTime", 1),
+    (GRID, "tickTime", 50),
+    (
+        {**GRID, "width": 200, "height": 200},
+        "obstacles",
+        [{"locationX": i % 200, "locationY": i // 200, "deltaX": 1} for i in range(1001)],
+    ),
     (GRID, "obstacles[0].deltaX", 10**6),
     (GRID, "humanAgent.angle", 1e9),
     (GRID, "timeLimit", "soon"),

@@ -330,7 +330,7 @@ def test_a_long_stall_replays_at_most_max_ticks() -> None:
         goalLocationY=0,
         obstacles=obstacles((1, 0), dx=1),
         humanAgent={"x": 0, "y": 0},
-        tickTime=10,
+        tickTime=100,
     )
     w.step(Command(), 3600.0)
     assert w.snapshot()["ticks"] == MAX_TICKS_PER_STEP
@@ -907,42 +907,82 @@ def test_remotehri_trial_builds_and_a_scripted_human_reaches_the_goal(trial: JSO
 # -- bounded cost ----------------------------------------------------------------------------
 
 
-def test_the_agents_search_is_bounded_and_a_failed_one_is_not_repeated(
-    monkeypatch: pytest.MonkeyPatch,
-) -> None:
-    import stimuli.worlds.grid as grid
-
-    searches: list[int] = []
-    search = grid.astar
-
-    def counted(*args: Any, **kwargs: Any) -> Any:
-        searches.append(kwargs["max_expansions"])
-        return search(*args, **kwargs)
-
-    monkeypatch.setattr(grid, "astar", counted)
-    # The largest grid, the agent walled off from the goal: no plan, however long it looks.
+def _walled_off(moving: bool) -> GridWorld:
+    """The largest grid, the agent walled off from the goal (no plan, however long it looks),
+    with an obstacle moving on the far side or not."""
     wall = [{"locationX": 100, "locationY": y} for y in range(200)]
-    w = world(
+    mover = [{"locationX": 150, "locationY": 0, "deltaX": 1}] if moving else []
+    return world(
         width=200,
         height=200,
         goalLocationX=199,
         goalLocationY=199,
-        obstacles=wall,
+        obstacles=wall + mover,
         humanAgent={"x": 0, "y": 0},
         autonomousAgent={"x": 1, "y": 1},
-        tickTime=10,
+        tickTime=100,
     )
+
+
+class Searches(list[int]):
+    """Every search's allowance, and the states all of them expanded."""
+
+    expanded = 0
+
+
+def _count_searches(monkeypatch: pytest.MonkeyPatch) -> Searches:
+    """The agent's searches from now on."""
+    import stimuli.worlds.grid as grid
+
+    searches = Searches()
+    search = grid.astar
+
+    def counted(start: Any, is_goal: Any, neighbors: Any, *args: Any, **kwargs: Any) -> Any:
+        searches.append(kwargs["max_expansions"])
+
+        def expand(state: Any) -> Any:
+            searches.expanded += 1
+            return neighbors(state)
+
+        return search(start, is_goal, expand, *args, **kwargs)
+
+    monkeypatch.setattr(grid, "astar", counted)
+    return searches
+
+
+def test_the_agents_search_is_bounded_and_a_failed_one_is_not_repeated(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from stimuli.worlds.grid import MAX_AGENT_EXPANSIONS
+
+    searches = _count_searches(monkeypatch)
+    w = _walled_off(moving=False)
     act(w, "down")  # the first human action starts the agent
     started = time.perf_counter()
-    result = w.step(Command(), 1 / 60)
+    result = w.step(Command(), 0.1)
     assert time.perf_counter() - started < 0.5
-    assert searches == [grid.MAX_AGENT_EXPANSIONS] * 2  # around the human, then through
+    assert searches == [MAX_AGENT_EXPANSIONS] * 2  # around the human, then through
     assert any(e.get("reason") == "no_path" for e in result.events)
-    w.step(Command(), 1 / 60)
+    w.step(Command(), 0.1)
     assert len(searches) == 2  # nothing moved: the failure is remembered, not searched again
     act(w, "down")
-    w.step(Command(), 1 / 60)
+    w.step(Command(), 0.1)
     assert len(searches) == 4  # the human moved: both searches run again
+
+
+def test_the_searches_of_one_step_share_one_budget(monkeypatch: pytest.MonkeyPatch) -> None:
+    from stimuli.worlds.grid import MAX_STEP_EXPANSIONS
+
+    searches = _count_searches(monkeypatch)
+    w = _walled_off(moving=True)
+    act(w, "down")
+    started = time.perf_counter()
+    w.step(Command(), 1.0)  # the slowest loop's step: ten world ticks, each searching twice
+    assert time.perf_counter() - started < 0.5
+    assert len(searches) == 20 and w.snapshot()["ticks"] == 10
+    assert searches.expanded <= MAX_STEP_EXPANSIONS  # not 20 x MAX_AGENT_EXPANSIONS
+    assert w._budget is None  # outside a step a search has no step's budget
+    assert w.plan_agent() is None
 
 
 def test_the_initial_shortest_path_is_a_stars() -> None:
