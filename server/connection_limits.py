@@ -7,14 +7,16 @@ httptools parser has no limit on the size of a request's headers: thousands of s
 half-open connections (slowloris) hold the server's file descriptors and memory for as long
 as their senders like. ``guarded_http_protocol`` closes them: a connection has
 ``header_timeout_s`` from its start (or from its previous response) to complete a request's
-headers, at most ``max_header_bytes`` of them, and a connection beyond ``max_connections`` is
-answered 503 at once, before it holds anything.
+headers, at most ``max_header_bytes`` of them, a connection beyond ``max_connections`` is
+answered 503 at once, before it holds anything, and one beyond its address's rate of new
+connections 429 (a trusted proxy's are not counted: it speaks for many addresses).
 """
 
 from __future__ import annotations
 
 import asyncio
 import contextlib
+import ipaddress
 import json
 import resource
 from http import HTTPStatus
@@ -24,6 +26,7 @@ from uvicorn.protocols.http.httptools_impl import HttpToolsProtocol
 
 from server.core.settings import Settings
 from server.services.errors import FlowError
+from server.services.rate_limit import AddressLimiter, Rate, RateLimited
 
 #: File descriptors kept for everything but client connections: the listening socket, the
 #: database (SQLite's -wal and -shm, a PostgreSQL pool), logs, worlds' assets, the thread pool.
@@ -51,11 +54,12 @@ def connection_limit(wanted: int, file_limit: int) -> int:
 def refusal(error: FlowError) -> bytes:
     """A whole HTTP/1.1 response carrying ``error`` in the API's error shape, closing."""
     body = json.dumps({"detail": error.body()}).encode()
+    retry = f"retry-after: {error.retry_after_s}\r\n" if isinstance(error, RateLimited) else ""
     head = (
         f"HTTP/1.1 {error.status} {HTTPStatus(error.status).phrase}\r\n"
         "content-type: application/json\r\n"
         f"content-length: {len(body)}\r\n"
-        "connection: close\r\n\r\n"
+        f"{retry}connection: close\r\n\r\n"
     )
     return head.encode("ascii") + body
 
@@ -67,6 +71,9 @@ class GuardedHttpToolsProtocol(HttpToolsProtocol):
     header_timeout_s: ClassVar[float] = 10.0
     max_header_bytes: ClassVar[int] = 64 * 1024
     max_connections: ClassVar[int] = 4096
+    #: New connections per address (None: not limited), and the proxies it does not count.
+    connection_limiter: ClassVar[AddressLimiter | None] = None
+    trusted_proxies: ClassVar[TrustedProxies]
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
@@ -81,6 +88,12 @@ class GuardedHttpToolsProtocol(HttpToolsProtocol):
                 FlowError(503, "overloaded", "the server has too many connections: retry soon")
             )
             return
+        host = self.client[0] if self.client else "unknown"
+        if self.connection_limiter is not None and host not in self.trusted_proxies:
+            wait = self.connection_limiter.take(host)
+            if wait > 0:
+                self._refuse(RateLimited("new connections", wait))
+                return
         self._await_headers()
 
     def data_received(self, data: bytes) -> None:
@@ -151,8 +164,33 @@ class GuardedHttpToolsProtocol(HttpToolsProtocol):
         self.transport.close()
 
 
+class TrustedProxies:
+    """The addresses of ``forwarded_allow_ips``: addresses, networks or "*" (any)."""
+
+    def __init__(self, spec: str) -> None:
+        items = [item.strip() for item in spec.split(",") if item.strip()]
+        self.any = "*" in items
+        self.networks: list[ipaddress.IPv4Network | ipaddress.IPv6Network] = []
+        self.names: set[str] = set()
+        for item in items:
+            try:
+                self.networks.append(ipaddress.ip_network(item, strict=False))
+            except ValueError:
+                self.names.add(item)  # a Unix socket path or a host name, compared as is
+
+    def __contains__(self, host: object) -> bool:
+        if self.any or host in self.names:
+            return True
+        try:
+            address = ipaddress.ip_address(str(host))
+        except ValueError:
+            return False
+        return any(address in network for network in self.networks)
+
+
 def guarded_http_protocol(settings: Settings, max_connections: int) -> type[HttpToolsProtocol]:
     """The HTTP protocol class for ``uvicorn.run(http=...)`` under ``settings``' limits."""
+    rate = Rate(60.0 * settings.connections_per_second, settings.connection_burst)
     return type(
         "GuardedHttpToolsProtocol",
         (GuardedHttpToolsProtocol,),
@@ -160,5 +198,7 @@ def guarded_http_protocol(settings: Settings, max_connections: int) -> type[Http
             "header_timeout_s": settings.header_timeout_s,
             "max_header_bytes": settings.max_header_bytes,
             "max_connections": max_connections,
+            "connection_limiter": AddressLimiter(rate, settings.rate_limit_addresses),
+            "trusted_proxies": TrustedProxies(settings.forwarded_allow_ips),
         },
     )

@@ -72,6 +72,10 @@ class Settings(BaseSettings):
     session_start_burst: int = Field(default=300, ge=1)
     admin_failures_per_minute: float = Field(default=10.0, gt=0)
     admin_failure_burst: int = Field(default=20, ge=1)
+    #: New connections per address: a burst, then so many a second (a trusted proxy's are
+    #: not counted: behind it, the address it forwards is, by the limits above).
+    connection_burst: int = Field(default=1000, ge=1)
+    connections_per_second: float = Field(default=50.0, gt=0)
     #: Addresses the rate limits remember (the least recently seen are forgotten first).
     rate_limit_addresses: int = Field(default=10_000, ge=1)
     #: Open connections (HTTP and websocket) beyond which new ones get a 503; lowered to what

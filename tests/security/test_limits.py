@@ -291,6 +291,27 @@ def test_connections_beyond_the_limit_get_a_503_at_once(tmp_path: Path) -> None:
             assert time.monotonic() < deadline, reply.text
 
 
+def test_new_connections_are_limited_per_address_but_not_a_trusted_proxys(
+    tmp_path: Path,
+) -> None:
+    """Before: one address could open connections as fast as it liked (each a websocket
+    handshake, a half-open connection or a body to refuse, all on the loop of every trial)."""
+    env = {"REMOTEHRI_CONNECTION_BURST": "5", "REMOTEHRI_CONNECTIONS_PER_SECOND": "0.01"}
+    with running_server([DEMO], f"sqlite:///{tmp_path / 'db.sqlite3'}", env=env) as server:
+        for _ in range(5):
+            with _http(server, "127.0.0.51") as http:
+                assert http.get("/api/health").status_code == 200
+        refused = _connect(server, "127.0.0.51")
+        status, headers, body = _response(_read_until_closed(refused, timeout=5))
+        assert _refused(status, body, 429)["code"] == "rate_limited"
+        assert int(headers["retry-after"]) > 60
+        with _http(server, "127.0.0.52") as other:  # another address has its own
+            assert other.get("/api/health").status_code == 200
+        for _ in range(10):  # 127.0.0.1 is the trusted proxy by default: never counted
+            with _http(server, "127.0.0.1") as proxy:
+                assert proxy.get("/api/health").status_code == 200
+
+
 def test_the_soft_file_limit_is_raised_to_the_hard_one() -> None:
     code = (
         "import resource\n"
