@@ -4,7 +4,7 @@ simulations (every tick costs a bounded time and stays finite).
 The bounds are a careful physicist's, in SI: a robot between 1 mm and 1 km, worlds up to 1 km
 across, speeds up to 100 m/s, turn rates up to 100 rad/s (about 16 turns a second),
 accelerations up to 10 000 m/s^2 (1000 g) and 10 000 rad/s^2, a trial of at most an hour,
-ticked 1 to 240 times a second; grids up to 200 x 200 cells. Each spec states them in its own
+ticked 10 to 240 times a second; grids up to 200 x 200 cells. Each spec states them in its own
 units (RemoteHRI's pixels, degrees and per-frame rates, or SI), rounded to a round number
 within the SI bound; the constants below are those numbers, and
 ``tests/stimuli/specs/test_limits.py`` checks them against the SI bounds through each world's
@@ -39,8 +39,9 @@ MAX_ACCELERATION_M_S2 = 1e4
 MAX_ANGULAR_ACCELERATION_RAD_S2 = 1e4
 #: The longest trial (s); RemoteHRI's worlds without a limit stop after 600 s.
 MAX_TIME_LIMIT_S = 3600.0
-#: The tick rates a live trial may ask for (``fps``, Hz).
-MIN_TICK_HZ = 1.0
+#: The tick rates a live trial may ask for (``fps``, Hz): no teleoperation runs slower than
+#: 10 Hz, and a slower loop makes each tick's steps, and so its cost, longer.
+MIN_TICK_HZ = 10.0
 MAX_TICK_HZ = 240.0
 #: Angles are wrapped by the worlds; beyond this their last digits are noise.
 MAX_ANGLE_RAD = 1e3
@@ -77,7 +78,7 @@ CONTINUOUS_MAX_PLAN_CELLS = 250_000
 MAX_GRID_SIDE = 200
 MAX_GRID_OBSTACLES = 10_000
 #: ``tickTime`` (ms between obstacle and agent moves; RemoteHRI's files use 600): ten moves
-#: a second at most, so a step of the slowest loop (1 Hz) runs at most ten world ticks.
+#: a second at most, so a step of the slowest loop (10 Hz) runs at most one world tick.
 MIN_GRID_TICK_MS = 100.0
 MAX_GRID_TICK_MS = 3_600_000.0
 #: Obstacles that move (each is moved at every world tick).

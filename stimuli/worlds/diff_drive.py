@@ -193,8 +193,8 @@ __all__ = [
 #: The longest physics sub-step (s).
 SUBSTEP_S = 1.0 / 240.0
 #: The most sub-steps of one ``step``: a bound on a tick's cost (each costs 0.1-1 ms with an
-#: autonomous robot and moving obstacles); below 240/64 fps a sub-step is longer than
-#: ``SUBSTEP_S``.
+#: autonomous robot and moving obstacles). The slowest loop (10 Hz) needs 24 by time; only a
+#: ``dt`` above 64/240 s gets sub-steps longer than ``SUBSTEP_S``.
 MAX_SUBSTEPS = 64
 #: The farthest any point of a robot moves in one sub-step, as a fraction of the thinnest
 #: obstacle or robot dimension (the no-tunnelling bound, see the module docstring).

@@ -95,7 +95,8 @@ DEFAULT_TICK_MS = 600.0
 CELL_SIZE_M = 1.0
 #: At most this many world ticks per ``step``; a longer ``dt`` drops the rest (a stalled loop
 #: must not replay minutes of motion in one call, and a tick's cost stays bounded). At the
-#: slowest loop (1 Hz) and the shortest ``tickTime`` (100 ms) none is dropped.
+#: shortest ``tickTime`` (100 ms) none is dropped from a step of up to a second (the live
+#: loop's are at most 0.1 s).
 MAX_TICKS_PER_STEP = 10
 #: The most states one search of the autonomous agent expands (15-40 us each); a plan that
 #: needs more counts as none for that tick (the agent waits). The largest real grid with an

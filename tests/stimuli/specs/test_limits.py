@@ -173,7 +173,7 @@ def test_a_value_beyond_a_bound_is_refused_at_its_path(
 
 def test_the_loops_rate_and_limit_come_bounded_even_from_an_unchecked_spec() -> None:
     spec = PointRobotModesSpec.model_validate(POINT_ROBOT)
-    for fps, rate in ((None, 60.0), (0.001, 1.0), (1e9, 240.0), (float("nan"), 60.0), (30, 30.0)):
+    for fps, rate in ((None, 60.0), (0.001, 10.0), (1e9, 240.0), (float("nan"), 60.0), (30, 30.0)):
         unchecked = spec.model_copy(update={"fps": fps})
         assert limits.tick_rate(unchecked) == rate
     for limit, seconds in ((None, 600.0), (-5, 600.0), (1e12, 3600.0), (float("nan"), 600.0)):

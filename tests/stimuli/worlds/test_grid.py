@@ -977,7 +977,7 @@ def test_the_searches_of_one_step_share_one_budget(monkeypatch: pytest.MonkeyPat
     w = _walled_off(moving=True)
     act(w, "down")
     started = time.perf_counter()
-    w.step(Command(), 1.0)  # the slowest loop's step: ten world ticks, each searching twice
+    w.step(Command(), 1.0)  # a second's stall: ten world ticks, each searching twice
     assert time.perf_counter() - started < 0.5
     assert len(searches) == 20 and w.snapshot()["ticks"] == 10
     assert searches.expanded <= MAX_STEP_EXPANSIONS  # not 20 x MAX_AGENT_EXPANSIONS
