@@ -5,10 +5,10 @@ from __future__ import annotations
 from typing import Any
 
 from fastapi import APIRouter, Response
-from starlette.concurrency import run_in_threadpool
 
 from server.routes.deps import Admin, CatalogDep, Flow
 from server.routes.documented import errors
+from server.routes.thread_stream import ThreadStreamingResponse
 from server.services.catalog import UnknownExperiment
 from server.services.errors import FlowError
 from server.services.export import ExportFormat, export_zip, session_rows
@@ -45,11 +45,11 @@ def list_sessions(slug: str, flow: Flow, catalog: CatalogDep) -> list[dict[str, 
 async def export(
     slug: str, flow: Flow, catalog: CatalogDep, format: ExportFormat = "csv"
 ) -> Response:
-    """A zip of the experiment's tables (csv, json) or RemoteHRI's per-participant files."""
+    """A zip of the experiment's tables (csv, json) or RemoteHRI's per-participant files,
+    streamed as it is written (a worker thread reads the database, a few chunks ahead)."""
     name = _slug(catalog, slug)
-    data = await run_in_threadpool(export_zip, flow.database, catalog, name, format)
-    return Response(
-        data,
+    return ThreadStreamingResponse(
+        lambda: export_zip(flow.database, catalog, name, format),
         media_type="application/zip",
         headers={"Content-Disposition": f'attachment; filename="{name}-{format}.zip"'},
     )

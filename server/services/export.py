@@ -2,22 +2,25 @@
 
 Tables: ``sessions``, ``trials``, ``events``, ``steps`` (one row per live tick), ``prompts`` and
 ``user_models`` (chapter 4's calibration and fitted matrices, ``calibration_export``).
+
+Streamed from the database in constant memory, whatever the study's size: rows are read in
+batches (Core rows where they are many, so no ORM identity map grows), each file is written
+piece by piece (``table_text``), the RemoteHRI layout one participant's document at a time, and
+the zip an HTTP download gets is produced entry by entry as it is sent (``zip_stream``).
 """
 
 from __future__ import annotations
 
-import csv
-import io
+import contextlib
 import json
 import re
-import zipfile
-from collections import defaultdict
-from collections.abc import Callable, Iterator
+from collections import OrderedDict, defaultdict
+from collections.abc import Callable, Generator, Iterator
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any, Literal
 
-from sqlalchemy import select
+from sqlalchemy import Row, select
 from sqlalchemy.orm import Session
 
 from server.core.db import Database
@@ -31,6 +34,10 @@ from server.services.calibration_export import (
 from server.services.catalog import Catalog
 from server.services.participants import REMOTEHRI_FORM_PARAMETERS
 from server.services.stored_results import experiment_results
+from server.services.table_text import FORMULA_STARTS as FORMULA_STARTS
+from server.services.table_text import csv_cell as csv_cell
+from server.services.table_text import csv_chunks, json_chunks
+from server.services.zip_stream import zip_chunks
 from stimuli.registry import REGISTRY
 
 LIVE_TYPES = {kind for kind, entry in REGISTRY.items() if entry.active}
@@ -105,16 +112,24 @@ def _iso(moment: datetime | None) -> str | None:
     return moment.astimezone(UTC).isoformat().replace("+00:00", "Z")
 
 
-def _sessions(db: Session, slug: str) -> list[ParticipantSession]:
+#: Rows fetched from the database at a time.
+BATCH_ROWS = 1000
+SESSIONS = ParticipantSession.__table__
+
+
+def _sessions(db: Session, slug: str) -> Iterator[Row[Any]]:
+    """The experiment's sessions as Core rows (every column), in creation order, streamed."""
     query = (
-        select(ParticipantSession)
-        .where(ParticipantSession.experiment_slug == slug)
-        .order_by(ParticipantSession.pk)
+        select(SESSIONS)
+        .where(SESSIONS.c.experiment_slug == slug)
+        .order_by(SESSIONS.c.pk)
+        .execution_options(yield_per=BATCH_ROWS)
     )
-    return list(db.scalars(query))
+    yield from db.execute(query)
 
 
 def session_rows(db: Session, slug: str) -> Iterator[dict[str, Any]]:
+    """One row per session of the experiment, with its progress."""
     for s in _sessions(db, slug):
         yield {
             "session_id": s.id,
@@ -189,49 +204,100 @@ STEP_COLUMNS = [
 ]
 
 
+STEPS = TrialStep.__table__
+
+
+class _TrialIds:
+    """Each session's trial ids by trial index, looked up when first asked for; only the most
+    recent sessions are kept (the steps arrive session by session)."""
+
+    def __init__(self, db: Session, keep: int = 16) -> None:
+        self._db = db
+        self._keep = keep
+        self._known: OrderedDict[int, tuple[str, list[str]]] = OrderedDict()
+
+    def of(self, session_pk: int) -> tuple[str, list[str]]:
+        """The session's id and its trial ids in trial order."""
+        found = self._known.get(session_pk)
+        if found is None:
+            session_id, order = self._db.execute(
+                select(SESSIONS.c.id, SESSIONS.c.trial_order).where(SESSIONS.c.pk == session_pk)
+            ).one()
+            found = (session_id, [entry["trial_id"] for entry in order])
+            self._known[session_pk] = found
+            if len(self._known) > self._keep:
+                self._known.popitem(last=False)
+        return found
+
+
 def step_rows(db: Session, slug: str) -> Iterator[dict[str, Any]]:
     """One row per logged tick of every live trial, in session, trial and tick order."""
-    sessions = {s.pk: s for s in _sessions(db, slug)}
     query = (
-        select(TrialStep)
-        .where(TrialStep.session_pk.in_(sessions))
-        .order_by(TrialStep.session_pk, TrialStep.trial_index, TrialStep.tick)
-        .execution_options(yield_per=2000)
+        select(
+            STEPS.c.session_pk,
+            STEPS.c.trial_index,
+            STEPS.c.tick,
+            STEPS.c.t,
+            STEPS.c.mode,
+            STEPS.c.snapshot,
+            STEPS.c.input,
+            STEPS.c.command,
+            STEPS.c.events,
+            STEPS.c.assistance,
+        )
+        .where(
+            STEPS.c.session_pk.in_(select(SESSIONS.c.pk).where(SESSIONS.c.experiment_slug == slug))
+        )
+        .order_by(STEPS.c.session_pk, STEPS.c.trial_index, STEPS.c.tick)
+        .execution_options(yield_per=BATCH_ROWS)
     )
-    for step in db.scalars(query):
-        session = sessions[step.session_pk]
+    sessions = _TrialIds(db)
+    for row in db.execute(query):
+        # Unpacked, not read by name: a Row's ``t`` is its typed self, not the column.
+        pk, index, tick, t, mode, snapshot, input_, command, events, assistance = row
+        session_id, trial_ids = sessions.of(pk)
         yield {
-            "session_id": session.id,
-            "trial_index": step.trial_index,
-            "trial_id": session.trial_order[step.trial_index]["trial_id"],
-            "tick": step.tick,
-            "t": step.t,
-            "mode": step.mode,
-            "snapshot": step.snapshot,
-            "input": step.input,
-            "command": step.command,
-            "events": step.events,
-            "inferred_goal": (step.assistance or {}).get("inferred_goal"),
-            "alpha": (step.assistance or {}).get("alpha"),
-            "assistance": step.assistance,
+            "session_id": session_id,
+            "trial_index": index,
+            "trial_id": trial_ids[index],
+            "tick": tick,
+            "t": t,
+            "mode": mode,
+            "snapshot": snapshot,
+            "input": input_,
+            "command": command,
+            "events": events,
+            "inferred_goal": (assistance or {}).get("inferred_goal"),
+            "alpha": (assistance or {}).get("alpha"),
+            "assistance": assistance,
         }
 
 
+EVENTS = SessionEvent.__table__
+
+
 def event_rows(db: Session, slug: str) -> Iterator[dict[str, Any]]:
+    """One row per session event of the experiment, in the order they were stored."""
     query = (
-        select(SessionEvent, ParticipantSession.id)
-        .join(ParticipantSession, SessionEvent.session_pk == ParticipantSession.pk)
-        .where(ParticipantSession.experiment_slug == slug)
-        .order_by(SessionEvent.pk)
-        .execution_options(yield_per=500)
+        select(
+            SESSIONS.c.id,
+            EVENTS.c.trial_index,
+            EVENTS.c.kind,
+            EVENTS.c.payload,
+            EVENTS.c.created_at,
+        )
+        .join(SESSIONS, EVENTS.c.session_pk == SESSIONS.c.pk)
+        .where(SESSIONS.c.experiment_slug == slug)
+        .order_by(EVENTS.c.pk)
+        .execution_options(yield_per=BATCH_ROWS)
     )
-    for event, session_id in db.execute(query):
+    for session_id, trial_index, kind, payload, created_at in db.execute(query):
         yield {
             "session_id": session_id,
-            "trial_index": event.trial_index,
-            "kind": event.kind,
-            "payload": event.payload,
-            "created_at": _iso(event.created_at),
+            "trial_index": trial_index,
+            "kind": kind,
+            "payload": payload,
+            "created_at": _iso(created_at),
         }
 
 
@@ -253,55 +319,73 @@ TABLES: dict[str, tuple[list[str], Rows]] = {
 }
 
 
-#: What a spreadsheet program reads as the start of a formula (OWASP's "CSV injection" list).
-FORMULA_STARTS = ("=", "+", "-", "@", "\t", "\r")
+RESULTS = TrialResult.__table__
 
 
-def csv_cell(value: Any) -> Any:
-    """A CSV cell: JSON for nested values and booleans, "" for None, numbers as they are, and
-    a text that a spreadsheet would run as a formula (``=HYPERLINK(...)``) behind a ``'``."""
-    if isinstance(value, dict | list | bool):
-        return json.dumps(value, ensure_ascii=False, separators=(",", ":"))
-    if isinstance(value, str) and value.startswith(FORMULA_STARTS):
-        return "'" + value
-    return "" if value is None else value
+class _ServedSpecs:
+    """Each trial's spec as served, by experiment version and trial id: computed once, the
+    most recently used ``keep`` of them kept."""
+
+    def __init__(self, db: Session, catalog: Catalog, keep: int = 1024) -> None:
+        self._db = db
+        self._catalog = catalog
+        self._keep = keep
+        self._known: OrderedDict[tuple[str, str], dict[str, Any]] = OrderedDict()
+
+    def of(self, version: str, trial_id: str) -> dict[str, Any]:
+        """The served spec of trial ``trial_id`` of the experiment at ``version``; shared by
+        every caller, so not to be changed."""
+        key = (version, trial_id)
+        found = self._known.get(key)
+        if found is None:
+            found = self._catalog.version(self._db, version).trials[trial_id].served_spec()
+            self._known[key] = found
+            if len(self._known) > self._keep:
+                self._known.popitem(last=False)
+        else:
+            self._known.move_to_end(key)
+        return found
 
 
-def csv_text(columns: list[str], rows: Iterator[dict[str, Any]]) -> str:
-    """CSV with a BOM (so spreadsheet programs read UTF-8); JSON cells for nested values; text
-    cells that start like a formula are prefixed with ``'`` (JSON exports keep them exact)."""
-    out = io.StringIO()
-    out.write("\ufeff")
-    # RFC 4180 line ends: the writer then quotes every field holding a CR or an LF.
-    writer = csv.writer(out, lineterminator="\r\n")
-    writer.writerow(columns)
-    for row in rows:
-        writer.writerow([csv_cell(row.get(c)) for c in columns])
-    return out.getvalue()
+def _keypresses(db: Session, session_pk: int) -> dict[int, list[Any]]:
+    """The session's batches of RemoteHRI key presses by trial index, in the order stored."""
+    batches: dict[int, list[Any]] = defaultdict(list)
+    query = (
+        select(EVENTS.c.trial_index, EVENTS.c.payload)
+        .where(EVENTS.c.session_pk == session_pk, EVENTS.c.kind == "keypresses")
+        .order_by(EVENTS.c.pk)
+    )
+    for trial_index, payload in db.execute(query):
+        batches[trial_index or 0].append(payload)
+    return batches
 
 
 def remotehri_documents(
     db: Session, catalog: Catalog, slug: str
 ) -> Iterator[tuple[str, dict[str, Any]]]:
-    """RemoteHRI's per-participant files: ``data-<ExperimentName>-P<n>-<date>.json``."""
+    """RemoteHRI's per-participant files: ``data-<ExperimentName>-P<n>-<date>.json``, one
+    session's document at a time."""
+    specs = _ServedSpecs(db, catalog)
     for s in _sessions(db, slug):
         experiment = catalog.version(db, s.experiment_version)
         results = {
             r.trial_index: r
-            for r in db.scalars(select(TrialResult).where(TrialResult.session_pk == s.pk))
+            for r in db.execute(
+                select(
+                    RESULTS.c.trial_index,
+                    RESULTS.c.response,
+                    RESULTS.c.ended_at,
+                    RESULTS.c.result_source,
+                    RESULTS.c.rt_ms,
+                ).where(RESULTS.c.session_pk == s.pk)
+            )
         }
-        keypresses: dict[int, list[Any]] = defaultdict(list)
-        for event in db.scalars(
-            select(SessionEvent)
-            .where(SessionEvent.session_pk == s.pk, SessionEvent.kind == "keypresses")
-            .order_by(SessionEvent.pk)
-        ):
-            keypresses[event.trial_index or 0].append(event.payload)
+        keypresses = _keypresses(db, s.pk)
         participant = f"P{s.pk}"
         stimuli = []
         for index, entry in enumerate(s.trial_order):
             stimulus: dict[str, Any] = {
-                **experiment.trials[entry["trial_id"]].served_spec(),
+                **specs.of(s.experiment_version, entry["trial_id"]),
                 "blockName": entry["block_name"],
                 "ParticipantID": participant,
                 "TrialHeader": "Trial",
@@ -344,41 +428,46 @@ def remotehri_documents(
         yield f"data-{name}-{participant}-{started}.json", document
 
 
+ExportFile = tuple[str, Iterator[str]]
+
+
 def export_files(
     database: Database, catalog: Catalog, slug: str, fmt: ExportFormat
-) -> Iterator[tuple[str, str]]:
-    """(file name, text) for every file of one export."""
+) -> Generator[ExportFile, None, None]:
+    """(file name, its text in pieces) for every file of one export, read in one database
+    transaction: each file's pieces are to be taken before the next file is asked for."""
     with database.reader() as db:
         if fmt == "remotehri":
             for name, document in remotehri_documents(db, catalog, slug):
-                yield name, json.dumps(document, indent=2, ensure_ascii=False)
+                yield name, iter([json.dumps(document, indent=2, ensure_ascii=False)])
             return
         for table, (columns, rows) in TABLES.items():
             if fmt == "csv":
-                yield f"{table}.csv", csv_text(columns, rows(db, catalog, slug))
+                yield f"{table}.csv", csv_chunks(columns, rows(db, catalog, slug))
             else:
-                yield (
-                    f"{table}.json",
-                    json.dumps(list(rows(db, catalog, slug)), indent=1, ensure_ascii=False),
-                )
+                yield f"{table}.json", json_chunks(rows(db, catalog, slug))
 
 
 def write_export(
     database: Database, catalog: Catalog, slug: str, fmt: ExportFormat, out: Path
 ) -> list[Path]:
-    """Write an export into the folder ``out``; return the files written."""
+    """Write an export into the folder ``out``, each file as its pieces come; return the
+    files written."""
     out.mkdir(parents=True, exist_ok=True)
     written = []
-    for name, text in export_files(database, catalog, slug, fmt):
-        path = out / name
-        path.write_text(text, encoding="utf-8", newline="")
-        written.append(path)
+    with contextlib.closing(export_files(database, catalog, slug, fmt)) as files:
+        for name, pieces in files:
+            path = out / name
+            with path.open("w", encoding="utf-8", newline="") as file:
+                file.writelines(pieces)
+            written.append(path)
     return written
 
 
-def export_zip(database: Database, catalog: Catalog, slug: str, fmt: ExportFormat) -> bytes:
-    buffer = io.BytesIO()
-    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
-        for name, text in export_files(database, catalog, slug, fmt):
-            archive.writestr(name, text)
-    return buffer.getvalue()
+def export_zip(
+    database: Database, catalog: Catalog, slug: str, fmt: ExportFormat
+) -> Generator[bytes, None, None]:
+    """The export as a deflated zip, in chunks as it is written (``zip_stream``); closing the
+    iterator early ends the export and gives its database connection back."""
+    with contextlib.closing(export_files(database, catalog, slug, fmt)) as files:
+        yield from zip_chunks(files)
