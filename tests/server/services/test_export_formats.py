@@ -1,0 +1,157 @@
+"""The streamed export writes exactly what the whole-table exporter wrote: every file's bytes
+(CSV row by row, JSON element by element, RemoteHRI documents), the zip's entries and their
+order, through the service (SQLite and PostgreSQL) and the HTTP route of a real server."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import zipfile
+from pathlib import Path
+from typing import Any
+
+import httpx
+import pytest
+from sqlalchemy import select
+
+from server.core.db import Database
+from server.core.experiment_file import load_experiment
+from server.persistence.models import ParticipantSession, TrialStep
+from server.services.catalog import Catalog
+from server.services.export import (
+    TABLES,
+    ExportFormat,
+    csv_cell,
+    export_zip,
+    remotehri_documents,
+    write_export,
+)
+from tests.server.services.export_study import SLUG, Study, build_study
+from tests.support import ADMIN_HEADERS, running_server, sqlite_url
+
+FORMATS: list[ExportFormat] = ["csv", "json", "remotehri"]
+
+
+def _whole_files(database: Database, catalog: Catalog, fmt: ExportFormat) -> dict[str, bytes]:
+    """Every file of the export as the exporter before streaming built it: each file's whole
+    text in memory (a StringIO for CSV, ``json.dumps`` of the list for JSON)."""
+    files: dict[str, bytes] = {}
+    with database.reader() as db:
+        if fmt == "remotehri":
+            for name, document in remotehri_documents(db, catalog, SLUG):
+                files[name] = json.dumps(document, indent=2, ensure_ascii=False).encode()
+            return files
+        for table, (columns, rows) in TABLES.items():
+            if fmt == "json":
+                text = json.dumps(list(rows(db, catalog, SLUG)), indent=1, ensure_ascii=False)
+                files[f"{table}.json"] = text.encode()
+                continue
+            out = io.StringIO()
+            out.write("\ufeff")
+            writer = csv.writer(out, lineterminator="\r\n")
+            writer.writerow(columns)
+            for row in rows(db, catalog, SLUG):
+                writer.writerow([csv_cell(row.get(c)) for c in columns])
+            files[f"{table}.csv"] = out.getvalue().encode()
+    return files
+
+
+def _study(tmp_path: Path, database_url: str) -> tuple[Study, Database, Catalog]:
+    study = build_study(tmp_path / "experiment", database_url, sessions=3, ticks=40)
+    database = Database(database_url)
+    return study, database, Catalog(database, [load_experiment(study.experiment)])
+
+
+def _unzipped(data: bytes) -> dict[str, bytes]:
+    archive = zipfile.ZipFile(io.BytesIO(data))
+    assert archive.testzip() is None
+    return {name: archive.read(name) for name in archive.namelist()}
+
+
+@pytest.mark.parametrize("fmt", FORMATS)
+def test_streamed_files_and_zip_are_the_whole_files_byte_for_byte(
+    tmp_path: Path, database_url: str, fmt: ExportFormat
+) -> None:
+    _, database, catalog = _study(tmp_path, database_url)
+    try:
+        whole = _whole_files(database, catalog, fmt)
+        written = write_export(database, catalog, SLUG, fmt, tmp_path / "out")
+        assert [p.name for p in written] == list(whole)
+        assert {p.name: p.read_bytes() for p in written} == whole
+        zipped = _unzipped(b"".join(export_zip(database, catalog, SLUG, fmt)))
+        assert list(zipped) == list(whole)
+        assert zipped == whole
+    finally:
+        database.dispose()
+    if fmt == "csv":
+        assert list(whole) == [f"{table}.csv" for table in TABLES]
+    elif fmt == "json":
+        assert json.loads(whole["steps.json"])  # parsed equal, since equal bytes
+    else:
+        assert len(whole) == 3 and all(name.startswith("data-Export study-P") for name in whole)
+
+
+def test_streamed_steps_are_the_stored_ticks(tmp_path: Path, database_url: str) -> None:
+    """The steps table read in Core batches holds each stored tick as the ORM reads it."""
+    _, database, catalog = _study(tmp_path, database_url)
+    try:
+        with database.reader() as db:
+            sessions = {s.pk: s for s in db.scalars(select(ParticipantSession))}
+            stored = db.scalars(
+                select(TrialStep).order_by(
+                    TrialStep.session_pk, TrialStep.trial_index, TrialStep.tick
+                )
+            )
+            expected: list[dict[str, Any]] = [
+                {
+                    "session_id": sessions[s.session_pk].id,
+                    "trial_index": s.trial_index,
+                    "trial_id": sessions[s.session_pk].trial_order[s.trial_index]["trial_id"],
+                    "tick": s.tick,
+                    "t": s.t,
+                    "mode": s.mode,
+                    "snapshot": s.snapshot,
+                    "input": s.input,
+                    "command": s.command,
+                    "events": s.events,
+                    "inferred_goal": (s.assistance or {}).get("inferred_goal"),
+                    "alpha": (s.assistance or {}).get("alpha"),
+                    "assistance": s.assistance,
+                }
+                for s in stored
+            ]
+        (steps,) = (
+            p
+            for p in write_export(database, catalog, SLUG, "json", tmp_path / "out")
+            if p.name == "steps.json"
+        )
+        assert len(expected) == 120
+        assert json.loads(steps.read_text(encoding="utf-8")) == expected
+    finally:
+        database.dispose()
+
+
+def test_http_export_streams_the_same_zip_entries(tmp_path: Path) -> None:
+    url = sqlite_url(tmp_path)
+    study, database, catalog = _study(tmp_path, url)
+    try:
+        expected = {fmt: _whole_files(database, catalog, fmt) for fmt in FORMATS}
+    finally:
+        database.dispose()
+    with running_server([study.experiment], url) as server:
+        for fmt in FORMATS:
+            reply = httpx.get(
+                f"{server.url}/api/admin/experiments/{SLUG}/export",
+                params={"format": fmt},
+                headers=ADMIN_HEADERS,
+                timeout=30,
+            )
+            assert reply.status_code == 200, reply.text
+            assert reply.headers["content-type"] == "application/zip"
+            assert reply.headers["content-disposition"] == (
+                f'attachment; filename="{SLUG}-{fmt}.zip"'
+            )
+            entries = _unzipped(reply.content)
+            assert list(entries) == list(expected[fmt])
+            assert entries == expected[fmt]
