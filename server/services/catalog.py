@@ -16,6 +16,7 @@ from server.core.experiment_file import (
     parse_experiment,
 )
 from server.persistence.models import ExperimentVersion
+from server.services.errors import FlowError
 
 
 class UnknownExperiment(LookupError):
@@ -109,6 +110,17 @@ class Catalog:
             select(ExperimentVersion).where(ExperimentVersion.version == version)
         ).one()
         path = Path(row.source_path) if row.source_path else None
-        found = parse_experiment(row.document, row.source_path or row.slug, path, stored=True)
+        try:
+            found = parse_experiment(row.document, row.source_path or row.slug, path, stored=True)
+        except ExperimentFileError as error:
+            # Accepted by an earlier server whose rules were looser (e.g. before the bounds on
+            # live trials' parameters): its sessions cannot go on safely, and say why.
+            raise FlowError(
+                409,
+                "version_unavailable",
+                f"this session's experiment version ({version[:12]}) no longer passes this "
+                "server's checks; its stored data can still be exported",
+                error.problems[:20],
+            ) from None
         self._versions[version] = found
         return found
