@@ -113,7 +113,7 @@ def _iso(moment: datetime | None) -> str | None:
 
 
 #: Rows fetched from the database at a time.
-BATCH_ROWS = 1000
+BATCH_ROWS = 500
 SESSIONS = ParticipantSession.__table__
 
 
