@@ -2,9 +2,11 @@
 
 The generator (an export: database reads, compression) never runs on the event loop, so live
 trials tick on while it works; it is at most ``ahead`` chunks ahead of what the client has
-taken, so a slow client costs a few chunks of memory, not the whole body; and when the
-response ends for any reason (done, the client gone, cancelled) the generator is closed in
-its thread, which ends its work and gives back what it holds (its database connection).
+taken, so a slow client costs a few chunks of memory, not the whole body; a client that
+takes nothing for ``stall_timeout_s`` is cut off (an export holds its database transaction
+open while it waits); and when the response ends for any reason (done, the client gone or cut
+off, cancelled) the generator is closed in its thread, which ends its work and gives back
+what it holds (its database connection).
 """
 
 from __future__ import annotations
@@ -94,9 +96,11 @@ class ThreadStreamingResponse(StreamingResponse):
         media_type: str,
         headers: Mapping[str, str] | None = None,
         ahead: int = 4,
+        stall_timeout_s: float = 60.0,
     ) -> None:
         self._produce = produce
         self._ahead = ahead
+        self._stall_timeout_s = stall_timeout_s
         self._pipe: _Pipe | None = None
         super().__init__(iter(()), media_type=media_type, headers=headers)
 
@@ -112,12 +116,19 @@ class ThreadStreamingResponse(StreamingResponse):
         assert self._pipe is not None, "stream_response runs inside __call__"
         start = {"type": "http.response.start", "status": self.status_code}
         await send({**start, "headers": self.raw_headers})
+        # The status has gone out: ending without the last chunk makes the server close the
+        # connection, so a client cut off sees a cut-off body, never a complete-looking one.
         try:
             async for chunk in self._pipe.chunks():
-                await send({"type": "http.response.body", "body": chunk, "more_body": True})
+                async with asyncio.timeout(self._stall_timeout_s):
+                    await send({"type": "http.response.body", "body": chunk, "more_body": True})
         except ProducerFailed as failure:
-            # The status has gone out: ending without the last chunk makes the server close
-            # the connection, so the client sees a cut-off body, never a complete-looking one.
             logger.error("streamed response cut off: %s", failure, exc_info=failure.__cause__)
+            return
+        except TimeoutError:
+            logger.warning(
+                "streamed response cut off: the client took nothing for %g s",
+                self._stall_timeout_s,
+            )
             return
         await send({"type": "http.response.body", "body": b"", "more_body": False})
