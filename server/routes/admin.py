@@ -45,9 +45,10 @@ def list_sessions(slug: str, flow: Flow, catalog: CatalogDep) -> list[dict[str, 
 async def export(
     slug: str, flow: Flow, catalog: CatalogDep, format: ExportFormat = "csv"
 ) -> Response:
-    """A zip of the experiment's tables (csv, json) or RemoteHRI's per-participant files,
-    streamed as it is written (a worker thread reads the database, a few chunks ahead)."""
+    """A zip of the experiment's tables (csv, json) or RemoteHRI's per-participant files."""
     name = _slug(catalog, slug)
+    # Streamed as it is written: a worker thread reads the database, a few chunks ahead of
+    # the client (server.routes.thread_stream).
     return ThreadStreamingResponse(
         lambda: export_zip(flow.database, catalog, name, format),
         media_type="application/zip",
