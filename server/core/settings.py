@@ -53,7 +53,10 @@ class Settings(BaseSettings):
     experiments: list[Path] = Field(default_factory=list)
     admin_token: str | None = None
     client_dist: Path = REPO_ROOT / "client" / "dist"
-    max_body_bytes: int = 32 * 1024 * 1024
+    #: Any request body (a trial's answer is at most a few kB; a long free-text survey some
+    #: tens): FastAPI parses a JSON body on the event loop, so a bigger one would hold every
+    #: live trial while it is read.
+    max_body_bytes: int = Field(default=1024 * 1024, gt=0)
     #: A RemoteHRI client's answer or key-press batch (``/getNextStimulus``): far above a real
     #: one, small enough that parsing it never holds the server for long.
     legacy_max_body_bytes: int = Field(default=1024 * 1024, gt=0)

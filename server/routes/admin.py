@@ -14,7 +14,10 @@ from server.services.errors import FlowError
 from server.services.export import ExportFormat, export_zip, session_rows
 
 router = APIRouter(
-    prefix="/api/admin", tags=["admin"], dependencies=[Admin], responses=errors(401, 403, 404, 422)
+    prefix="/api/admin",
+    tags=["admin"],
+    dependencies=[Admin],
+    responses=errors(401, 403, 404, 422, 429),
 )
 
 

@@ -34,7 +34,6 @@ LIMITS = {
     "REMOTEHRI_ADMIN_FAILURES_PER_MINUTE": "1",
     "REMOTEHRI_HEADER_TIMEOUT_S": "1",
     "REMOTEHRI_BODY_TIMEOUT_S": "1",
-    "REMOTEHRI_MAX_BODY_BYTES": str(1024 * 1024),
 }
 
 
@@ -208,6 +207,7 @@ def test_a_declared_body_past_the_limit_is_refused_before_it_is_sent(
         f"Content-Type: application/json\r\nContent-Length: {200 * 1024 * 1024}\r\n\r\n".encode()
     )
     status, _, body = _response(_read_until_closed(conn, timeout=10))
+    # The default limit (before: 32 MiB, which FastAPI parsed on the event loop for seconds).
     assert "larger than 1048576 bytes" in _refused(status, body, 413)["message"]
 
 

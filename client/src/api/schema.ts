@@ -2850,6 +2850,15 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorResponse"];
                 };
             };
+            /** @description Too many requests from this address: retry after the Retry-After seconds. */
+            429: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
             /** @description The server has too many connections: retry soon. */
             503: {
                 headers: {
@@ -2923,6 +2932,15 @@ export interface operations {
             };
             /** @description The request does not fit the API: each problem names its field. */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description Too many requests from this address: retry after the Retry-After seconds. */
+            429: {
                 headers: {
                     [name: string]: unknown;
                 };
