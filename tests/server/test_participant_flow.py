@@ -238,9 +238,13 @@ def test_declining_consent_ends_the_session(tmp_path: Path, database_url: str) -
         assert nxt.status_code == 409 and nxt.json()["detail"]["code"] == "session_ended"
 
 
-def test_large_bodies_are_accepted(tmp_path: Path, database_url: str) -> None:
+def test_large_bodies_are_accepted_up_to_the_configured_limit(
+    tmp_path: Path, database_url: str
+) -> None:
+    # The default (1 MiB) is far above a real answer; a study that logs more raises it.
     path = write_experiment(tmp_path)
-    with running_server([path], database_url) as server:
+    env = {"REMOTEHRI_MAX_BODY_BYTES": str(8 * 1024 * 1024)}
+    with running_server([path], database_url, env=env) as server:
         p = Participant(server.url, "flow")
         p.start()
         state = p.post(p.state()["trial"], {"agreed": True}).json()
