@@ -65,7 +65,8 @@ def prompt_rows(db: Session, catalog: Catalog, slug: str) -> Iterator[dict[str, 
     for result, session in experiment_results(db, slug):
         if result.trial_type != CALIBRATION_TYPE or not isinstance(result.response, dict):
             continue
-        definition = catalog.version(db, result.experiment_version).trials.get(result.trial_id)
+        experiment = catalog.readable_version(db, result.experiment_version)
+        definition = None if experiment is None else experiment.trials.get(result.trial_id)
         spec = definition.spec if definition is not None else None
         if not isinstance(spec, InterfaceCalibrationSpec):
             continue

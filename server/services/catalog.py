@@ -124,3 +124,11 @@ class Catalog:
             ) from None
         self._versions[version] = found
         return found
+
+    def readable_version(self, db: Session, version: str) -> Experiment | None:
+        """``version`` as ``version`` gives it, or None when today's checks refuse it (the
+        exports then keep its sessions' stored answers without the trials' specs)."""
+        try:
+            return self.version(db, version)
+        except FlowError:
+            return None

@@ -24,7 +24,13 @@ from sqlalchemy import Row, select
 from sqlalchemy.orm import Session
 
 from server.core.db import Database
-from server.persistence.models import ParticipantSession, SessionEvent, TrialResult, TrialStep
+from server.persistence.models import (
+    ExperimentVersion,
+    ParticipantSession,
+    SessionEvent,
+    TrialResult,
+    TrialStep,
+)
 from server.services.calibration_export import (
     PROMPT_COLUMNS,
     USER_MODEL_COLUMNS,
@@ -360,6 +366,15 @@ def _keypresses(db: Session, session_pk: int) -> dict[int, list[Any]]:
     return batches
 
 
+def _version_name(db: Session, session: Row[Any]) -> str:
+    name = db.scalar(
+        select(ExperimentVersion.name).where(
+            ExperimentVersion.version == session.experiment_version
+        )
+    )
+    return name or session.experiment_slug
+
+
 def remotehri_documents(
     db: Session, catalog: Catalog, slug: str
 ) -> Iterator[tuple[str, dict[str, Any]]]:
@@ -367,7 +382,11 @@ def remotehri_documents(
     session's document at a time."""
     specs = _ServedSpecs(db, catalog)
     for s in _sessions(db, slug):
-        experiment = catalog.version(db, s.experiment_version)
+        experiment = catalog.readable_version(db, s.experiment_version)
+        # A version this server's checks refuse (stored by a looser one): its answers are
+        # exported all the same, without the trials' specs.
+        unavailable = experiment is None
+        experiment_name = experiment.name if experiment is not None else _version_name(db, s)
         results = {
             r.trial_index: r
             for r in db.execute(
@@ -385,7 +404,7 @@ def remotehri_documents(
         stimuli = []
         for index, entry in enumerate(s.trial_order):
             stimulus: dict[str, Any] = {
-                **specs.of(s.experiment_version, entry["trial_id"]),
+                **({} if unavailable else specs.of(s.experiment_version, entry["trial_id"])),
                 "blockName": entry["block_name"],
                 "ParticipantID": participant,
                 "TrialHeader": "Trial",
@@ -413,7 +432,7 @@ def remotehri_documents(
             "ExperimentInformationHeader": "ExperimentInformation",
             "ParticipantID": participant,
             "SessionID": s.id,
-            "ExperimentName": experiment.name,
+            "ExperimentName": experiment_name,
             "StartTime": _iso(s.started_at),
             "EndTime": _iso(s.ended_at),
             "CurrentStimulus": s.current_index,
@@ -423,7 +442,9 @@ def remotehri_documents(
             **{REMOTEHRI_FORM_PARAMETERS.get(k, k): v for k, v in s.url_params.items()},
             "Stimuli": stimuli,
         }
-        name = re.sub(r"[^A-Za-z0-9._ -]+", "_", experiment.name)
+        if unavailable:
+            document["VersionUnavailable"] = True
+        name = re.sub(r"[^A-Za-z0-9._ -]+", "_", experiment_name)
         started = s.started_at.date().isoformat()
         yield f"data-{name}-{participant}-{started}.json", document
 

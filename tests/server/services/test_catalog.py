@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import json
 from pathlib import Path
 
 import pytest
@@ -14,6 +15,7 @@ from server.persistence.models import ExperimentVersion
 from server.persistence.schema import upgrade
 from server.services.catalog import Catalog
 from server.services.errors import FlowError
+from server.services.export import export_files
 from server.services.participants import ParticipantFlow
 from tests.server.services.live.live_fixtures import write_point_robot_experiment
 
@@ -41,4 +43,15 @@ def test_a_stored_version_the_current_rules_refuse_is_a_clear_409_not_a_crash(
         later.state(started.session.id, started.token)
     assert refused.value.status == 409 and refused.value.code == "version_unavailable"
     assert any("fps" in path for path, _ in refused.value.errors), refused.value.errors
+    # Its stored answers are exported all the same, in every format.
+    for fmt in ("csv", "json", "remotehri"):
+        files = {
+            name: "".join(text)
+            for name, text in export_files(database, later.catalog, experiment.slug, fmt)
+        }
+        assert files, fmt
+    (document,) = (json.loads(text) for text in files.values())
+    assert document["SessionID"] == started.session.id and document["VersionUnavailable"]
+    assert document["ExperimentName"] == experiment.name
+    assert [s["trialIndex"] for s in document["Stimuli"]] == [0, 1]
     database.dispose()
