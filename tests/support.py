@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import contextlib
+import csv
+import io
 import json
 import os
 import secrets
@@ -13,6 +15,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import zipfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -271,3 +274,23 @@ def _rng() -> Any:
     import random
 
     return random.Random(0)
+
+
+def exported_files(base_url: str, slug: str, fmt: str = "csv") -> dict[str, str]:
+    """The admin export of ``slug`` in format ``fmt``: file name -> text."""
+    reply = httpx.get(
+        f"{base_url}/api/admin/experiments/{slug}/export",
+        params={"format": fmt},
+        headers=ADMIN_HEADERS,
+        timeout=30,
+    )
+    assert reply.status_code == 200, reply.text
+    archive = zipfile.ZipFile(io.BytesIO(reply.content))
+    return {name: archive.read(name).decode("utf-8") for name in archive.namelist()}
+
+
+def csv_rows(text: str) -> list[dict[str, str]]:
+    """The rows of an exported CSV file (which starts with a byte-order mark)."""
+    assert text.startswith("\ufeff")
+    csv.field_size_limit(1 << 30)  # multi-MB response cells
+    return list(csv.DictReader(io.StringIO(text.removeprefix("\ufeff"))))

@@ -6,7 +6,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -14,7 +13,7 @@ import httpx
 
 from server.services.export import FORMULA_STARTS, csv_cell
 from tests.server.flow_fixtures import write_experiment
-from tests.support import ADMIN_HEADERS, remotehri_files, running_server, sqlite_url
+from tests.support import csv_rows, exported_files, remotehri_files, running_server, sqlite_url
 
 FORMULAS = {
     "PROLIFIC_PID": '=HYPERLINK("http://evil.example/?"&A1,"click")',
@@ -24,22 +23,6 @@ FORMULAS = {
     "assignmentId": "\t=1+1",
     "hitId": "\r=1+1",
 }
-
-
-def _export(base_url: str, slug: str, fmt: str) -> dict[str, str]:
-    reply = httpx.get(
-        f"{base_url}/api/admin/experiments/{slug}/export",
-        params={"format": fmt},
-        headers=ADMIN_HEADERS,
-        timeout=30,
-    )
-    assert reply.status_code == 200, reply.text
-    archive = zipfile.ZipFile(io.BytesIO(reply.content))
-    return {name: archive.read(name).decode("utf-8") for name in archive.namelist()}
-
-
-def _rows(text: str) -> list[dict[str, str]]:
-    return list(csv.DictReader(io.StringIO(text.removeprefix("\ufeff"))))
 
 
 def _cells(files: dict[str, str]) -> list[str]:
@@ -60,8 +43,8 @@ def test_formula_cells_are_neutralised_in_csv_and_exact_in_json(tmp_path: Path) 
             headers={"User-Agent": "=cmd|' /C notepad'!A1"},
         )
         assert start.status_code == 200, start.text
-        files = _export(server.url, "flow", "csv")
-        (session,) = _rows(files["sessions.csv"])
+        files = exported_files(server.url, "flow", "csv")
+        (session,) = csv_rows(files["sessions.csv"])
         assert session["prolific_pid"] == "'" + FORMULAS["PROLIFIC_PID"]
         assert session["external_id"] == "'" + FORMULAS["PROLIFIC_PID"]
         assert session["study_id"] == "'" + FORMULAS["STUDY_ID"]
@@ -74,7 +57,7 @@ def test_formula_cells_are_neutralised_in_csv_and_exact_in_json(tmp_path: Path) 
         for cell in _cells(files):
             assert not cell.startswith(FORMULA_STARTS), cell
 
-        (exact,) = json.loads(_export(server.url, "flow", "json")["sessions.json"])
+        (exact,) = json.loads(exported_files(server.url, "flow", "json")["sessions.json"])
         assert exact["prolific_pid"] == FORMULAS["PROLIFIC_PID"]
         assert exact["user_agent"] == "=cmd|' /C notepad'!A1"
 
@@ -87,17 +70,17 @@ def test_legacy_answers_that_look_like_formulas_and_negative_numbers(tmp_path: P
         assert http.post("/getNextStimulus", json={"answer": "=1+1"}).status_code == 200
         http.post("/getNextStimulus", json={"dumpQuery": True, "answer": "@key"})
         assert http.post("/getNextStimulus", json={"answer": -5}).status_code == 200
-        files = _export(server.url, "experimentold", "csv")
-        trials = _rows(files["trials.csv"])
+        files = exported_files(server.url, "experimentold", "csv")
+        trials = csv_rows(files["trials.csv"])
         assert [t["response"] for t in trials] == ["'=1+1", "-5"]
-        events = [e for e in _rows(files["events.csv"]) if e["kind"] == "keypresses"]
+        events = [e for e in csv_rows(files["events.csv"]) if e["kind"] == "keypresses"]
         assert [e["payload"] for e in events] == ["'@key"]
         for cell in _cells(files):
             assert cell == "-5" or not cell.startswith(FORMULA_STARTS), cell
 
-        exact = json.loads(_export(server.url, "experimentold", "json")["trials.json"])
+        exact = json.loads(exported_files(server.url, "experimentold", "json")["trials.json"])
         assert [t["response"] for t in exact] == ["=1+1", -5]
-        (document,) = _export(server.url, "experimentold", "remotehri").values()
+        (document,) = exported_files(server.url, "experimentold", "remotehri").values()
         assert json.loads(document)["Age"] == "=1+1"  # RemoteHRI's layout is JSON: exact
 
 

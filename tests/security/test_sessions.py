@@ -4,10 +4,7 @@ experiment allows it. On SQLite and PostgreSQL, over the REST API and RemoteHRI'
 
 from __future__ import annotations
 
-import csv
-import io
 import json
-import zipfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
@@ -20,25 +17,9 @@ from sqlalchemy import text
 from server.core.db import Database
 from server.persistence.schema import alembic_config, upgrade
 from tests.server.flow_fixtures import write_experiment
-from tests.support import ADMIN_HEADERS, Participant, remotehri_files, running_server
+from tests.support import Participant, csv_rows, exported_files, remotehri_files, running_server
 
 PID = {"PROLIFIC_PID": "victim-pid"}
-
-
-def _export(base_url: str, slug: str, fmt: str = "csv") -> dict[str, str]:
-    reply = httpx.get(
-        f"{base_url}/api/admin/experiments/{slug}/export",
-        params={"format": fmt},
-        headers=ADMIN_HEADERS,
-        timeout=30,
-    )
-    assert reply.status_code == 200, reply.text
-    archive = zipfile.ZipFile(io.BytesIO(reply.content))
-    return {name: archive.read(name).decode("utf-8") for name in archive.namelist()}
-
-
-def _rows(text: str) -> list[dict[str, str]]:
-    return list(csv.DictReader(io.StringIO(text.removeprefix("\ufeff"))))
 
 
 def _refused(reply: httpx.Response, code: str) -> None:
@@ -89,7 +70,7 @@ def test_a_participant_id_alone_never_takes_a_session_over(
                 "token": token,
                 "resumed": True,
             }
-        sessions = _rows(_export(server.url, "flow")["sessions.csv"])
+        sessions = csv_rows(exported_files(server.url, "flow")["sessions.csv"])
         mine = [s for s in sessions if s["external_id"] == PID["PROLIFIC_PID"]]
         expected = ["active"] if policy == "resume" else ["abandoned", "active"]
         assert [s["status"] for s in mine] == expected
@@ -112,14 +93,14 @@ def test_another_device_gets_a_flagged_new_attempt_when_the_experiment_allows_it
         assert victim.state()["trial"] == state["trial"]
         assert second.post(second.state()["trial"], {"agreed": True}).status_code == 200
 
-        files = _export(server.url, "flow")
-        sessions = {s["session_id"]: s for s in _rows(files["sessions.csv"])}
+        files = exported_files(server.url, "flow")
+        sessions = {s["session_id"]: s for s in csv_rows(files["sessions.csv"])}
         first, repeat = sessions[victim.session_id], sessions[second.session_id]
         assert (first["attempt"], first["repeat_of"]) == ("1", "")
         assert (repeat["attempt"], repeat["repeat_of"]) == ("2", victim.session_id)
         assert {s["attempt"] for s in sessions.values()} == {"1", "2", "3"}
         assert all(s["status"] == "active" for s in sessions.values())
-        events = _rows(files["events.csv"])
+        events = csv_rows(files["events.csv"])
         flagged = [e for e in events if e["kind"] == "repeated_attempt"]
         assert flagged[0]["session_id"] == second.session_id
         assert json.loads(flagged[0]["payload"])["repeat_of"] == victim.session_id
@@ -127,13 +108,13 @@ def test_another_device_gets_a_flagged_new_attempt_when_the_experiment_allows_it
             e["kind"] == "repeated_elsewhere" and e["session_id"] == victim.session_id
             for e in events
         )
-        trials = _rows(files["trials.csv"])
+        trials = csv_rows(files["trials.csv"])
         assert sorted((t["session_id"], t["attempt"]) for t in trials) == sorted(
             [(victim.session_id, "1"), (second.session_id, "2")]
         )
         (document,) = [
             json.loads(d)
-            for d in _export(server.url, "flow", "remotehri").values()
+            for d in exported_files(server.url, "flow", "remotehri").values()
             if json.loads(d)["SessionID"] == second.session_id
         ]
         assert (document["Attempt"], document["RepeatOf"]) == (2, victim.session_id)
@@ -236,7 +217,7 @@ def test_concurrent_starts_of_one_id_take_turns(
         with ThreadPoolExecutor(8) as pool:
             replies = list(pool.map(start, range(8)))
         statuses = sorted(r.status_code for r in replies)
-        sessions = _rows(_export(server.url, "flow")["sessions.csv"])
+        sessions = csv_rows(exported_files(server.url, "flow")["sessions.csv"])
         if cross_device == "refuse":
             assert statuses == [200] + [409] * 7, [r.text for r in replies]
             assert len(sessions) == 1
@@ -278,5 +259,5 @@ def test_a_retried_start_with_its_start_key_gets_the_session_it_made(
             assert reply.status_code == 422 and reply.json()["detail"]["errors"][0]["path"] == (
                 "body.start_key"
             )
-        sessions = _rows(_export(server.url, "flow")["sessions.csv"])
+        sessions = csv_rows(exported_files(server.url, "flow")["sessions.csv"])
         assert [s["status"] for s in sessions if s["external_id"] == "victim-pid"] == ["active"]

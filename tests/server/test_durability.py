@@ -25,12 +25,14 @@ from server.persistence.models import ParticipantSession, TrialResult, TrialStep
 from server.services.export import step_rows, trial_rows
 from stimuli.registry import REGISTRY
 from tests.server.flow_fixtures import write_experiment
-from tests.server.test_participant_flow import _answer, _export, _rows
+from tests.server.test_participant_flow import _answer
 from tests.support import (
     ADMIN_HEADERS,
     REPO,
     Participant,
     ServerProcess,
+    csv_rows,
+    exported_files,
     new_postgres_database,
     passive_demo,
 )
@@ -61,11 +63,11 @@ def test_sigkill_mid_experiment_loses_nothing_and_the_participant_resumes(
         assert p.start(resume=True).json()["resumed"]
         resumed = p.state()
         assert resumed["trial_index"] == 3 and resumed["trial"] == state["trial"]
-        rows = _rows(_export(restarted.url, "flow")["trials.csv"])
+        rows = csv_rows(exported_files(restarted.url, "flow")["trials.csv"])
         assert [r["trial_id"] for r in rows] == answered
         while resumed["status"] == "active":
             resumed = p.post(resumed["trial"], _answer(resumed["trial"])).json()
-        assert len(_rows(_export(restarted.url, "flow")["trials.csv"])) == 6
+        assert len(csv_rows(exported_files(restarted.url, "flow")["trials.csv"])) == 6
     finally:
         restarted.stop()
 
@@ -97,7 +99,7 @@ def test_two_server_processes_on_one_postgres_start_on_one_finish_on_the_other(
             i += 1
         assert state_b["status"] == "completed"
         for server in (a, b):
-            rows = _rows(_export(server.url, "flow")["trials.csv"])
+            rows = csv_rows(exported_files(server.url, "flow")["trials.csv"])
             assert [int(r["trial_index"]) for r in rows] == list(range(6))
     finally:
         a.stop()
@@ -314,7 +316,7 @@ def test_simulate_rides_out_sigkills_and_restarts_losing_and_duplicating_nothing
         assert "HTTP 503" in recovery and "websocket HTTP 503" in recovery, recovery
         assert "live reconnects" in recovery, recovery
         assert f"verified: {BOTS} sessions" in report and "0 lost, 0 duplicated" in report
-        export = _export(simulation.server.url, SLUG, "json")
+        export = exported_files(simulation.server.url, SLUG, "json")
     finally:
         if run.poll() is None:
             run.kill()

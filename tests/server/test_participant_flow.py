@@ -2,10 +2,7 @@
 
 from __future__ import annotations
 
-import csv
-import io
 import json
-import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -13,7 +10,7 @@ import httpx
 import pytest
 
 from tests.server.flow_fixtures import write_experiment
-from tests.support import ADMIN_HEADERS, Participant, running_server, sqlite_url
+from tests.support import Participant, csv_rows, exported_files, running_server, sqlite_url
 
 
 def _answer(trial: dict[str, Any]) -> Any:
@@ -32,24 +29,6 @@ def _finish(p: Participant) -> dict[str, Any]:
         assert reply.status_code == 200, reply.text
         state = reply.json()
     return state
-
-
-def _export(base_url: str, slug: str, fmt: str = "csv") -> dict[str, str]:
-    reply = httpx.get(
-        f"{base_url}/api/admin/experiments/{slug}/export",
-        params={"format": fmt},
-        headers=ADMIN_HEADERS,
-        timeout=30,
-    )
-    assert reply.status_code == 200, reply.text
-    archive = zipfile.ZipFile(io.BytesIO(reply.content))
-    return {name: archive.read(name).decode("utf-8") for name in archive.namelist()}
-
-
-def _rows(text: str) -> list[dict[str, str]]:
-    assert text.startswith("\ufeff")
-    csv.field_size_limit(1 << 30)  # multi-MB response cells
-    return list(csv.DictReader(io.StringIO(text.removeprefix("\ufeff"))))
 
 
 def test_a_participant_goes_through_and_every_answer_is_stored(
@@ -89,8 +68,8 @@ def test_a_participant_goes_through_and_every_answer_is_stored(
         assert seen[:2] == ["preExperiment[0]", "blocks[0].preTrials[0]"]
         assert seen[-1] == "blocks[0].postTrials[0]"
 
-        files = _export(server.url, "flow")
-        trials = _rows(files["trials.csv"])
+        files = exported_files(server.url, "flow")
+        trials = csv_rows(files["trials.csv"])
         assert [r["trial_id"] for r in trials] == seen
         assert [r["trial_index"] for r in trials] == [str(i) for i in range(6)]
         assert {r["prolific_pid"] for r in trials} == {"pid-1"}
@@ -100,7 +79,7 @@ def test_a_participant_goes_through_and_every_answer_is_stored(
         assert all(r["experiment_version"] == trials[0]["experiment_version"] for r in trials)
         elapsed = [float(r["time_elapsed"]) for r in trials]
         assert elapsed == sorted(elapsed)
-        sessions = _rows(files["sessions.csv"])
+        sessions = csv_rows(files["sessions.csv"])
         assert len(sessions) == 1 and sessions[0]["status"] == "completed"
         assert json.loads(sessions[0]["url_params"]) == {
             "PROLIFIC_PID": "pid-1",
@@ -133,8 +112,8 @@ def test_results_are_idempotent_and_ordered(tmp_path: Path, database_url: str) -
         reply = p.post(wrong, {})
         assert reply.status_code == 409
         assert reply.json()["detail"]["errors"][0]["path"] == "trial_id"
-        files = _export(server.url, "flow")
-        assert len(_rows(files["trials.csv"])) == 1
+        files = exported_files(server.url, "flow")
+        assert len(csv_rows(files["trials.csv"])) == 1
 
 
 def test_invalid_responses_are_refused_with_paths_and_nothing_is_lost(
@@ -165,7 +144,9 @@ def test_invalid_responses_are_refused_with_paths_and_nothing_is_lost(
             "body.trial_index",
             "body.trial_id",
         }
-        assert len(_rows(_export(server.url, "flow")["trials.csv"])) == state["trial_index"]
+        assert (
+            len(csv_rows(exported_files(server.url, "flow")["trials.csv"])) == state["trial_index"]
+        )
 
 
 def test_resume_after_reload_and_from_another_browser(tmp_path: Path, database_url: str) -> None:
@@ -206,7 +187,7 @@ def test_restart_and_block_policies(tmp_path: Path, database_url: str) -> None:
         again = p.start(resume=True)
         assert again.status_code == 200 and not again.json()["resumed"]
         assert p.session_id != old and p.state()["trial_index"] == 0
-        sessions = _rows(_export(server.url, "restart")["sessions.csv"])
+        sessions = csv_rows(exported_files(server.url, "restart")["sessions.csv"])
         assert sorted(s["status"] for s in sessions) == ["abandoned", "active"]
         assert sorted((s["attempt"], s["status"]) for s in sessions) == [
             ("1", "abandoned"),
@@ -251,7 +232,7 @@ def test_large_bodies_are_accepted_up_to_the_configured_limit(
         log = [{"t": i, "key": "ArrowUp", "x": i * 0.5} for i in range(120_000)]  # about 4 MB
         reply = p.post(state["trial"], {"log": log})
         assert reply.status_code == 200, reply.text[:300]
-        trials = _rows(_export(server.url, "flow")["trials.csv"])
+        trials = csv_rows(exported_files(server.url, "flow")["trials.csv"])
         assert len(json.loads(trials[1]["response"])["log"]) == 120_000
 
 
@@ -282,7 +263,7 @@ def test_each_order_is_the_recorded_seeds_order(tmp_path: Path, database_url: st
                 ids.append(state["trial"]["trial_id"])
                 state = p.post(state["trial"], _answer(state["trial"])).json()
             served[p.session_id] = ids
-        sessions = _rows(_export(server.url, "flow")["sessions.csv"])
+        sessions = csv_rows(exported_files(server.url, "flow")["sessions.csv"])
     for row in sessions:
         expected = [t["trial_id"] for t in build_order(experiment, int(row["seed"]), None)]
         assert served[row["session_id"]] == expected
@@ -295,7 +276,7 @@ def test_conditions_are_balanced(tmp_path: Path, count: int) -> None:
     with running_server([path], sqlite_url(tmp_path)) as server:
         for i in range(count):
             Participant(server.url, "flow", {"PROLIFIC_PID": f"c{i}"}).start()
-        sessions = _rows(_export(server.url, "flow")["sessions.csv"])
+        sessions = csv_rows(exported_files(server.url, "flow")["sessions.csv"])
         counts = {
             c: sum(s["condition"] == c for s in sessions) for c in ("assist", "manual", "mixed")
         }

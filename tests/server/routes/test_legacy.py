@@ -16,7 +16,14 @@ from sqlalchemy import text
 from server.core.db import Database
 from server.persistence.schema import alembic_config, upgrade
 from tests.server.services.live.live_fixtures import LiveClient, write_point_robot_experiment
-from tests.support import ADMIN_HEADERS, Participant, remotehri_files, running_server, sqlite_url
+from tests.support import (
+    ADMIN_HEADERS,
+    Participant,
+    exported_files,
+    remotehri_files,
+    running_server,
+    sqlite_url,
+)
 
 
 def test_an_unmodified_remotehri_client_runs_an_experiment(tmp_path: Path) -> None:
@@ -108,18 +115,6 @@ def test_bad_bodies_get_clear_errors(tmp_path: Path) -> None:
         assert bad_index.json()["detail"]["errors"][0]["path"] == "trialIndex"
 
 
-def _files(base_url: str, slug: str, fmt: str) -> dict[str, str]:
-    reply = httpx.get(
-        f"{base_url}/api/admin/experiments/{slug}/export",
-        params={"format": fmt},
-        headers=ADMIN_HEADERS,
-        timeout=30,
-    )
-    assert reply.status_code == 200, reply.text
-    archive = zipfile.ZipFile(io.BytesIO(reply.content))
-    return {name: archive.read(name).decode("utf-8") for name in archive.namelist()}
-
-
 def test_a_remotehri_clients_live_answer_is_stored_as_client_reported(
     tmp_path: Path, database_url: str
 ) -> None:
@@ -151,7 +146,7 @@ def test_a_remotehri_clients_live_answer_is_stored_as_client_reported(
         )
         assert rest.status_code == 409 and rest.json()["detail"]["code"] == "live_trial"
 
-        csv_files = _files(server.url, "experiment-gw", "csv")
+        csv_files = exported_files(server.url, "experiment-gw", "csv")
         rows = list(csv.DictReader(io.StringIO(csv_files["trials.csv"].removeprefix("\ufeff"))))
         text, live = [r for r in rows if r["external_id"] == "legacy"]
         assert text["result_source"] == "client" and text["client_success"] == ""
@@ -162,13 +157,13 @@ def test_a_remotehri_clients_live_answer_is_stored_as_client_reported(
         # The refused answers stored nothing.
         assert [r["trial_index"] for r in rows if r["external_id"] == ""] == ["0"]
 
-        trials = json.loads(_files(server.url, "experiment-gw", "json")["trials.json"])
+        trials = json.loads(exported_files(server.url, "experiment-gw", "json")["trials.json"])
         (stored,) = [t for t in trials if t["trial_type"] == "grid-world"]
         assert stored["result_source"] == "client" and stored["success"] is None
         assert (stored["client_success"], stored["client_time_s"]) == (True, 0.1)
 
         documents = [
-            json.loads(d) for d in _files(server.url, "experiment-gw", "remotehri").values()
+            json.loads(d) for d in exported_files(server.url, "experiment-gw", "remotehri").values()
         ]
         (document,) = [d for d in documents if d["Stimuli"][1].get("Answer")]
         assert document["Stimuli"][1]["Answer"] == claim
@@ -195,7 +190,9 @@ def test_server_measured_and_client_reported_live_results_stay_apart(tmp_path: P
 
         rows = list(
             csv.DictReader(
-                io.StringIO(_files(server.url, "live", "csv")["trials.csv"].removeprefix("\ufeff"))
+                io.StringIO(
+                    exported_files(server.url, "live", "csv")["trials.csv"].removeprefix("\ufeff")
+                )
             )
         )
         measured, reported = [r for r in rows if r["trial_type"] == "point-robot-modes"]

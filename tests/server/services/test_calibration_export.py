@@ -10,8 +10,7 @@ from typing import Any
 import pytest
 
 from tests.server.services.live.live_fixtures import LiveClient, write_experiment
-from tests.server.test_participant_flow import _export, _rows
-from tests.support import Participant, running_server
+from tests.support import Participant, csv_rows, exported_files, running_server
 
 pytestmark = pytest.mark.filterwarnings("ignore:connect\\(\\) must be used as a context manager")
 
@@ -77,9 +76,9 @@ def test_the_calibration_prompts_and_the_fitted_matrices_are_tidy_tables(
         client = LiveClient(server.url, p, 1)
         client.hello()
         assert client.until("done", timeout=10)["summary"]["timed_out"] is True
-        files = _export(server.url, "tables")
+        files = exported_files(server.url, "tables")
 
-    prompts = _rows(files["prompts.csv"])
+    prompts = csv_rows(files["prompts.csv"])
     assert [(r["attempt"], r["phase"], r["position"]) for r in prompts] == [
         ("0", "training", "0"),
         *[("0", "test", str(i)) for i in range(4)],
@@ -95,7 +94,7 @@ def test_the_calibration_prompts_and_the_fitted_matrices_are_tidy_tables(
     timeout = next(r for r in prompts if r["phase"] == "training" and r["attempt"] == "1")
     assert (timeout["response"], timeout["correct"], timeout["rt_ms"]) == ("", "false", "")
 
-    cells = _rows(files["user_models.csv"])
+    cells = csv_rows(files["user_models.csv"])
     assert {r["trial_index"] for r in cells} == {"1"}
     internal_cells = {(r["condition"], r["outcome"]): r for r in cells if r["model"] == "internal"}
     assert len(internal_cells) == 4 * 5  # a x (phi + none)

@@ -15,8 +15,7 @@ import pytest
 
 from tests.server.services.live.live_fixtures import write_experiment
 from tests.server.services.live.test_device_trials import DeviceClient
-from tests.server.test_participant_flow import _export, _rows
-from tests.support import Participant, running_server
+from tests.support import Participant, csv_rows, exported_files, running_server
 
 pytestmark = pytest.mark.filterwarnings("ignore:connect\\(\\) must be used as a context manager")
 
@@ -60,7 +59,7 @@ def _result(settings: dict[str, Any], detected: bool = True) -> dict[str, Any]:
 
 
 def _steps(base_url: str, slug: str, trial_index: int) -> list[dict[str, Any]]:
-    rows = _rows(_export(base_url, slug)["steps.csv"])
+    rows = csv_rows(exported_files(base_url, slug)["steps.csv"])
     out = []
     for row in rows:
         if int(row["trial_index"]) == trial_index:
@@ -167,7 +166,7 @@ def test_a_device_check_sets_the_thresholds_and_axis_of_later_pressure_trials(
         assert state["trial_index"] == 5
         assert state["trial"]["spec"]["input"]["deadZone"] == 0.3
 
-        trials_csv = _rows(_export(server.url, "checked")["trials.csv"])
+        trials_csv = csv_rows(exported_files(server.url, "checked")["trials.csv"])
         stored = {int(r["trial_index"]): r for r in trials_csv}
         assert json.loads(stored[2]["response"])["settings"] == {"thresholds": ADJUSTED, "axis": 1}
 

@@ -11,7 +11,7 @@ from typing import Any
 from websockets.exceptions import ConnectionClosed
 from websockets.sync.client import ClientConnection, connect
 
-from tests.support import Participant
+from tests.support import Participant, csv_rows, exported_files
 
 
 def write_experiment(folder: Path, slug: str, trials: list[dict[str, Any]]) -> Path:
@@ -178,9 +178,11 @@ class LiveClient:
 
 def stored_steps(base_url: str, slug: str, session_id: str) -> list[dict[str, Any]]:
     """The session's rows of the export's steps.csv, JSON columns decoded."""
-    from tests.server.test_participant_flow import _export, _rows
-
-    rows = [r for r in _rows(_export(base_url, slug)["steps.csv"]) if r["session_id"] == session_id]
+    rows = [
+        r
+        for r in csv_rows(exported_files(base_url, slug)["steps.csv"])
+        if r["session_id"] == session_id
+    ]
     for row in rows:
         for column in ("input", "command", "events", "snapshot", "assistance"):
             row[column] = json.loads(row[column]) if row[column] else None

@@ -16,8 +16,7 @@ from tests.server.services.live.live_fixtures import (
     wait_for_steps,
     write_point_robot_experiment,
 )
-from tests.server.test_participant_flow import _export, _rows
-from tests.support import Participant, running_server, sqlite_url
+from tests.support import Participant, csv_rows, exported_files, running_server, sqlite_url
 
 pytestmark = pytest.mark.filterwarnings("ignore:connect\\(\\) must be used as a context manager")
 
@@ -60,12 +59,12 @@ def test_a_point_robot_trial_runs_live_and_every_tick_is_logged(
         assert closed.value.rcvd is not None and closed.value.rcvd.code == 1000
         assert p.state()["status"] == "completed"
 
-        files = _export(server.url, "live")
-        trials = _rows(files["trials.csv"])
+        files = exported_files(server.url, "live")
+        trials = csv_rows(files["trials.csv"])
         live = next(r for r in trials if r["trial_type"] == "point-robot-modes")
         assert live["success"] == "true"
         assert 0.9 < float(live["time_s"]) < 3.5
-        steps = _rows(files["steps.csv"])
+        steps = csv_rows(files["steps.csv"])
         ticks = [int(s["tick"]) for s in steps]
         assert ticks == list(range(1, len(ticks) + 1))  # every tick, none lost or doubled
         assert float(steps[-1]["t"]) == pytest.approx(float(live["time_s"]), abs=1e-6)
@@ -113,7 +112,7 @@ def test_a_reconnect_resumes_from_the_last_logged_tick(tmp_path: Path, database_
         assert welcome["snapshot"] == moved["snapshot"]
         done = second.drive(["d"], 3.0)
         assert done["type"] == "done" and done["success"]
-        steps = _rows(_export(server.url, "live")["steps.csv"])
+        steps = csv_rows(exported_files(server.url, "live")["steps.csv"])
         ticks = [int(s["tick"]) for s in steps]
         assert ticks == list(range(1, len(ticks) + 1))
 
@@ -206,7 +205,9 @@ def test_a_second_window_takes_the_trial_over(tmp_path: Path) -> None:
         assert closed.value.rcvd is not None and closed.value.rcvd.code == 4409
         assert new.drive(["d"], 3.0)["type"] == "done"
         steps = list(
-            csv.DictReader(io.StringIO(_export(server.url, "live")["steps.csv"].lstrip("\ufeff")))
+            csv.DictReader(
+                io.StringIO(exported_files(server.url, "live")["steps.csv"].lstrip("\ufeff"))
+            )
         )
         ticks = [int(s["tick"]) for s in steps]
         assert len(ticks) == len(set(ticks))

@@ -10,8 +10,7 @@ from typing import Any
 import pytest
 
 from tests.server.services.live.live_fixtures import LiveClient, wait_for_steps, write_experiment
-from tests.server.test_participant_flow import _export, _rows
-from tests.support import Participant, running_server
+from tests.support import Participant, csv_rows, exported_files, running_server
 
 pytestmark = pytest.mark.filterwarnings("ignore:connect\\(\\) must be used as a context manager")
 
@@ -55,7 +54,7 @@ def test_blending_assists_the_participant_and_logs_its_internals(
         assert done["summary"]["goal_name"] == "mug"
         assert done["summary"]["assistance"]["inference"]["tau"] == 2
 
-        steps = _rows(_export(server.url, "assisted")["steps.csv"])
+        steps = csv_rows(exported_files(server.url, "assisted")["steps.csv"])
         internals = [json.loads(s["assistance"]) for s in steps]
         assert len(internals) == len(steps) and all(internals)
         for tick in internals:
@@ -131,7 +130,7 @@ def test_corrective_assistance_turns_every_slipped_sip_into_a_puff(
         assert done["type"] == "done" and done["success"] is True, done
         assert done["summary"]["goal_name"] == "mug"
 
-        steps = _rows(_export(server.url, "assisted")["steps.csv"])
+        steps = csv_rows(exported_files(server.url, "assisted")["steps.csv"])
         layers = [tick["interface"] for tick in _internals(steps)]
         sipped = [t for t in layers if t["phi_m"] == "soft_sip"]
         assert len(sipped) > 60  # over a second of held key at 60 Hz
@@ -292,7 +291,7 @@ def test_repeated_calibrations_fit_the_live_trial_from_their_final_attempts_only
         assert soft_puff["soft_puff"] == pytest.approx(1.5 / 3.5)
         assert soft_puff["soft_sip"] == soft_puff["hard_sip"] == pytest.approx(0.5 / 3.5)
 
-        results = _rows(_export(server.url, "assisted")["trials.csv"])
+        results = csv_rows(exported_files(server.url, "assisted")["trials.csv"])
         stored = [
             json.loads(r["response"]) for r in results if r["trial_type"] == "interface-calibration"
         ]

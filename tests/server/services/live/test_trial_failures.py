@@ -25,8 +25,7 @@ from tests.server.services.live.live_fixtures import (
     write_experiment,
     write_point_robot_experiment,
 )
-from tests.server.test_participant_flow import _export, _rows
-from tests.support import Participant, running_server, sqlite_url
+from tests.support import Participant, csv_rows, exported_files, running_server, sqlite_url
 
 pytestmark = pytest.mark.filterwarnings("ignore:connect\\(\\) must be used as a context manager")
 
@@ -82,10 +81,10 @@ def _closed_with(client: LiveClient) -> int:
 
 
 def _failed_result(url: str, slug: str, p: Participant) -> dict[str, Any]:
-    files = _export(url, slug)
-    rows = [r for r in _rows(files["trials.csv"]) if r["session_id"] == p.session_id]
+    files = exported_files(url, slug)
+    rows = [r for r in csv_rows(files["trials.csv"]) if r["session_id"] == p.session_id]
     live = next(r for r in rows if r["trial_index"] == "1")
-    events = [r for r in _rows(files["events.csv"]) if r["session_id"] == p.session_id]
+    events = [r for r in csv_rows(files["events.csv"]) if r["session_id"] == p.session_id]
     assert [e["trial_index"] for e in events if e["kind"] == "live_trial_failed"] == ["1"]
     response: dict[str, Any] = json.loads(live["response"])
     return response
