@@ -3,17 +3,15 @@ nothing already stored lost, on SQLite and on PostgreSQL (JSONB refuses NUL and 
 
 from __future__ import annotations
 
-import io
 import json
 import threading
 import time
-import zipfile
 from pathlib import Path
 from typing import Any
 
 import httpx
 
-from tests.support import ADMIN_HEADERS, remotehri_files, running_server, sqlite_url
+from tests.support import exported_files, remotehri_files, running_server, sqlite_url
 
 SLUG = "experimentold"
 
@@ -32,16 +30,9 @@ def _refused(reply: httpx.Response, status: int, path: str) -> dict[str, Any]:
     return detail
 
 
-def _export(base_url: str, slug: str = SLUG) -> dict[str, Any]:
-    reply = httpx.get(
-        f"{base_url}/api/admin/experiments/{slug}/export",
-        params={"format": "json"},
-        headers=ADMIN_HEADERS,
-        timeout=30,
-    )
-    assert reply.status_code == 200, reply.text[:400]
-    archive = zipfile.ZipFile(io.BytesIO(reply.content))
-    return {name: json.loads(archive.read(name)) for name in archive.namelist()}
+def _export(base_url: str, slug: str = SLUG, fmt: str = "json") -> dict[str, Any]:
+    """The export's files, each parsed as JSON (the json and remotehri formats)."""
+    return {name: json.loads(text) for name, text in exported_files(base_url, slug, fmt).items()}
 
 
 HOSTILE = [
@@ -101,20 +92,8 @@ def test_hostile_legacy_bodies_get_4xx_and_nothing_stored_is_lost(
         ]
         batches = [e["payload"] for e in files["events.json"] if e["kind"] == "keypresses"]
         assert batches == [[{"key": "w"}]]
-        (document,) = [v for k, v in _export_remotehri(server.url).items()]
+        (document,) = [v for k, v in _export(server.url, fmt="remotehri").items()]
         assert document["Stimuli"][0]["Answer"] == {"ok": 1}
-
-
-def _export_remotehri(base_url: str) -> dict[str, Any]:
-    reply = httpx.get(
-        f"{base_url}/api/admin/experiments/{SLUG}/export",
-        params={"format": "remotehri"},
-        headers=ADMIN_HEADERS,
-        timeout=30,
-    )
-    assert reply.status_code == 200, reply.text[:400]
-    archive = zipfile.ZipFile(io.BytesIO(reply.content))
-    return {name: json.loads(archive.read(name)) for name in archive.namelist()}
 
 
 def test_a_huge_answer_is_refused_as_it_arrives_and_the_server_keeps_answering(
