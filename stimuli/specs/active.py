@@ -11,7 +11,7 @@ from typing import Annotated, Any, ClassVar, Literal
 
 from pydantic import Field, field_validator, model_validator
 
-from stimuli.specs.base import SpecModel
+from stimuli.specs.base import SpecModel, refuse
 from stimuli.specs.limits import (
     ARM_MAX_GOAL,
     ARM_MAX_HAND_RATE,
@@ -42,7 +42,6 @@ from stimuli.specs.limits import (
     Bound,
     LiveSpec,
     extra_problems,
-    refuse,
 )
 
 #: An angle in degrees (the worlds wrap it).

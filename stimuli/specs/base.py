@@ -2,9 +2,18 @@
 
 from __future__ import annotations
 
-from typing import Any, ClassVar, Literal
+from collections.abc import Sequence
+from typing import Any, ClassVar, Literal, NoReturn
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
+from pydantic_core import InitErrorDetails, PydanticCustomError
 
 
 class SpecModel(BaseModel):
@@ -73,3 +82,27 @@ class AxesMode(SpecModel):
         if len(set(axes)) != len(axes):
             raise ValueError(f"an axis appears twice in the mode {axes}")
         return axes
+
+
+#: Where in a spec a problem is (pydantic's location: keys and indices).
+Loc = tuple[str | int, ...]
+Problem = tuple[Loc, str]
+
+
+def refuse(problems: Sequence[Problem], value: Any) -> None:
+    """Raise ``problems`` as one ``ValidationError`` at their own paths (pydantic prefixes the
+    path of the model being validated); nothing when there are none."""
+    if problems:
+        raise_problems(problems, value)
+
+
+def raise_problems(problems: Sequence[Problem], value: Any) -> NoReturn:
+    details = [
+        InitErrorDetails(
+            type=PydanticCustomError("spec", "{message}", {"message": message}),
+            loc=loc,
+            input=value,
+        )
+        for loc, message in problems
+    ]
+    raise ValidationError.from_exception_data("spec", details)

@@ -66,8 +66,8 @@ from stimuli.interfaces.devices import (
 from stimuli.interfaces.emulation import LABELS, emulation_keys
 from stimuli.interfaces.mapping import MOVE_NEG, MOVE_POS, ControlMapping
 from stimuli.interfaces.modes import MODE_NEXT, MODE_PREV, ModeSwitching, Paradigm
-from stimuli.specs.base import TrialSpec
-from stimuli.specs.input_device import InputDevice, SwitchPart, fit_input, refuse
+from stimuli.specs.base import TrialSpec, refuse
+from stimuli.specs.input_device import InputDevice, SwitchPart, fit_input
 from stimuli.specs.shared_control import StrictPart
 
 Device = Literal["sip-and-puff", "head-array"]

@@ -77,10 +77,9 @@ axis and inversion (pressure) the participant set in the session's latest earlie
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING, Annotated, Any, ClassVar, Literal, NoReturn, Self
+from typing import TYPE_CHECKING, Annotated, Any, ClassVar, Literal, Self
 
-from pydantic import BeforeValidator, Field, ValidationError, model_validator
-from pydantic_core import InitErrorDetails, PydanticCustomError
+from pydantic import BeforeValidator, Field, model_validator
 
 from stimuli.interfaces.device_input import (
     Breath,
@@ -107,6 +106,7 @@ from stimuli.interfaces.modes import (
     parse_direct,
 )
 from stimuli.interfaces.sip_and_puff import Bands, SipPuffThresholds
+from stimuli.specs.base import Loc, Problem, raise_problems, refuse
 from stimuli.specs.shared_control import SharedControlSpec, StrictPart
 
 #: The protocol's limits (``server.services.live.protocol.Input``): axes and buttons per message.
@@ -119,8 +119,6 @@ ButtonIndex = Annotated[int, Field(ge=0, lt=MAX_BUTTONS)]
 KeyName = Annotated[str, Field(min_length=1, max_length=MAX_KEY_LENGTH)]
 Level = Annotated[float, Field(gt=0.0, le=1.0, allow_inf_nan=False)]
 Interface = Literal["sip-and-puff", "head-array"]
-Loc = tuple[str | int, ...]
-Problem = tuple[Loc, str]
 
 # Held keys per joystick axis: (positive, negative), as ``keyboard.AXIS_KEYS`` binds x, y, theta.
 _STICK_KEYS: tuple[tuple[tuple[str, ...], tuple[str, ...]], ...] = (
@@ -132,25 +130,6 @@ _DEFAULT_BUTTONS: dict[str, tuple[str, ...]] = {
     "head-array": INTERFACES["head-array"].discrete_actions,
     "sip-and-puff": INTERFACES["sip-and-puff"].discrete_actions,
 }
-
-
-def refuse(problems: Sequence[Problem], value: Any) -> None:
-    """Raise the ``problems`` as one ``ValidationError`` at their own JSON paths (pydantic
-    prefixes the path of the model being validated); nothing when there are none."""
-    if problems:
-        _raise(problems, value)
-
-
-def _raise(problems: Sequence[Problem], value: Any) -> NoReturn:
-    details = [
-        InitErrorDetails(
-            type=PydanticCustomError("input_device", "{message}", {"message": message}),
-            loc=loc,
-            input=value,
-        )
-        for loc, message in problems
-    ]
-    raise ValidationError.from_exception_data("input", details)
 
 
 def _wide(modes: Sequence[Sequence[str]], width: int) -> list[str]:
@@ -653,7 +632,7 @@ def _by_device(value: Any) -> Any:
     kind = value.get("device")
     model = DEVICES.get(kind) if isinstance(kind, str) else None
     if model is None:
-        _raise([(("device",), f"must be one of {', '.join(DEVICES)}, not {kind!r}")], value)
+        raise_problems([(("device",), f"must be one of {', '.join(DEVICES)}, not {kind!r}")], value)
     return model.model_validate(value)
 
 

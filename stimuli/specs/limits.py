@@ -19,14 +19,13 @@ world unchecked.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, NoReturn, Self
+from typing import Any, Self
 
-from pydantic import ValidationError, model_validator
-from pydantic_core import InitErrorDetails, PydanticCustomError
+from pydantic import model_validator
 
-from stimuli.specs.base import TrialSpec
+from stimuli.specs.base import Loc, Problem, TrialSpec, refuse
 
 # -- SI ----------------------------------------------------------------------------------------
 
@@ -103,29 +102,6 @@ ARM_MAX_GOAL = 1e5
 #: States of a turn-taking MDP (nx * ny * ntheta * modes): value iteration at the trial's
 #: start costs about 15 us a state (the dissertation's 10 x 10 x 8 x 3 = 2400: 40 ms).
 MAX_TURN_TAKING_STATES = 25_000
-
-
-Loc = tuple[str | int, ...]
-Problem = tuple[Loc, str]
-
-
-def refuse(problems: Sequence[Problem], value: Any) -> None:
-    """Raise ``problems`` as one ``ValidationError`` at their own paths (pydantic prefixes the
-    path of the model being validated); nothing when there are none."""
-    if problems:
-        _raise(problems, value)
-
-
-def _raise(problems: Sequence[Problem], value: Any) -> NoReturn:
-    details = [
-        InitErrorDetails(
-            type=PydanticCustomError("limit", "{message}", {"message": message}),
-            loc=loc,
-            input=value,
-        )
-        for loc, message in problems
-    ]
-    raise ValidationError.from_exception_data("limits", details)
 
 
 @dataclass(frozen=True)

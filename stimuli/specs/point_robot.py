@@ -30,7 +30,7 @@ from typing import Annotated, Literal
 from pydantic import AliasChoices, Field, model_validator
 
 from stimuli.interfaces.modes import Paradigm, paradigm_actions
-from stimuli.specs.base import AxesMode, SpecModel
+from stimuli.specs.base import AxesMode, SpecModel, refuse
 from stimuli.specs.input_device import InputDevice, fit_input
 from stimuli.specs.limits import (
     MAX_ANGLE_RAD,
@@ -41,7 +41,6 @@ from stimuli.specs.limits import (
     MAX_TURN_TAKING_STATES,
     MIN_SIZE_M,
     LiveSpec,
-    refuse,
 )
 from stimuli.specs.shared_control import SharedControlSpec, check_fit
 

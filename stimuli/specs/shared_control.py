@@ -35,8 +35,8 @@ from stimuli.shared_control.factory import (
     make_turn_parameters,
     snake_case,
 )
-from stimuli.specs.base import SpecModel
-from stimuli.specs.limits import MAX_TIME_LIMIT_S, Bound, Loc, Problem, refuse
+from stimuli.specs.base import Loc, Problem, SpecModel, refuse
+from stimuli.specs.limits import MAX_TIME_LIMIT_S, Bound
 
 Unit = Annotated[float, Field(ge=0.0, le=1.0)]
 
