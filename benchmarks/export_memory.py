@@ -42,6 +42,8 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 TICKS_PER_SESSION = 10_000
+# The bare exporter's own copy of the export's columns and formula guard: importing them from
+# server.services would load the server into the bare child and measure it too.
 STEP_COLUMNS = [
     "session_id",
     "trial_index",
