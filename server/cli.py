@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import gc
 import json
 import sys
 from pathlib import Path
@@ -56,34 +55,10 @@ def _load(targets: list[str]) -> list[object] | None:
         return None
 
 
-def _quiet_garbage_collector() -> None:
-    """Keep the cyclic garbage collector from stalling live loops.
-
-    A full collection walks every object of the process (the ORM, pydantic models, MuJoCo
-    and pymunk bindings): tens of milliseconds, during which no live trial ticks. Freezing
-    what start-up allocated takes it out of every later collection (with the older
-    generations then collected a thousand times less often, benchmarks/live_ticks.py measured
-    10 differential-drive trials going from 20 ms to about 3 ms tick-lateness p99). The
-    thresholds are Python's again (700, 10, 10), so every collection is a small batch: collected
-    that rarely, the middle generation took a million objects from a flood of short connections
-    (each leaves some 160 objects of cyclic garbage in uvicorn's and websockets' protocols),
-    and collecting them stalled every live loop for a second (benchmarks/flood.py). Under 10
-    such trials the frequent small collections pause no longer than the young ones did.
-    """
-    gc.collect()
-    gc.freeze()
-    gc.set_threshold(700, 10, 10)
-
-
 def _serve(args: argparse.Namespace) -> int:
-    import uvicorn
+    from pydantic import ValidationError
 
-    from server.app import create_app
-    from server.connection_limits import (
-        connection_limit,
-        guarded_http_protocol,
-        raise_file_limit,
-    )
+    from server.workers import origin, quiet_garbage_collector, serve_one, serve_workers
 
     loaded = _load(args.experiments)
     if loaded is None:
@@ -91,42 +66,33 @@ def _serve(args: argparse.Namespace) -> int:
     extra: dict[str, object] = {"experiments": [Path(t) for t in args.experiments]}
     if args.clock:
         extra["live_clock"] = args.clock
-    settings = _settings(args, **extra)
+    if args.workers is not None:
+        extra["workers"] = args.workers
+    try:
+        settings = _settings(args, **extra)
+    except ValidationError as error:
+        for problem in error.errors():
+            where = ".".join(str(part) for part in problem["loc"])
+            message = str(problem["msg"]).removeprefix("Value error, ")
+            print(f"Not serving: {where + ': ' if where else ''}{message}", file=sys.stderr)
+        return 2
+    if settings.workers > 1:
+        return serve_workers(settings, loaded, args.host, args.port, args.log_level)
+    from server.app import create_app
+
     try:
         app = create_app(settings, loaded)  # type: ignore[arg-type]
     except UnsafeDatabaseLocation as error:
         print(f"Not serving: {error}", file=sys.stderr)
         return 2
-    _quiet_garbage_collector()
+    quiet_garbage_collector()
     slugs = ", ".join(f"/e/{e.slug}" for e in app.state.catalog.current.values())
     print(
-        f"remotehri: serving {slugs} at http://{args.host}:{args.port} "
+        f"remotehri: serving {slugs} at {origin(args.host, args.port)} "
         f"({app.state.flow.database.engine.dialect.name})",
         flush=True,
     )
-    # Every connection is a file descriptor: take all the kernel allows, and stop accepting
-    # (503) well before they run out, so a flood of connections cannot starve the database.
-    connections = connection_limit(settings.max_connections, raise_file_limit())
-    uvicorn.run(
-        app,
-        host=args.host,
-        port=args.port,
-        log_level=args.log_level,
-        workers=1,
-        timeout_graceful_shutdown=5,
-        # Snapshots are small JSON at 60 Hz: compressing each costs more CPU than it saves on
-        # loopback or any LAN, and every connection would hold its own zlib contexts.
-        ws_per_message_deflate=False,
-        # uvicorn's default (16 MiB a message) would let 30 sockets hold half a gigabyte; a
-        # bigger frame is refused (1009) from its header, before its payload is read.
-        ws_max_size=settings.ws_max_message_bytes,
-        http=guarded_http_protocol(settings, connections),
-        limit_concurrency=connections,
-        timeout_keep_alive=settings.keep_alive_timeout_s,
-        h11_max_incomplete_event_size=settings.max_header_bytes,
-        forwarded_allow_ips=settings.forwarded_allow_ips,
-    )
-    return 0
+    return serve_one(app, settings, args.host, args.port, args.log_level)
 
 
 def _export(args: argparse.Namespace) -> int:
@@ -184,8 +150,20 @@ def parser() -> argparse.ArgumentParser:
 
     serve = commands.add_parser("serve", help="serve one experiment file or a folder of them")
     serve.add_argument("experiments", nargs="+", metavar="EXPERIMENT_FILE_OR_DIR")
-    serve.add_argument("--host", default="127.0.0.1")
+    serve.add_argument(
+        "--host",
+        default="127.0.0.1",
+        help="address to listen on (default 127.0.0.1; 0.0.0.0 or :: for every interface)",
+    )
     serve.add_argument("--port", type=int, default=8000)
+    serve.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="server processes sharing the port (default 1, or REMOTEHRI_WORKERS); more than "
+        "one needs a PostgreSQL --database. Rate limits are shared out among them",
+    )
     serve.add_argument("--database", help=f"SQLAlchemy URL (default {DEFAULT_DATABASE_URL})")
     serve.add_argument("--log-level", default="warning")
     serve.add_argument(

@@ -190,7 +190,10 @@ class TrustedProxies:
 
 def guarded_http_protocol(settings: Settings, max_connections: int) -> type[HttpToolsProtocol]:
     """The HTTP protocol class for ``uvicorn.run(http=...)`` under ``settings``' limits."""
-    rate = Rate(60.0 * settings.connections_per_second, settings.connection_burst)
+    # Each of ``settings.workers`` processes counts the connections that reach it.
+    rate = Rate(60.0 * settings.connections_per_second, settings.connection_burst).share(
+        settings.workers
+    )
     return type(
         "GuardedHttpToolsProtocol",
         (GuardedHttpToolsProtocol,),

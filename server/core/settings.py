@@ -37,6 +37,8 @@ DEFAULT_DATABASE_URL = default_database_url()
 #: When live trials tick (``server.services.live.clock``): on the wall clock for participants,
 #: in lock-step with the client for bots and tests.
 ClockKind = Literal["wall", "lockstep"]
+#: More worker processes than any machine this server is meant for has cores.
+MAX_WORKERS = 64
 
 
 class Settings(BaseSettings):
@@ -62,6 +64,9 @@ class Settings(BaseSettings):
     legacy_max_body_bytes: int = Field(default=1024 * 1024, gt=0)
     cookie_secure: bool = False
     live_clock: ClockKind = "wall"
+    #: Server processes ``remotehri serve`` forks (``server/workers.py``): more than one needs
+    #: PostgreSQL. The per-address rate limits below are shared out among them.
+    workers: int = Field(default=1, ge=1, le=MAX_WORKERS)
     #: Hosts of externally hosted stimulus media (``["https://media.example.org"]``), added to
     #: the Content-Security-Policy's img-src and media-src; by default media come from the
     #: server itself.
@@ -70,7 +75,8 @@ class Settings(BaseSettings):
     )
 
     # Limits on what one client may take (README "Deploying": a reverse proxy can add stricter
-    # ones). Rates are per address and generous: a lab's participants may share one NAT.
+    # ones). Rates are per address and generous: a lab's participants may share one NAT. They
+    # are for the whole server: each of ``workers`` processes enforces its share of them.
     session_starts_per_minute: float = Field(default=60.0, gt=0)
     session_start_burst: int = Field(default=300, ge=1)
     admin_failures_per_minute: float = Field(default=10.0, gt=0)

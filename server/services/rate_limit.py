@@ -2,9 +2,10 @@
 
 A bucket holds up to ``burst`` tokens and refills at ``per_minute`` tokens a minute; an action
 takes one token, and without one it is refused with how long until the next token. Buckets
-live in this process only (a second server process has its own: limits are per process), and
-at most ``max_addresses`` are kept: the least recently seen address is forgotten first, which
-only ever gives that address a fresh, full bucket.
+live in this process only: each of ``remotehri serve --workers N``'s processes keeps its own,
+holding its share of every limit (``Rate.share``), so that together they allow no more than
+the settings say. At most ``max_addresses`` are kept (per process): the least recently seen
+address is forgotten first, which only ever gives that address a fresh, full bucket.
 """
 
 from __future__ import annotations
@@ -42,6 +43,13 @@ class Rate:
 
     per_minute: float
     burst: int
+
+    def share(self, processes: int) -> Rate:
+        """What one of ``processes`` server processes allows, so that all of them together
+        allow at most this rate and burst (a burst of at least one each, so none refuses
+        everything). The kernel spreads an address's new connections evenly over the
+        processes (``server/workers.py``), so its share is about what reaches each."""
+        return Rate(self.per_minute / processes, max(1, self.burst // processes))
 
 
 def address_key(host: str) -> str:
@@ -117,12 +125,11 @@ class Limits:
 
     @classmethod
     def from_settings(cls, settings: Settings) -> Limits:
+        """This process's limits: its share of the settings' among ``settings.workers``."""
         addresses = settings.rate_limit_addresses
+        starts = Rate(settings.session_starts_per_minute, settings.session_start_burst)
+        failures = Rate(settings.admin_failures_per_minute, settings.admin_failure_burst)
         return cls(
-            session_starts=AddressLimiter(
-                Rate(settings.session_starts_per_minute, settings.session_start_burst), addresses
-            ),
-            admin_failures=AddressLimiter(
-                Rate(settings.admin_failures_per_minute, settings.admin_failure_burst), addresses
-            ),
+            session_starts=AddressLimiter(starts.share(settings.workers), addresses),
+            admin_failures=AddressLimiter(failures.share(settings.workers), addresses),
         )

@@ -442,9 +442,9 @@ def test_a_non_ascii_bearer_token_gets_a_401(server: ServerProcess) -> None:
 GARBAGE_FLOOD = """
 import gc, sys
 from collections import deque
-from server.cli import _quiet_garbage_collector
+from server.workers import quiet_garbage_collector
 
-_quiet_garbage_collector()
+quiet_garbage_collector()
 biggest = [0]
 gc.callbacks.append(
     lambda phase, info: phase == "stop" and biggest.__setitem__(0, max(biggest[0], info["collected"]))
