@@ -134,8 +134,34 @@ def origin(host: str, port: int) -> str:
 def serve_workers(
     settings: Settings, experiments: list[Any], host: str, port: int, log_level: str
 ) -> int:
-    """Prepare the database once, then serve on ``settings.workers`` forked processes until a
-    signal stops them; the exit code (2: refused, 3: could not start)."""
+    """Listen, prepare the database once, then serve on ``settings.workers`` forked processes
+    until a signal stops them; the exit code (2: refused, 3: could not listen)."""
+    refusal = workers_refusal(settings)
+    if refusal is not None:
+        print(f"Not serving: {refusal}", file=sys.stderr)
+        return 2
+    try:
+        sockets = listening_sockets(host, port, settings.workers)
+    except OSError as error:
+        reason = "address already in use" if error.errno == errno.EADDRINUSE else str(error)
+        print(f"Not serving: cannot listen on {host}:{port}: {reason}", file=sys.stderr)
+        return STARTUP_FAILURE
+    try:
+        return _prepare_and_supervise(settings, experiments, host, sockets, log_level)
+    finally:
+        for sock in sockets:
+            sock.close()
+
+
+def _prepare_and_supervise(
+    settings: Settings,
+    experiments: list[Any],
+    host: str,
+    sockets: list[socket.socket],
+    log_level: str,
+) -> int:
+    """Migrate the database and register the served versions (once, before any worker runs),
+    then fork the workers and supervise them; the exit code."""
     from sqlalchemy.exc import SQLAlchemyError
 
     # The app's modules are imported here, before any fork, so every worker shares them
@@ -145,10 +171,6 @@ def serve_workers(
     from server.persistence.schema import upgrade
     from server.services.catalog import Catalog
 
-    refusal = workers_refusal(settings)
-    if refusal is not None:
-        print(f"Not serving: {refusal}", file=sys.stderr)
-        return 2
     database = Database(settings.database_url)
     try:
         upgrade(database)
@@ -160,12 +182,6 @@ def serve_workers(
     finally:
         # The workers open their own connections: none may be shared across the fork.
         database.dispose()
-    try:
-        sockets = listening_sockets(host, port, settings.workers)
-    except OSError as error:
-        reason = "address already in use" if error.errno == errno.EADDRINUSE else str(error)
-        print(f"Not serving: cannot listen on {host}:{port}: {reason}", file=sys.stderr)
-        return STARTUP_FAILURE
     port = sockets[0].getsockname()[1]
     slugs = ", ".join(f"/e/{slug}" for slug in catalog.current)
     print(
@@ -180,11 +196,7 @@ def serve_workers(
 
     # What the imports and the experiments allocated is shared with the workers, untouched.
     gc.freeze()
-    try:
-        return Supervisor(sockets, run_worker).run()
-    finally:
-        for sock in sockets:
-            sock.close()
+    return Supervisor(sockets, run_worker).run()
 
 
 def listening_sockets(host: str, port: int, count: int) -> list[socket.socket]:
