@@ -16,6 +16,7 @@ import json
 import re
 from collections import OrderedDict, defaultdict
 from collections.abc import Callable, Generator, Iterator
+from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any, Literal
@@ -29,7 +30,6 @@ from server.persistence.models import (
     ParticipantSession,
     SessionEvent,
     TrialResult,
-    TrialStep,
 )
 from server.services.calibration_export import (
     PROMPT_COLUMNS,
@@ -38,11 +38,19 @@ from server.services.calibration_export import (
     user_model_rows,
 )
 from server.services.catalog import Catalog
+from server.services.export_steps import STEP_COLUMNS as STEP_COLUMNS
+from server.services.export_steps import step_cells, step_elements
+from server.services.export_steps import step_rows as step_rows
 from server.services.participants import REMOTEHRI_FORM_PARAMETERS
 from server.services.stored_results import experiment_results
 from server.services.table_text import FORMULA_STARTS as FORMULA_STARTS
 from server.services.table_text import csv_cell as csv_cell
-from server.services.table_text import csv_chunks, json_chunks
+from server.services.table_text import (
+    csv_cell_chunks,
+    csv_chunks,
+    json_chunks,
+    json_element_chunks,
+)
 from server.services.zip_stream import zip_chunks
 from stimuli.registry import REGISTRY
 
@@ -193,92 +201,6 @@ def _summaries(result: TrialResult) -> dict[str, Any]:
     }
 
 
-STEP_COLUMNS = [
-    "session_id",
-    "trial_index",
-    "trial_id",
-    "tick",
-    "t",
-    "mode",
-    "snapshot",
-    "input",
-    "command",
-    "events",
-    "inferred_goal",
-    "alpha",
-    "assistance",
-]
-
-
-STEPS = TrialStep.__table__
-
-
-class _TrialIds:
-    """Each session's trial ids by trial index, looked up when first asked for; only the most
-    recent sessions are kept (the steps arrive session by session)."""
-
-    def __init__(self, db: Session, keep: int = 16) -> None:
-        self._db = db
-        self._keep = keep
-        self._known: OrderedDict[int, tuple[str, list[str]]] = OrderedDict()
-
-    def of(self, session_pk: int) -> tuple[str, list[str]]:
-        """The session's id and its trial ids in trial order."""
-        found = self._known.get(session_pk)
-        if found is None:
-            session_id, order = self._db.execute(
-                select(SESSIONS.c.id, SESSIONS.c.trial_order).where(SESSIONS.c.pk == session_pk)
-            ).one()
-            found = (session_id, [entry["trial_id"] for entry in order])
-            self._known[session_pk] = found
-            if len(self._known) > self._keep:
-                self._known.popitem(last=False)
-        return found
-
-
-def step_rows(db: Session, slug: str) -> Iterator[dict[str, Any]]:
-    """One row per logged tick of every live trial, in session, trial and tick order."""
-    query = (
-        select(
-            STEPS.c.session_pk,
-            STEPS.c.trial_index,
-            STEPS.c.tick,
-            STEPS.c.t,
-            STEPS.c.mode,
-            STEPS.c.snapshot,
-            STEPS.c.input,
-            STEPS.c.command,
-            STEPS.c.events,
-            STEPS.c.assistance,
-        )
-        .where(
-            STEPS.c.session_pk.in_(select(SESSIONS.c.pk).where(SESSIONS.c.experiment_slug == slug))
-        )
-        .order_by(STEPS.c.session_pk, STEPS.c.trial_index, STEPS.c.tick)
-        .execution_options(yield_per=BATCH_ROWS)
-    )
-    sessions = _TrialIds(db)
-    for row in db.execute(query):
-        # Unpacked, not read by name: a Row's ``t`` is its typed self, not the column.
-        pk, index, tick, t, mode, snapshot, input_, command, events, assistance = row
-        session_id, trial_ids = sessions.of(pk)
-        yield {
-            "session_id": session_id,
-            "trial_index": index,
-            "trial_id": trial_ids[index],
-            "tick": tick,
-            "t": t,
-            "mode": mode,
-            "snapshot": snapshot,
-            "input": input_,
-            "command": command,
-            "events": events,
-            "inferred_goal": (assistance or {}).get("inferred_goal"),
-            "alpha": (assistance or {}).get("alpha"),
-            "assistance": assistance,
-        }
-
-
 EVENTS = SessionEvent.__table__
 
 
@@ -308,20 +230,48 @@ def event_rows(db: Session, slug: str) -> Iterator[dict[str, Any]]:
 
 
 Rows = Callable[[Session, Catalog, str], Iterator[dict[str, Any]]]
+Pieces = Callable[[Session, Catalog, str], Iterator[str]]
+
+
+@dataclass(frozen=True)
+class Table:
+    """A table of the CSV and JSON exports: its columns, its rows as values, and its text in
+    pieces as each format writes it."""
+
+    columns: list[str]
+    rows: Rows
+    csv: Pieces
+    json: Pieces
+
+
+def _table(columns: list[str], rows: Rows) -> Table:
+    """A table whose files are its rows written by ``table_text``."""
+    return Table(
+        columns,
+        rows,
+        csv=lambda db, catalog, slug: csv_chunks(columns, rows(db, catalog, slug)),
+        json=lambda db, catalog, slug: json_chunks(rows(db, catalog, slug)),
+    )
 
 
 def _without_catalog(rows: Callable[[Session, str], Iterator[dict[str, Any]]]) -> Rows:
     return lambda db, _catalog, slug: rows(db, slug)
 
 
-#: Every table of a CSV or JSON export: its columns and its rows.
-TABLES: dict[str, tuple[list[str], Rows]] = {
-    "sessions": (SESSION_COLUMNS, _without_catalog(session_rows)),
-    "trials": (TRIAL_COLUMNS, _without_catalog(trial_rows)),
-    "events": (EVENT_COLUMNS, _without_catalog(event_rows)),
-    "steps": (STEP_COLUMNS, _without_catalog(step_rows)),
-    "prompts": (PROMPT_COLUMNS, prompt_rows),
-    "user_models": (USER_MODEL_COLUMNS, user_model_rows),
+#: Every table of a CSV or JSON export. The steps, a study's bulk, are written from their
+#: stored JSON text (``export_steps``), the same values as their rows'.
+TABLES: dict[str, Table] = {
+    "sessions": _table(SESSION_COLUMNS, _without_catalog(session_rows)),
+    "trials": _table(TRIAL_COLUMNS, _without_catalog(trial_rows)),
+    "events": _table(EVENT_COLUMNS, _without_catalog(event_rows)),
+    "steps": Table(
+        STEP_COLUMNS,
+        _without_catalog(step_rows),
+        csv=lambda db, _catalog, slug: csv_cell_chunks(STEP_COLUMNS, step_cells(db, slug)),
+        json=lambda db, _catalog, slug: json_element_chunks(step_elements(db, slug)),
+    ),
+    "prompts": _table(PROMPT_COLUMNS, prompt_rows),
+    "user_models": _table(USER_MODEL_COLUMNS, user_model_rows),
 }
 
 
@@ -462,11 +412,11 @@ def export_files(
             for name, document in remotehri_documents(db, catalog, slug):
                 yield name, iter([json.dumps(document, indent=2, ensure_ascii=False)])
             return
-        for table, (columns, rows) in TABLES.items():
+        for name, table in TABLES.items():
             if fmt == "csv":
-                yield f"{table}.csv", csv_chunks(columns, rows(db, catalog, slug))
+                yield f"{name}.csv", table.csv(db, catalog, slug)
             else:
-                yield f"{table}.json", json_chunks(rows(db, catalog, slug))
+                yield f"{name}.json", table.json(db, catalog, slug)
 
 
 def write_export(

@@ -1,6 +1,8 @@
-"""The streamed export writes exactly what the whole-table exporter wrote: every file's bytes
-(CSV row by row, JSON element by element, RemoteHRI documents), the zip's entries and their
-order, through the service (SQLite and PostgreSQL) and the HTTP route of a real server."""
+"""The streamed export writes what the whole-table exporter wrote: every file's bytes (CSV row
+by row, JSON element by element, RemoteHRI documents), but the steps table's, which holds the
+same values with its JSON documents spelt as stored (``export_steps``); the zip's entries and
+their order are the files written, byte for byte, through the service (SQLite and
+PostgreSQL) and the HTTP route of a real server."""
 
 from __future__ import annotations
 
@@ -42,19 +44,49 @@ def _whole_files(database: Database, catalog: Catalog, fmt: ExportFormat) -> dic
             for name, document in remotehri_documents(db, catalog, SLUG):
                 files[name] = json.dumps(document, indent=2, ensure_ascii=False).encode()
             return files
-        for table, (columns, rows) in TABLES.items():
+        for name, table in TABLES.items():
+            rows = table.rows(db, catalog, SLUG)
             if fmt == "json":
-                text = json.dumps(list(rows(db, catalog, SLUG)), indent=1, ensure_ascii=False)
-                files[f"{table}.json"] = text.encode()
+                text = json.dumps(list(rows), indent=1, ensure_ascii=False)
+                files[f"{name}.json"] = text.encode()
                 continue
             out = io.StringIO()
             out.write("\ufeff")
             writer = csv.writer(out, lineterminator="\r\n")
-            writer.writerow(columns)
-            for row in rows(db, catalog, SLUG):
-                writer.writerow([csv_cell(row.get(c)) for c in columns])
-            files[f"{table}.csv"] = out.getvalue().encode()
+            writer.writerow(table.columns)
+            for row in rows:
+                writer.writerow([csv_cell(row.get(c)) for c in table.columns])
+            files[f"{name}.csv"] = out.getvalue().encode()
     return files
+
+
+def _csv_table(data: bytes) -> list[list[str]]:
+    text = data.decode()
+    assert text.startswith("\ufeff")
+    return list(csv.reader(io.StringIO(text.removeprefix("\ufeff"))))
+
+
+def _same_steps(name: str, streamed: bytes, whole: bytes) -> None:
+    """The steps file ``name`` holds the whole file's rows, in its order, with the same
+    values: each cell the same text, or JSON text of the same value."""
+    if name.endswith(".json"):
+        assert json.loads(streamed) == json.loads(whole)
+        return
+    streamed_rows, whole_rows = _csv_table(streamed), _csv_table(whole)
+    assert len(streamed_rows) == len(whole_rows) > 1
+    for got, want in zip(streamed_rows, whole_rows, strict=True):
+        for cell, expected in zip(got, want, strict=True):
+            assert cell == expected or json.loads(cell) == json.loads(expected), (cell, expected)
+
+
+def _same_files(streamed: dict[str, bytes], whole: dict[str, bytes]) -> None:
+    """The same files in the same order, each byte for byte but the steps (``_same_steps``)."""
+    assert list(streamed) == list(whole)
+    for name, data in streamed.items():
+        if name.startswith("steps."):
+            _same_steps(name, data, whole[name])
+        else:
+            assert data == whole[name], name
 
 
 def _study(tmp_path: Path, database_url: str) -> tuple[Study, Database, Catalog]:
@@ -70,24 +102,24 @@ def _unzipped(data: bytes) -> dict[str, bytes]:
 
 
 @pytest.mark.parametrize("fmt", FORMATS)
-def test_streamed_files_and_zip_are_the_whole_files_byte_for_byte(
+def test_streamed_files_and_zip_are_the_whole_files(
     tmp_path: Path, database_url: str, fmt: ExportFormat
 ) -> None:
     _, database, catalog = _study(tmp_path, database_url)
     try:
         whole = _whole_files(database, catalog, fmt)
         written = write_export(database, catalog, SLUG, fmt, tmp_path / "out")
-        assert [p.name for p in written] == list(whole)
-        assert {p.name: p.read_bytes() for p in written} == whole
+        files = {p.name: p.read_bytes() for p in written}
+        _same_files(files, whole)
         zipped = _unzipped(b"".join(export_zip(database, catalog, SLUG, fmt)))
-        assert list(zipped) == list(whole)
-        assert zipped == whole
+        assert list(zipped) == list(files)
+        assert zipped == files
     finally:
         database.dispose()
     if fmt == "csv":
         assert list(whole) == [f"{table}.csv" for table in TABLES]
     elif fmt == "json":
-        assert json.loads(whole["steps.json"])  # parsed equal, since equal bytes
+        assert json.loads(whole["steps.json"])  # not an empty list
     else:
         assert len(whole) == 3 and all(name.startswith("data-Export study-P") for name in whole)
 
@@ -137,6 +169,11 @@ def test_http_export_streams_the_same_zip_entries(tmp_path: Path) -> None:
     study, database, catalog = _study(tmp_path, url)
     try:
         expected = {fmt: _whole_files(database, catalog, fmt) for fmt in FORMATS}
+        written = {
+            fmt: {p.name: p.read_bytes() for p in write_export(database, catalog, SLUG, fmt, out)}
+            for fmt in FORMATS
+            for out in [tmp_path / f"out-{fmt}"]
+        }
     finally:
         database.dispose()
     with running_server([study.experiment], url) as server:
@@ -153,5 +190,6 @@ def test_http_export_streams_the_same_zip_entries(tmp_path: Path) -> None:
                 f'attachment; filename="{SLUG}-{fmt}.zip"'
             )
             entries = _unzipped(reply.content)
-            assert list(entries) == list(expected[fmt])
-            assert entries == expected[fmt]
+            _same_files(entries, expected[fmt])
+            assert list(entries) == list(written[fmt])
+            assert entries == written[fmt]
