@@ -177,7 +177,7 @@ def _prepare_and_supervise(
         catalog = Catalog(database, experiments)
         catalog.register()
     except SQLAlchemyError as error:
-        print(f"Not serving: the database refused: {error}", file=sys.stderr)
+        print(f"Not serving: the database refused: {_first_line(error)}", file=sys.stderr)
         return 2
     finally:
         # The workers open their own connections: none may be shared across the fork.
@@ -239,9 +239,15 @@ def _worker(
     supervisor_pid: int,
 ) -> int:
     """A forked worker: build the app and serve it on ``sock``; the exit code."""
+    from sqlalchemy.exc import SQLAlchemyError
+
     from server.app import create_app
 
-    app = create_app(settings, experiments)
+    try:
+        app = create_app(settings, experiments)
+    except SQLAlchemyError as error:
+        _log(f"a worker could not start: the database refused: {_first_line(error)}")
+        return STARTUP_FAILURE
     quiet_garbage_collector()
     server = WorkerServer(uvicorn_config(app, settings, host, port, log_level), supervisor_pid)
     with contextlib.suppress(KeyboardInterrupt):
@@ -421,6 +427,11 @@ def _ending(status: int) -> str:
     if code < 0:
         return f"was killed by {signal.Signals(-code).name}"
     return f"exited with code {code}"
+
+
+def _first_line(error: BaseException) -> str:
+    """``error``'s message without SQLAlchemy's "Background on this error" line."""
+    return str(error).splitlines()[0] if str(error) else type(error).__name__
 
 
 def _log(message: str) -> None:

@@ -14,6 +14,8 @@ import os
 import select
 import signal
 import socket
+import subprocess
+import sys
 import time
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
@@ -32,6 +34,7 @@ from tests.server.services.live.live_fixtures import (
     write_point_robot_experiment,
 )
 from tests.support import (
+    REPO,
     Participant,
     ServerProcess,
     csv_rows,
@@ -356,6 +359,35 @@ def test_workers_never_share_a_port_with_another_server(
         for sock in taken:
             sock.close()
     assert f"cannot listen on 127.0.0.1:{port}: address already in use" in capsys.readouterr().err
+
+
+CRASHING_WORKERS = """
+import socket, sys
+from server.workers import Supervisor
+
+with socket.socket() as sock:
+    sys.exit(Supervisor([sock], lambda _sock: 1).run())
+"""
+
+
+def test_a_worker_that_keeps_failing_at_start_is_retried_ever_more_slowly() -> None:
+    supervisor = subprocess.Popen(
+        [sys.executable, "-c", CRASHING_WORKERS], cwd=REPO, stderr=subprocess.PIPE, text=True
+    )
+    assert supervisor.stderr is not None
+    try:
+        pauses = []
+        for line in supervisor.stderr:
+            assert "exited with code 1" in line, line
+            pauses.append(line.rsplit("starting another in ", 1)[1].strip())
+            if len(pauses) == 4:
+                break
+        assert pauses == ["0.1 s", "0.2 s", "0.4 s", "0.8 s"]
+        supervisor.send_signal(signal.SIGTERM)
+        assert supervisor.wait(10) == 0
+    finally:
+        supervisor.kill()
+        supervisor.wait()
 
 
 # -- helpers -----------------------------------------------------------------------------------
