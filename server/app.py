@@ -20,6 +20,7 @@ from server.routes import admin, experiments, files, legacy, live, security_head
 from server.routes.documented import document_errors
 from server.routes.limits import install_limits
 from server.services.catalog import Catalog, load_all
+from server.services.direct_flow import DirectFlow
 from server.services.errors import FlowError
 from server.services.live.protocol import LIVE_CLIENT_MESSAGES, LIVE_SERVER_MESSAGES
 from server.services.live.trials import LiveTrials
@@ -41,6 +42,7 @@ def create_app(settings: Settings, loaded: list[Experiment] | None = None) -> Fa
     app.state.settings = settings
     app.state.catalog = catalog
     app.state.flow = ParticipantFlow(database, catalog)
+    app.state.direct = DirectFlow(app.state.flow)
     app.state.live = LiveTrials(app.state.flow, settings.live_clock)
     app.state.limits = Limits.from_settings(settings)
 

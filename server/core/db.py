@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from contextlib import contextmanager
+import threading
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
 from typing import Any
 
@@ -22,7 +23,8 @@ def normalise_url(url: str) -> str:
     return parsed.render_as_string(hide_password=False)
 
 
-def _sqlite_pragmas(dbapi_connection: Any, _record: Any) -> None:
+def sqlite_pragmas(dbapi_connection: Any, _record: Any) -> None:
+    """The settings of every SQLite connection of this server (SQLAlchemy's and direct ones)."""
     # Let SQLAlchemy's "begin" event issue BEGIN itself (see _sqlite_begin).
     dbapi_connection.isolation_level = None
     cursor = dbapi_connection.cursor()
@@ -47,18 +49,26 @@ def make_engine(url: str) -> Engine:
     url = normalise_url(url)
     if make_url(url).get_backend_name() == "sqlite":
         engine = create_engine(url, connect_args={"check_same_thread": False, "timeout": 15})
-        event.listen(engine, "connect", _sqlite_pragmas)
+        event.listen(engine, "connect", sqlite_pragmas)
         event.listen(engine, "begin", _sqlite_begin)
         return engine
     return create_engine(url, pool_size=10, max_overflow=20, pool_pre_ping=True)
 
 
 class Database:
-    """An engine and its session factory."""
+    """An engine and its session factory.
+
+    On SQLite, every write transaction of the process first takes ``write_lock``: SQLite has
+    one writer, and writers that wait on this lock queue in turn instead of polling the
+    database's lock through the busy timeout (``server.persistence.direct`` takes it too).
+    """
 
     def __init__(self, url: str) -> None:
         self.url = normalise_url(url)
         self.engine = make_engine(url)
+        self.is_sqlite = self.engine.dialect.name == "sqlite"
+        self.write_lock = threading.RLock()
+        self._on_dispose: list[Callable[[], None]] = []
         self._sessions = sessionmaker(self.engine, expire_on_commit=False)
         self._readers = sessionmaker(
             self.engine.execution_options(sqlite_begin="DEFERRED"), expire_on_commit=False
@@ -67,7 +77,10 @@ class Database:
     @contextmanager
     def transaction(self) -> Iterator[Session]:
         """A session whose work is committed on success and rolled back on any error."""
-        with self._sessions.begin() as session:
+        with (
+            self.write_lock if self.is_sqlite else nullcontext(),
+            self._sessions.begin() as session,
+        ):
             yield session
 
     @contextmanager
@@ -76,5 +89,11 @@ class Database:
         with self._readers() as session:
             yield session
 
+    def on_dispose(self, hook: Callable[[], None]) -> None:
+        """Call ``hook`` when the database is disposed (e.g. to stop a writer thread)."""
+        self._on_dispose.append(hook)
+
     def dispose(self) -> None:
+        for hook in self._on_dispose:
+            hook()
         self.engine.dispose()

@@ -1,4 +1,8 @@
-"""Dependencies injected into routes through ``Annotated`` aliases."""
+"""Dependencies injected into routes through ``Annotated`` aliases.
+
+All of them are ``async``: FastAPI runs a plain ``def`` dependency in the thread pool, a
+thread hop per dependency per request for what is an attribute read.
+"""
 
 from __future__ import annotations
 
@@ -9,32 +13,38 @@ from fastapi import Depends, Header, Request
 
 from server.core.settings import Settings
 from server.services.catalog import Catalog
+from server.services.direct_flow import DirectFlow
 from server.services.errors import FlowError
 from server.services.participants import ParticipantFlow
 from server.services.rate_limit import Limits, RateLimited
 
 
-def get_flow(request: Request) -> ParticipantFlow:
+async def get_flow(request: Request) -> ParticipantFlow:
     flow: ParticipantFlow = request.app.state.flow
     return flow
 
 
-def get_catalog(request: Request) -> Catalog:
+async def get_direct(request: Request) -> DirectFlow:
+    direct: DirectFlow = request.app.state.direct
+    return direct
+
+
+async def get_catalog(request: Request) -> Catalog:
     catalog: Catalog = request.app.state.catalog
     return catalog
 
 
-def get_settings(request: Request) -> Settings:
+async def get_settings(request: Request) -> Settings:
     settings: Settings = request.app.state.settings
     return settings
 
 
-def get_limits(request: Request) -> Limits:
+async def get_limits(request: Request) -> Limits:
     limits: Limits = request.app.state.limits
     return limits
 
 
-def bearer_token(authorization: Annotated[str | None, Header()] = None) -> str | None:
+async def bearer_token(authorization: Annotated[str | None, Header()] = None) -> str | None:
     """The token of an ``Authorization: Bearer`` header; refused unless ASCII (every token
     this server issues is)."""
     if authorization and authorization.lower().startswith("bearer "):
@@ -50,7 +60,7 @@ def bearer_token(authorization: Annotated[str | None, Header()] = None) -> str |
     return None
 
 
-def require_admin(
+async def require_admin(
     request: Request,
     settings: Annotated[Settings, Depends(get_settings)],
     limits: Annotated[Limits, Depends(get_limits)],
@@ -77,6 +87,7 @@ def require_admin(
 
 
 Flow = Annotated[ParticipantFlow, Depends(get_flow)]
+Direct = Annotated[DirectFlow, Depends(get_direct)]
 CatalogDep = Annotated[Catalog, Depends(get_catalog)]
 SettingsDep = Annotated[Settings, Depends(get_settings)]
 Token = Annotated[str | None, Depends(bearer_token)]

@@ -9,19 +9,20 @@ from __future__ import annotations
 import json
 import math
 from datetime import UTC, datetime
-from functools import partial
 from typing import Annotated, Any
 
 from fastapi import APIRouter, Cookie, Header, Request, Response
+from fastapi.responses import JSONResponse
 from starlette.concurrency import run_in_threadpool
 
 from server.core.experiment_file import Experiment
-from server.routes.deps import CatalogDep, Flow, SettingsDep
+from server.persistence.direct import DirectTransaction
+from server.routes.deps import CatalogDep, Direct, Flow, SettingsDep
 from server.routes.documented import errors
 from server.services.catalog import Catalog, UnknownExperiment
+from server.services.direct_flow import DirectFlow, is_duplicate
 from server.services.errors import FlowError
 from server.services.json_values import MAX_DEPTH, unstorable
-from server.services.participants import ParticipantFlow
 from server.services.views import ResultSubmission, SessionState
 
 router = APIRouter(tags=["remotehri"])
@@ -85,13 +86,13 @@ def _stimulus(state: SessionState, participant: str) -> dict[str, Any]:
 
 
 @router.get("/getExperimentName", responses=errors(404, 422))
-def get_experiment_name(catalog: CatalogDep, experiment: str | None = None) -> dict[str, str]:
+async def get_experiment_name(catalog: CatalogDep, experiment: str | None = None) -> dict[str, str]:
     """RemoteHRI: the experiment's name."""
     return {"name": _experiment(catalog, experiment).name}
 
 
 @router.get("/startExperiment", responses=errors(404, 409, 422, 429))
-def start_experiment(
+async def start_experiment(
     request: Request,
     response: Response,
     flow: Flow,
@@ -104,7 +105,9 @@ def start_experiment(
     params = dict(request.query_params)
     experiment = _experiment(catalog, params.pop("experiment", None))
     resume = _credentials(cookie) if cookie and "." in cookie else None
-    started = flow.start(experiment.slug, params, resume, user_agent, via="remotehri")
+    started = await run_in_threadpool(
+        flow.start, experiment.slug, params, resume, user_agent, "remotehri"
+    )
     response.set_cookie(
         COOKIE,
         f"{started.session.id}.{started.token}",
@@ -172,13 +175,13 @@ def _parse_body(raw: bytes) -> dict[str, Any]:
     },
 )
 async def get_next_stimulus(
-    request: Request, flow: Flow, settings: SettingsDep, cookie: LegacyCookie = None
-) -> dict[str, Any]:
+    request: Request, direct: Direct, settings: SettingsDep, cookie: LegacyCookie = None
+) -> JSONResponse:
     """RemoteHRI: current stimulus, a key-press batch (``dumpQuery``), or an answer and the next."""
     session_id, token = _credentials(cookie)
     raw = await _read_body(request, settings.legacy_max_body_bytes)
     body = await run_in_threadpool(_parse_body, raw)
-    return await _next(flow, session_id, token, body)
+    return await _next(direct, session_id, token, body)
 
 
 def _trial_index(body: dict[str, Any], answer: Any) -> int | None:
@@ -214,60 +217,81 @@ def _rt_ms(latency: Any) -> float | None:
 
 
 async def _next(
-    flow: ParticipantFlow, session_id: str, token: str, body: dict[str, Any]
-) -> dict[str, Any]:
+    direct: DirectFlow, session_id: str, token: str, body: dict[str, Any]
+) -> JSONResponse:
+    """The answer to a ``/getNextStimulus`` body, in one transaction: store a key-press batch
+    (``dumpQuery``) or an answer, then describe the stimulus that follows."""
     answer = body.get("answer")
     index = _trial_index(body, answer)
     progress = True
+    submission: ResultSubmission | None = None
+    batch = False
     if body.get("dumpQuery"):
         progress = not _js_truthy(answer)
-        if answer is not None:
-            # Bound to the trial it names, so a batch that arrives after its trial's answer is
-            # still filed under that trial (RemoteHRI filed it under the next one).
-            await run_in_threadpool(
-                flow.add_event, session_id, token, "keypresses", answer, index, "answer"
-            )
+        # Bound to the trial it names, so a batch that arrives after its trial's answer is
+        # still filed under that trial (RemoteHRI filed it under the next one).
+        batch = answer is not None
     elif _js_truthy(answer):
-        rt_ms = _rt_ms(body.get("latency"))
-        _, session = await run_in_threadpool(flow.load, session_id, token)
-        trial_index = session.current_index if index is None else index
-        order = session.trial_order
         submission = ResultSubmission(
-            trial_index=trial_index,
-            trial_id=order[trial_index]["trial_id"] if trial_index < len(order) else "",
+            trial_index=0,  # the session's current trial unless the body names one
+            trial_id="",
             response=answer,
-            rt_ms=rt_ms,
+            rt_ms=_rt_ms(body.get("latency")),
             client={k: body[k] for k in ("clockTime", "latency") if k in body},
         )
-        # A RemoteHRI client runs live trials itself: its answer is stored as client-reported,
-        # never as the server's measurement.
-        await run_in_threadpool(
-            partial(flow.record, validate=False, client_reported=True),
-            session_id,
-            token,
-            submission,
-        )
-    state, session = await run_in_threadpool(flow.load, session_id, token)
-    return {"data": _stimulus(state, f"P{session.pk}"), "progress": progress}
+
+    def answered(tx: DirectTransaction) -> tuple[SessionState, int]:
+        session = direct.authenticate(tx, session_id, token, lock=submission is not None)
+        if batch:
+            direct.add_event_in(tx, session, "keypresses", answer, index)
+        elif submission is not None:
+            trial_index = session.current_index if index is None else index
+            order = session.trial_order
+            trial_id = order[trial_index]["trial_id"] if trial_index < len(order) else ""
+            # A RemoteHRI client runs live trials itself: its answer is stored as
+            # client-reported, never as the server's measurement.
+            direct.store(
+                tx,
+                session,
+                submission.model_copy(update={"trial_index": trial_index, "trial_id": trial_id}),
+                validate=False,
+                client_reported=True,
+            )
+        return direct.describe(tx, session), session.pk
+
+    def current(tx: DirectTransaction) -> tuple[SessionState, int]:
+        session = direct.authenticate(tx, session_id, token)
+        return direct.describe(tx, session), session.pk
+
+    if batch or submission is not None:
+        try:
+            state, pk = await direct.write(answered)
+        except Exception as error:
+            if not is_duplicate(error):
+                raise
+            state, pk = await direct.read(current)  # a concurrent repeat stored it
+    else:
+        state, pk = await direct.read(current)
+    return JSONResponse({"data": _stimulus(state, f"P{pk}"), "progress": progress})
 
 
 @router.get("/endExperiment", responses=errors(401, 422))
-def end_experiment(
-    response: Response, flow: Flow, catalog: CatalogDep, cookie: LegacyCookie = None
+async def end_experiment(
+    response: Response, direct: Direct, catalog: CatalogDep, cookie: LegacyCookie = None
 ) -> dict[str, str]:
     """RemoteHRI: end the session (the data is already stored) and clear the cookie."""
     name = next(iter(catalog.current.values())).name if catalog.current else ""
     if cookie and "." in cookie:
         session_id, token = _credentials(cookie)
-        state = flow.state(session_id, token)
-        name = state.experiment.name
-        flow.add_event(
-            session_id,
-            token,
-            "end_experiment",
-            {"status": state.status},
-            min(state.trial_index, max(state.trial_count - 1, 0)),
-        )
+
+        def ended(tx: DirectTransaction) -> str:
+            session = direct.authenticate(tx, session_id, token)
+            state = direct.describe(tx, session)
+            last = min(state.trial_index, max(state.trial_count - 1, 0))
+            direct.add_event_in(tx, session, "end_experiment", {"status": state.status}, last)
+            return state.experiment.name
+
+        name = await direct.write(ended)
     response.delete_cookie(COOKIE)
     return {
         "Data": "Experiment session terminated",

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 from sqlalchemy import select
 from sqlalchemy.orm import Session
@@ -109,9 +110,18 @@ class Catalog:
         row = db.scalars(
             select(ExperimentVersion).where(ExperimentVersion.version == version)
         ).one()
-        path = Path(row.source_path) if row.source_path else None
+        return self.stored(version, row.document, row.source_path, row.slug)
+
+    def cached(self, version: str) -> Experiment | None:
+        """``version`` if it was served or read back before (no database needed)."""
+        return self._versions.get(version)
+
+    def stored(self, version: str, document: Any, source_path: str | None, slug: str) -> Experiment:
+        """``version`` from its stored ``document`` (kept for the next call); a
+        ``version_unavailable`` FlowError when today's checks refuse it."""
+        path = Path(source_path) if source_path else None
         try:
-            found = parse_experiment(row.document, row.source_path or row.slug, path, stored=True)
+            found = parse_experiment(document, source_path or slug, path, stored=True)
         except ExperimentFileError as error:
             # Accepted by an earlier server whose rules were looser (e.g. before the bounds on
             # live trials' parameters): its sessions cannot go on safely, and say why.

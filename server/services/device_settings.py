@@ -13,6 +13,7 @@ stored results.
 from __future__ import annotations
 
 import logging
+from collections.abc import Iterable
 from typing import Any
 
 from pydantic import ValidationError
@@ -38,24 +39,39 @@ def checked_settings(
     device: str,
 ) -> dict[str, Any] | None:
     """The ``settings`` of the session's latest ``device-check`` result before trial
-    ``before_index`` that checked ``device`` and detected a gamepad; None if there is none.
+    ``before_index`` that checked ``device`` and detected a gamepad; None if there is none."""
+    earlier = earlier_results(db, session.pk, DEVICE_CHECK_TYPE, before_index, newest_first=True)
+    return settings_of_checks(experiment, ((r.trial_id, r.response) for r in earlier), device)
+
+
+def settings_of_checks(
+    experiment: Experiment, earlier: Iterable[tuple[str, Any]], device: str
+) -> dict[str, Any] | None:
+    """The ``settings`` of the first of ``earlier`` (device-check trial ids and responses,
+    newest first) that checked ``device`` and detected a gamepad; None if there is none.
 
     A check that detected nothing (the participant went on with the keyboard) measured no
     device: its settings are whatever the check started from, so it is passed over.
     """
-    for result in earlier_results(
-        db, session.pk, DEVICE_CHECK_TYPE, before_index, newest_first=True
-    ):
-        definition = experiment.trials.get(result.trial_id)
+    for trial_id, stored in earlier:
+        definition = experiment.trials.get(trial_id)
         spec = definition.spec if definition is not None else None
         if not isinstance(spec, DeviceCheckSpec) or spec.input.device != device:
             continue
-        response = result.response if isinstance(result.response, dict) else {}
+        response = stored if isinstance(stored, dict) else {}
         if response.get("detected") is not True:
             continue
         settings = response.get("settings")
         return settings if isinstance(settings, dict) else {}
     return None
+
+
+def checked_device(spec: TrialSpec) -> str | None:
+    """The device whose latest check adjusts ``spec``'s ``input`` (None: nothing to adjust)."""
+    device = getattr(spec, "input", None)
+    if not isinstance(device, InputPart) or not device.useDeviceCheck:
+        return None
+    return device.device if device.CHECK_SETTINGS else None
 
 
 def session_input_spec(
@@ -69,26 +85,25 @@ def session_input_spec(
     of the session's latest earlier device check of the same device, re-validated; ``spec``
     itself when it has no ``input``, ``input.useDeviceCheck`` is false, the device has nothing
     to adjust or the session has no such check."""
+    device = checked_device(spec)
+    if device is None:
+        return spec
+    settings = checked_settings(db, session, experiment, trial_index, device)
+    return with_settings(spec, settings, f"session {session.id} trial {trial_index}")
+
+
+def with_settings(spec: TrialSpec, settings: dict[str, Any] | None, where: str) -> TrialSpec:
+    """``spec`` with its ``input`` re-validated with a device check's ``settings`` (``spec``
+    itself without settings or when they change nothing); ``where`` names it in the log."""
     device = getattr(spec, "input", None)
-    if not isinstance(device, InputPart) or not device.useDeviceCheck:
-        return spec
-    if not device.CHECK_SETTINGS:
-        return spec
-    settings = checked_settings(db, session, experiment, trial_index, device.device)
-    if not settings:
+    if not settings or not isinstance(device, InputPart):
         return spec
     try:
         adjusted = device.with_settings(settings)
     except ValidationError as error:
         # The check's response was validated by the same models; only a result stored under
         # other rules lands here. The trial keeps its own settings rather than failing.
-        logger.warning(
-            "session %s trial %d: device-check settings %r do not fit: %s",
-            session.id,
-            trial_index,
-            settings,
-            error,
-        )
+        logger.warning("%s: device-check settings %r do not fit: %s", where, settings, error)
         return spec
     if adjusted is device:
         return spec

@@ -12,14 +12,14 @@ import secrets
 from collections import Counter
 from dataclasses import dataclass, replace
 from datetime import UTC, datetime
-from typing import Any
+from typing import Any, Protocol
 
 from sqlalchemy import func, select, text
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from server.core.db import Database
-from server.core.experiment_file import PARTICIPANT_ID_PARAMETERS, Experiment
+from server.core.experiment_file import PARTICIPANT_ID_PARAMETERS, Experiment, TrialDefinition
 from server.persistence.models import ParticipantSession, SessionEvent, TrialResult
 from server.services.catalog import Catalog, UnknownExperiment
 from server.services.device_settings import session_input_spec
@@ -37,6 +37,7 @@ from stimuli.registry import REGISTRY
 from stimuli.specs.base import TrialSpec
 
 MAX_PARAM_LENGTH = 200
+
 # The key space of the advisory locks that serialise one person's session starts (PostgreSQL).
 _PG_START_LOCKS = 0x52485354
 # RemoteHRI's pre-experiment form sends age, sex, hand and race as a, s, h, r.
@@ -64,6 +65,22 @@ def _hash(token: str) -> str:
     return hashlib.sha256(token.encode("utf-8", "surrogatepass")).hexdigest()
 
 
+def is_session_id(session_id: str) -> bool:
+    """Whether ``session_id`` could name a session (ids are hex: anything else names none,
+    and a NUL never reaches SQL)."""
+    return session_id.isascii() and session_id.isalnum()
+
+
+def token_matches(token_hash: str, token: str | None) -> bool:
+    """Whether ``token`` is the token whose hash is ``token_hash`` (in constant time)."""
+    return token is not None and hmac.compare_digest(token_hash, _hash(token))
+
+
+def unauthorized() -> FlowError:
+    """The same refusal whether the session id exists or the token is wrong."""
+    return FlowError(401, "unauthorized", "unknown session or wrong token")
+
+
 def _now() -> datetime:
     return datetime.now(UTC)
 
@@ -78,6 +95,38 @@ class Started:
     session: ParticipantSession
     token: str
     resumed: bool
+
+
+class SessionLike(Protocol):
+    """What the flow reads of a session: the ORM row or ``session_rows.SessionRow``."""
+
+    pk: int
+    id: str
+    experiment_version: str
+    trial_order: list[Any]
+    current_index: int
+    current_started_at: datetime
+    status: str
+    started_at: datetime
+    via: str
+
+
+@dataclass(frozen=True)
+class Admitted:
+    """A result that may be stored: by whom it was produced ("client" or "server") and
+    whether it must fit its trial."""
+
+    source: str
+    validate: bool
+
+
+@dataclass(frozen=True)
+class Progress:
+    """Where a session stands after a result: its next trial index, status and end."""
+
+    current_index: int
+    status: str
+    ended_at: datetime | None
 
 
 @dataclass(frozen=True)
@@ -392,8 +441,8 @@ class ParticipantFlow:
 
     @staticmethod
     def _find(db: Session, session_id: str, lock: bool = False) -> ParticipantSession | None:
-        if not (session_id.isascii() and session_id.isalnum()):
-            return None  # ids are hex: this one names no session (and NUL never reaches SQL)
+        if not is_session_id(session_id):
+            return None
         query = select(ParticipantSession).where(ParticipantSession.id == session_id)
         if lock:
             query = query.with_for_update()
@@ -404,12 +453,8 @@ class ParticipantFlow:
     ) -> ParticipantSession:
         """The session if ``token`` is its token; the same error whether the id exists or not."""
         session = self._find(db, session_id, lock)
-        if (
-            session is None
-            or token is None
-            or not hmac.compare_digest(session.token_hash, _hash(token))
-        ):
-            raise FlowError(401, "unauthorized", "unknown session or wrong token")
+        if session is None or not token_matches(session.token_hash, token):
+            raise unauthorized()
         return session
 
     def state(self, session_id: str, token: str | None) -> SessionState:
@@ -426,14 +471,23 @@ class ParticipantFlow:
         ``input`` is served with the settings of the session's device check, as the live
         trial's reader uses them (``device_settings.session_input_spec``)."""
         experiment = self.catalog.version(db, session.experiment_version)
+        spec = None
+        if session.status == "active" and session.current_index < len(session.trial_order):
+            index = session.current_index
+            definition = experiment.trials[session.trial_order[index]["trial_id"]]
+            spec = session_input_spec(db, session, experiment, index, definition.spec)
+        return self.view(experiment, session, spec)
+
+    @classmethod
+    def view(
+        cls, experiment: Experiment, session: SessionLike, spec: TrialSpec | None
+    ) -> SessionState:
+        """``describe``'s state of ``session``, whose current trial (if active) is served with
+        ``spec``."""
         order = session.trial_order
         trial = None
-        if session.status == "active" and session.current_index < len(order):
-            index = session.current_index
-            spec = session_input_spec(
-                db, session, experiment, index, experiment.trials[order[index]["trial_id"]].spec
-            )
-            trial = self.trial_view(experiment, order, index, spec)
+        if spec is not None:
+            trial = cls.trial_view(experiment, order, session.current_index, spec)
         completion = None
         if session.status == "completed":
             model = experiment.model
@@ -443,11 +497,11 @@ class ParticipantFlow:
                 message=model.completionMessage,
             )
         elif session.status == "declined":
-            spec = experiment.trials[order[session.current_index - 1]["trial_id"]].spec
+            declined = experiment.trials[order[session.current_index - 1]["trial_id"]].spec
             completion = Completion(
                 code=None,
                 redirect_url=None,
-                message=str(getattr(spec, "declineMessage", "Thank you.")),
+                message=str(getattr(declined, "declineMessage", "Thank you.")),
             )
         elif session.status == "abandoned":
             completion = Completion(
@@ -526,18 +580,55 @@ class ParticipantFlow:
         itself) on a session started through RemoteHRI's routes, validated on any other. The
         stored ``result_source`` says which: "server" for the live loop, else "client".
         """
+        admitted = self.admit(session, submission, validate, client_reported)
+        if admitted is None:
+            return  # already stored: idempotent retry
+        experiment = self.catalog.version(db, session.experiment_version)
+        definition = self.check_result(experiment, session, submission, admitted)
+        now = _now()
+        db.add(
+            TrialResult(
+                session_pk=session.pk,
+                trial_index=submission.trial_index,
+                trial_id=definition.trial_id,
+                trial_type=definition.trial_type,
+                block_name=session.trial_order[submission.trial_index]["block_name"],
+                response=submission.response,
+                rt_ms=submission.rt_ms,
+                started_at=_aware(session.current_started_at),
+                ended_at=now,
+                time_elapsed_ms=(now - _aware(session.started_at)).total_seconds() * 1000.0,
+                client=submission.client,
+                experiment_version=session.experiment_version,
+                result_source=admitted.source,
+            )
+        )
+        db.flush()  # the unique (session, trial index) constraint fires here, not at commit
+        progress = self.progress(session, definition, submission, now)
+        session.current_index = progress.current_index
+        session.current_started_at = now
+        session.updated_at = now
+        session.status = progress.status
+        if progress.ended_at is not None:
+            session.ended_at = progress.ended_at
+
+    @staticmethod
+    def admit(
+        session: SessionLike, submission: ResultSubmission, validate: bool, client_reported: bool
+    ) -> Admitted | None:
+        """Whether ``submission`` is validated and who produced it (``store``); None when its
+        trial is already stored (a retry). Raises what a result of the session cannot be:
+        unstorable, after the session ended, out of order, or of another trial."""
         if client_reported and session.via != "remotehri":
             validate = True
-        source = "client" if validate or client_reported else "server"
         index = submission.trial_index
-        order = session.trial_order
         problems = unstorable(submission.response, "response") + unstorable(
             submission.client, "client"
         )
         if problems:
             raise FlowError(422, "invalid_request", "the result cannot be stored", problems)
         if index < session.current_index:
-            return  # already stored: idempotent retry
+            return None
         if session.status != "active":
             raise FlowError(409, "session_ended", f"this session is {session.status}")
         if index > session.current_index:
@@ -547,7 +638,7 @@ class ParticipantFlow:
                 f"trial {index} is not the current trial ({session.current_index})",
                 [("trial_index", f"expected {session.current_index}")],
             )
-        expected_id = order[index]["trial_id"]
+        expected_id = session.trial_order[index]["trial_id"]
         if submission.trial_id != expected_id:
             raise FlowError(
                 409,
@@ -555,9 +646,17 @@ class ParticipantFlow:
                 f"trial {index} of this session is {expected_id}, not {submission.trial_id}",
                 [("trial_id", f"expected {expected_id!r}")],
             )
-        experiment = self.catalog.version(db, session.experiment_version)
-        definition = experiment.trials[expected_id]
-        if validate:
+        return Admitted("client" if validate or client_reported else "server", validate)
+
+    @staticmethod
+    def check_result(
+        experiment: Experiment, session: SessionLike, submission: ResultSubmission, how: Admitted
+    ) -> TrialDefinition:
+        """The trial ``submission`` answers, after checking that a validated result fits it:
+        a live trial refuses it (the server measures that one; see ``store``)."""
+        index = submission.trial_index
+        definition = experiment.trials[session.trial_order[index]["trial_id"]]
+        if how.validate:
             if REGISTRY[definition.trial_type].world is not None:
                 raise FlowError(
                     409,
@@ -570,34 +669,22 @@ class ParticipantFlow:
                 raise FlowError(
                     422, "invalid_response", "the response does not fit this trial", problems
                 )
-        now = _now()
-        db.add(
-            TrialResult(
-                session_pk=session.pk,
-                trial_index=index,
-                trial_id=expected_id,
-                trial_type=definition.trial_type,
-                block_name=order[index]["block_name"],
-                response=submission.response,
-                rt_ms=submission.rt_ms,
-                started_at=_aware(session.current_started_at),
-                ended_at=now,
-                time_elapsed_ms=(now - _aware(session.started_at)).total_seconds() * 1000.0,
-                client=submission.client,
-                experiment_version=session.experiment_version,
-                result_source=source,
-            )
-        )
-        db.flush()  # the unique (session, trial index) constraint fires here, not at commit
-        session.current_index = index + 1
-        session.current_started_at = now
-        session.updated_at = now
+        return definition
+
+    @staticmethod
+    def progress(
+        session: SessionLike,
+        definition: TrialDefinition,
+        submission: ResultSubmission,
+        now: datetime,
+    ) -> Progress:
+        """Where the session stands once ``submission`` (of ``definition``) is stored."""
+        index = submission.trial_index + 1
         if definition.spec.ends_session(submission.response):
-            session.status = "declined"
-            session.ended_at = now
-        elif session.current_index >= len(order):
-            session.status = "completed"
-            session.ended_at = now
+            return Progress(index, "declined", now)
+        if index >= len(session.trial_order):
+            return Progress(index, "completed", now)
+        return Progress(index, session.status, None)
 
     def add_event(
         self,

@@ -1,0 +1,236 @@
+"""Direct DBAPI transactions for the participant hot path (state, results, RemoteHRI answers).
+
+The ORM costs 20-30x the statement itself per request (``benchmarks/participant_api.py``); the
+hot path therefore runs hand-written SQL on the driver's own connections, in transactions
+that follow SQLite's and PostgreSQL's strengths:
+
+- SQLite has one writer. Every write of this process goes through one writer thread (a queue,
+  first come first served: no polling for the lock) that also holds the process-wide write
+  lock the ORM's transactions take (``Database.write_lock``). Reads run on the calling thread
+  (the event loop) in a short deferred transaction: in WAL mode they never wait for a writer.
+  A read that meets a lock all the same (another process checkpointing) is retried in the
+  thread pool, where it may wait.
+- PostgreSQL writers lock the rows they change (``FOR UPDATE``); reads and writes run in the
+  thread pool on the engine's pooled connections, as many at once as the pool holds.
+
+A write's future resolves after its COMMIT: an answer the client receives is committed.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import queue
+import sqlite3
+import threading
+from collections.abc import Callable, Sequence
+from concurrent.futures import Future
+from datetime import UTC, datetime
+from typing import Any, TypeVar
+
+from starlette.concurrency import run_in_threadpool
+
+from server.core.db import Database, sqlite_pragmas
+
+T = TypeVar("T")
+Params = Sequence[Any]
+
+#: SQLAlchemy's storage format of a DateTime on SQLite (naive UTC), which the ORM reads back.
+_SQLITE_DATETIME = "%Y-%m-%d %H:%M:%S.%f"
+
+
+class DirectTransaction:
+    """One transaction's statements on a driver cursor: SQL is written with ``?``
+    placeholders and adapted to the driver; JSON and datetimes are stored as the ORM's
+    column types store them, so both read each other's rows."""
+
+    def __init__(self, cursor: Any, postgresql: bool) -> None:
+        self.cursor = cursor
+        self.postgresql = postgresql
+
+    def execute(self, sql: str, params: Params = ()) -> Any:
+        if self.postgresql:
+            sql = _pg_sql(sql)
+        self.cursor.execute(sql, params)
+        return self.cursor
+
+    def one(self, sql: str, params: Params = ()) -> tuple[Any, ...] | None:
+        row: tuple[Any, ...] | None = self.execute(sql, params).fetchone()
+        return row
+
+    def all(self, sql: str, params: Params = ()) -> list[tuple[Any, ...]]:
+        rows: list[tuple[Any, ...]] = self.execute(sql, params).fetchall()
+        return rows
+
+    def lock_clause(self) -> str:
+        """``FOR UPDATE`` on PostgreSQL; nothing on SQLite, whose writers hold the database."""
+        return " FOR UPDATE" if self.postgresql else ""
+
+    def json(self, value: Any) -> Any:
+        """``value`` as a JSON column parameter."""
+        if self.postgresql:
+            from psycopg.types.json import Jsonb
+
+            return Jsonb(value)
+        return json.dumps(value)
+
+    def from_json(self, stored: Any) -> Any:
+        """A JSON column's value (psycopg parses jsonb itself)."""
+        return json.loads(stored) if isinstance(stored, str | bytes) else stored
+
+    def moment(self, value: datetime) -> Any:
+        """A timezone-aware UTC ``value`` as a DateTime column parameter."""
+        if self.postgresql:
+            return value
+        return value.astimezone(UTC).strftime(_SQLITE_DATETIME)
+
+    @staticmethod
+    def from_moment(stored: Any) -> datetime:
+        """A DateTime column's value, timezone-aware UTC."""
+        moment = datetime.fromisoformat(stored) if isinstance(stored, str) else stored
+        assert isinstance(moment, datetime)
+        return moment if moment.tzinfo else moment.replace(tzinfo=UTC)
+
+
+_PG_SQL: dict[str, str] = {}
+
+
+def _pg_sql(sql: str) -> str:
+    adapted = _PG_SQL.get(sql)
+    if adapted is None:
+        adapted = _PG_SQL[sql] = sql.replace("%", "%%").replace("?", "%s")
+    return adapted
+
+
+class _SqliteWriter:
+    """The one thread that runs this process's direct SQLite writes, in arrival order."""
+
+    def __init__(self, path: str, lock: threading.RLock) -> None:
+        self._path = path
+        self._lock = lock
+        # A job of None stops the thread.
+        self._jobs: queue.SimpleQueue[
+            tuple[Callable[[DirectTransaction], Any] | None, Future[Any]]
+        ] = queue.SimpleQueue()
+        self._thread = threading.Thread(target=self._run, name="sqlite-writer", daemon=True)
+        self._stopped = False
+        self._thread.start()
+
+    def submit(self, job: Callable[[DirectTransaction], T]) -> Future[T]:
+        future: Future[T] = Future()
+        if self._stopped:
+            future.set_exception(RuntimeError("the database is closed"))
+        else:
+            self._jobs.put((job, future))
+        return future
+
+    def stop(self) -> None:
+        self._stopped = True
+        done: Future[None] = Future()
+        self._jobs.put((None, done))
+        self._thread.join(timeout=30)
+
+    def _run(self) -> None:
+        connection = _connect_sqlite(self._path)
+        transaction = DirectTransaction(connection.cursor(), postgresql=False)
+        try:
+            while True:
+                job, future = self._jobs.get()
+                if job is None:
+                    future.set_result(None)
+                    return
+                if not future.set_running_or_notify_cancel():
+                    continue
+                with self._lock:
+                    try:
+                        connection.execute("BEGIN IMMEDIATE")
+                        result = job(transaction)
+                        connection.execute("COMMIT")
+                    except BaseException as error:
+                        if connection.in_transaction:
+                            connection.execute("ROLLBACK")
+                        future.set_exception(error)
+                        continue
+                future.set_result(result)
+        finally:
+            connection.close()
+
+
+def _connect_sqlite(path: str, busy_timeout_ms: int = 15000) -> sqlite3.Connection:
+    connection = sqlite3.connect(
+        path, isolation_level=None, check_same_thread=False, timeout=busy_timeout_ms / 1000
+    )
+    sqlite_pragmas(connection, None)
+    connection.execute(f"PRAGMA busy_timeout={busy_timeout_ms}")
+    return connection
+
+
+class DirectDatabase:
+    """Direct read and write transactions on ``database`` (module docstring)."""
+
+    def __init__(self, database: Database) -> None:
+        self.database = database
+        self.postgresql = database.engine.dialect.name == "postgresql"
+        self._path = database.engine.url.database or ""
+        self._readers = threading.local()
+        self._writer: _SqliteWriter | None = None
+        self._writer_lock = threading.Lock()
+        database.on_dispose(self.close)
+
+    async def read(self, job: Callable[[DirectTransaction], T]) -> T:
+        """Run ``job`` in a read-only transaction and return what it returns."""
+        if self.postgresql:
+            return await run_in_threadpool(self._pg_run, job)
+        try:
+            return self._sqlite_read(job, self._reader(busy_timeout_ms=0))
+        except sqlite3.OperationalError as error:
+            if "locked" not in str(error) and "busy" not in str(error):
+                raise
+        return await run_in_threadpool(self._sqlite_read, job, self._reader(15000, "waiting"))
+
+    async def write(self, job: Callable[[DirectTransaction], T]) -> T:
+        """Run ``job`` in a write transaction; return what it returns once it is committed."""
+        if self.postgresql:
+            return await run_in_threadpool(self._pg_run, job)
+        return await asyncio.wrap_future(self._sqlite_writer().submit(job))
+
+    def close(self) -> None:
+        """Stop the writer thread (after the writes already queued)."""
+        if self._writer is not None:
+            self._writer.stop()
+            self._writer = None
+
+    def _sqlite_writer(self) -> _SqliteWriter:
+        if self._writer is None:
+            with self._writer_lock:
+                if self._writer is None:
+                    self._writer = _SqliteWriter(self._path, self.database.write_lock)
+        return self._writer
+
+    def _reader(self, busy_timeout_ms: int, name: str = "inline") -> sqlite3.Connection:
+        # One connection per thread: several event loops (tests) may read at once.
+        connection: sqlite3.Connection | None = getattr(self._readers, name, None)
+        if connection is None:
+            connection = _connect_sqlite(self._path, busy_timeout_ms)
+            setattr(self._readers, name, connection)
+        return connection
+
+    @staticmethod
+    def _sqlite_read(job: Callable[[DirectTransaction], T], connection: sqlite3.Connection) -> T:
+        connection.execute("BEGIN DEFERRED")
+        try:
+            return job(DirectTransaction(connection.cursor(), postgresql=False))
+        finally:
+            connection.execute("ROLLBACK")
+
+    def _pg_run(self, job: Callable[[DirectTransaction], T]) -> T:
+        raw = self.database.engine.raw_connection()
+        try:
+            result = job(DirectTransaction(raw.cursor(), postgresql=True))
+            raw.commit()
+            return result
+        except BaseException:
+            raw.rollback()
+            raise
+        finally:
+            raw.close()
