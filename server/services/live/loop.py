@@ -1,10 +1,13 @@
 """One live trial over one websocket: receive input, tick the world on the server's clock,
-send the latest snapshot, log every tick.
+send the newest snapshot, log every tick.
 
-Three tasks share the connection: the receiver (validates and applies input), the ticker
-(ticks when the clock says: at the trial's rate on the wall clock, so a slow client never
-stalls it, or when a lock-step client grants a tick; ``clock``) and the sender (sends only the
-newest snapshot, so a slow client skips frames instead of queueing them).
+The connection's own task reads and applies input. The ticks run elsewhere: on the wall
+clock the process's ``Metronome`` ticks the trial with every other trial of its rate and
+sends each tick's frame at once if the client's transport can take it, skipping it if not
+(``sending.send_now``), so a slow client skips frames and never stalls a tick; on the
+lock-step clock (bots and tests) a task of the connection runs the ticks the client grants.
+Each tick's step row goes to the trial's ``TrialLog``, which the process's ``StepWriter``
+stores off the loop.
 
 A world or pipeline that raises, or whose tick is not finite JSON, ends its trial: the steps
 so far are stored with the trial as failed, the client gets an ``error`` (``trial_failed``)
@@ -18,9 +21,8 @@ import asyncio
 import contextlib
 import json
 import time
-from collections import deque
-from dataclasses import dataclass, field
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, Literal
 
 from pydantic import ValidationError
 from starlette.concurrency import run_in_threadpool
@@ -28,10 +30,9 @@ from starlette.websockets import WebSocket, WebSocketDisconnect, WebSocketState
 
 from server.core.experiment_file import json_path
 from server.services.errors import FlowError
-from server.services.live.clock import LockstepClock, TickClock, make_clock
+from server.services.live.clock import LockstepClock
 from server.services.live.protocol import (
     MAX_MESSAGE_BYTES,
-    MAX_PENDING_PRESSES,
     CloseCode,
     Control,
     Done,
@@ -41,122 +42,37 @@ from server.services.live.protocol import (
     Ping,
     Pong,
     Step,
-    TickReport,
     Visibility,
     Welcome,
     client_message,
 )
+from server.services.live.sending import send_now
+from server.services.live.step_writer import StorageLost, TrialLog
+from server.services.live.ticks import InputState, TickStats, TrialTicker
 from server.services.live.trials import (
     FAILURE_CODE,
     LiveTrials,
     OpenedTrial,
     Replaced,
-    StepRow,
     TrialFailed,
     failure_message,
     offered_actions,
 )
-from stimuli.interfaces.device_input import Reading, Sample
 from stimuli.smoke import nonfinite_path
 
 HELLO_TIMEOUT_S = 5.0
-STALE_INPUT_S = 0.25
-FLUSH_EVERY_TICKS = 30  # half a second at 60 Hz: what a crash may lose
 MAX_MESSAGES_PER_S = 240.0
-STATS_WINDOW = 300  # the last five seconds at 60 Hz
+#: The code of the ``error`` a connection gets when its trial's steps could not be stored.
+STORAGE_FAILED = "storage_failed"
 
 
-@dataclass
-class InputState:
-    """The latest input, as the receiver leaves it for the ticker."""
+@dataclass(frozen=True)
+class _End:
+    """Why a trial stopped ticking."""
 
-    keys: list[str] = field(default_factory=list)
-    #: Presses waiting for ticks, oldest first; at most ``MAX_PENDING_PRESSES``.
-    pressed: deque[str] = field(default_factory=lambda: deque(maxlen=MAX_PENDING_PRESSES))
-    #: Presses pushed out of ``pressed`` by newer ones since the last ``take_dropped``.
-    dropped: int = 0
-    seq: int = -1
-    received_at: float = 0.0
-    hidden: bool = False
-    raw: dict[str, Any] = field(default_factory=dict)
-
-    def apply(self, message: Input, now: float) -> None:
-        if message.seq <= self.seq:
-            return  # out of order or repeated: the newer input already applies
-        self.seq = message.seq
-        self.keys = list(message.keys)
-        downs = [e.key for e in message.events if e.down]
-        self.dropped += max(0, len(self.pressed) + len(downs) - MAX_PENDING_PRESSES)
-        self.pressed.extend(downs)  # a bounded deque: the oldest presses give way
-        self.received_at = now
-        self.raw = {
-            k: v
-            for k, v in (
-                ("axes", message.axes),
-                ("buttons", message.buttons),
-                ("pressure", message.pressure),
-            )
-            if v is not None
-        }
-
-    def take_pressed(self) -> list[str]:
-        """The presses of this tick: up to the first repeated key; the rest wait for the next
-        ticks, so two quick presses of one key make two moves. At most
-        ``MAX_PENDING_PRESSES`` of them, whatever a client sends."""
-        taken: list[str] = []
-        while self.pressed and self.pressed[0] not in taken:
-            taken.append(self.pressed.popleft())
-        return taken
-
-    def take_dropped(self) -> int:
-        """How many presses a flood pushed out since the last call (0 for a person)."""
-        dropped, self.dropped = self.dropped, 0
-        return dropped
-
-
-def _shown(internals: dict[str, Any]) -> dict[str, Any]:
-    """What the participant's screen may show of the assistance: belief, goal, alpha and,
-    with an interface layer, what became of the measured action."""
-    shown: dict[str, Any] = {
-        k: internals[k] for k in ("belief", "inferred_goal", "alpha") if k in internals
-    }
-    layer = internals.get("interface")
-    if layer is not None:
-        shown["interface"] = {k: layer[k] for k in ("phi_m", "phi_out", "reason")}
-    if "turn" in internals:  # chapter 6: whose turn, and the hand-over countdown
-        shown.update(
-            {
-                k: internals[k]
-                for k in ("turn", "countdown_left", "countdown_progress")
-                if k in internals
-            }
-        )
-    return shown
-
-
-@dataclass
-class TickStats:
-    """Tick lateness and cost (seconds) of the most recent ticks."""
-
-    lateness: deque[float] = field(default_factory=lambda: deque(maxlen=STATS_WINDOW))
-    cost: deque[float] = field(default_factory=lambda: deque(maxlen=STATS_WINDOW))
-    ticks: int = 0
-
-    def report(self) -> TickReport | None:
-        if not self.lateness:
-            return None
-
-        def ms(values: deque[float], q: float) -> float:
-            ordered = sorted(values)
-            return 1000.0 * ordered[min(len(ordered) - 1, int(q * len(ordered)))]
-
-        return TickReport(
-            ticks=self.ticks,
-            lateness_p50_ms=ms(self.lateness, 0.5),
-            lateness_p99_ms=ms(self.lateness, 0.99),
-            cost_p50_ms=ms(self.cost, 0.5),
-            cost_p99_ms=ms(self.cost, 0.99),
-        )
+    kind: Literal["done", "failed", "replaced", "lost"]
+    success: bool = False
+    message: str = ""
 
 
 class LiveConnection:
@@ -170,27 +86,26 @@ class LiveConnection:
         self.session_id = session_id
         self.trial_index = trial_index
         self.input = InputState()
-        self.send_lock = asyncio.Lock()
-        self.latest: dict[str, Any] | None = None
-        self.new_frame = asyncio.Event()
         self.stats = TickStats()
-        self.buffer: list[StepRow] = []
-        self.flushing: asyncio.Future[None] | None = None
-        # Set once the trial is open (its rate is known); until then the wall clock's time.
-        self.clock: TickClock | None = None
+        # Set once the trial is open.
+        self.lockstep: LockstepClock | None = None
+        self.ticker: TrialTicker | None = None
+        self.log: TrialLog | None = None
+        self.ended: asyncio.Future[_End] | None = None
+        self.ticking = False
+        self.frames = True  # False once a frame met a closed connection
         self._allowance = MAX_MESSAGES_PER_S
         self._allowance_at = time.monotonic()
 
     def now(self) -> float:
         """The clock's time: input age and the message rate count in trial time, so a
         lock-step bot meets the same limits per tick as a person."""
-        return time.monotonic() if self.clock is None else self.clock.now()
+        return time.monotonic() if self.lockstep is None else self.lockstep.now()
 
     async def send(self, message: Any) -> None:
         text = message if isinstance(message, str) else message.model_dump_json()
-        async with self.send_lock:
-            if self.ws.client_state == WebSocketState.CONNECTED:
-                await self.ws.send_text(text)
+        if self.ws.client_state == WebSocketState.CONNECTED:
+            await self.ws.send_text(text)
 
     async def close(self, code: int, reason: str = "") -> None:
         if self.ws.client_state == WebSocketState.CONNECTED:
@@ -260,8 +175,8 @@ class LiveConnection:
             if isinstance(message, Input):
                 self.input.apply(message, self.now())
             elif isinstance(message, Step):
-                if isinstance(self.clock, LockstepClock):
-                    self.clock.grant(message.ticks)
+                if self.lockstep is not None:
+                    self.lockstep.grant(message.ticks)
                 else:
                     await self.send(
                         Error(
@@ -277,137 +192,80 @@ class LiveConnection:
             elif isinstance(message, Hello):
                 await self.send(Error(code="bad_message", message="already authenticated"))
 
-    # -- sending --------------------------------------------------------------------------
-
-    async def sender(self) -> None:
-        while True:
-            await self.new_frame.wait()
-            self.new_frame.clear()
-            frame = self.latest
-            if frame is not None:
-                # json.dumps, not the pydantic Snapshot model: building the model for every
-                # frame costs more than stepping most worlds (a test checks the shape).
-                await self.send(json.dumps(frame, separators=(",", ":")))
-
     # -- ticking --------------------------------------------------------------------------
 
-    def _read_device(
-        self, trial: OpenedTrial, held: list[str], pressed: list[str], stale: bool
-    ) -> Reading | None:
-        """The trial's input device on this tick's samples (None without one); read before
-        the assistance, whose interface layer takes the measured action from it."""
-        if trial.device is None:
+    def _run_tick(self) -> str | None:
+        """One tick: its row logged, the trial ended if it is over or failed; its frame."""
+        assert self.ticker is not None and self.log is not None
+        try:
+            tick = self.ticker.tick()
+        except TrialFailed as failed:
+            self._end(_End("failed", message=failed.message))
             return None
-        raw = self.input.raw
-        sample = Sample(
-            held=held,
-            pressed=pressed,
-            axes=raw.get("axes"),
-            buttons=raw.get("buttons"),
-            pressure=raw.get("pressure"),
-            stale=stale,
-        )
-        return trial.device.read(sample, int(getattr(trial.world, "mode", 0)))
+        self.log.rows.append(tick.row)
+        if tick.done:
+            self._end(_End("done", success=tick.success))
+        return tick.frame
 
-    def _tick(self, trial: OpenedTrial, period: float) -> tuple[StepRow, bool, bool]:
-        now = self.now()
-        stale = self.input.hidden or now - self.input.received_at > STALE_INPUT_S
-        held = [] if stale else self.input.keys
-        pressed = self.input.take_pressed()
-        dropped = self.input.take_dropped()
-        if self.input.hidden:
-            pressed = []
-        reading = self._read_device(trial, held, pressed, stale)
-        command = trial.keymap.command(held, pressed) if reading is None else reading.command
-        internals = None
-        if trial.assist is not None:
-            pressure = self.input.raw.get("pressure")
-            assisted = trial.assist.step(
-                command,
-                period,
-                held=held,
-                pressed=pressed,
-                pressure=None if stale or reading is not None else pressure,
-            )
-            command, internals = assisted.command, assisted.internals
-        result = trial.world.step(command, period)
-        if not result.done and trial.world.time >= trial.time_limit_s:
-            trial.timed_out = True
-            result.done, result.success = True, False
-            result.events.append({"kind": "timeout", "time_limit_s": trial.time_limit_s})
-        snapshot = trial.world.snapshot()
-        _check_storable(snapshot, result.events, internals)
-        trial.tick += 1
-        mode = snapshot.get("mode")
-        row = StepRow(
-            tick=trial.tick,
-            t=trial.world.time,
-            snapshot=snapshot,
-            input={
-                "keys": held,
-                "pressed": pressed,
-                **({"dropped_presses": dropped} if dropped else {}),
-                "seq": self.input.seq,
-                "stale": stale,
-                **self.input.raw,
-                **({} if reading is None else reading.log),
-            },
-            command=command.to_json(),
-            mode=None if mode is None else str(mode),
-            events=result.events,
-            assistance=internals,
-        )
-        # protocol.Snapshot's shape; serialised by the sender, only for the frames it sends.
-        self.latest = {
-            "v": 1,
-            "type": "snapshot",
-            "tick": trial.tick,
-            "t": trial.world.time,
-            "ack": self.input.seq,
-            "snapshot": snapshot,
-            "events": result.events,
-            **({} if internals is None else {"assistance": _shown(internals)}),
-        }
-        return row, result.done, result.success
-
-    async def ticker(self, trial: OpenedTrial, clock: TickClock) -> bool:
-        """Tick until the world is done; return success. Steps wait in ``self.buffer`` and go
-        to the database every ``FLUSH_EVERY_TICKS`` ticks, one flush at a time."""
-        period = 1.0 / trial.tick_hz
-        while True:
-            lateness = await clock.next_tick()
-            started = time.perf_counter()
+    def beat(self, deadline: float, started: float) -> float:
+        """The metronome's tick (``clock.Ticking``): tick, then send the frame if the client
+        can take it now."""
+        frame = self._run_tick()
+        if frame is not None and self.frames:
             try:
-                row, done, success = self._tick(trial, period)
-            except Exception as error:  # the world's or the pipeline's: the trial fails
-                message = failure_message(f"tick {trial.tick + 1} failed", error)
-                raise TrialFailed(message) from error
-            if clock.frame_due():
-                self.new_frame.set()
-            self.stats.lateness.append(lateness)
-            self.stats.cost.append(time.perf_counter() - started)
-            self.stats.ticks += 1
-            self.buffer.append(row)
-            if done:
-                return success
-            if self.flushing is not None and self.flushing.done():
-                self.flushing.result()  # re-raise Replaced or a database error
-                self.flushing = None
-            if self.flushing is None and len(self.buffer) >= FLUSH_EVERY_TICKS:
-                batch, self.buffer = self.buffer, []
-                self.flushing = asyncio.ensure_future(
-                    run_in_threadpool(self.trials.flush, trial, batch)
-                )
+                send_now(self.ws.send_text(frame))
+            except Exception:  # the client is gone: its receiver ends the connection
+                self.frames = False
+        ended = time.monotonic()
+        self.stats.add(max(0.0, started - deadline), ended - started)
+        return ended
 
-    async def _flush_rest(self, trial: OpenedTrial) -> None:
-        """After a lost connection: store what was stepped, so a reconnect resumes there."""
-        if self.flushing is not None:
-            with contextlib.suppress(Replaced):
-                await self.flushing
-            self.flushing = None
-        batch, self.buffer = self.buffer, []
-        with contextlib.suppress(Replaced):
-            await run_in_threadpool(self.trials.flush, trial, batch)
+    def fault(self, error: Exception) -> None:
+        self._end(_End("failed", message=failure_message("the trial's tick failed", error)))
+
+    async def _lockstep_ticks(self, clock: LockstepClock) -> None:
+        """Run the ticks the client grants; send the frame of the last one it granted."""
+        while self.ticking:
+            await clock.next_tick()
+            if not self.ticking:
+                return
+            started = time.monotonic()
+            frame = self._run_tick()
+            self.stats.add(0.0, time.monotonic() - started)
+            if frame is not None and clock.frame_due():
+                with contextlib.suppress(RuntimeError, WebSocketDisconnect):
+                    await self.send(frame)
+
+    def _start_ticking(self, trial: OpenedTrial) -> asyncio.Future[None] | None:
+        self.log = TrialLog(
+            (trial.session_pk, trial.trial_index),
+            trial.generation,
+            on_replaced=lambda: self._end(_End("replaced")),
+            on_lost=lambda message: self._end(_End("lost", message=message)),
+        )
+        self.ticker = TrialTicker(trial, self.input, self.now)
+        self.ticking = True
+        self.trials.writer.track(self.log)
+        if self.lockstep is not None:
+            return asyncio.ensure_future(self._lockstep_ticks(self.lockstep))
+        self.trials.metronome.add(trial.tick_hz, self)
+        return None
+
+    def _stop_ticking(self) -> None:
+        """No more ticks; the log's rows stay in it for whoever stores them."""
+        if self.ticking:
+            self.ticking = False
+            if self.ticker is not None:
+                self.trials.metronome.remove(self.ticker.trial.tick_hz, self)
+        if self.log is not None:
+            self.trials.writer.untrack(self.log)
+
+    def _end(self, end: _End) -> None:
+        """Stop ticking and say why, unless the trial stopped already."""
+        if self.ended is None or self.ended.done() or not self.ticking:
+            return
+        self._stop_ticking()
+        self.ended.set_result(end)
 
     # -- the connection -------------------------------------------------------------------
 
@@ -419,8 +277,9 @@ class LiveConnection:
             return
         if trial is None:
             return
-        self.clock = clock = make_clock(self.trials.clock, 1.0 / trial.tick_hz)
-        self._allowance_at = clock.now()
+        if self.trials.clock == "lockstep":
+            self.lockstep = LockstepClock(1.0 / trial.tick_hz)
+        self._allowance_at = self.now()
         try:
             welcome = Welcome(
                 trial_index=trial.trial_index,
@@ -435,30 +294,50 @@ class LiveConnection:
                     actions=list(offered_actions(trial.world)),
                     keys=self._keys(trial),
                 ),
-                clock=clock.kind,
+                clock=self.trials.clock,
                 assistance=None if trial.assist is None else trial.assist.describe(),
             )
         except Exception as error:  # the world's or the pipeline's: the trial fails
+            self.log = TrialLog((trial.session_pk, trial.trial_index), trial.generation, _no, _no)
             await self._fail(trial, failure_message("the trial could not start", error))
             return
         await self.send(welcome)
-        self.input.received_at = clock.now()
+        self.input.received_at = self.now()
+        self.ended = asyncio.get_running_loop().create_future()
+        lockstep = self._start_ticking(trial)
         receiver = asyncio.ensure_future(self.receiver())
-        sender = asyncio.ensure_future(self.sender())
-        ticker = asyncio.ensure_future(self.ticker(trial, clock))
         try:
-            await asyncio.wait({receiver, ticker}, return_when=asyncio.FIRST_COMPLETED)
-            if ticker.done():
-                await self._finish(trial, ticker)
+            waits: set[asyncio.Future[Any]] = {receiver, self.ended}
+            await asyncio.wait(waits, return_when=asyncio.FIRST_COMPLETED)
+            if self.ended.done():
+                await self._ended(trial, self.ended.result())
             else:
-                ticker.cancel()
-                with contextlib.suppress(asyncio.CancelledError, Replaced, WebSocketDisconnect):
-                    await ticker
-                await self._flush_rest(trial)
+                await self._disconnected()
         finally:
-            for task in (receiver, sender, ticker):
+            self._stop_ticking()
+            tasks = [t for t in (receiver, lockstep) if t is not None]
+            for task in tasks:
                 task.cancel()
-            await asyncio.gather(receiver, sender, ticker, return_exceptions=True)
+            await asyncio.gather(*tasks, return_exceptions=True)
+
+    async def _disconnected(self) -> None:
+        """After a lost connection: store what was stepped, so a reconnect resumes there."""
+        self._stop_ticking()
+        assert self.log is not None
+        await self.trials.writer.store(self.log, self.log.take())
+
+    async def _ended(self, trial: OpenedTrial, end: _End) -> None:
+        if end.kind == "done":
+            await self._finish(trial, end.success)
+        elif end.kind == "failed":
+            await self._fail(trial, end.message)
+        elif end.kind == "replaced":
+            await self._replaced()
+        else:
+            await self.fail(STORAGE_FAILED, end.message, CloseCode.INTERNAL_ERROR)
+
+    async def _replaced(self) -> None:
+        await self.fail("replaced", "this trial was opened in another window", CloseCode.REPLACED)
 
     @staticmethod
     def _summary(trial: OpenedTrial) -> dict[str, Any]:
@@ -468,25 +347,26 @@ class LiveConnection:
             summary = {**summary, "success": False, "timed_out": True}
         if trial.assist is not None:
             summary = {**summary, "assistance": trial.assist.describe()}
-        _check_storable(summary, [], None)
+        try:
+            json.dumps(summary, allow_nan=False)
+        except ValueError:
+            path = nonfinite_path(summary, "summary")
+            raise ValueError(f"the summary holds a NaN or infinity at {path}") from None
         return summary
 
     async def _fail(self, trial: OpenedTrial, message: str) -> None:
         """End a trial whose world or pipeline failed: store the steps so far and the trial
         as failed (the session moves on), then tell the client and close 1011."""
+        assert self.log is not None
         try:
-            if self.flushing is not None:
-                # Its steps are stored, or lost with the database error it met; Replaced
-                # comes again from the failure's own transaction.
-                with contextlib.suppress(Exception):
-                    await self.flushing
-                self.flushing = None
-            await run_in_threadpool(self.trials.fail, trial, self.buffer, message)
-            self.buffer = []
-        except Replaced:
-            await self.fail(
-                "replaced", "this trial was opened in another window", CloseCode.REPLACED
+            await self.trials.writer.call(
+                self.log, self.trials.fail, trial, self.log.take(), message
             )
+        except Replaced:
+            await self._replaced()
+            return
+        except StorageLost as lost:
+            await self.fail(STORAGE_FAILED, lost.message, CloseCode.INTERNAL_ERROR)
             return
         except FlowError:
             pass  # the session ended meanwhile: nothing left to store, the client still hears
@@ -526,23 +406,22 @@ class LiveConnection:
             await self.fail(FAILURE_CODE, failed.message, CloseCode.INTERNAL_ERROR)
             return None
 
-    async def _finish(self, trial: OpenedTrial, ticker: asyncio.Future[bool]) -> None:
+    async def _finish(self, trial: OpenedTrial, success: bool) -> None:
+        assert self.log is not None
         try:
-            success = ticker.result()
-            if self.flushing is not None:
-                await self.flushing
-            try:
-                summary = self._summary(trial)
-            except Exception as error:  # the world's or the pipeline's: the trial fails
-                raise TrialFailed(failure_message("the trial's summary failed", error)) from error
-            state = await run_in_threadpool(self.trials.finish, trial, self.buffer, summary)
-        except TrialFailed as failed:
-            await self._fail(trial, failed.message)
+            summary = self._summary(trial)
+        except Exception as error:  # the world's or the pipeline's: the trial fails
+            await self._fail(trial, failure_message("the trial's summary failed", error))
             return
-        except Replaced:
-            await self.fail(
-                "replaced", "this trial was opened in another window", CloseCode.REPLACED
+        try:
+            state = await self.trials.writer.call(
+                self.log, self.trials.finish, trial, self.log.take(), summary
             )
+        except Replaced:
+            await self._replaced()
+            return
+        except StorageLost as lost:
+            await self.fail(STORAGE_FAILED, lost.message, CloseCode.INTERNAL_ERROR)
             return
         await self.send(
             Done(success=success, summary=summary, state=json.loads(state.model_dump_json()))
@@ -550,14 +429,5 @@ class LiveConnection:
         await self.close(CloseCode.NORMAL, "trial finished")
 
 
-def _check_storable(snapshot: Any, events: Any, internals: Any) -> None:
-    """Raise ``ValueError`` unless a tick's snapshot, events and assistance internals are
-    finite JSON (what the steps table and every client can hold)."""
-    try:
-        json.dumps((snapshot, events, internals), allow_nan=False)
-    except ValueError:
-        for what, value in (("snapshot", snapshot), ("events", events), ("assistance", internals)):
-            path = nonfinite_path(value, what)
-            if path is not None:
-                raise ValueError(f"the {what} holds a NaN or infinity at {path}") from None
-        raise
+def _no(*_args: Any) -> None:
+    """A ``TrialLog`` callback for a trial that never ticked."""

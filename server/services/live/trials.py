@@ -1,14 +1,16 @@
-"""The database side of a live trial: open (authenticate, build or resume the world), flush
-steps in small transactions, and finish (last steps and the result in one transaction), or
-fail: a world or pipeline that raises or goes non-finite ends its trial with a failed result,
-so the session moves on (``docs/live-protocol.md``, "A trial that fails")."""
+"""The database side of a live trial: open (authenticate, build or resume the world) and
+finish (last steps and the result in one transaction), or fail: a world or pipeline that
+raises or goes non-finite ends its trial with a failed result, so the session moves on
+(``docs/live-protocol.md``, "A trial that fails"). The steps in between go through the
+process's one ``StepWriter``, which also runs ``finish`` and ``fail``, after the trial's
+earlier steps."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import Any
 
-from sqlalchemy import insert, select
+from sqlalchemy import select
 from sqlalchemy.exc import SQLAlchemyError
 from sqlalchemy.orm import Session
 
@@ -18,6 +20,9 @@ from server.persistence.models import LiveRun, ParticipantSession, SessionEvent,
 from server.services.device_settings import session_input_spec
 from server.services.errors import FlowError
 from server.services.live import assistance
+from server.services.live.clock import Metronome
+from server.services.live.step_rows import EncodedStep, insert_steps
+from server.services.live.step_writer import StepWriter
 from server.services.participants import ParticipantFlow
 from server.services.views import ResultSubmission, SessionState
 from stimuli.interfaces.device_input import DeviceReader, SwitchInput
@@ -37,7 +42,6 @@ __all__ = [
     "LiveTrials",
     "OpenedTrial",
     "Replaced",
-    "StepRow",
     "TrialFailed",
     "offered_actions",
 ]
@@ -76,20 +80,6 @@ def failure_message(what: str, error: BaseException) -> str:
 
 
 @dataclass
-class StepRow:
-    """One logged tick, as it goes into ``trial_steps``."""
-
-    tick: int
-    t: float
-    snapshot: dict[str, Any]
-    input: dict[str, Any]
-    command: dict[str, Any]
-    mode: str | None
-    events: list[Any]
-    assistance: dict[str, Any] | None = None
-
-
-@dataclass
 class OpenedTrial:
     """A live trial ready to run: its world (reset or restored), key map (or input device)
     and ownership."""
@@ -110,6 +100,8 @@ class OpenedTrial:
     assist: Assistant | None = None
     device: DeviceReader | None = None
     timed_out: bool = False
+    #: Trial time of the last tick run (or of the step it resumed from).
+    t: float = 0.0
 
 
 def input_device(spec: TrialSpec, world: World, assist: Assistant | None) -> DeviceReader | None:
@@ -135,12 +127,15 @@ def trial_seed(session_seed: int, trial_index: int) -> int:
 
 
 class LiveTrials:
-    """Opening, flushing and finishing live trials over the participant flow's database."""
+    """Opening and finishing live trials over the participant flow's database, with the
+    process's clock for wall-clock trials and its one step writer."""
 
     def __init__(self, flow: ParticipantFlow, clock: ClockKind = "wall") -> None:
         self.flow = flow
         self.database = flow.database
         self.clock = clock
+        self.metronome = Metronome()
+        self.writer = StepWriter(self.database)
 
     def open(self, session_id: str, token: str, trial_index: int) -> OpenedTrial:
         """Authenticate, check that ``trial_index`` is the session's current live trial, take
@@ -209,6 +204,7 @@ class LiveTrials:
                     keymap=keymap,
                     generation=run.generation,
                     tick=last.tick if last else 0,
+                    t=last.t if last else 0.0,
                     resumed=last is not None,
                     tick_hz=tick_rate(definition.spec),
                     time_limit_s=time_limit(definition.spec),
@@ -279,44 +275,16 @@ class LiveTrials:
             raise Replaced()
 
     @staticmethod
-    def _add_steps(db: Session, trial: OpenedTrial, steps: list[StepRow]) -> None:
-        # A Core executemany: the ORM's unit of work costs several times more CPU per row, and
-        # this runs in a worker thread that shares the GIL with every live loop.
-        if steps:
-            db.execute(
-                insert(TrialStep),
-                [
-                    {
-                        "session_pk": trial.session_pk,
-                        "trial_index": trial.trial_index,
-                        "tick": s.tick,
-                        "t": s.t,
-                        "snapshot": s.snapshot,
-                        "input": s.input,
-                        "command": s.command,
-                        "mode": s.mode,
-                        "events": s.events,
-                        "assistance": s.assistance,
-                    }
-                    for s in steps
-                ],
-            )
-
-    def flush(self, trial: OpenedTrial, steps: list[StepRow]) -> None:
-        """Store a batch of steps in one transaction, if this connection still owns the trial."""
-        if not steps:
-            return
-        with self.database.transaction() as db:
-            self._own(db, trial)
-            self._add_steps(db, trial, steps)
+    def _add_steps(db: Session, steps: list[EncodedStep]) -> None:
+        insert_steps(db.connection(), steps)
 
     def finish(
-        self, trial: OpenedTrial, steps: list[StepRow], summary: dict[str, Any]
+        self, trial: OpenedTrial, steps: list[EncodedStep], summary: dict[str, Any]
     ) -> SessionState:
         """Store the last steps and the trial's result together; return the next state."""
         with self.database.transaction() as db:
             self._own(db, trial)
-            self._add_steps(db, trial, steps)
+            self._add_steps(db, steps)
             session = self.flow.authenticate(db, trial.session_id, trial.token, lock=True)
             time_s = summary.get("time_s")
             submission = ResultSubmission(
@@ -324,30 +292,23 @@ class LiveTrials:
                 trial_id=trial.trial_id,
                 response=summary,
                 rt_ms=float(time_s) * 1000.0 if isinstance(time_s, int | float) else None,
-                client={"live": True, "ticks": steps[-1].tick if steps else trial.tick},
+                client={"live": True, "ticks": trial.tick},
             )
             self.flow.store(db, session, submission, validate=False)
             db.flush()
             return self.flow.describe(db, session)
 
-    def fail(self, trial: OpenedTrial, steps: list[StepRow], message: str) -> SessionState:
+    def fail(self, trial: OpenedTrial, steps: list[EncodedStep], message: str) -> SessionState:
         """Store the steps so far and the trial as failed with ``message`` (a result with
         ``success`` false, ``failed`` true and the error, and a ``live_trial_failed`` session
         event), in one transaction; return the next state. ``Replaced`` if another connection
         owns the trial now (it will meet the failure itself)."""
         with self.database.transaction() as db:
             self._own(db, trial)
-            self._add_steps(db, trial, steps)
+            self._add_steps(db, steps)
             session = self.flow.authenticate(db, trial.session_id, trial.token, lock=True)
-            last = steps[-1] if steps else None
             self._store_failure(
-                db,
-                session,
-                trial.trial_index,
-                trial.trial_id,
-                message,
-                tick=last.tick if last is not None else trial.tick,
-                t=last.t if last is not None else 0.0,
+                db, session, trial.trial_index, trial.trial_id, message, trial.tick, trial.t
             )
             db.flush()
             return self.flow.describe(db, session)

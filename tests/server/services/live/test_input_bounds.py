@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from server.services.live.loop import InputState
 from server.services.live.protocol import MAX_EVENTS, MAX_PENDING_PRESSES, Input, KeyEvent
+from server.services.live.ticks import InputState
 from tests.server.services.live.live_fixtures import LiveClient, wait_for_steps
 from tests.support import Participant, running_server
 
