@@ -11,7 +11,12 @@ exactly its joint vector.
 from __future__ import annotations
 
 import functools
+import os
 from collections.abc import Sequence
+
+# Nothing here renders (browsers draw the arms): without a GL backend, importing MuJoCo skips
+# loading GLFW and probing OpenGL, about half of its own import time. A value set is kept.
+os.environ.setdefault("MUJOCO_GL", "disable")
 
 import mujoco  # type: ignore[import-untyped]
 import numpy as np
