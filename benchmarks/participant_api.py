@@ -23,6 +23,7 @@ import platform
 import subprocess
 import sys
 import tempfile
+import time
 from collections.abc import Callable, Iterator
 from contextlib import AbstractContextManager
 from dataclasses import dataclass, field
@@ -76,6 +77,8 @@ class Lane:
     verification: Verification = field(default_factory=lambda: Verification("-"))
     server_cpu_s: float | None = None
     error: str | None = None
+    #: The whole lane: start, load, verification, stop.
+    wall_s: float = 0.0
 
     @property
     def failed(self) -> bool:
@@ -99,6 +102,7 @@ class Plan:
     seconds: float | None
     participants: int | None
     warmup_s: float
+    batches: int
     seed: int
 
     def load_config(self, url: str, flow: str, concurrency: int) -> dict[str, Any]:
@@ -107,6 +111,7 @@ class Plan:
             "flow": flow,
             "concurrency": concurrency,
             "source_addresses": True,
+            "batches": self.batches,
             "seed": self.seed,
         }
         if self.participants is not None:
@@ -129,6 +134,7 @@ def measure(
     the generator against it, then ``verify`` its store (every answer was acknowledged, so it
     is stored by then) and stop it."""
     lane = Lane(target, concurrency, os.getloadavg()[0])
+    began = time.monotonic()
     try:
         with serve() as served:
             server: Running = getattr(served, "server", served)
@@ -139,6 +145,7 @@ def measure(
             lane.verification = verify(served, lane.report)
     except (ServerFailed, GeneratorFailed, ours.BackendUnavailable, OSError) as error:
         lane.error = f"{type(error).__name__}: {error}"
+    lane.wall_s = time.monotonic() - began
     return lane
 
 
@@ -164,7 +171,7 @@ def peer_lane(concurrency: int, plan: Plan, trials: int) -> Lane:
     """RemoteHRI's server on its Experiment.json, verified by its data files."""
 
     def verify(run: peer.PeerRun, report: LoadReport) -> Verification:
-        return peer.verify_peer(run, report.participants["ended"], trials)
+        return peer.verify_peer(run, report.participants["ended"], trials, plan.batches)
 
     return measure(
         REMOTEHRI, concurrency, plan, lambda: peer.running_peer(REMOTEHRI_EXPERIMENT), {}, verify
@@ -323,19 +330,26 @@ def generator_check(results: list[Lane], plan: Plan) -> list[str]:
 # -- main -----------------------------------------------------------------------------------------
 
 
+#: Without --workers: the configurations the issue's targets are for.
+DEFAULT_CONFIGS = [("sqlite", 1), ("postgresql", 2)]
+
+
 def _configs(args: argparse.Namespace) -> tuple[list[tuple[str, int]], list[str]]:
     """The (backend, workers) configurations to run and the messages for those skipped."""
+    if args.workers is None:
+        wanted = [c for c in DEFAULT_CONFIGS if c[0] in args.backends]
+    else:
+        wanted = [(b, w) for b in args.backends for w in args.workers]
     configs, skipped = [], []
-    for backend in args.backends:
-        for workers in args.workers:
-            if workers > 1 and backend == "sqlite" and not args.multi_worker_sqlite:
-                continue
-            if workers > 1 and not ours.serve_has_workers():
-                skipped.append(
-                    f"skipped {backend} with {workers} workers: `remotehri serve --help` has no "
-                    "--workers option"
-                )
-                continue
+    for backend, workers in wanted:
+        if workers > 1 and backend == "sqlite":
+            skipped.append(f"skipped sqlite with {workers} workers: one process per SQLite file")
+        elif workers > 1 and not ours.serve_has_workers():
+            skipped.append(
+                f"skipped {backend} with {workers} workers: `remotehri serve --help` has no "
+                "--workers option"
+            )
+        else:
             configs.append((backend, workers))
     return configs, skipped
 
@@ -353,6 +367,14 @@ def _postgres_reachable(configs: list[tuple[str, int]]) -> tuple[list[tuple[str,
     return configs, None
 
 
+def _trial_count(document: dict[str, Any]) -> int:
+    """Trials RemoteHRI's server flattens a RemoteHRI experiment file into (setupStimuli)."""
+    blocks = document.get("blocks") or []
+    parts = ("preTrials", "trials", "postTrials")
+    in_blocks = sum(len(block.get(part) or []) for block in blocks for part in parts)
+    return len(document.get("preExperiment") or []) + in_blocks
+
+
 def _header(plan: Plan) -> str:
     head = subprocess.run(
         ["git", "rev-parse", "--short", "HEAD"], cwd=REPO, capture_output=True, text=True
@@ -363,7 +385,7 @@ def _header(plan: Plan) -> str:
         f"{plan.participants} participants a lane"
         if plan.participants is not None
         else f"{plan.warmup_s:g} s warm-up + {plan.seconds:g} s measured a lane"
-    )
+    ) + f", {plan.batches} dumpQuery batches per continuous-world trial"
     return (
         f"participant API, {os.cpu_count()} cores, load average {load} at the start; "
         f"commit {head or '?'}, Python {platform.python_version()}, Node {node}; {length}"
@@ -388,22 +410,25 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         "--workers",
         type=int,
         nargs="+",
-        default=[1, 2],
-        help="worker processes of this server (more than 1: PostgreSQL only, unless "
-        "--multi-worker-sqlite; skipped when `remotehri serve` has no --workers)",
+        help="worker processes of this server, each on every backend (more than 1: "
+        "PostgreSQL only); default: 1 on SQLite, 2 on PostgreSQL",
     )
-    parser.add_argument("--multi-worker-sqlite", action="store_true")
+    parser.add_argument(
+        "--batches",
+        type=int,
+        default=2,
+        help="dumpQuery batches per continuous-world trial (RemoteHRI's client: one per 101 "
+        "events while it runs, then the final flush); 0: none",
+    )
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--json", type=Path, help="also write every lane's report here")
     args = parser.parse_args(argv)
-    if any(c < 1 for c in args.concurrency) or any(w < 1 for w in args.workers):
+    if any(c < 1 for c in args.concurrency) or any(w < 1 for w in args.workers or []):
         parser.error("--concurrency and --workers must be 1 or more")
-    if (
-        args.seconds <= 0
-        or args.warmup < 0
-        or (args.participants is not None and args.participants < 1)
-    ):
-        parser.error("--seconds must be > 0, --warmup >= 0, --participants >= 1")
+    if args.seconds <= 0 or args.warmup < 0 or args.batches < 0:
+        parser.error("--seconds must be > 0, --warmup and --batches >= 0")
+    if args.participants is not None and args.participants < 1:
+        parser.error("--participants must be 1 or more")
     return args
 
 
@@ -420,6 +445,7 @@ def main(argv: list[str] | None = None) -> int:
         None if args.participants is not None else args.seconds,
         args.participants,
         args.warmup,
+        args.batches,
         args.seed,
     )
     print(_header(plan))
@@ -430,7 +456,7 @@ def main(argv: list[str] | None = None) -> int:
     except peer.PeerUnavailable as error:
         print(f"RemoteHRI's server cannot run here: {error}")
         return 1
-    trials = len(json.loads(REMOTEHRI_EXPERIMENT.read_text())["blocks"][0]["trials"])
+    trials = _trial_count(json.loads(REMOTEHRI_EXPERIMENT.read_text()))
     results: list[Lane] = []
     with tempfile.TemporaryDirectory(prefix="remotehri-bench-demo-") as folder:
         demo, answers = ours.passive_demo(Path(folder), args.seed)
@@ -443,7 +469,7 @@ def main(argv: list[str] | None = None) -> int:
             )
             print(
                 f"  c={lane.concurrency} {lane.target.label()}: {summary}; "
-                f"{lane.verification.line()}",
+                f"{lane.verification.line()} ({lane.wall_s:.0f} s)",
                 flush=True,
             )
     print(f"\nload average at the end: {', '.join(f'{v:.2f}' for v in os.getloadavg())}\n")

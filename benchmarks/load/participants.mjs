@@ -9,8 +9,8 @@
 //
 // - "legacy": what RemoteHRI's React client sends (client/src/Content.js of argallab/RemoteHRI):
 //   GET /getExperimentName, GET /startExperiment?&s=..&a=..&r=..&h=.., POST /getNextStimulus {},
-//   then per trial: for a continuous-world its key-press batches ({answer: events, dumpQuery:
-//   true}: a full one of 101 events and the final flush), then the answer
+//   then per trial: for a continuous-world its `batches` key-press batches ({answer: events,
+//   dumpQuery: true}: full ones of 101 events and the final flush; default 2), then the answer
 //   ({...answer, clockTime, latency, answer}) whose reply is the next stimulus, until "Done";
 //   then GET /endExperiment.
 // - "native": this server's participant API as `remotehri simulate` drives it
@@ -18,8 +18,8 @@
 //   per trial POST /api/sessions/{id}/results (the response from `answers[trial_id]`) and GET
 //   /api/sessions/{id}, until the session is no longer active.
 //
-// Config: {base_url, flow, concurrency, seconds | participants, warmup_s, slug, answers,
-// source_addresses, timeout_s, seed}. With `seconds` the run lasts warmup_s + seconds and only
+// Config: {base_url, flow, concurrency, seconds | participants, warmup_s, batches, slug,
+// answers, source_addresses, timeout_s, seed}. With `seconds` the run lasts warmup_s + seconds and only
 // requests that complete in the last `seconds` are counted; at the end no new request is sent
 // and the ones in flight are awaited. With `participants` that many run to the end, all counted.
 // No participant retries anything: any non-2xx answer or transport error fails it (and is
@@ -48,6 +48,7 @@ function readConfig() {
   }
   return {
     warmup_s: 0,
+    batches: 2,
     source_addresses: false,
     timeout_s: 30,
     seed: 1,
@@ -252,7 +253,7 @@ function legacyAnswer(stimulus, rand, now) {
   }
 }
 
-async function legacyParticipant(browser, rand, state) {
+async function legacyParticipant(browser, rand, state, config) {
   await browser.request("name", "GET", "/getExperimentName");
   const ages = ["25", "31", "42", "58"];
   const query = `?&s=female&a=${ages[Math.floor(rand() * ages.length)]}&r=white&h=right`;
@@ -264,9 +265,10 @@ async function legacyParticipant(browser, rand, state) {
     if (stimulus === undefined || !reply.progress) {
       throw new Failure(`/getNextStimulus answered without a stimulus: ${JSON.stringify(reply)}`);
     }
-    if (stimulus.stimulusType === "continuous-world") {
-      // A full batch while the trial runs, then the final flush when it is won.
-      for (const size of [CONTINUOUS_BATCH, 20 + Math.floor(rand() * 40)]) {
+    if (stimulus.stimulusType === "continuous-world" && config.batches > 0) {
+      // Full batches while the trial runs, then the final flush when it is won.
+      const sizes = Array.from({ length: config.batches - 1 }, () => CONTINUOUS_BATCH);
+      for (const size of [...sizes, 20 + Math.floor(rand() * 40)]) {
         if (state.stopping()) return;
         const events = continuousEvents(size, rand, Date.now() - 5000);
         const dumped = await browser.request("batch", "POST", "/getNextStimulus", {
@@ -313,7 +315,7 @@ async function nativeParticipant(browser, rand, state, config, index) {
       throw new Failure(`no answer for trial ${trial.trial_id} (${trial.trial_type})`);
     }
     if (state.stopping()) return;
-    await browser.request("result", "POST", `${path}/results`, {
+    const after = await browser.request("result", "POST", `${path}/results`, {
       trial_index: trial.trial_index,
       trial_id: trial.trial_id,
       response: config.answers[trial.trial_id],
@@ -321,11 +323,12 @@ async function nativeParticipant(browser, rand, state, config, index) {
       client: { bench: true },
     });
     state.answered += 1;
+    // The answer's reply is the session's new state: the last one completes it.
+    state.finished = after.status === "completed";
     if (state.stopping()) return;
     session = await browser.request("state", "GET", path);
   }
-  state.finished = session.status === "completed";
-  state.ended = state.finished;
+  state.ended = session.status === "completed";
 }
 
 function percentile(sorted, q) {

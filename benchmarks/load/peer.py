@@ -92,31 +92,35 @@ def running_peer(experiment: Path) -> Iterator[PeerRun]:
             yield PeerRun(server, folder)
 
 
-def _stimulus_problems(name: str, stimuli: list[dict[str, Any]], trials: int) -> list[str]:
+def _stimulus_problems(
+    name: str, stimuli: list[dict[str, Any]], trials: int, batches: int
+) -> list[str]:
     problems = []
     if len(stimuli) != trials:
         problems.append(f"{name}: {len(stimuli)} stimuli, the experiment has {trials}")
     for i, stimulus in enumerate(stimuli):
         if "Answer" not in stimulus or stimulus.get("TrialNumber") != i + 1:
             problems.append(f"{name}: Stimuli[{i}] has no answer")
-        elif stimulus.get("stimulusType") == "continuous-world":
-            batches = stimulus["Answer"].get("keypresses")
-            if not isinstance(batches, list) or len(batches) != 2:
-                problems.append(f"{name}: Stimuli[{i}] holds {batches!r:.60} for its 2 batches")
+        elif stimulus.get("stimulusType") == "continuous-world" and batches:
+            # RemoteHRI keeps the batches as the answer's keypresses, one list per batch.
+            kept = stimulus["Answer"].get("keypresses")
+            if not isinstance(kept, list) or len(kept) != batches:
+                problems.append(f"{name}: Stimuli[{i}] holds {kept!r:.60} for {batches} batches")
     return problems
 
 
-def verify_peer(run: PeerRun, ended: int, trials: int) -> Verification:
+def verify_peer(run: PeerRun, ended: int, trials: int, batches: int) -> Verification:
     """RemoteHRI writes data/data-<experiment>-P<n>-<date>.json when a participant ends: one file
     per participant whose /endExperiment was answered, each with an answer for every trial
-    (``trials``) and both key-press batches of each continuous-world trial."""
+    (``trials``) and the ``batches`` key-press batches of each continuous-world trial."""
     check = Verification("data files")
     files = sorted(run.data.glob("data-*.json"))
     participants = set()
     for path in files:
         document = json.loads(path.read_text())
         participants.add(document.get("ParticipantID"))
-        check.problems += _stimulus_problems(path.name, list(document.get("Stimuli") or []), trials)
+        stimuli = list(document.get("Stimuli") or [])
+        check.problems += _stimulus_problems(path.name, stimuli, trials, batches)
         check.sessions += 1
         check.answers += sum("Answer" in s for s in document.get("Stimuli") or [])
     if len(files) != ended:

@@ -53,7 +53,10 @@ def _generate(config: dict[str, object]) -> dict[str, object]:
     return report
 
 
-def test_every_participant_runs_remotehris_client_flow_on_its_own_cookie(bare_server: str) -> None:
+@pytest.mark.parametrize("batches", [0, 2, 3])
+def test_every_participant_runs_remotehris_client_flow_on_its_own_cookie(
+    bare_server: str, batches: int
+) -> None:
     # The bare server answers /getNextStimulus only for the cookie /startExperiment set, and
     # counts a position per cookie: a shared or lost jar would fail or skip trials.
     report = _generate(
@@ -63,6 +66,7 @@ def test_every_participant_runs_remotehris_client_flow_on_its_own_cookie(bare_se
             "concurrency": 3,
             "participants": 7,
             "source_addresses": True,
+            "batches": batches,
         }
     )
     assert report["errors"] == {}
@@ -73,12 +77,13 @@ def test_every_participant_runs_remotehris_client_flow_on_its_own_cookie(bare_se
         "ended": 7,
         "failed": 0,
         "answers": 7 * 6,  # Experiment.json: 6 trials
-        "batches": 7 * 2 * 2,  # 2 continuous-world trials, a full batch and the final flush
+        "batches": 7 * 2 * batches,  # 2 continuous-world trials
     }
     endpoints = report["endpoints"]
     assert isinstance(endpoints, dict)
     counts = {name: summary["count"] for name, summary in endpoints.items()}
-    assert counts == {"name": 7, "start": 7, "stimulus": 7, "batch": 28, "answer": 42, "end": 7}
+    expected = {"name": 7, "start": 7, "stimulus": 7, "answer": 42, "end": 7}
+    assert counts == expected | ({"batch": 7 * 2 * batches} if batches else {})
     assert report["requests"] == sum(counts.values()) == report["requests_total"]
 
 
