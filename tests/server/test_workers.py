@@ -261,6 +261,9 @@ def test_two_workers_serve_one_session_and_its_live_trial_whichever_they_land_on
         assert done["type"] == "done" and done["success"], done
         assert done["state"]["status"] == "completed"
         files = exported_files(server.url, SLUG)
+        assert server.process is not None
+        # No worker ended, e.g. on a registration that raced another worker's.
+        assert "starting another" not in server.process.output(), server.process.output()
     ticks = [int(row["tick"]) for row in csv_rows(files["steps.csv"])]
     assert ticks == list(range(1, len(ticks) + 1)) and len(ticks) > tick  # each once
     trials = csv_rows(files["trials.csv"])
