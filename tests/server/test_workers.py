@@ -249,8 +249,8 @@ def test_two_workers_serve_one_session_and_its_live_trial_whichever_they_land_on
         first.step(5)
         second = live_on(server, p, workers, avoid=on)
         welcome = second.hello()
-        # Where the stored steps end: the first window's last ticks may have been written.
-        assert welcome["tick"] in (tick, tick + 5) and welcome["resumed"], welcome
+        # Where the stored steps end: some of the first window's last ticks may be written.
+        assert tick <= welcome["tick"] <= tick + 5 and welcome["resumed"], welcome
         refused = _step_until_error(first)
         assert refused["code"] == "replaced", refused
         with pytest.raises(ConnectionClosed) as closed:
