@@ -3,15 +3,21 @@
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from server.core.experiment_file import ExperimentFileError, load_experiment
-from server.core.settings import DEFAULT_DATABASE_URL, Settings, UnsafeDatabaseLocation
+# Each command imports what it needs when it runs (the stimulus specs and the server are not
+# for every command), after ``main`` has turned the cyclic garbage collector off for ``serve``.
+if TYPE_CHECKING:
+    from server.core.settings import Settings
 
 
 def _validate(args: argparse.Namespace) -> int:
+    from server.core.experiment_file import ExperimentFileError, load_experiment
+
     failed = False
     for name in args.files:
         try:
@@ -37,6 +43,8 @@ def _schema(_args: argparse.Namespace) -> int:
 
 
 def _settings(args: argparse.Namespace, **extra: object) -> Settings:
+    from server.core.settings import Settings
+
     overrides: dict[str, object] = dict(extra)
     if getattr(args, "database", None):
         overrides["database_url"] = args.database
@@ -44,6 +52,7 @@ def _settings(args: argparse.Namespace, **extra: object) -> Settings:
 
 
 def _load(targets: list[str]) -> list[object] | None:
+    from server.core.experiment_file import ExperimentFileError
     from server.services.catalog import load_all
 
     try:
@@ -58,6 +67,7 @@ def _load(targets: list[str]) -> list[object] | None:
 def _serve(args: argparse.Namespace) -> int:
     from pydantic import ValidationError
 
+    from server.core.settings import UnsafeDatabaseLocation
     from server.workers import origin, quiet_garbage_collector, serve_one, serve_workers
 
     loaded = _load(args.experiments)
@@ -97,6 +107,8 @@ def _serve(args: argparse.Namespace) -> int:
 
 def _export(args: argparse.Namespace) -> int:
     from server.core.db import Database
+    from server.core.experiment_file import ExperimentFileError, load_experiment
+    from server.core.settings import Settings
     from server.persistence.schema import upgrade
     from server.services.catalog import Catalog
     from server.services.export import write_export
@@ -133,6 +145,7 @@ def _simulate(args: argparse.Namespace) -> int:
 
 def _openapi(args: argparse.Namespace) -> int:
     from server.app import create_app
+    from server.core.settings import Settings
 
     settings = Settings(database_url="sqlite:///:memory:")
     app = create_app(settings, [])
@@ -145,6 +158,8 @@ def _openapi(args: argparse.Namespace) -> int:
 
 
 def parser() -> argparse.ArgumentParser:
+    from server.core.settings import DEFAULT_DATABASE_URL
+
     top = argparse.ArgumentParser(prog="remotehri", description=__doc__)
     commands = top.add_subparsers(dest="command", required=True)
 
@@ -230,8 +245,18 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = parser().parse_args(argv)
-    code: int = args.run(args)
+    # ``serve`` allocates some 200 000 objects at start-up that all live on; the cyclic collector
+    # would walk them again and again while the server imports and checks its files (a tenth
+    # of the start). quiet_garbage_collector (server.workers) collects once, freezes them and
+    # turns the collector back on; every other command gets it back at once.
+    gc.disable()
+    try:
+        args = parser().parse_args(argv)
+        if args.run is not _serve:
+            gc.enable()
+        code: int = args.run(args)
+    finally:
+        gc.enable()  # whatever happened (a caller in the same process keeps its collector)
     return code
 
 

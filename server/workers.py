@@ -72,6 +72,7 @@ def quiet_garbage_collector() -> None:
     gc.collect()
     gc.freeze()
     gc.set_threshold(700, 10, 10)
+    gc.enable()  # ``remotehri serve`` starts with it off
 
 
 def workers_refusal(settings: Settings) -> str | None:
@@ -196,6 +197,7 @@ def _prepare_and_supervise(
 
     # What the imports and the experiments allocated is shared with the workers, untouched.
     gc.freeze()
+    gc.enable()  # ``remotehri serve`` starts with it off
     return Supervisor(sockets, run_worker).run()
 
 
