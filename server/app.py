@@ -18,6 +18,7 @@ from server.core.settings import Settings, check_database_location
 from server.persistence.schema import upgrade
 from server.routes import admin, experiments, files, legacy, live, security_headers, sessions
 from server.routes.documented import document_errors
+from server.routes.hot_paths import HotPaths
 from server.routes.limits import install_limits
 from server.services.catalog import Catalog, load_all
 from server.services.direct_flow import DirectFlow
@@ -68,6 +69,8 @@ def create_app(settings: Settings, loaded: list[Experiment] | None = None) -> Fa
         body = FlowError(422, "invalid_request", "the request does not fit the API", problems)
         return JSONResponse({"detail": body.body()}, status_code=422)
 
+    # Innermost of the middlewares: the limits apply to the hot paths too.
+    app.add_middleware(HotPaths, direct=app.state.direct, settings=settings)
     install_limits(app, settings, app.state.limits)
 
     for module in (experiments, sessions, admin, legacy, live, files):

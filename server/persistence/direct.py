@@ -26,7 +26,8 @@ import threading
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future
 from datetime import UTC, datetime
-from typing import Any, TypeVar
+from functools import partial
+from typing import Any, TypeVar, cast
 
 from starlette.concurrency import run_in_threadpool
 
@@ -37,6 +38,20 @@ Params = Sequence[Any]
 
 #: SQLAlchemy's storage format of a DateTime on SQLite (naive UTC), which the ORM reads back.
 _SQLITE_DATETIME = "%Y-%m-%d %H:%M:%S.%f"
+#: The writer thread checkpoints the WAL after so many writes on other threads' connections.
+CHECKPOINT_EVERY = 200
+
+
+def is_duplicate(error: BaseException) -> bool:
+    """Whether ``error`` is the driver's unique-constraint violation (a concurrent request
+    stored the same row first)."""
+    if isinstance(error, sqlite3.IntegrityError):
+        return True
+    try:
+        from psycopg.errors import UniqueViolation
+    except ImportError:  # pragma: no cover - psycopg is a dependency
+        return False
+    return isinstance(error, UniqueViolation)
 
 
 class DirectTransaction:
@@ -102,22 +117,47 @@ def _pg_sql(sql: str) -> str:
     return adapted
 
 
+ConnectionJob = Callable[[sqlite3.Connection], Any]
+
+
+def _write_transaction(
+    connection: sqlite3.Connection, job: Callable[[DirectTransaction], T], begun: bool = False
+) -> T:
+    """Run ``job`` in a write transaction on ``connection`` (``begun``: already open):
+    committed, or rolled back and raised."""
+    if not begun:
+        connection.execute("BEGIN IMMEDIATE")
+    try:
+        result = job(DirectTransaction(connection.cursor(), postgresql=False))
+        connection.execute("COMMIT")
+    except BaseException:
+        if connection.in_transaction:
+            connection.execute("ROLLBACK")
+        raise
+    return result
+
+
+def _checkpoint(connection: sqlite3.Connection) -> None:
+    connection.execute("PRAGMA wal_checkpoint(PASSIVE)")
+
+
 class _SqliteWriter:
-    """The one thread that runs this process's direct SQLite writes, in arrival order."""
+    """The one thread that runs this process's queued SQLite writes, in arrival order."""
 
     def __init__(self, path: str, lock: threading.RLock) -> None:
         self._path = path
         self._lock = lock
         # A job of None stops the thread.
-        self._jobs: queue.SimpleQueue[
-            tuple[Callable[[DirectTransaction], Any] | None, Future[Any]]
-        ] = queue.SimpleQueue()
+        self._jobs: queue.SimpleQueue[tuple[ConnectionJob | None, Future[Any]]] = (
+            queue.SimpleQueue()
+        )
         self._thread = threading.Thread(target=self._run, name="sqlite-writer", daemon=True)
         self._stopped = False
         self._thread.start()
 
-    def submit(self, job: Callable[[DirectTransaction], T]) -> Future[T]:
-        future: Future[T] = Future()
+    def submit(self, job: ConnectionJob) -> Future[Any]:
+        """Queue ``job`` (run with the writer's connection, holding the write lock)."""
+        future: Future[Any] = Future()
         if self._stopped:
             future.set_exception(RuntimeError("the database is closed"))
         else:
@@ -132,7 +172,6 @@ class _SqliteWriter:
 
     def _run(self) -> None:
         connection = _connect_sqlite(self._path)
-        transaction = DirectTransaction(connection.cursor(), postgresql=False)
         try:
             while True:
                 job, future = self._jobs.get()
@@ -141,19 +180,21 @@ class _SqliteWriter:
                     return
                 if not future.set_running_or_notify_cancel():
                     continue
-                with self._lock:
-                    try:
-                        connection.execute("BEGIN IMMEDIATE")
-                        result = job(transaction)
-                        connection.execute("COMMIT")
-                    except BaseException as error:
-                        if connection.in_transaction:
-                            connection.execute("ROLLBACK")
-                        future.set_exception(error)
-                        continue
-                future.set_result(result)
+                try:
+                    with self._lock:
+                        result = job(connection)
+                except BaseException as error:
+                    future.set_exception(error)
+                else:
+                    future.set_result(result)
         finally:
             connection.close()
+
+
+def _is_busy(error: sqlite3.OperationalError) -> bool:
+    """Whether ``error`` says another connection holds a lock this one needs."""
+    message = str(error)
+    return "locked" in message or "busy" in message
 
 
 def _connect_sqlite(path: str, busy_timeout_ms: int = 15000) -> sqlite3.Connection:
@@ -172,9 +213,10 @@ class DirectDatabase:
         self.database = database
         self.postgresql = database.engine.dialect.name == "postgresql"
         self._path = database.engine.url.database or ""
-        self._readers = threading.local()
+        self._connections = threading.local()
         self._writer: _SqliteWriter | None = None
         self._writer_lock = threading.Lock()
+        self._inline_commits = 0
         database.on_dispose(self.close)
 
     async def read(self, job: Callable[[DirectTransaction], T]) -> T:
@@ -182,17 +224,58 @@ class DirectDatabase:
         if self.postgresql:
             return await run_in_threadpool(self._pg_run, job)
         try:
-            return self._sqlite_read(job, self._reader(busy_timeout_ms=0))
+            return self._sqlite_read(job, self._connection("inline_reader", busy_timeout_ms=0))
         except sqlite3.OperationalError as error:
-            if "locked" not in str(error) and "busy" not in str(error):
+            if not _is_busy(error):
                 raise
-        return await run_in_threadpool(self._sqlite_read, job, self._reader(15000, "waiting"))
+        return await run_in_threadpool(
+            lambda: self._sqlite_read(job, self._connection("waiting_reader"))
+        )
 
     async def write(self, job: Callable[[DirectTransaction], T]) -> T:
-        """Run ``job`` in a write transaction; return what it returns once it is committed."""
+        """Run ``job`` in a write transaction; return what it returns once it is committed.
+
+        On SQLite, when no other writer of the process holds the write lock, the job runs
+        right here (a job is some tens of microseconds of Python, which hold the GIL on any
+        thread); otherwise it waits in the writer thread's queue.
+        """
         if self.postgresql:
             return await run_in_threadpool(self._pg_run, job)
-        return await asyncio.wrap_future(self._sqlite_writer().submit(job))
+        if self.database.write_lock.acquire(blocking=False):
+            try:
+                done, result = self._write_inline(job)
+            finally:
+                self.database.write_lock.release()
+            if done:
+                return cast(T, result)
+        writer = self._sqlite_writer()
+        queued = await asyncio.wrap_future(writer.submit(partial(_write_transaction, job=job)))
+        return cast(T, queued)
+
+    def write_blocking(self, job: Callable[[DirectTransaction], T]) -> T:
+        """``write`` for a caller on a worker thread (or outside any event loop)."""
+        if self.postgresql:
+            return self._pg_run(job)
+        result: T = self._sqlite_writer().submit(partial(_write_transaction, job=job)).result()
+        return result
+
+    def _write_inline(self, job: Callable[[DirectTransaction], T]) -> tuple[bool, Any]:
+        """(True, what ``job`` returned) once committed on this thread's connection; (False,
+        None) when another process holds SQLite's write lock (the job did not run)."""
+        connection = self._connection("inline_writer", busy_timeout_ms=0, autocheckpoint=False)
+        try:
+            connection.execute("BEGIN IMMEDIATE")
+        except sqlite3.OperationalError as error:
+            if _is_busy(error):
+                return False, None
+            raise
+        result = _write_transaction(connection, job, begun=True)
+        self._inline_commits += 1
+        if self._inline_commits % CHECKPOINT_EVERY == 0:
+            # Inline connections never checkpoint (it may take milliseconds of I/O on the
+            # event loop): the writer thread does it for them.
+            self._sqlite_writer().submit(_checkpoint)
+        return True, result
 
     def close(self) -> None:
         """Stop the writer thread (after the writes already queued)."""
@@ -207,12 +290,16 @@ class DirectDatabase:
                     self._writer = _SqliteWriter(self._path, self.database.write_lock)
         return self._writer
 
-    def _reader(self, busy_timeout_ms: int, name: str = "inline") -> sqlite3.Connection:
-        # One connection per thread: several event loops (tests) may read at once.
-        connection: sqlite3.Connection | None = getattr(self._readers, name, None)
+    def _connection(
+        self, name: str, busy_timeout_ms: int = 15000, autocheckpoint: bool = True
+    ) -> sqlite3.Connection:
+        """This thread's connection ``name`` (several event loops, in tests, may run at once)."""
+        connection: sqlite3.Connection | None = getattr(self._connections, name, None)
         if connection is None:
             connection = _connect_sqlite(self._path, busy_timeout_ms)
-            setattr(self._readers, name, connection)
+            if not autocheckpoint:
+                connection.execute("PRAGMA wal_autocheckpoint=0")
+            setattr(self._connections, name, connection)
         return connection
 
     @staticmethod

@@ -14,8 +14,8 @@ from typing import Any
 from server.persistence.direct import DirectTransaction
 
 _SESSION_COLUMNS = (
-    "pk, id, token_hash, experiment_version, trial_order, current_index, current_started_at, "
-    "status, started_at, via"
+    "pk, id, token_hash, experiment_slug, experiment_version, trial_order, current_index, "
+    "current_started_at, status, started_at, via, external_id, attempt"
 )
 
 
@@ -26,6 +26,7 @@ class SessionRow:
     pk: int
     id: str
     token_hash: str
+    experiment_slug: str
     experiment_version: str
     trial_order: list[Any]
     current_index: int
@@ -33,6 +34,26 @@ class SessionRow:
     status: str
     started_at: datetime
     via: str
+    external_id: str | None
+    attempt: int
+
+
+def _session(tx: DirectTransaction, row: tuple[Any, ...]) -> SessionRow:
+    return SessionRow(
+        pk=row[0],
+        id=row[1],
+        token_hash=row[2],
+        experiment_slug=row[3],
+        experiment_version=row[4],
+        trial_order=tx.from_json(row[5]),
+        current_index=row[6],
+        current_started_at=tx.from_moment(row[7]),
+        status=row[8],
+        started_at=tx.from_moment(row[9]),
+        via=row[10],
+        external_id=row[11],
+        attempt=row[12],
+    )
 
 
 def find_session(tx: DirectTransaction, session_id: str, lock: bool = False) -> SessionRow | None:
@@ -42,20 +63,135 @@ def find_session(tx: DirectTransaction, session_id: str, lock: bool = False) -> 
         + (tx.lock_clause() if lock else ""),
         (session_id,),
     )
-    if row is None:
-        return None
+    return None if row is None else _session(tx, row)
+
+
+def sessions_with_start_key(tx: DirectTransaction, slug: str, key_hash: str) -> list[SessionRow]:
+    """The sessions of experiment ``slug`` a start with this start-key hash made (but for
+    abandoned ones), newest first, locked."""
+    rows = tx.all(
+        f"SELECT {_SESSION_COLUMNS} FROM participant_sessions WHERE experiment_slug = ? "
+        "AND start_key_hash = ? AND status != 'abandoned' ORDER BY pk DESC" + tx.lock_clause(),
+        (slug, key_hash),
+    )
+    return [_session(tx, row) for row in rows]
+
+
+def sessions_of_person(tx: DirectTransaction, slug: str, external_id: str) -> list[SessionRow]:
+    """Every session of ``external_id`` in experiment ``slug``, first attempt first, locked."""
+    rows = tx.all(
+        f"SELECT {_SESSION_COLUMNS} FROM participant_sessions WHERE experiment_slug = ? "
+        "AND external_id = ? ORDER BY pk" + tx.lock_clause(),
+        (slug, external_id),
+    )
+    return [_session(tx, row) for row in rows]
+
+
+def condition_counts(tx: DirectTransaction, slug: str) -> dict[str | None, int]:
+    """How many sessions of experiment ``slug`` (but for abandoned ones) have each condition."""
+    rows = tx.all(
+        "SELECT condition, COUNT(*) FROM participant_sessions WHERE experiment_slug = ? "
+        "AND status != 'abandoned' GROUP BY condition",
+        (slug,),
+    )
+    return {condition: count for condition, count in rows}
+
+
+@dataclass(frozen=True)
+class NewSession:
+    """The columns of a ``participant_sessions`` row to insert."""
+
+    id: str
+    token_hash: str
+    experiment_slug: str
+    experiment_version: str
+    seed: int
+    condition: str | None
+    trial_order: list[Any]
+    external_id: str | None
+    attempt: int
+    repeat_of: str | None
+    start_key_hash: str | None
+    url_params: dict[str, str]
+    user_agent: str | None
+    via: str
+    started_at: datetime
+    #: prolific_pid, study_id, ... (``participants._COLUMN_FOR_PARAM``): column -> value.
+    recruitment: dict[str, str | None]
+
+
+def insert_session(tx: DirectTransaction, new: NewSession) -> SessionRow:
+    """Insert ``new`` (active, at its first trial) and return it as read back."""
+    recruitment = sorted(new.recruitment.items())
+    columns = (
+        "id, token_hash, experiment_slug, experiment_version, seed, condition, trial_order, "
+        "current_index, current_started_at, status, external_id, attempt, repeat_of, "
+        "start_key_hash, url_params, user_agent, via, started_at, updated_at"
+        + "".join(f", {column}" for column, _ in recruitment)
+    )
+    moment = tx.moment(new.started_at)
+    values = (
+        new.id,
+        new.token_hash,
+        new.experiment_slug,
+        new.experiment_version,
+        new.seed,
+        new.condition,
+        tx.json(new.trial_order),
+        0,
+        moment,
+        "active",
+        new.external_id,
+        new.attempt,
+        new.repeat_of,
+        new.start_key_hash,
+        tx.json(new.url_params),
+        new.user_agent,
+        new.via,
+        moment,
+        moment,
+        *(value for _, value in recruitment),
+    )
+    row = tx.one(
+        f"INSERT INTO participant_sessions ({columns}) VALUES ({', '.join('?' * len(values))}) "
+        "RETURNING pk",
+        values,
+    )
+    assert row is not None
     return SessionRow(
         pk=row[0],
-        id=row[1],
-        token_hash=row[2],
-        experiment_version=row[3],
-        trial_order=tx.from_json(row[4]),
-        current_index=row[5],
-        current_started_at=tx.from_moment(row[6]),
-        status=row[7],
-        started_at=tx.from_moment(row[8]),
-        via=row[9],
+        id=new.id,
+        token_hash=new.token_hash,
+        experiment_slug=new.experiment_slug,
+        experiment_version=new.experiment_version,
+        trial_order=new.trial_order,
+        current_index=0,
+        current_started_at=new.started_at,
+        status="active",
+        started_at=new.started_at,
+        via=new.via,
+        external_id=new.external_id,
+        attempt=new.attempt,
     )
+
+
+def set_token_hash(tx: DirectTransaction, session: SessionRow, token_hash: str) -> None:
+    """Give ``session`` a new token (its hash)."""
+    tx.execute(
+        "UPDATE participant_sessions SET token_hash = ? WHERE pk = ?", (token_hash, session.pk)
+    )
+    session.token_hash = token_hash
+
+
+def abandon(tx: DirectTransaction, session: SessionRow, moment: datetime) -> None:
+    """Mark ``session`` abandoned (replaced by a restart) at ``moment``."""
+    stored = tx.moment(moment)
+    tx.execute(
+        "UPDATE participant_sessions SET status = 'abandoned', ended_at = ?, updated_at = ? "
+        "WHERE pk = ?",
+        (stored, stored, session.pk),
+    )
+    session.status = "abandoned"
 
 
 @dataclass(frozen=True)

@@ -45,6 +45,11 @@ async def get_limits(request: Request) -> Limits:
 
 
 async def bearer_token(authorization: Annotated[str | None, Header()] = None) -> str | None:
+    """The token of an ``Authorization: Bearer`` header (``parse_bearer``)."""
+    return parse_bearer(authorization)
+
+
+def parse_bearer(authorization: str | None) -> str | None:
     """The token of an ``Authorization: Bearer`` header; refused unless ASCII (every token
     this server issues is)."""
     if authorization and authorization.lower().startswith("bearer "):

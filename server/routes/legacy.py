@@ -16,16 +16,19 @@ from fastapi.responses import JSONResponse
 from starlette.concurrency import run_in_threadpool
 
 from server.core.experiment_file import Experiment
-from server.persistence.direct import DirectTransaction
-from server.routes.deps import CatalogDep, Direct, Flow, SettingsDep
+from server.core.settings import Settings
+from server.persistence.direct import DirectTransaction, is_duplicate
+from server.routes.deps import CatalogDep, Direct, SettingsDep
 from server.routes.documented import errors
 from server.services.catalog import Catalog, UnknownExperiment
-from server.services.direct_flow import DirectFlow, is_duplicate
+from server.services.direct_flow import DirectFlow
 from server.services.errors import FlowError
 from server.services.json_values import MAX_DEPTH, unstorable
 from server.services.views import ResultSubmission, SessionState
 
 router = APIRouter(tags=["remotehri"])
+#: Bodies up to this size are parsed on the event loop (well under a millisecond).
+INLINE_PARSE_BYTES = 16 * 1024
 COOKIE = "remotehri_session"
 LegacyCookie = Annotated[str | None, Cookie(alias=COOKIE)]
 #: The keys of a ``/getNextStimulus`` body that are stored (the answer and its client times).
@@ -95,7 +98,7 @@ async def get_experiment_name(catalog: CatalogDep, experiment: str | None = None
 async def start_experiment(
     request: Request,
     response: Response,
-    flow: Flow,
+    direct: Direct,
     catalog: CatalogDep,
     settings: SettingsDep,
     cookie: LegacyCookie = None,
@@ -105,9 +108,7 @@ async def start_experiment(
     params = dict(request.query_params)
     experiment = _experiment(catalog, params.pop("experiment", None))
     resume = _credentials(cookie) if cookie and "." in cookie else None
-    started = await run_in_threadpool(
-        flow.start, experiment.slug, params, resume, user_agent, "remotehri"
-    )
+    started = await direct.start(experiment.slug, params, resume, user_agent, "remotehri")
     response.set_cookie(
         COOKIE,
         f"{started.session.id}.{started.token}",
@@ -178,9 +179,19 @@ async def get_next_stimulus(
     request: Request, direct: Direct, settings: SettingsDep, cookie: LegacyCookie = None
 ) -> JSONResponse:
     """RemoteHRI: current stimulus, a key-press batch (``dumpQuery``), or an answer and the next."""
-    session_id, token = _credentials(cookie)
+    return await next_stimulus(request, direct, settings)
+
+
+async def next_stimulus(request: Request, direct: DirectFlow, settings: Settings) -> JSONResponse:
+    """``/getNextStimulus``'s answer (also served by ``hot_paths`` without FastAPI's routing)."""
+    session_id, token = _credentials(request.cookies.get(COOKIE))
     raw = await _read_body(request, settings.legacy_max_body_bytes)
-    body = await run_in_threadpool(_parse_body, raw)
+    # A real answer is parsed in microseconds; only a big one is worth the thread hop that
+    # keeps it off the event loop.
+    if len(raw) <= INLINE_PARSE_BYTES:
+        body = _parse_body(raw)
+    else:
+        body = await run_in_threadpool(_parse_body, raw)
     return await _next(direct, session_id, token, body)
 
 

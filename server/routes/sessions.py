@@ -5,9 +5,8 @@ from __future__ import annotations
 from typing import Annotated
 
 from fastapi import APIRouter, Header, Response
-from starlette.concurrency import run_in_threadpool
 
-from server.routes.deps import Direct, Flow, Token
+from server.routes.deps import Direct, Token
 from server.routes.documented import errors
 from server.services.views import (
     ResultSubmission,
@@ -33,13 +32,13 @@ def state_response(state: SessionState) -> Response:
 async def start_session(
     slug: str,
     body: StartRequest,
-    flow: Flow,
+    direct: Direct,
     user_agent: Annotated[str | None, Header()] = None,
 ) -> StartResponse:
     """Start a session or resume one under the experiment's resume policy."""
     resume = (body.resume.session_id, body.resume.token) if body.resume else None
-    started = await run_in_threadpool(
-        flow.start, slug, body.url_params, resume, user_agent, start_key=body.start_key
+    started = await direct.start(
+        slug, body.url_params, resume, user_agent, start_key=body.start_key
     )
     return StartResponse(
         session_id=started.session.id, token=started.token, resumed=started.resumed

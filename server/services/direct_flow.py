@@ -9,13 +9,12 @@ request's CPU. Starting a session (rarer, and the most involved rules) stays on 
 
 from __future__ import annotations
 
-import sqlite3
 from collections.abc import Callable
 from datetime import UTC, datetime
 from typing import Any, TypeVar
 
 from server.core.experiment_file import Experiment
-from server.persistence.direct import DirectDatabase, DirectTransaction
+from server.persistence.direct import DirectTransaction, is_duplicate
 from server.persistence.session_rows import (
     ResultRow,
     SessionRow,
@@ -36,6 +35,7 @@ from server.services.errors import FlowError
 from server.services.json_values import unstorable
 from server.services.participants import (
     ParticipantFlow,
+    Started,
     is_session_id,
     token_matches,
     unauthorized,
@@ -45,25 +45,13 @@ from server.services.views import ResultSubmission, SessionState
 T = TypeVar("T")
 
 
-def is_duplicate(error: Exception) -> bool:
-    """Whether ``error`` is the driver's unique-constraint violation (a concurrent post of
-    the same result won)."""
-    if isinstance(error, sqlite3.IntegrityError):
-        return True
-    try:
-        from psycopg.errors import UniqueViolation
-    except ImportError:  # pragma: no cover - psycopg is a dependency
-        return False
-    return isinstance(error, UniqueViolation)
-
-
 class DirectFlow:
     """``ParticipantFlow``'s state, record and add_event, on direct transactions."""
 
     def __init__(self, flow: ParticipantFlow) -> None:
         self.flow = flow
         self.catalog = flow.catalog
-        self.database = DirectDatabase(flow.database)
+        self.database = flow.direct
 
     # -- inside a transaction -------------------------------------------------------------
 
@@ -166,6 +154,26 @@ class DirectFlow:
     async def write(self, job: Callable[[DirectTransaction], T]) -> T:
         """Run ``job`` in a write transaction; it is committed when this returns."""
         return await self.database.write(job)
+
+    async def start(
+        self,
+        slug: str,
+        url_params: dict[str, str],
+        resume: tuple[str, str] | None = None,
+        user_agent: str | None = None,
+        via: str = "api",
+        start_key: str | None = None,
+    ) -> Started:
+        """``ParticipantFlow.start`` without blocking a thread on the writer."""
+        job = self.flow.start_job(slug, url_params, resume, user_agent, via, start_key)
+        try:
+            return await self.write(job)
+        except Exception as error:
+            if not is_duplicate(error):
+                raise
+        # Another request started this external id at the same moment: its session now
+        # exists, so the second attempt sees it and decides again.
+        return await self.write(job)
 
     async def state(self, session_id: str, token: str | None) -> SessionState:
         """The participant's view of their session."""

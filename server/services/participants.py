@@ -10,17 +10,22 @@ import hashlib
 import hmac
 import secrets
 from collections import Counter
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from datetime import UTC, datetime
+from functools import partial
 from typing import Any, Protocol
 
-from sqlalchemy import func, select, text
+from sqlalchemy import select
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from server.core.db import Database
 from server.core.experiment_file import PARTICIPANT_ID_PARAMETERS, Experiment, TrialDefinition
+from server.persistence import session_rows as rows
+from server.persistence.direct import DirectDatabase, DirectTransaction, is_duplicate
 from server.persistence.models import ParticipantSession, SessionEvent, TrialResult
+from server.persistence.session_rows import SessionRow
 from server.services.catalog import Catalog, UnknownExperiment
 from server.services.device_settings import session_input_spec
 from server.services.errors import FlowError
@@ -92,7 +97,7 @@ def _aware(moment: datetime) -> datetime:
 
 @dataclass(frozen=True)
 class Started:
-    session: ParticipantSession
+    session: SessionRow
     token: str
     resumed: bool
 
@@ -148,6 +153,7 @@ class ParticipantFlow:
     def __init__(self, database: Database, catalog: Catalog) -> None:
         self.database = database
         self.catalog = catalog
+        self.direct = DirectDatabase(database)
 
     # -- starting and resuming -------------------------------------------------------------
 
@@ -166,6 +172,28 @@ class ParticipantFlow:
         retried start's ``start_key`` the session that start made; a participant id alone
         never hands one over (see ``_start``).
         """
+        job = self.start_job(slug, url_params, resume, user_agent, via, start_key)
+        for attempt in range(2):
+            try:
+                return self.direct.write_blocking(job)
+            except Exception as error:
+                # Another request started this external id at the same moment: its session now
+                # exists, so the second attempt sees it and decides again.
+                if attempt or not is_duplicate(error):
+                    raise
+        raise AssertionError("unreachable")
+
+    def start_job(
+        self,
+        slug: str,
+        url_params: dict[str, str],
+        resume: tuple[str, str] | None,
+        user_agent: str | None,
+        via: str,
+        start_key: str | None,
+    ) -> Callable[[DirectTransaction], Started]:
+        """``start``'s transaction, after checking what needs no database (the experiment and
+        the link's parameters)."""
         try:
             experiment = self.catalog.get(slug)
         except UnknownExperiment:
@@ -179,16 +207,7 @@ class ParticipantFlow:
             user_agent=user_agent,
             via=via,
         )
-        for attempt in range(2):
-            try:
-                with self.database.transaction() as db:
-                    return self._start(db, experiment, request)
-            except IntegrityError:
-                # Another request started this external id at the same moment: its session now
-                # exists, so the second attempt sees it and decides again.
-                if attempt:
-                    raise
-        raise AssertionError("unreachable")
+        return partial(self.start_in, experiment=experiment, request=request)
 
     def _recorded_params(
         self, experiment: Experiment, url_params: dict[str, str], via: str
@@ -209,16 +228,16 @@ class ParticipantFlow:
         return {k: v for k, v in url_params.items() if k in wanted and v != ""}
 
     def _credentialed(
-        self, db: Session, experiment: Experiment, request: _StartRequest
-    ) -> ParticipantSession | None:
+        self, tx: DirectTransaction, experiment: Experiment, request: _StartRequest
+    ) -> SessionRow | None:
         """The session the stored credentials name, if they are right for this link."""
-        if request.resume is None:
+        if request.resume is None or not is_session_id(request.resume[0]):
             return None
-        found = self._find(db, request.resume[0], lock=True)
+        found = rows.find_session(tx, request.resume[0], lock=True)
         if (
             found is not None
             and found.experiment_slug == experiment.slug
-            and hmac.compare_digest(found.token_hash, _hash(request.resume[1]))
+            and token_matches(found.token_hash, request.resume[1])
             and self._same_person(found, request)
             # Replaced by a restart: the browser starts afresh.
             and found.status != "abandoned"
@@ -227,29 +246,22 @@ class ParticipantFlow:
         return None
 
     @staticmethod
-    def _same_person(session: ParticipantSession, request: _StartRequest) -> bool:
+    def _same_person(session: SessionRow, request: _StartRequest) -> bool:
         # A browser shared by two people: the link names someone else.
         return request.external_id is None or session.external_id in (None, request.external_id)
 
     def _retried(
-        self, db: Session, experiment: Experiment, request: _StartRequest
-    ) -> ParticipantSession | None:
+        self, tx: DirectTransaction, experiment: Experiment, request: _StartRequest
+    ) -> SessionRow | None:
         """The session an earlier start with the same ``start_key`` made (its answer lost)."""
         if request.start_key_hash is None:
             return None
-        found = db.scalars(
-            select(ParticipantSession)
-            .where(
-                ParticipantSession.experiment_slug == experiment.slug,
-                ParticipantSession.start_key_hash == request.start_key_hash,
-                ParticipantSession.status != "abandoned",
-            )
-            .order_by(ParticipantSession.pk.desc())
-            .with_for_update()
-        )
+        found = rows.sessions_with_start_key(tx, experiment.slug, request.start_key_hash)
         return next((s for s in found if self._same_person(s, request)), None)
 
-    def _start(self, db: Session, experiment: Experiment, request: _StartRequest) -> Started:
+    def start_in(
+        self, tx: DirectTransaction, experiment: Experiment, request: _StartRequest
+    ) -> Started:
         """Resume, restart, or refuse by the resume policy; ``_create`` a session otherwise.
 
         With the stored credentials of an active session: ``resume`` returns it (same token),
@@ -262,7 +274,7 @@ class ParticipantFlow:
         credentials name that finished session.
         """
         model, via = experiment.model, request.via
-        own = self._credentialed(db, experiment, request)
+        own = self._credentialed(tx, experiment, request)
         token = request.resume[1] if request.resume is not None else ""  # used only with own
         if own is not None and own.status in ("completed", "declined"):
             return Started(own, token, True)
@@ -270,14 +282,14 @@ class ParticipantFlow:
         person = request.external_id
         if person is None and own is not None:
             person = own.external_id
-        self._take_turns(db, experiment, person or request.start_key_hash)
-        retried = self._retried(db, experiment, request) if own is None else None
+        self._take_turns(tx, experiment, person or request.start_key_hash)
+        retried = self._retried(tx, experiment, request) if own is None else None
         if retried is not None:
             token = secrets.token_urlsafe(32)
-            retried.token_hash = _hash(token)
-            self._event(db, retried, "resumed", {"via": via, "by": "start_key"})
+            rows.set_token_hash(tx, retried, _hash(token))
+            self._event(tx, retried, "resumed", {"via": via, "by": "start_key"})
             return Started(retried, token, True)
-        earlier = self._attempts(db, experiment, person)
+        earlier = self._attempts(tx, experiment, person)
         if any(s.status in ("completed", "declined") for s in earlier):
             raise FlowError(
                 409,
@@ -294,12 +306,10 @@ class ParticipantFlow:
             )
         if own is not None:
             if model.resumePolicy == "resume":
-                self._event(db, own, "resumed", {"via": via})
+                self._event(tx, own, "resumed", {"via": via})
                 return Started(own, token, True)
-            own.status = "abandoned"
-            own.ended_at = _now()
-            self._event(db, own, "abandoned", {"reason": "restart policy"})
-            db.flush()
+            rows.abandon(tx, own, _now())
+            self._event(tx, own, "abandoned", {"reason": "restart policy"})
         elif in_progress is not None:
             if model.crossDeviceStart != "new-attempt":
                 raise FlowError(
@@ -308,14 +318,14 @@ class ParticipantFlow:
                     "This study is already in progress for you in another browser or on "
                     "another device. Please continue it there, or contact the researcher.",
                 )
-            self._event(db, in_progress, "repeated_elsewhere", {"via": via})
+            self._event(tx, in_progress, "repeated_elsewhere", {"via": via})
         follows = in_progress or (earlier[-1] if earlier else None)
         started = self._create(
-            db, experiment, replace(request, external_id=person), earlier, follows
+            tx, experiment, replace(request, external_id=person), earlier, follows
         )
         if in_progress is not None and own is None:
             self._event(
-                db,
+                tx,
                 started.session,
                 "repeated_attempt",
                 {
@@ -328,109 +338,92 @@ class ParticipantFlow:
         return started
 
     @staticmethod
-    def _take_turns(db: Session, experiment: Experiment, person: str | None) -> None:
+    def _take_turns(tx: DirectTransaction, experiment: Experiment, person: str | None) -> None:
         """Serialise, until the transaction ends, the starts of one person (or start key)."""
-        if person is None or db.get_bind().dialect.name != "postgresql":
+        if person is None or not tx.postgresql:
             return  # SQLite's writers always take turns
         # Row locks cannot cover a session not yet inserted: concurrent starts of one person
         # take turns on an advisory lock instead.
         digest = hashlib.blake2b(f"{experiment.slug}\x00{person}".encode(), digest_size=4)
-        db.execute(
-            text("SELECT pg_advisory_xact_lock(CAST(:space AS integer), CAST(:key AS integer))"),
-            {"space": _PG_START_LOCKS, "key": int.from_bytes(digest.digest(), "big", signed=True)},
+        tx.execute(
+            "SELECT pg_advisory_xact_lock(CAST(? AS integer), CAST(? AS integer))",
+            (_PG_START_LOCKS, int.from_bytes(digest.digest(), "big", signed=True)),
         )
 
     @staticmethod
     def _attempts(
-        db: Session, experiment: Experiment, external_id: str | None
-    ) -> list[ParticipantSession]:
+        tx: DirectTransaction, experiment: Experiment, external_id: str | None
+    ) -> list[SessionRow]:
         """Every session of ``external_id`` in this experiment, first attempt first."""
         if external_id is None:
             return []
-        return list(
-            db.scalars(
-                select(ParticipantSession)
-                .where(
-                    ParticipantSession.experiment_slug == experiment.slug,
-                    ParticipantSession.external_id == external_id,
-                )
-                .order_by(ParticipantSession.pk)
-                .with_for_update()
-            )
-        )
+        return rows.sessions_of_person(tx, experiment.slug, external_id)
 
     @staticmethod
     def _event(
-        db: Session,
-        session: ParticipantSession,
+        tx: DirectTransaction,
+        session: SessionRow,
         kind: str,
         payload: dict[str, Any],
         trial_index: int | None = None,
     ) -> None:
         index = session.current_index if trial_index is None else trial_index
-        db.add(SessionEvent(session_pk=session.pk, trial_index=index, kind=kind, payload=payload))
+        rows.insert_event(tx, session.pk, index, kind, payload, _now())
 
     def _create(
         self,
-        db: Session,
+        tx: DirectTransaction,
         experiment: Experiment,
         request: _StartRequest,
-        earlier: list[ParticipantSession],
-        follows: ParticipantSession | None,
+        earlier: list[SessionRow],
+        follows: SessionRow | None,
     ) -> Started:
         """A new session: the attempt after ``earlier`` (the external id's sessions so far),
         recorded as a repeat of ``follows``."""
         seed = secrets.randbits(63)
-        condition = self._assign_condition(db, experiment, seed)
-        token = secrets.token_urlsafe(32)
-        now = _now()
-        params = request.params
-        session = ParticipantSession(
-            id=secrets.token_hex(16),
-            token_hash=_hash(token),
-            experiment_slug=experiment.slug,
-            experiment_version=experiment.version,
-            seed=seed,
-            condition=condition,
-            trial_order=list(build_order(experiment, seed, condition)),
-            current_index=0,
-            current_started_at=now,
-            status="active",
-            external_id=request.external_id,
-            attempt=max((s.attempt for s in earlier), default=0) + 1,
-            repeat_of=follows.id if follows is not None else None,
-            start_key_hash=request.start_key_hash,
-            url_params=params,
-            user_agent=(request.user_agent or "")[:1000] or None,
-            via=request.via,
-            started_at=now,
-            updated_at=now,
-            **{column: params.get(param) for param, column in _COLUMN_FOR_PARAM.items()},
-        )
-        if not session.trial_order:
+        condition = self._assign_condition(tx, experiment, seed)
+        order = list(build_order(experiment, seed, condition))
+        if not order:
             raise FlowError(409, "invalid_request", f"condition {condition!r} leaves no trials")
-        db.add(session)
-        db.flush()
+        token = secrets.token_urlsafe(32)
+        params = request.params
+        session = rows.insert_session(
+            tx,
+            rows.NewSession(
+                id=secrets.token_hex(16),
+                token_hash=_hash(token),
+                experiment_slug=experiment.slug,
+                experiment_version=experiment.version,
+                seed=seed,
+                condition=condition,
+                trial_order=order,
+                external_id=request.external_id,
+                attempt=max((s.attempt for s in earlier), default=0) + 1,
+                repeat_of=follows.id if follows is not None else None,
+                start_key_hash=request.start_key_hash,
+                url_params=params,
+                user_agent=(request.user_agent or "")[:1000] or None,
+                via=request.via,
+                started_at=_now(),
+                recruitment={
+                    column: params.get(param) for param, column in _COLUMN_FOR_PARAM.items()
+                },
+            ),
+        )
         self._event(
-            db, session, "started", {"via": request.via, "seed": seed, "condition": condition}, 0
+            tx, session, "started", {"via": request.via, "seed": seed, "condition": condition}, 0
         )
         return Started(session, token, False)
 
-    def _assign_condition(self, db: Session, experiment: Experiment, seed: int) -> str | None:
+    def _assign_condition(
+        self, tx: DirectTransaction, experiment: Experiment, seed: int
+    ) -> str | None:
         """The least-used condition so far (balanced assignment); ties broken by the seed."""
         conditions = experiment.model.conditions
         if not conditions:
             return None
         counts = Counter(dict.fromkeys(conditions, 0))
-        rows = db.execute(
-            select(ParticipantSession.condition, func.count())
-            .where(
-                ParticipantSession.experiment_slug == experiment.slug,
-                ParticipantSession.status != "abandoned",
-            )
-            .group_by(ParticipantSession.condition)
-        )
-        for condition, count in rows:
+        for condition, count in rows.condition_counts(tx, experiment.slug).items():
             if condition is not None and condition in counts:
                 counts[condition] = count
         fewest = min(counts.values())

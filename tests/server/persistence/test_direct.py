@@ -1,0 +1,190 @@
+"""Direct transactions (server.persistence.direct): rows the ORM reads back as its own, one
+queue of SQLite writers that never blocks the event loop, and failures that stay their own."""
+
+from __future__ import annotations
+
+import asyncio
+import sqlite3
+import threading
+from collections.abc import Callable, Iterator
+from datetime import UTC, datetime, timedelta
+from pathlib import Path
+
+import pytest
+from sqlalchemy import select
+
+from server.core.db import Database
+from server.persistence.direct import DirectDatabase, DirectTransaction
+from server.persistence.models import ParticipantSession, SessionEvent, TrialResult
+from server.persistence.schema import upgrade
+from server.persistence.session_rows import find_session, insert_event
+from server.services.catalog import Catalog, load_all
+from server.services.direct_flow import DirectFlow
+from server.services.errors import FlowError
+from server.services.participants import ParticipantFlow
+from server.services.views import ResultSubmission
+from tests.server.flow_fixtures import write_experiment
+from tests.support import sqlite_url
+
+
+@pytest.fixture
+def flow(tmp_path: Path, database_url: str) -> Iterator[ParticipantFlow]:
+    database = Database(database_url)
+    upgrade(database)
+    catalog = Catalog(database, load_all([write_experiment(tmp_path)]))
+    catalog.register()
+    yield ParticipantFlow(database, catalog)
+    database.dispose()
+
+
+def test_rows_written_directly_are_the_orms_rows(flow: ParticipantFlow) -> None:
+    before = datetime.now(UTC)
+    started = flow.start("flow", {"PROLIFIC_PID": "p-1", "STUDY_ID": "s-ü"}, via="api")
+    direct = DirectFlow(flow)
+    state = asyncio.run(direct.state(started.session.id, started.token))
+    assert state.trial is not None
+    submission = ResultSubmission(
+        trial_index=0, trial_id=state.trial.trial_id, response={"agreed": True}, rt_ms=12.5
+    )
+    after = asyncio.run(direct.record(started.session.id, started.token, submission))
+    assert after.trial_index == 1
+
+    with flow.database.reader() as db:
+        session = db.scalars(
+            select(ParticipantSession).where(ParticipantSession.id == started.session.id)
+        ).one()
+        result = db.scalars(select(TrialResult)).one()
+        kinds = [e.kind for e in db.scalars(select(SessionEvent))]
+    assert (session.prolific_pid, session.study_id) == ("p-1", "s-ü")
+    assert session.url_params == {"PROLIFIC_PID": "p-1", "STUDY_ID": "s-ü"}
+    assert session.current_index == 1 and session.status == "active"
+    assert session.trial_order == started.session.trial_order
+    for moment in (session.started_at, result.started_at, result.ended_at):
+        aware = moment if moment.tzinfo else moment.replace(tzinfo=UTC)
+        assert before - timedelta(seconds=1) <= aware <= datetime.now(UTC)
+    assert result.response == {"agreed": True} and result.rt_ms == 12.5
+    assert result.result_source == "client" and result.client == {}
+    assert kinds == ["started"]
+
+
+def test_the_orms_changes_are_read_directly(flow: ParticipantFlow) -> None:
+    started = flow.start("flow", {"PROLIFIC_PID": "p-2"})
+    with flow.database.transaction() as db:
+        row = db.scalars(
+            select(ParticipantSession).where(ParticipantSession.id == started.session.id)
+        ).one()
+        row.current_index = 3
+        row.status = "completed"
+
+    found = asyncio.run(flow.direct.read(lambda tx: find_session(tx, started.session.id)))
+    assert found is not None
+    assert (found.current_index, found.status) == (3, "completed")
+    assert found.started_at.tzinfo is not None
+    assert found.started_at == started.session.started_at
+
+
+def test_a_failing_write_is_rolled_back_alone(flow: ParticipantFlow) -> None:
+    started = flow.start("flow", {"PROLIFIC_PID": "p-3"})
+    pk = started.session.pk
+
+    def event(kind: str, fail: bool = False) -> Callable[[DirectTransaction], None]:
+        def job(tx: DirectTransaction) -> None:
+            insert_event(tx, pk, 0, kind, {"n": kind}, datetime.now(UTC))
+            if fail:
+                raise FlowError(409, "out_of_order", "refused after writing")
+
+        return job
+
+    async def writes() -> list[BaseException | None]:
+        return await asyncio.gather(  # type: ignore[return-value]
+            flow.direct.write(event("a")),
+            flow.direct.write(event("b", fail=True)),
+            flow.direct.write(event("c")),
+            return_exceptions=True,
+        )
+
+    outcomes = asyncio.run(writes())
+    assert outcomes[0] is None and outcomes[2] is None
+    assert isinstance(outcomes[1], FlowError)
+    with flow.database.reader() as db:
+        kinds = [e.kind for e in db.scalars(select(SessionEvent).order_by(SessionEvent.pk))]
+    assert kinds == ["started", "a", "c"]
+
+
+def test_sqlite_writes_queue_behind_a_writer_without_blocking_the_loop(tmp_path: Path) -> None:
+    """Another process holds SQLite's write lock: the write waits in the writer thread's
+    queue, the event loop keeps running, and the write lands once the lock is free."""
+    database = Database(sqlite_url(tmp_path))
+    upgrade(database)
+    catalog = Catalog(database, load_all([write_experiment(tmp_path)]))
+    catalog.register()
+    flow = ParticipantFlow(database, catalog)
+    started = flow.start("flow", {"PROLIFIC_PID": "p-4"})
+    other = sqlite3.connect(str(database.engine.url.database), isolation_level=None)
+    other.execute("BEGIN IMMEDIATE")  # another process's writer
+    direct = DirectDatabase(database)
+
+    def job(tx: DirectTransaction) -> str:
+        insert_event(tx, started.session.pk, 0, "queued", {}, datetime.now(UTC))
+        return threading.current_thread().name
+
+    async def scenario() -> tuple[int, str]:
+        write = asyncio.ensure_future(direct.write(job))
+        ticks = 0
+        while ticks < 20:  # the loop keeps its turns while the write waits
+            await asyncio.sleep(0)
+            ticks += 1
+        assert not write.done()
+        other.execute("COMMIT")
+        return ticks, await asyncio.wait_for(write, 30)
+
+    ticks, thread = asyncio.run(scenario())
+    assert ticks == 20 and thread == "sqlite-writer"
+    with database.reader() as db:
+        assert [e.kind for e in db.scalars(select(SessionEvent))] == ["started", "queued"]
+    other.close()
+    database.dispose()
+
+
+def test_a_write_holds_back_while_an_orm_transaction_of_the_process_writes(
+    tmp_path: Path,
+) -> None:
+    """The process-wide write lock: an ORM transaction on another thread and a direct write
+    take turns (no 'database is locked' after a busy timeout)."""
+    database = Database(sqlite_url(tmp_path))
+    upgrade(database)
+    catalog = Catalog(database, load_all([write_experiment(tmp_path)]))
+    catalog.register()
+    flow = ParticipantFlow(database, catalog)
+    started = flow.start("flow", {"PROLIFIC_PID": "p-5"})
+    inside, release = threading.Event(), threading.Event()
+
+    def orm_writer() -> None:
+        with database.transaction() as db:
+            db.add(
+                SessionEvent(session_pk=started.session.pk, trial_index=0, kind="orm", payload={})
+            )
+            db.flush()
+            inside.set()
+            release.wait(30)
+
+    thread = threading.Thread(target=orm_writer)
+    thread.start()
+    assert inside.wait(30)
+
+    def job(tx: DirectTransaction) -> None:
+        insert_event(tx, started.session.pk, 0, "direct", {}, datetime.now(UTC))
+
+    async def scenario() -> None:
+        write = asyncio.ensure_future(flow.direct.write(job))
+        await asyncio.sleep(0)
+        assert not write.done()
+        release.set()
+        await asyncio.wait_for(write, 30)
+
+    asyncio.run(scenario())
+    thread.join(30)
+    with database.reader() as db:
+        kinds = [e.kind for e in db.scalars(select(SessionEvent).order_by(SessionEvent.pk))]
+    assert kinds == ["started", "orm", "direct"]
+    database.dispose()
