@@ -289,12 +289,12 @@ def table(results: list[Lane]) -> str:
 
 def endpoint_table(results: list[Lane], flow: str, endpoints: tuple[str, ...]) -> str:
     """Per-endpoint p50/p99 (ms) and request counts of the lanes of one flow."""
-    header = ["lane", "c", *(f"{e} p50/p99 (n)" for e in endpoints)]
+    header = ["lane", "c", "connect p50/p99", *(f"{e} p50/p99 (n)" for e in endpoints)]
     rows = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for lane in results:
         if lane.target.flow != flow or lane.report is None:
             continue
-        cells = [lane.target.label(), str(lane.concurrency)]
+        cells = [lane.target.label(), str(lane.concurrency), lane.report.connect.pair()]
         for name in endpoints:
             latency = lane.report.endpoint(name)
             cells.append(

@@ -37,6 +37,10 @@ class Latency:
         """``p50/p90/p99`` rounded to whole milliseconds (under 10 ms: one decimal)."""
         return "/".join(_ms(v) for v in (self.p50, self.p90, self.p99))
 
+    def pair(self) -> str:
+        """``p50/p99``, rounded as in ``triple``."""
+        return f"{_ms(self.p50)}/{_ms(self.p99)}"
+
 
 def _ms(value: float | None) -> str:
     if value is None:
@@ -62,6 +66,11 @@ class LoadReport:
     @property
     def overall(self) -> Latency:
         return Latency.of(self.raw["overall"])
+
+    @property
+    def connect(self) -> Latency:
+        """TCP connect time of the participants' new connections (not a request)."""
+        return Latency.of(self.raw["connect"])
 
     def endpoint(self, name: str) -> Latency | None:
         """Latency of one endpoint, None when the lane never called it."""

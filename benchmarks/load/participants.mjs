@@ -75,6 +75,7 @@ class Stats {
     this.samples = new Map(); // endpoint -> latencies (ms) completed inside the window
     this.errors = new Map(); // "endpoint status" -> count
     this.failures = [];
+    this.connects = []; // TCP connect times (ms) of new connections, inside the window
     this.total = 0; // every completed request, the warm-up included
     this.windowStart = Infinity;
     this.windowEnd = Infinity;
@@ -85,6 +86,11 @@ class Stats {
     let list = this.samples.get(endpoint);
     if (!list) this.samples.set(endpoint, (list = []));
     list.push(endedAt - startedAt);
+  }
+  connected(startedAt, endedAt) {
+    if (endedAt >= this.windowStart && endedAt <= this.windowEnd) {
+      this.connects.push(endedAt - startedAt);
+    }
   }
   error(endpoint, what, detail) {
     const key = `${endpoint} ${what}`;
@@ -169,6 +175,14 @@ class Browser {
           });
         },
       );
+      // A participant's first request opens its connection: how long the TCP handshake took
+      // (the server's accept queue) is reported apart from the request's latency, which
+      // includes it.
+      request.on("socket", (socket) => {
+        if (socket.connecting) {
+          socket.once("connect", () => this.stats.connected(startedAt, performance.now()));
+        }
+      });
       request.setTimeout(this.timeoutMs, () => request.destroy(new Error("timed out")));
       request.on("error", (error) => {
         this.stats.error(endpoint, "transport", error.message);
@@ -434,6 +448,7 @@ async function main() {
     requests_per_s: all.length / windowS,
     overall: summary(all),
     endpoints,
+    connect: summary(stats.connects),
     errors: Object.fromEntries(stats.errors),
     failures: stats.failures,
     participants: {
