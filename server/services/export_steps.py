@@ -19,9 +19,9 @@ import json
 import math
 import sqlite3
 from collections import OrderedDict
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from json.encoder import encode_basestring
-from typing import Any, Unpack
+from typing import Any
 
 from sqlalchemy import ColumnElement, Select, Text, case, cast, func, literal_column, null, select
 from sqlalchemy.orm import Session
@@ -51,6 +51,8 @@ SESSIONS = ParticipantSession.__table__
 #: Rows fetched from the database at a time: a few hundred kilobytes of steps.
 BATCH_ROWS = 1000
 
+# The first characters of a JSON object or array.
+_CONTAINER = ("{", "[")
 # The -> operator gives a member as JSON text; SQLite has it from 3.38 on.
 _SQLITE_ARROW = sqlite3.sqlite_version_info >= (3, 38)
 _COMPACT = json.JSONEncoder(ensure_ascii=False, separators=(",", ":"))
@@ -58,11 +60,9 @@ _COMPACT = json.JSONEncoder(ensure_ascii=False, separators=(",", ":"))
 
 class _Session:
     """What every step of one session repeats: its id and its trial ids by trial index, as
-    values, as CSV cells and as JSON text."""
+    CSV cells and as JSON text."""
 
     def __init__(self, session_id: str, trial_ids: list[str]) -> None:
-        self.id = session_id
-        self.trial_ids = trial_ids
         self.id_cell = csv_cell(session_id)
         self.trial_id_cells = [csv_cell(trial_id) for trial_id in trial_ids]
         self.id_json = encode_basestring(session_id)
@@ -105,7 +105,7 @@ def _member(dialect: str, name: str) -> ColumnElement[Any]:
     return null()
 
 
-def _query(db: Session, slug: str) -> Select[Unpack[tuple[Any, ...]]]:
+def _query(db: Session, slug: str) -> Select[*tuple[Any, ...]]:
     dialect = db.get_bind().dialect.name
     return (
         select(
@@ -140,59 +140,45 @@ def _members(assistance: str) -> tuple[str, str]:
     return _COMPACT.encode(value.get("inferred_goal")), _COMPACT.encode(value.get("alpha"))
 
 
-#: A stored step: its session, trial index, tick, t, mode and its ``DOCUMENTS`` as JSON text.
-StoredStep = tuple[_Session, int, int, float, str | None, list[str | None]]
-#: The columns that hold JSON text, in ``STEP_COLUMNS`` order.
-DOCUMENTS = STEP_COLUMNS[6:]
-
-
-def _stored(db: Session, slug: str) -> Iterator[StoredStep]:
-    """The experiment's steps with their ``DOCUMENTS`` as JSON text (None for SQL NULL and
-    for an absent ``inferred_goal`` or ``alpha``)."""
-    sessions = _Sessions(db)
-    for batch in db.execute(_query(db, slug)).partitions():
-        for pk, index, tick, t, mode, *documents in batch:
-            _goal, _alpha, assisted = documents[4:]
-            if _goal is None and _alpha is None and assisted is not None and assisted != "null":
-                documents[4:6] = _members(assisted)
-            yield sessions.of(pk), index, tick, t, mode, documents
-
-
-def step_rows(db: Session, slug: str) -> Iterator[dict[str, Any]]:
-    """One row per logged tick of every live trial, in session, trial and tick order, with
-    its JSON documents as values."""
-    for s, index, tick, t, mode, documents in _stored(db, slug):
-        values = [None if text is None else json.loads(text) for text in documents]
-        yield {
-            "session_id": s.id,
-            "trial_index": index,
-            "trial_id": s.trial_ids[index],
-            "tick": tick,
-            "t": t,
-            "mode": mode,
-            **dict(zip(DOCUMENTS, values, strict=True)),
-        }
+def _batches(db: Session, slug: str) -> Iterator[Sequence[Any]]:
+    """The experiment's steps as the query's rows, a batch at a time. ``inferred_goal`` and
+    ``alpha`` are None where absent, and where the database could not read them: a row with
+    both None and an ``assistance`` that is no JSON null goes through ``_members``."""
+    yield from db.execute(_query(db, slug)).partitions()
 
 
 def step_cells(db: Session, slug: str) -> Iterator[tuple[Any, ...]]:
     """The CSV cells of every step, in ``STEP_COLUMNS`` order: ``table_text.csv_cell`` of
     each value, the JSON documents as their stored text (``json_text_cell``)."""
+    sessions = _Sessions(db)
     modes: dict[str | None, Any] = {}
-    for s, index, tick, t, mode, documents in _stored(db, slug):
-        mode_cell = modes.get(mode)
-        if mode_cell is None:
-            mode_cell = csv_cell(mode)
-            if len(modes) < 256:  # a handful of control modes, not a new one per tick
-                modes[mode] = mode_cell
-        yield (
-            s.id_cell,
-            index,
-            s.trial_id_cells[index],
-            tick,
-            t,
-            mode_cell,
-            *map(json_text_cell, documents),
-        )
+    cell = json_text_cell
+    for batch in _batches(db, slug):
+        for pk, index, tick, t, mode, snap, inp, cmd, events, goal, alpha, helped in batch:
+            if goal is None and alpha is None and helped is not None and helped != "null":
+                goal, alpha = _members(helped)
+            s = sessions.of(pk)
+            mode_cell = modes.get(mode)
+            if mode_cell is None:
+                mode_cell = csv_cell(mode)
+                if len(modes) < 256:  # a handful of control modes, not a new one per tick
+                    modes[mode] = mode_cell
+            # An object or array, nearly every document, is its own cell: the call is spared.
+            yield (
+                s.id_cell,
+                index,
+                s.trial_id_cells[index],
+                tick,
+                t,
+                mode_cell,
+                snap if snap.startswith(_CONTAINER) else cell(snap),
+                inp if inp.startswith(_CONTAINER) else cell(inp),
+                cmd if cmd.startswith(_CONTAINER) else cell(cmd),
+                events if events.startswith(_CONTAINER) else cell(events),
+                cell(goal),
+                cell(alpha),
+                cell(helped),
+            )
 
 
 # An element of the JSON list as json.dumps(rows, indent=1) lays it out: one key a line.
@@ -209,19 +195,36 @@ def _number(value: float | None) -> str:
 def step_elements(db: Session, slug: str) -> Iterator[str]:
     """Every step as an element of the JSON list (``table_text.json_element_chunks``), its
     JSON documents spliced in as their stored text."""
+    sessions = _Sessions(db)
     modes: dict[str | None, str] = {}
-    for s, index, tick, t, mode, documents in _stored(db, slug):
-        mode_json = modes.get(mode)
-        if mode_json is None:
-            mode_json = "null" if mode is None else encode_basestring(mode)
-            if len(modes) < 256:
-                modes[mode] = mode_json
-        yield _ELEMENT % (
-            s.id_json,
-            index,
-            s.trial_id_jsons[index],
-            tick,
-            _number(t),
-            mode_json,
-            *[text or "null" for text in documents],
-        )
+    for batch in _batches(db, slug):
+        for pk, index, tick, t, mode, snap, inp, cmd, events, goal, alpha, helped in batch:
+            if goal is None and alpha is None and helped is not None and helped != "null":
+                goal, alpha = _members(helped)
+            s = sessions.of(pk)
+            mode_json = modes.get(mode)
+            if mode_json is None:
+                mode_json = "null" if mode is None else encode_basestring(mode)
+                if len(modes) < 256:
+                    modes[mode] = mode_json
+            yield _ELEMENT % (
+                s.id_json,
+                index,
+                s.trial_id_jsons[index],
+                tick,
+                _number(t),
+                mode_json,
+                snap,
+                inp,
+                cmd,
+                events,
+                goal or "null",
+                alpha or "null",
+                helped or "null",
+            )
+
+
+def step_rows(db: Session, slug: str) -> Iterator[dict[str, Any]]:
+    """One row per logged tick of every live trial, in session, trial and tick order, with
+    its JSON documents as values: the JSON export's elements, parsed."""
+    return map(json.loads, step_elements(db, slug))
