@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import gc
 import json
+import os
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -245,6 +246,10 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    # Before numpy loads: the server's arrays are small (a world's state, a few goals), too small
+    # for OpenBLAS to split, and its worker threads (one per core, started with numpy) would
+    # only cost start-up time and spin beside the event loop. A value already set is kept.
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     # ``serve`` allocates some 200 000 objects at start-up that all live on; the cyclic collector
     # would walk them again and again while the server imports and checks its files (a tenth
     # of the start). quiet_garbage_collector (server.workers) collects once, freezes them and

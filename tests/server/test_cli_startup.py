@@ -5,8 +5,10 @@ command's dependencies."""
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -15,7 +17,7 @@ from tests.support import REPO, SHARED_EXPERIMENTS, sqlite_url
 # ``remotehri serve`` in a fresh interpreter, with uvicorn replaced by a report of the
 # collector's state when the files were checked and when the server would start serving.
 _SERVE_AND_REPORT = """
-import gc, json, sys
+import gc, json, os, sys
 import server.cli as cli
 import server.workers as workers
 
@@ -24,6 +26,8 @@ real_load = cli._load
 
 def load(targets):
     seen["collecting while checking the files"] = gc.isenabled()
+    seen["numpy loaded before the files"] = "numpy" in sys.modules
+    seen["OpenBLAS threads"] = os.environ.get("OPENBLAS_NUM_THREADS")
     return real_load(targets)
 
 def serve_one(app, settings, host, port, log_level):
@@ -39,10 +43,13 @@ print(json.dumps(seen))
 """
 
 
-def _serve(*argv: str) -> dict[str, Any]:
+def _serve(*argv: str, env: Mapping[str, str | None] | None = None) -> dict[str, Any]:
+    """The report of ``remotehri serve argv`` (``env``: variables to set, or with None unset)."""
+    changed = {**os.environ, **(env or {})}
     done = subprocess.run(
         [sys.executable, "-c", _SERVE_AND_REPORT, *argv],
         cwd=REPO,
+        env={name: value for name, value in changed.items() if value is not None},
         capture_output=True,
         text=True,
         timeout=120,
@@ -60,6 +67,15 @@ def test_serve_checks_its_files_without_the_collector_and_serves_with_it(tmp_pat
     assert report["collecting while serving"] is True
     assert report["frozen objects"] > 10_000
     assert report["collecting after main"] is True
+
+
+def test_numpy_loads_with_one_blas_thread_unless_told_otherwise(tmp_path: Path) -> None:
+    experiment = str(SHARED_EXPERIMENTS / "Experiment_GW.json")
+    argv = (experiment, "--database", sqlite_url(tmp_path), "--port", "0")
+    report = _serve(*argv, env={"OPENBLAS_NUM_THREADS": None})
+    assert report["numpy loaded before the files"] is False
+    assert report["OpenBLAS threads"] == "1"
+    assert _serve(*argv, env={"OPENBLAS_NUM_THREADS": "2"})["OpenBLAS threads"] == "2"
 
 
 def test_a_serve_that_refuses_its_files_gives_the_collector_back(tmp_path: Path) -> None:
