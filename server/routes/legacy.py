@@ -23,7 +23,7 @@ from server.routes.documented import errors
 from server.services.catalog import Catalog, UnknownExperiment
 from server.services.direct_flow import DirectFlow
 from server.services.errors import FlowError
-from server.services.json_values import MAX_DEPTH, unstorable
+from server.services.json_values import MAX_DEPTH, unstorable_parsed
 from server.services.views import ResultSubmission, SessionState
 
 router = APIRouter(tags=["remotehri"])
@@ -159,7 +159,9 @@ def _parse_body(raw: bytes) -> dict[str, Any]:
         raise FlowError(400, "invalid_request", "Invalid request - the body is not JSON.") from None
     if not isinstance(body, dict):
         raise FlowError(400, "invalid_request", "Invalid request - the body must be a JSON object.")
-    problems = [p for key in STORED_KEYS if key in body for p in unstorable(body[key], key)]
+    problems = [
+        p for key in STORED_KEYS if key in body for p in unstorable_parsed(body[key], key, raw)
+    ]
     if problems:
         raise FlowError(422, "invalid_request", "Invalid request - it cannot be stored.", problems)
     return body
