@@ -2,7 +2,9 @@
 
 Adding a stimulus type means a spec module in ``stimuli/specs``, a world in ``stimuli/worlds``
 (for active stimuli), a renderer folder in the client, and one line in ``REGISTRY``. The
-registry lives outside both packages so that worlds may import their specs freely.
+registry lives outside both packages so that worlds may import their specs freely, and names
+both by import string: importing it imports no spec module but ``stimuli.specs.base``, and no
+world.
 """
 
 from __future__ import annotations
@@ -13,29 +15,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from stimuli.specs.active import (
-    ContinuousWorldDynamicSpec,
-    ContinuousWorldSpec,
-    GridWorldModesSpec,
-    GridWorldSE2ModesSpec,
-    GridWorldSpec,
-    RobotArmSpec,
-)
-from stimuli.specs.arm6 import Arm6DofSpec
 from stimuli.specs.base import TrialSpec
-from stimuli.specs.calibration import InterfaceCalibrationSpec
-from stimuli.specs.device_check import DeviceCheckSpec
-from stimuli.specs.passive import (
-    AudioSpec,
-    ConsentSpec,
-    ImageSpec,
-    PostExperimentQuestionnaireSpec,
-    SurveySpec,
-    TextDisplaySpec,
-    VideoSpec,
-)
-from stimuli.specs.point_robot import PointRobotModesSpec
-from stimuli.specs.tuning import AssistanceTuningSpec
 
 if TYPE_CHECKING:
     from stimuli.worlds.base import World
@@ -57,14 +37,21 @@ class StimulusEntry:
 
     ``active`` stimuli are simulated on the server during a live trial by the world that
     ``world`` builds from the spec; ``renderer`` names the client component that draws them.
-    The world is named by import string (``world_factory``) and imported on first use, so a
-    process that serves no arm never pays for MuJoCo, nor any process for it at start-up.
+    The spec model and the world are named by import string (``spec_model``,
+    ``world_factory``) and imported on first use: a process pays for the spec models of the
+    types its experiments use (pydantic builds each model's validator when its module loads)
+    and for MuJoCo or pymunk only when a trial needs that world.
     """
 
-    spec: type[TrialSpec]
+    spec_model: str
     active: bool
     renderer: str
     world_factory: str | None = None
+
+    @property
+    def spec(self) -> type[TrialSpec]:
+        model: type[TrialSpec] = _import(self.spec_model)
+        return model
 
     @property
     def world(self) -> Callable[[Any], World] | None:
@@ -74,53 +61,66 @@ class StimulusEntry:
         return factory
 
 
+_ACTIVE = "stimuli.specs.active"
+_PASSIVE = "stimuli.specs.passive"
+
 REGISTRY: dict[str, StimulusEntry] = {
-    "text-display": StimulusEntry(TextDisplaySpec, False, "text-display"),
-    "consent": StimulusEntry(ConsentSpec, False, "consent"),
-    "image": StimulusEntry(ImageSpec, False, "image"),
-    "audio": StimulusEntry(AudioSpec, False, "audio"),
-    "video": StimulusEntry(VideoSpec, False, "video"),
-    "survey": StimulusEntry(SurveySpec, False, "survey"),
+    "text-display": StimulusEntry(f"{_PASSIVE}:TextDisplaySpec", False, "text-display"),
+    "consent": StimulusEntry(f"{_PASSIVE}:ConsentSpec", False, "consent"),
+    "image": StimulusEntry(f"{_PASSIVE}:ImageSpec", False, "image"),
+    "audio": StimulusEntry(f"{_PASSIVE}:AudioSpec", False, "audio"),
+    "video": StimulusEntry(f"{_PASSIVE}:VideoSpec", False, "video"),
+    "survey": StimulusEntry(f"{_PASSIVE}:SurveySpec", False, "survey"),
     "post-experiment-questionnaire": StimulusEntry(
-        PostExperimentQuestionnaireSpec, False, "post-experiment-questionnaire"
+        f"{_PASSIVE}:PostExperimentQuestionnaireSpec", False, "post-experiment-questionnaire"
     ),
-    "assistance-tuning": StimulusEntry(AssistanceTuningSpec, False, "assistance-tuning"),
+    "assistance-tuning": StimulusEntry(
+        "stimuli.specs.tuning:AssistanceTuningSpec", False, "assistance-tuning"
+    ),
     "interface-calibration": StimulusEntry(
-        InterfaceCalibrationSpec, False, "interface-calibration"
+        "stimuli.specs.calibration:InterfaceCalibrationSpec", False, "interface-calibration"
     ),
-    "device-check": StimulusEntry(DeviceCheckSpec, False, "device-check"),
+    "device-check": StimulusEntry(
+        "stimuli.specs.device_check:DeviceCheckSpec", False, "device-check"
+    ),
     "grid-world": StimulusEntry(
-        GridWorldSpec, True, "grid-world", "stimuli.worlds.grid:GridWorld.from_spec"
+        f"{_ACTIVE}:GridWorldSpec", True, "grid-world", "stimuli.worlds.grid:GridWorld.from_spec"
     ),
     "grid-world-modes": StimulusEntry(
-        GridWorldModesSpec, True, "grid-world-modes", "stimuli.worlds.grid:GridWorldModes.from_spec"
+        f"{_ACTIVE}:GridWorldModesSpec",
+        True,
+        "grid-world-modes",
+        "stimuli.worlds.grid:GridWorldModes.from_spec",
     ),
     "grid-world-se2-modes": StimulusEntry(
-        GridWorldSE2ModesSpec,
+        f"{_ACTIVE}:GridWorldSE2ModesSpec",
         True,
         "grid-world-se2-modes",
         "stimuli.worlds.grid:GridWorldSE2Modes.from_spec",
     ),
     "continuous-world": StimulusEntry(
-        ContinuousWorldSpec,
+        f"{_ACTIVE}:ContinuousWorldSpec",
         True,
         "continuous-world",
         "stimuli.worlds.diff_drive:ContinuousWorld.from_spec",
     ),
     "continuous-world-dynamic": StimulusEntry(
-        ContinuousWorldDynamicSpec,
+        f"{_ACTIVE}:ContinuousWorldDynamicSpec",
         True,
         "continuous-world-dynamic",
         "stimuli.worlds.diff_drive:ContinuousWorldDynamic.from_spec",
     ),
     "robot-arm": StimulusEntry(
-        RobotArmSpec, True, "robot-arm", "stimuli.worlds.arm:PlanarArm.from_spec"
+        f"{_ACTIVE}:RobotArmSpec", True, "robot-arm", "stimuli.worlds.arm:PlanarArm.from_spec"
     ),
     "robot-arm-6dof": StimulusEntry(
-        Arm6DofSpec, True, "robot-arm-6dof", "stimuli.worlds.arm:Arm6Dof.from_spec"
+        "stimuli.specs.arm6:Arm6DofSpec",
+        True,
+        "robot-arm-6dof",
+        "stimuli.worlds.arm:Arm6Dof.from_spec",
     ),
     "point-robot-modes": StimulusEntry(
-        PointRobotModesSpec,
+        "stimuli.specs.point_robot:PointRobotModesSpec",
         True,
         "point-robot-modes",
         "stimuli.worlds.point_robot:PointRobotModes.from_spec",

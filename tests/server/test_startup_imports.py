@@ -51,17 +51,20 @@ def _modules_of_a_start(experiment: Path, database_url: str) -> set[str]:
     return set(json.loads(done.stdout.splitlines()[-1]))
 
 
+SPECS = "stimuli.specs."
+
+
 @pytest.mark.parametrize(
-    ("experiment", "needed"),
+    ("experiment", "needed", "unused_specs"),
     [
-        ("passive-demo", set()),
-        ("Experiment_GW.json", {"grid"}),
-        ("Experiment_ContDyn.json", {"pymunk"}),
-        ("Experiment.json", {"grid", "pymunk", "mujoco"}),
+        ("passive-demo", set(), {"arm6", "point_robot", "tuning"}),
+        ("Experiment_GW.json", {"grid"}, {"arm6", "point_robot", "tuning"}),
+        ("Experiment_ContDyn.json", {"pymunk"}, {"arm6", "point_robot", "passive", "tuning"}),
+        ("Experiment.json", {"grid", "pymunk", "mujoco"}, {"point_robot", "passive", "tuning"}),
     ],
 )
 def test_a_start_imports_the_worlds_its_trials_need_and_nothing_heavier(
-    tmp_path: Path, experiment: str, needed: set[str]
+    tmp_path: Path, experiment: str, needed: set[str], unused_specs: set[str]
 ) -> None:
     path = (
         passive_demo(tmp_path) if experiment == "passive-demo" else SHARED_EXPERIMENTS / experiment
@@ -77,3 +80,5 @@ def test_a_start_imports_the_worlds_its_trials_need_and_nothing_heavier(
         # A world that a trial needs is built (and stepped) when the file is checked.
         assert modules & brought == (brought if kind in needed else set()), kind
     assert not modules & NEVER, sorted(modules & NEVER)
+    # Nor the spec models (pydantic builds each one's validator) of types the file does not use.
+    assert not modules & {SPECS + name for name in unused_specs}
