@@ -35,6 +35,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from load import ours, peer  # noqa: E402
+from load.databases import BACKENDS, BackendUnavailable, Databases  # noqa: E402
 from load.generator import GeneratorFailed, LoadReport, run_generator  # noqa: E402
 from load.processes import Running, ServerFailed, free_port, running  # noqa: E402
 from load.verification import Verification  # noqa: E402
@@ -142,8 +143,11 @@ def measure(
             cpu_before = server.cpu_s()
             lane.report = run_generator(config)
             lane.server_cpu_s = server.cpu_s() - cpu_before
-            lane.verification = verify(served, lane.report)
-    except (ServerFailed, GeneratorFailed, ours.BackendUnavailable, OSError) as error:
+            try:
+                lane.verification = verify(served, lane.report)
+            except Exception as error:  # a store that cannot be read is a failed verification
+                lane.verification = Verification("store", problems=[f"unreadable: {error!r}"])
+    except (ServerFailed, GeneratorFailed, BackendUnavailable, OSError) as error:
         lane.error = f"{type(error).__name__}: {error}"
     lane.wall_s = time.monotonic() - began
     return lane
@@ -182,6 +186,7 @@ def ours_lane(
     target: Target,
     concurrency: int,
     plan: Plan,
+    databases: Databases,
     experiment: Path,
     answers: dict[str, Any] | None,
 ) -> Lane:
@@ -193,13 +198,14 @@ def ours_lane(
         return ours.verify_ours(run.database_url, slug, report, answers)
 
     extra = {} if answers is None else {"slug": slug, "answers": answers}
-    serve = partial(ours.running_ours, experiment, target.backend, target.workers)
+    serve = partial(ours.running_ours, experiment, databases, target.backend, target.workers)
     return measure(target, concurrency, plan, serve, extra, verify)
 
 
-def lanes(plan: Plan, demo: Path, demo_answers: dict[str, Any], trials: int) -> Iterator[Lane]:
+def lanes(plan: Plan, databases: Databases, demo: Path, answers: dict[str, Any]) -> Iterator[Lane]:
     """Every lane of the plan, interleaved: per concurrency the bare server, RemoteHRI, then
-    this server in each configuration and flow."""
+    this server in each configuration and flow (native: on ``demo`` with ``answers``)."""
+    trials = _trial_count(json.loads(REMOTEHRI_EXPERIMENT.read_text()))
     for concurrency in plan.concurrencies:
         yield bare_lane(concurrency, plan)
         yield peer_lane(concurrency, plan, trials)
@@ -207,9 +213,30 @@ def lanes(plan: Plan, demo: Path, demo_answers: dict[str, Any], trials: int) -> 
             for backend, workers in plan.configs:
                 target = Target("this server", flow, backend, workers)
                 if flow == "legacy":
-                    yield ours_lane(target, concurrency, plan, REMOTEHRI_EXPERIMENT, None)
+                    experiment, flow_answers = REMOTEHRI_EXPERIMENT, None
                 else:
-                    yield ours_lane(target, concurrency, plan, demo, demo_answers)
+                    experiment, flow_answers = demo, answers
+                yield ours_lane(target, concurrency, plan, databases, experiment, flow_answers)
+
+
+def run_lanes(plan: Plan, databases: Databases) -> list[Lane]:
+    """Run every lane of the plan, printing a line as each ends."""
+    results: list[Lane] = []
+    with tempfile.TemporaryDirectory(prefix="remotehri-bench-demo-") as folder:
+        demo, answers = ours.passive_demo(Path(folder), plan.seed)
+        for lane in lanes(plan, databases, demo, answers):
+            results.append(lane)
+            summary = (
+                f"{lane.report.requests_per_s:.0f} req/s, p99 {lane.report.overall.p99} ms"
+                if lane.report
+                else lane.error
+            )
+            print(
+                f"  c={lane.concurrency} {lane.target.label()}: {summary}; "
+                f"{lane.verification.line()} ({lane.wall_s:.0f} s)",
+                flush=True,
+            )
+    return results
 
 
 # -- targets and tables -------------------------------------------------------------------------
@@ -354,15 +381,16 @@ def _configs(args: argparse.Namespace) -> tuple[list[tuple[str, int]], list[str]
     return configs, skipped
 
 
-def _postgres_reachable(configs: list[tuple[str, int]]) -> tuple[list[tuple[str, int]], str | None]:
+def _postgres_reachable(
+    configs: list[tuple[str, int]], databases: Databases
+) -> tuple[list[tuple[str, int]], str | None]:
+    """The configurations without PostgreSQL's, and why, when it cannot be used here."""
     if not any(b == "postgresql" for b, _ in configs):
         return configs, None
     try:
-        with ours.fresh_database("postgresql"):
+        with databases.fresh("postgresql"):
             pass
-    except (ours.BackendUnavailable, OSError, ImportError) as error:
-        return [c for c in configs if c[0] != "postgresql"], f"skipped PostgreSQL: {error}"
-    except Exception as error:  # psycopg's OperationalError: no server to talk to
+    except (BackendUnavailable, OSError, ImportError) as error:
         return [c for c in configs if c[0] != "postgresql"], f"skipped PostgreSQL: {error}"
     return configs, None
 
@@ -403,9 +431,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument(
         "--flows", nargs="+", choices=["legacy", "native"], default=["legacy", "native"]
     )
-    parser.add_argument(
-        "--backends", nargs="+", choices=list(ours.BACKENDS), default=list(ours.BACKENDS)
-    )
+    parser.add_argument("--backends", nargs="+", choices=list(BACKENDS), default=list(BACKENDS))
     parser.add_argument(
         "--workers",
         type=int,
@@ -432,46 +458,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     return args
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Run every lane, print the tables, the generator check and the verifications."""
-    args = parse_args(argv)
-    configs, skipped = _configs(args)
-    configs, pg_skipped = _postgres_reachable(configs)
-    skipped += [pg_skipped] if pg_skipped else []
-    plan = Plan(
-        args.concurrency,
-        args.flows,
-        configs,
-        None if args.participants is not None else args.seconds,
-        args.participants,
-        args.warmup,
-        args.batches,
-        args.seed,
-    )
-    print(_header(plan))
-    for message in skipped:
-        print(message)
-    try:
-        peer.installed_modules()
-    except peer.PeerUnavailable as error:
-        print(f"RemoteHRI's server cannot run here: {error}")
-        return 1
-    trials = _trial_count(json.loads(REMOTEHRI_EXPERIMENT.read_text()))
-    results: list[Lane] = []
-    with tempfile.TemporaryDirectory(prefix="remotehri-bench-demo-") as folder:
-        demo, answers = ours.passive_demo(Path(folder), args.seed)
-        for lane in lanes(plan, demo, answers, trials):
-            results.append(lane)
-            summary = (
-                f"{lane.report.requests_per_s:.0f} req/s, p99 {lane.report.overall.p99} ms"
-                if lane.report
-                else lane.error
-            )
-            print(
-                f"  c={lane.concurrency} {lane.target.label()}: {summary}; "
-                f"{lane.verification.line()} ({lane.wall_s:.0f} s)",
-                flush=True,
-            )
+def print_results(results: list[Lane], plan: Plan) -> None:
+    """The tables, the generator check and what failed."""
     print(f"\nload average at the end: {', '.join(f'{v:.2f}' for v in os.getloadavg())}\n")
     print(table(results))
     print("\nPer endpoint, RemoteHRI's routes (ms; n requests in the window):\n")
@@ -491,25 +479,59 @@ def main(argv: list[str] | None = None) -> int:
             print(f"  {line}")
         for problem in lane.verification.problems[:10]:
             print(f"  problem: {problem}")
-    if args.json:
-        args.json.write_text(
-            json.dumps(
-                [
-                    {
-                        "target": lane.target.__dict__,
-                        "concurrency": lane.concurrency,
-                        "load": lane.load,
-                        "server_cpu_s": lane.server_cpu_s,
-                        "report": lane.report.raw if lane.report else None,
-                        "verification": lane.verification.__dict__,
-                        "error": lane.error,
-                    }
-                    for lane in results
-                ],
-                indent=1,
-            )
+
+
+def write_json(path: Path, results: list[Lane]) -> None:
+    """Every lane's report, verification and load as JSON."""
+    path.write_text(
+        json.dumps(
+            [
+                {
+                    "target": lane.target.__dict__,
+                    "concurrency": lane.concurrency,
+                    "load": lane.load,
+                    "server_cpu_s": lane.server_cpu_s,
+                    "report": lane.report.raw if lane.report else None,
+                    "verification": lane.verification.__dict__,
+                    "error": lane.error,
+                }
+                for lane in results
+            ],
+            indent=1,
         )
-    return 1 if failed else 0
+    )
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run every lane, print the tables, the generator check and the verifications."""
+    args = parse_args(argv)
+    try:
+        peer.installed_modules()
+    except peer.PeerUnavailable as error:
+        print(f"RemoteHRI's server cannot run here: {error}")
+        return 1
+    with Databases() as databases:
+        configs, skipped = _configs(args)
+        configs, pg_skipped = _postgres_reachable(configs, databases)
+        skipped += [pg_skipped] if pg_skipped else []
+        plan = Plan(
+            args.concurrency,
+            args.flows,
+            configs,
+            None if args.participants is not None else args.seconds,
+            args.participants,
+            args.warmup,
+            args.batches,
+            args.seed,
+        )
+        print(_header(plan))
+        for message in skipped:
+            print(message)
+        results = run_lanes(plan, databases)
+    print_results(results, plan)
+    if args.json:
+        write_json(args.json, results)
+    return 1 if any(lane.failed for lane in results) else 0
 
 
 if __name__ == "__main__":

@@ -8,10 +8,8 @@ import functools
 import json
 import os
 import random
-import secrets
 import subprocess
 import sys
-import tempfile
 from collections import Counter, defaultdict
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -19,17 +17,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from load.databases import Databases
 from load.generator import LoadReport
 from load.processes import Running, free_port, running
 from load.verification import Verification
 
 REPO = Path(__file__).resolve().parents[2]
 DEMO = REPO / "experiments" / "demo" / "Experiment.json"
-BACKENDS = ("sqlite", "postgresql")
-
-
-class BackendUnavailable(Exception):
-    """The backend cannot be used here (e.g. PostgreSQL could not be started)."""
 
 
 def serve_command() -> list[str]:
@@ -61,40 +55,6 @@ def serve_has_workers() -> bool:
     return "--workers" in done.stdout
 
 
-@functools.cache
-def _postgres_admin_url() -> str:
-    done = subprocess.run(
-        [str(REPO / "scripts" / "postgres.sh"), "start"],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
-    if done.returncode != 0 or not done.stdout.strip():
-        raise BackendUnavailable(f"scripts/postgres.sh start failed: {done.stderr.strip()[-500:]}")
-    return done.stdout.strip().splitlines()[-1]
-
-
-@contextmanager
-def fresh_database(backend: str) -> Iterator[str]:
-    """The URL of an empty database: a new SQLite file, or a new database on the loopback
-    PostgreSQL of ``scripts/postgres.sh`` (dropped afterwards)."""
-    if backend == "sqlite":
-        with tempfile.TemporaryDirectory(prefix="remotehri-bench-db-") as folder:
-            yield f"sqlite:///{Path(folder) / 'bench.sqlite3'}"
-        return
-    import psycopg
-
-    admin_url = _postgres_admin_url()
-    name = f"bench_{secrets.token_hex(6)}"
-    with psycopg.connect(admin_url, autocommit=True) as conn:
-        conn.execute(f'CREATE DATABASE "{name}"')
-    try:
-        yield admin_url.rsplit("/", 1)[0] + f"/{name}"
-    finally:
-        with psycopg.connect(admin_url, autocommit=True) as conn:
-            conn.execute(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
-
-
 @dataclass
 class OursRun:
     """This server running for one lane, and its database."""
@@ -104,11 +64,13 @@ class OursRun:
 
 
 @contextmanager
-def running_ours(experiment: Path, backend: str, workers: int) -> Iterator[OursRun]:
+def running_ours(
+    experiment: Path, databases: Databases, backend: str, workers: int
+) -> Iterator[OursRun]:
     """``remotehri serve experiment`` on 127.0.0.1, a free port and a fresh ``backend``
     database (``--workers`` when ``workers`` is not 1)."""
     port = free_port()
-    with fresh_database(backend) as database_url:
+    with databases.fresh(backend) as database_url:
         command = [
             *serve_command(),
             str(experiment),
@@ -174,6 +136,7 @@ def passive_demo(folder: Path, seed: int = 1) -> tuple[Path, dict[str, Any]]:
     return path, answers
 
 
+@functools.cache
 def slug_of(path: Path) -> str:
     """The slug this server serves ``path`` under."""
     from server.core.experiment_file import load_experiment
