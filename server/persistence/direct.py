@@ -19,6 +19,7 @@ A write's future resolves after its COMMIT: an answer the client receives is com
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import json
 import queue
 import sqlite3
@@ -32,6 +33,7 @@ from typing import Any, TypeVar, cast
 from starlette.concurrency import run_in_threadpool
 
 from server.core.db import Database, sqlite_pragmas
+from server.core.json_codec import encode
 
 T = TypeVar("T")
 Params = Sequence[Any]
@@ -86,8 +88,8 @@ class DirectTransaction:
         if self.postgresql:
             from psycopg.types.json import Jsonb
 
-            return Jsonb(value)
-        return json.dumps(value)
+            return Jsonb(value, dumps=_json_text)
+        return _json_text(value)
 
     def from_json(self, stored: Any) -> Any:
         """A JSON column's value (psycopg parses jsonb itself)."""
@@ -105,6 +107,10 @@ class DirectTransaction:
         moment = datetime.fromisoformat(stored) if isinstance(stored, str) else stored
         assert isinstance(moment, datetime)
         return moment if moment.tzinfo else moment.replace(tzinfo=UTC)
+
+
+def _json_text(value: Any) -> str:
+    return encode(value).decode()
 
 
 _PG_SQL: dict[str, str] = {}
@@ -148,40 +154,41 @@ class _SqliteWriter:
         self._path = path
         self._lock = lock
         # A job of None stops the thread.
-        self._jobs: queue.SimpleQueue[tuple[ConnectionJob | None, Future[Any]]] = (
+        self._jobs: queue.SimpleQueue[tuple[ConnectionJob | None, Future[Any], bool]] = (
             queue.SimpleQueue()
         )
         self._thread = threading.Thread(target=self._run, name="sqlite-writer", daemon=True)
         self._stopped = False
         self._thread.start()
 
-    def submit(self, job: ConnectionJob) -> Future[Any]:
-        """Queue ``job`` (run with the writer's connection, holding the write lock)."""
+    def submit(self, job: ConnectionJob, locked: bool = True) -> Future[Any]:
+        """Queue ``job``, run with the writer's connection (holding the write lock unless
+        ``locked`` is false: a checkpoint runs beside writers)."""
         future: Future[Any] = Future()
         if self._stopped:
             future.set_exception(RuntimeError("the database is closed"))
         else:
-            self._jobs.put((job, future))
+            self._jobs.put((job, future, locked))
         return future
 
     def stop(self) -> None:
         self._stopped = True
         done: Future[None] = Future()
-        self._jobs.put((None, done))
+        self._jobs.put((None, done, False))
         self._thread.join(timeout=30)
 
     def _run(self) -> None:
         connection = _connect_sqlite(self._path)
         try:
             while True:
-                job, future = self._jobs.get()
+                job, future, locked = self._jobs.get()
                 if job is None:
                     future.set_result(None)
                     return
                 if not future.set_running_or_notify_cancel():
                     continue
                 try:
-                    with self._lock:
+                    with self._lock if locked else contextlib.nullcontext():
                         result = job(connection)
                 except BaseException as error:
                     future.set_exception(error)
@@ -274,7 +281,7 @@ class DirectDatabase:
         if self._inline_commits % CHECKPOINT_EVERY == 0:
             # Inline connections never checkpoint (it may take milliseconds of I/O on the
             # event loop): the writer thread does it for them.
-            self._sqlite_writer().submit(_checkpoint)
+            self._sqlite_writer().submit(_checkpoint, locked=False)
         return True, result
 
     def close(self) -> None:

@@ -6,16 +6,15 @@ id and token, and everything else is in the database like any other session.
 
 from __future__ import annotations
 
-import json
 import math
 from datetime import UTC, datetime
 from typing import Annotated, Any
 
 from fastapi import APIRouter, Cookie, Header, Request, Response
-from fastapi.responses import JSONResponse
 from starlette.concurrency import run_in_threadpool
 
 from server.core.experiment_file import Experiment
+from server.core.json_codec import decode_checked, encode
 from server.core.settings import Settings
 from server.persistence.direct import DirectTransaction, is_duplicate
 from server.routes.deps import CatalogDep, Direct, SettingsDep
@@ -23,7 +22,7 @@ from server.routes.documented import errors
 from server.services.catalog import Catalog, UnknownExperiment
 from server.services.direct_flow import DirectFlow
 from server.services.errors import FlowError
-from server.services.json_values import MAX_DEPTH, unstorable_parsed
+from server.services.json_values import MAX_DEPTH, deeper_than, unstorable
 from server.services.views import ResultSubmission, SessionState
 
 router = APIRouter(tags=["remotehri"])
@@ -147,7 +146,7 @@ async def _read_body(request: Request, limit: int) -> bytes:
 def _parse_body(raw: bytes) -> dict[str, Any]:
     """The JSON object of a ``/getNextStimulus`` body (run off the event loop: it may be a MiB)."""
     try:
-        body = json.loads(raw)
+        body, clean = decode_checked(raw)
     except RecursionError:
         raise FlowError(
             422,
@@ -160,7 +159,10 @@ def _parse_body(raw: bytes) -> dict[str, Any]:
     if not isinstance(body, dict):
         raise FlowError(400, "invalid_request", "Invalid request - the body must be a JSON object.")
     problems = [
-        p for key in STORED_KEYS if key in body for p in unstorable_parsed(body[key], key, raw)
+        problem
+        for key in STORED_KEYS
+        if key in body and (not clean or deeper_than(body[key]))
+        for problem in unstorable(body[key], key)
     ]
     if problems:
         raise FlowError(422, "invalid_request", "Invalid request - it cannot be stored.", problems)
@@ -179,12 +181,12 @@ def _parse_body(raw: bytes) -> dict[str, Any]:
 )
 async def get_next_stimulus(
     request: Request, direct: Direct, settings: SettingsDep, cookie: LegacyCookie = None
-) -> JSONResponse:
+) -> Response:
     """RemoteHRI: current stimulus, a key-press batch (``dumpQuery``), or an answer and the next."""
     return await next_stimulus(request, direct, settings)
 
 
-async def next_stimulus(request: Request, direct: DirectFlow, settings: Settings) -> JSONResponse:
+async def next_stimulus(request: Request, direct: DirectFlow, settings: Settings) -> Response:
     """``/getNextStimulus``'s answer (also served by ``hot_paths`` without FastAPI's routing)."""
     session_id, token = _credentials(request.cookies.get(COOKIE))
     raw = await _read_body(request, settings.legacy_max_body_bytes)
@@ -229,9 +231,7 @@ def _rt_ms(latency: Any) -> float | None:
     return rt_ms
 
 
-async def _next(
-    direct: DirectFlow, session_id: str, token: str, body: dict[str, Any]
-) -> JSONResponse:
+async def _next(direct: DirectFlow, session_id: str, token: str, body: dict[str, Any]) -> Response:
     """The answer to a ``/getNextStimulus`` body, in one transaction: store a key-press batch
     (``dumpQuery``) or an answer, then describe the stimulus that follows."""
     answer = body.get("answer")
@@ -285,7 +285,8 @@ async def _next(
             state, pk = await direct.read(current)  # a concurrent repeat stored it
     else:
         state, pk = await direct.read(current)
-    return JSONResponse({"data": _stimulus(state, f"P{pk}"), "progress": progress})
+    answer = {"data": _stimulus(state, f"P{pk}"), "progress": progress}
+    return Response(encode(answer), media_type="application/json")
 
 
 @router.get("/endExperiment", responses=errors(401, 422))

@@ -12,14 +12,6 @@ MAX_DEPTH = 64
 _SURROGATE = re.compile("[\ud800-\udfff]")
 
 
-#: What in JSON text may decode to something unstorable: an escaped NUL or surrogate, a
-#: UTF-8 byte that starts a surrogate (0xED; some Hangul too), NaN or Infinity, and numbers
-#: whose exponent or digits may overflow to an infinity.
-_RISKY_TEXT = re.compile(
-    rb"\\u0000|\\u[dD][89a-fA-F]|\xed|NaN|Infinity|[eE][+-]?[0-9]{3}|[0-9]{300}"
-)
-
-
 def _bad_text(text: str) -> str | None:
     if "\x00" in text:
         return "contains a NUL character"
@@ -65,33 +57,25 @@ def unstorable(value: Any, path: str, depth: int = 0) -> list[tuple[str, str]]:
     return _problems(value, path, depth)
 
 
-def unstorable_parsed(value: Any, path: str, text: bytes) -> list[tuple[str, str]]:
-    """``unstorable(value, path)`` for a ``value`` decoded from the JSON ``text`` (or from a
-    part of it): when the text holds nothing ``_RISKY_TEXT`` matches, only the nesting is
-    walked, container by container (a key-press batch is thousands of values)."""
-    if _RISKY_TEXT.search(text) is None and not _too_deep(value):
-        return []
-    return unstorable(value, path)
-
-
-def _too_deep(value: Any) -> bool:
-    """Whether ``value`` has a part below ``MAX_DEPTH`` levels that ``_storable`` would look
-    at (any value of a dict; a list's items but ints, booleans and nulls)."""
-    level = [value] if type(value) in (dict, list) else []
-    for _ in range(MAX_DEPTH):
-        deeper: list[Any] = []
-        for container in level:
-            items = container.values() if type(container) is dict else container
-            deeper += [item for item in items if type(item) in (dict, list)]
-        level = deeper
-        if not level:
-            return False
-    return any(
-        container
-        if type(container) is dict
-        else any(type(item) not in (int, bool) and item is not None for item in container)
-        for container in level
-    )
+def deeper_than(value: Any, left: int = MAX_DEPTH) -> bool:
+    """Whether ``value`` has a part more than ``left`` levels below it that ``_storable``
+    looks at (any value of a dict; a list's items but ints, booleans and nulls)."""
+    kind = type(value)
+    if kind is dict:
+        if left == 0:
+            return bool(value)
+        for item in value.values():
+            inner = type(item)
+            if (inner is dict or inner is list) and deeper_than(item, left - 1):
+                return True
+    elif kind is list:
+        if left == 0:
+            return any(type(item) not in (int, bool) and item is not None for item in value)
+        for item in value:
+            inner = type(item)
+            if (inner is dict or inner is list) and deeper_than(item, left - 1):
+                return True
+    return False
 
 
 def _problems(value: Any, path: str, depth: int) -> list[tuple[str, str]]:

@@ -45,7 +45,7 @@ HOSTILE = [
     ('{"answer": {"a": 1}, "latency": 1' + "0" * 400 + "}", 422, "latency"),
     ('{"answer": {"a": 1}, "latency": NaN}', 422, "latency"),
     ('{"answer": {"a": 1}, "clockTime": Infinity}', 422, "clockTime"),
-    ('{"answer":' + "[" * 1000 + "]" * 1000 + "}", 422, "body"),
+    ('{"answer":' + "[" * 1000 + "]" * 1000 + "}", 422, "answer" + "[0]" * 65),
     ('{"answer":' + "[" * 66 + "]" * 66 + "}", 422, "answer" + "[0]" * 65),
     ('{"dumpQuery": true, "answer": [1, NaN]}', 422, "answer[1]"),
     ('{"dumpQuery": true, "answer": ["a\\u0000b"]}', 422, "answer[0]"),

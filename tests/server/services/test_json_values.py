@@ -1,5 +1,5 @@
-"""What a database can store of a JSON value: the text-guided check finds exactly what the
-full walk finds."""
+"""What a database can store of a JSON value: the fast decoding (orjson, then only the NULs
+and the nesting checked) decodes what ``json`` decodes and finds what the full walk finds."""
 
 from __future__ import annotations
 
@@ -9,7 +9,8 @@ from typing import Any
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from server.services.json_values import MAX_DEPTH, unstorable, unstorable_parsed
+from server.core.json_codec import decode_checked
+from server.services.json_values import MAX_DEPTH, deeper_than, unstorable
 
 _TEXT = st.text(alphabet=st.characters(codec="utf-8") | st.sampled_from(["\x00", "\ud800", "한"]))
 _LEAVES = (
@@ -20,7 +21,7 @@ _LEAVES = (
     | _TEXT
 )
 _VALUES = st.recursive(
-    _LEAVES,
+    _LEAVES | st.integers(-(10**40), 10**40),
     lambda inner: st.lists(inner, max_size=4) | st.dictionaries(_TEXT, inner, max_size=4),
     max_leaves=30,
 )
@@ -38,13 +39,19 @@ def _text(value: Any) -> bytes:
     return json.dumps(value).encode()
 
 
+def _checked(text: bytes) -> tuple[Any, list[tuple[str, str]]]:
+    """What the legacy route does with a body: decode, then walk only when it must."""
+    value, clean = decode_checked(text)
+    return value, [] if clean and not deeper_than(value) else unstorable(value, "answer")
+
+
 @settings(max_examples=400, deadline=None)
 @given(_VALUES)
-def test_the_text_guided_check_finds_what_the_walk_finds(value: Any) -> None:
+def test_the_fast_decoding_decodes_and_finds_what_json_and_the_walk_do(value: Any) -> None:
     text = _text(value)
-    assert unstorable_parsed(json.loads(text), "answer", text) == unstorable(
-        json.loads(text), "answer"
-    )
+    decoded, problems = _checked(text)
+    assert repr(decoded) == repr(json.loads(text))  # repr: NaN is not equal to itself
+    assert problems == unstorable(json.loads(text), "answer")
 
 
 def test_every_kind_of_unstorable_value_is_found_from_its_text() -> None:
@@ -58,10 +65,14 @@ def test_every_kind_of_unstorable_value_is_found_from_its_text() -> None:
         _nested(MAX_DEPTH + 1, "deep"),
         _nested(MAX_DEPTH + 1, [2.5]),
     ):
-        text = _text(value)
-        assert unstorable_parsed(json.loads(text), "answer", text), value
-    for text in (b'["\\u0000"]', b'{"k": "\\uD834"}', b"[" + b"9" * 400 + b".0]"):
-        assert unstorable_parsed(json.loads(text), "answer", text), text
+        assert _checked(_text(value))[1], value
+    for text in (
+        b'["\\u0000"]',
+        b'{"k": "\\uD834"}',
+        b"[" + b"9" * 400 + b".0]",
+        b'["\xed\xa0\x80"]',
+    ):
+        assert _checked(text)[1], text
 
 
 def test_nesting_is_counted_as_the_walk_counts_it() -> None:
@@ -69,5 +80,4 @@ def test_nesting_is_counted_as_the_walk_counts_it() -> None:
         leaves: tuple[Any, ...] = ("s", 1, None, True, 2.5, [], {})
         for leaf in leaves:
             value = _nested(depth, leaf)
-            text = _text(value)
-            assert unstorable_parsed(value, "a", text) == unstorable(value, "a"), (depth, leaf)
+            assert _checked(_text(value))[1] == unstorable(value, "answer"), (depth, leaf)
