@@ -2,7 +2,7 @@
 tick order, read the way the database stores it.
 
 The steps are a study's bulk (a million rows for 100 sessions of 10^4 ticks), so they are read
-as Core rows in batches (a server-side cursor on PostgreSQL) and each step's JSON documents
+by the driver in batches (a server-side cursor on PostgreSQL) and each step's JSON documents
 stay the JSON text the database holds: the CSV cells and the JSON file take that text as it
 is, neither parsed nor encoded again (parsing and re-encoding was four fifths of the export's
 time). ``inferred_goal`` and ``alpha`` are read out of ``assistance`` by the database's own
@@ -19,7 +19,7 @@ import json
 import math
 import sqlite3
 from collections import OrderedDict
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator
 from json.encoder import encode_basestring
 from typing import Any
 
@@ -127,7 +127,6 @@ def _query(db: Session, slug: str) -> Select[*tuple[Any, ...]]:
             STEPS.c.session_pk.in_(select(SESSIONS.c.pk).where(SESSIONS.c.experiment_slug == slug))
         )
         .order_by(STEPS.c.session_pk, STEPS.c.trial_index, STEPS.c.tick)
-        .execution_options(yield_per=BATCH_ROWS)
     )
 
 
@@ -140,11 +139,28 @@ def _members(assistance: str) -> tuple[str, str]:
     return _COMPACT.encode(value.get("inferred_goal")), _COMPACT.encode(value.get("alpha"))
 
 
-def _batches(db: Session, slug: str) -> Iterator[Sequence[Any]]:
-    """The experiment's steps as the query's rows, a batch at a time. ``inferred_goal`` and
-    ``alpha`` are None where absent, and where the database could not read them: a row with
-    both None and an ``assistance`` that is no JSON null goes through ``_members``."""
-    yield from db.execute(_query(db, slug)).partitions()
+def _batches(db: Session, slug: str) -> Iterator[list[tuple[Any, ...]]]:
+    """The experiment's steps as the query's rows, ``BATCH_ROWS`` at a time, read by the
+    driver in the session's transaction (a server-side cursor on PostgreSQL): plain tuples,
+    no SQLAlchemy row per step. ``inferred_goal`` and ``alpha`` are None where absent, and
+    where the database could not read them: a row with both None and an ``assistance`` that
+    is no JSON null goes through ``_members``."""
+    connection = db.connection()  # begins the session's transaction if nothing has
+    compiled = _query(db, slug).compile(dialect=connection.dialect)
+    params: Any = compiled.params
+    if compiled.positional:
+        params = [params[name] for name in compiled.positiontup or ()]
+    driver: Any = connection.connection.dbapi_connection  # psycopg's cursor() takes a name
+    if connection.dialect.name == "postgresql":
+        cursor = driver.cursor(name="export_steps")
+    else:
+        cursor = driver.cursor()
+    try:
+        cursor.execute(str(compiled), params)
+        while batch := cursor.fetchmany(BATCH_ROWS):
+            yield batch
+    finally:
+        cursor.close()
 
 
 def step_cells(db: Session, slug: str) -> Iterator[tuple[Any, ...]]:
