@@ -40,6 +40,9 @@ Params = Sequence[Any]
 
 #: SQLAlchemy's storage format of a DateTime on SQLite (naive UTC), which the ORM reads back.
 _SQLITE_DATETIME = "%Y-%m-%d %H:%M:%S.%f"
+#: Idle PostgreSQL connections kept for direct transactions (as many as the thread pool's
+#: concurrent jobs are likely to need; more are opened and closed on demand).
+PG_IDLE_CONNECTIONS = 10
 #: The writer thread checkpoints the WAL after so many writes on other threads' connections.
 CHECKPOINT_EVERY = 200
 
@@ -64,11 +67,14 @@ class DirectTransaction:
     def __init__(self, cursor: Any, postgresql: bool) -> None:
         self.cursor = cursor
         self.postgresql = postgresql
+        #: Statements run so far (a failed first one ran nothing).
+        self.executed = 0
 
     def execute(self, sql: str, params: Params = ()) -> Any:
         if self.postgresql:
             sql = _pg_sql(sql)
         self.cursor.execute(sql, params)
+        self.executed += 1
         return self.cursor
 
     def one(self, sql: str, params: Params = ()) -> tuple[Any, ...] | None:
@@ -198,6 +204,11 @@ class _SqliteWriter:
             connection.close()
 
 
+def _libpq_url(database: Database) -> str:
+    """The database's URL as libpq takes it (no SQLAlchemy driver name)."""
+    return database.engine.url.set(drivername="postgresql").render_as_string(hide_password=False)
+
+
 def _is_busy(error: sqlite3.OperationalError) -> bool:
     """Whether ``error`` says another connection holds a lock this one needs."""
     message = str(error)
@@ -224,6 +235,7 @@ class DirectDatabase:
         self._writer: _SqliteWriter | None = None
         self._writer_lock = threading.Lock()
         self._inline_commits = 0
+        self._pg_connections = _PgConnections(_libpq_url(database), keep=PG_IDLE_CONNECTIONS)
         database.on_dispose(self.close)
 
     async def read(self, job: Callable[[DirectTransaction], T]) -> T:
@@ -285,7 +297,8 @@ class DirectDatabase:
         return True, result
 
     def close(self) -> None:
-        """Stop the writer thread (after the writes already queued)."""
+        """Stop the writer thread (after the writes already queued), close idle connections."""
+        self._pg_connections.close()
         if self._writer is not None:
             self._writer.stop()
             self._writer = None
@@ -318,13 +331,56 @@ class DirectDatabase:
             connection.execute("ROLLBACK")
 
     def _pg_run(self, job: Callable[[DirectTransaction], T]) -> T:
-        raw = self.database.engine.raw_connection()
-        try:
-            result = job(DirectTransaction(raw.cursor(), postgresql=True))
-            raw.commit()
+        for attempt in range(2):
+            connection = self._pg_connections.take()
+            transaction = DirectTransaction(connection.cursor(), postgresql=True)
+            try:
+                result = job(transaction)
+                connection.commit()
+            except BaseException:
+                if connection.broken and not transaction.executed and not attempt:
+                    continue  # died while idle (a database restart): nothing ran, run it again
+                if not connection.broken:
+                    connection.rollback()
+                raise
+            finally:
+                self._pg_connections.give_back(connection)
             return result
-        except BaseException:
-            raw.rollback()
-            raise
-        finally:
-            raw.close()
+        raise AssertionError("unreachable")
+
+
+class _PgConnections:
+    """Idle psycopg connections for direct transactions, newest first (the engine's pool
+    pings every connection it hands out: a round trip per request)."""
+
+    def __init__(self, url: str, keep: int) -> None:
+        self._url = url
+        self._keep = keep
+        self._idle: list[Any] = []
+        self._lock = threading.Lock()
+
+    def take(self) -> Any:
+        with self._lock:
+            while self._idle:
+                connection = self._idle.pop()
+                if not connection.closed:
+                    return connection
+        import psycopg
+
+        return psycopg.connect(self._url)
+
+    def give_back(self, connection: Any) -> None:
+        if connection.broken or connection.closed:
+            connection.close()
+            return
+        with self._lock:
+            if len(self._idle) < self._keep:
+                self._idle.append(connection)
+                return
+        connection.close()
+
+    def close(self) -> None:
+        with self._lock:
+            idle, self._idle = self._idle, []
+        for connection in idle:
+            connection.close()
