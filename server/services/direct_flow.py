@@ -32,7 +32,6 @@ from server.services.device_settings import (
     with_settings,
 )
 from server.services.errors import FlowError
-from server.services.json_values import unstorable
 from server.services.participants import (
     ParticipantFlow,
     Started,
@@ -46,7 +45,7 @@ T = TypeVar("T")
 
 
 class DirectFlow:
-    """``ParticipantFlow``'s state, record and add_event, on direct transactions."""
+    """A session's state, results, events and start, on direct transactions."""
 
     def __init__(self, flow: ParticipantFlow) -> None:
         self.flow = flow
@@ -133,7 +132,8 @@ class DirectFlow:
         payload: Any,
         trial_index: int | None,
     ) -> None:
-        """``ParticipantFlow.add_event`` for an authenticated ``session``."""
+        """Store a session event (e.g. a batch of RemoteHRI key presses) of an authenticated
+        ``session``, bound to trial ``trial_index`` (its current trial if None)."""
         index = session.current_index if trial_index is None else trial_index
         count = max(len(session.trial_order), 1)
         if not 0 <= index < count:
@@ -189,7 +189,11 @@ class DirectFlow:
         validate: bool = True,
         client_reported: bool = False,
     ) -> SessionState:
-        """``ParticipantFlow.record``: store one result, once; return the state that follows."""
+        """Store one result, once, in one transaction; return the state that follows.
+
+        Re-posting a stored trial index stores nothing and returns the current state, so a
+        client may retry freely (``ParticipantFlow.store`` says what is validated).
+        """
 
         def job(tx: DirectTransaction) -> SessionState:
             session = self.authenticate(tx, session_id, token, lock=True)
@@ -202,23 +206,3 @@ class DirectFlow:
             if not is_duplicate(error):
                 raise
             return await self.state(session_id, token)
-
-    async def add_event(
-        self,
-        session_id: str,
-        token: str | None,
-        kind: str,
-        payload: Any,
-        trial_index: int | None,
-        field: str = "payload",
-    ) -> None:
-        """``ParticipantFlow.add_event``: store a session event bound to a trial."""
-        problems = unstorable(payload, field)
-        if problems:
-            raise FlowError(422, "invalid_request", "the data cannot be stored", problems)
-
-        def job(tx: DirectTransaction) -> None:
-            session = self.authenticate(tx, session_id, token)
-            self.add_event_in(tx, session, kind, payload, trial_index)
-
-        await self.write(job)

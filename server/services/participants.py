@@ -1,7 +1,12 @@
-"""The participant flow: start or resume a session, serve the current trial, store results.
+"""The participant flow's rules: start or resume a session, serve the current trial, store
+results.
 
 No participant state lives in process memory between requests: every call reads the session
 from the database, so any server process sharing the database can serve any participant.
+Starting runs on direct SQL (``server.persistence.direct``); the rules for results and views
+(``admit``, ``check_result``, ``progress``, ``view``) are shared by the HTTP hot path
+(``server.services.direct_flow``) and the live loop's ORM transactions (``store``,
+``describe``).
 """
 
 from __future__ import annotations
@@ -17,14 +22,13 @@ from functools import partial
 from typing import Any, Protocol
 
 from sqlalchemy import select
-from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from server.core.db import Database
 from server.core.experiment_file import PARTICIPANT_ID_PARAMETERS, Experiment, TrialDefinition
 from server.persistence import session_rows as rows
 from server.persistence.direct import DirectDatabase, DirectTransaction, is_duplicate
-from server.persistence.models import ParticipantSession, SessionEvent, TrialResult
+from server.persistence.models import ParticipantSession, TrialResult
 from server.persistence.session_rows import SessionRow
 from server.services.catalog import Catalog, UnknownExperiment
 from server.services.device_settings import session_input_spec
@@ -450,15 +454,6 @@ class ParticipantFlow:
             raise unauthorized()
         return session
 
-    def state(self, session_id: str, token: str | None) -> SessionState:
-        return self.load(session_id, token)[0]
-
-    def load(self, session_id: str, token: str | None) -> tuple[SessionState, ParticipantSession]:
-        """The participant's view and the stored session row (detached, read-only use)."""
-        with self.database.reader() as db:
-            session = self.authenticate(db, session_id, token)
-            return self.describe(db, session), session
-
     def describe(self, db: Session, session: ParticipantSession) -> SessionState:
         """The participant's view of their session (current trial or completion). A trial's
         ``input`` is served with the settings of the session's device check, as the live
@@ -533,29 +528,6 @@ class ParticipantFlow:
 
     # -- recording ------------------------------------------------------------------------
 
-    def record(
-        self,
-        session_id: str,
-        token: str | None,
-        submission: ResultSubmission,
-        validate: bool = True,
-        client_reported: bool = False,
-    ) -> SessionState:
-        """Store one trial result, once, in one transaction; return the state that follows
-        (``validate`` and ``client_reported`` as for ``store``).
-
-        Re-posting a stored trial index stores nothing and returns the current state, so a
-        client may retry freely.
-        """
-        try:
-            with self.database.transaction() as db:
-                session = self.authenticate(db, session_id, token, lock=True)
-                self.store(db, session, submission, validate, client_reported)
-                return self.describe(db, session)
-        except IntegrityError:
-            # A concurrent duplicate of the same post won the race; report what it stored.
-            return self.state(session_id, token)
-
     def store(
         self,
         db: Session,
@@ -564,7 +536,7 @@ class ParticipantFlow:
         validate: bool,
         client_reported: bool = False,
     ) -> None:
-        """Store ``submission`` for ``session`` inside the caller's transaction (see ``record``).
+        """Store ``submission`` for ``session`` inside the caller's ORM transaction.
 
         ``validate``: this project's client posted it; it must fit the trial, and a live trial
         refuses it (the server measures that one). Without ``validate`` it is the live loop's
@@ -678,33 +650,3 @@ class ParticipantFlow:
         if index >= len(session.trial_order):
             return Progress(index, "completed", now)
         return Progress(index, session.status, None)
-
-    def add_event(
-        self,
-        session_id: str,
-        token: str | None,
-        kind: str,
-        payload: Any,
-        trial_index: int | None,
-        field: str = "payload",
-    ) -> ParticipantSession:
-        """Store a session event (e.g. a batch of RemoteHRI key presses) bound to a trial;
-        ``field`` names the payload in errors (the request's key that carried it)."""
-        problems = unstorable(payload, field)
-        if problems:
-            raise FlowError(422, "invalid_request", "the data cannot be stored", problems)
-        with self.database.transaction() as db:
-            session = self.authenticate(db, session_id, token)
-            index = session.current_index if trial_index is None else trial_index
-            count = max(len(session.trial_order), 1)
-            if not 0 <= index < count:
-                raise FlowError(
-                    409,
-                    "out_of_order",
-                    f"trial index {index} is not in this session",
-                    [("trial_index", f"must be below {count}")],
-                )
-            db.add(
-                SessionEvent(session_pk=session.pk, trial_index=index, kind=kind, payload=payload)
-            )
-            return session

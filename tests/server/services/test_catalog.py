@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import asyncio
 import copy
 import json
 from pathlib import Path
@@ -14,6 +15,7 @@ from server.core.experiment_file import load_experiment
 from server.persistence.models import ExperimentVersion
 from server.persistence.schema import upgrade
 from server.services.catalog import Catalog
+from server.services.direct_flow import DirectFlow
 from server.services.errors import FlowError
 from server.services.export import export_files
 from server.services.participants import ParticipantFlow
@@ -40,7 +42,7 @@ def test_a_stored_version_the_current_rules_refuse_is_a_clear_409_not_a_crash(
         )
     later = ParticipantFlow(database, Catalog(database, []))
     with pytest.raises(FlowError) as refused:
-        later.state(started.session.id, started.token)
+        asyncio.run(DirectFlow(later).state(started.session.id, started.token))
     assert refused.value.status == 409 and refused.value.code == "version_unavailable"
     assert any("fps" in path for path, _ in refused.value.errors), refused.value.errors
     # Its stored answers are exported all the same, in every format.
