@@ -171,6 +171,7 @@ def _parse_body(raw: bytes) -> dict[str, Any]:
 
 @router.post(
     "/getNextStimulus",
+    response_model=dict[str, Any],
     responses=errors(400, 401, 409, 422),
     openapi_extra={
         "requestBody": {
