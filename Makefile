@@ -12,14 +12,14 @@ CLIENT_SOURCES := $(shell find client/src -type f 2>/dev/null) client/index.html
 PORT ?= 8000
 DEMO_DB ?= sqlite:///data/demo.sqlite3
 
-.PHONY: serve test setup build checks lint typecheck pytest e2e client-test openapi clean reproduce lock
+.PHONY: serve test setup build bytecode checks lint typecheck pytest e2e client-test openapi clean reproduce lock
 
-serve: setup build
+serve: setup build bytecode
 	$(BIN)/remotehri serve experiments/demo/Experiment.json --host 127.0.0.1 --port $(PORT) --database $(DEMO_DB)
 
 # Three lanes at once, each printed whole when it ends: the checks (lint, types, vitest), pytest
 # (on every core) and the browser tests (mostly waiting on live trials in real time).
-test: setup build
+test: setup build bytecode
 	scripts/system-deps.sh
 	@set -e; PGURL=$$(scripts/postgres.sh start); \
 	REMOTEHRI_TEST_POSTGRES_URL=$$PGURL REMOTEHRI_REQUIRE_POSTGRES=1 \
@@ -40,8 +40,13 @@ $(PY_STAMP): pyproject.toml uv.lock
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	test -x $(UV) && $(UV) --version | grep -qF ' $(UV_VERSION)' || \
 		$(BIN)/python -m pip install -q --disable-pip-version-check 'uv==$(UV_VERSION)'
-	UV_PYTHON_DOWNLOADS=never $(UV) sync --locked --inexact --extra dev --quiet
+	UV_PYTHON_DOWNLOADS=never $(UV) sync --locked --inexact --extra dev --quiet --compile-bytecode
 	touch $@
+
+# Python reads compiled bytecode even where PYTHONDONTWRITEBYTECODE=1 keeps it from writing
+# any: without it every start compiles some 900 modules (docs/deploying.md, "Start-up").
+bytecode: $(PY_STAMP)
+	$(BIN)/python -m compileall -q -j 0 server stimuli benchmarks tests
 
 # Upgrade the locked versions within pyproject.toml's ranges (then run `make test` and commit
 # uv.lock): `make lock` upgrades everything, `make lock PACKAGE=numpy` one package.
