@@ -6,7 +6,7 @@ by the driver in batches (a server-side cursor on PostgreSQL) and each step's JS
 stay the JSON text the database holds: the CSV cells and the JSON file take that text as it
 is, neither parsed nor encoded again (parsing and re-encoding was four fifths of the export's
 time). ``inferred_goal`` and ``alpha`` are read out of ``assistance`` by the database's own
-JSON operator (``->``); Python reads them only where the database cannot (module ``_members``).
+JSON operator (``->``); Python reads them only where the database cannot (``_members``).
 
 The text is the stored JSON, so a cell's value is the stored value exactly; only its spelling
 is the database's: SQLite keeps the text it was given (ASCII, ``\\u`` escapes), PostgreSQL's

@@ -22,7 +22,7 @@ from server.core.experiment_file import load_experiment
 from server.persistence.models import ParticipantSession, TrialStep
 from server.services import export_steps, table_text
 from server.services.catalog import Catalog
-from server.services.export import TABLES, csv_cell, write_export
+from server.services.export import TABLES, ExportFormat, csv_cell, write_export
 from tests.server.services.export_study import SLUG, build_study
 
 #: (snapshot, input, command, events, assistance, mode) of the awkward steps; None as an
@@ -135,24 +135,18 @@ def small_pieces(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(table_text, "CHUNK_CHARS", 100)
 
 
-@pytest.mark.usefixtures("small_pieces")
-def test_steps_files_hold_every_stored_value_in_order(
-    study: tuple[Database, Catalog, list[int]], tmp_path: Path
-) -> None:
-    database, catalog, _pks = study
+def _steps_file(database: Database, catalog: Catalog, fmt: ExportFormat, out: Path) -> str:
+    (steps,) = (p for p in write_export(database, catalog, SLUG, fmt, out) if p.stem == "steps")
+    return steps.read_text(encoding="utf-8")
+
+
+def _check_steps_files(database: Database, catalog: Catalog, out: Path) -> None:
+    """The steps files (and ``step_rows``) hold every stored step's values, in order."""
     expected = _expected(database)
     assert len(expected) == 2 * (TICKS + len(AWKWARD))
+    assert json.loads(_steps_file(database, catalog, "json", out)) == expected
 
-    out = tmp_path / "out"
-    (steps_json,) = (
-        p for p in write_export(database, catalog, SLUG, "json", out) if p.stem == "steps"
-    )
-    assert json.loads(steps_json.read_text(encoding="utf-8")) == expected
-
-    (steps_csv,) = (
-        p for p in write_export(database, catalog, SLUG, "csv", out) if p.stem == "steps"
-    )
-    text = steps_csv.read_text(encoding="utf-8")
+    text = _steps_file(database, catalog, "csv", out)
     assert text.startswith("\ufeff")
     header, *rows = list(csv.reader(io.StringIO(text.removeprefix("\ufeff"))))
     assert header == export_steps.STEP_COLUMNS
@@ -167,6 +161,26 @@ def test_steps_files_hold_every_stored_value_in_order(
 
     with database.reader() as db:
         assert list(export_steps.step_rows(db, SLUG)) == expected
+
+
+@pytest.mark.usefixtures("small_pieces")
+def test_steps_files_hold_every_stored_value_in_order(
+    study: tuple[Database, Catalog, list[int]], tmp_path: Path
+) -> None:
+    database, catalog, _pks = study
+    _check_steps_files(database, catalog, tmp_path / "out")
+
+
+@pytest.mark.usefixtures("small_pieces")
+def test_without_sqlites_arrow_python_reads_the_members(
+    study: tuple[Database, Catalog, list[int]], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """SQLite before 3.38 has no ``->``: every assistance is read by Python, to the same."""
+    database, catalog, _pks = study
+    if database.engine.dialect.name != "sqlite":
+        pytest.skip("SQLite's JSON operator only")
+    monkeypatch.setattr(export_steps, "_SQLITE_ARROW", False)
+    _check_steps_files(database, catalog, tmp_path / "out")
 
 
 def test_no_step_is_parsed_to_write_its_files(
@@ -208,18 +222,10 @@ def test_an_assistance_sqlite_cannot_parse_is_read_by_python(
                 " WHERE tick = 1"
             )
         catalog = Catalog(database, [load_experiment(built.experiment)])
-        out = tmp_path / "out"
-        (steps_csv,) = (
-            p for p in write_export(database, catalog, SLUG, "csv", out) if p.stem == "steps"
-        )
-        first = next(
-            csv.DictReader(io.StringIO(steps_csv.read_text("utf-8").removeprefix("\ufeff")))
-        )
+        text = _steps_file(database, catalog, "csv", tmp_path / "out")
+        first = next(csv.DictReader(io.StringIO(text.removeprefix("\ufeff"))))
         assert (first["tick"], first["inferred_goal"], first["alpha"]) == ("1", "2", "nan")
-        (steps_json,) = (
-            p for p in write_export(database, catalog, SLUG, "json", out) if p.stem == "steps"
-        )
-        row = json.loads(steps_json.read_text("utf-8"))[0]
+        row = json.loads(_steps_file(database, catalog, "json", tmp_path / "out"))[0]
         assert row["inferred_goal"] == 2 and math.isnan(row["alpha"])
     finally:
         database.dispose()
