@@ -61,6 +61,9 @@ from server.services.live.trials import (
 from stimuli.smoke import nonfinite_path
 
 HELLO_TIMEOUT_S = 5.0
+#: What a crash may lose of a trial's steps, in its trial time (the writer's interval is wall
+#: time, which a lock-step bot outruns).
+HALF_A_SECOND = 0.5
 MAX_MESSAGES_PER_S = 240.0
 #: The code of the ``error`` a connection gets when its trial's steps could not be stored.
 STORAGE_FAILED = "storage_failed"
@@ -202,9 +205,11 @@ class LiveConnection:
         except TrialFailed as failed:
             self._end(_End("failed", message=failed.message))
             return None
-        self.log.rows.append(tick.row)
-        if tick.done:
+        if tick.done:  # the last row goes with the result, in one transaction
+            self.log.rows.append(tick.row)
             self._end(_End("done", success=tick.success))
+        else:
+            self.trials.writer.add(self.log, tick.row)
         return tick.frame
 
     def beat(self, deadline: float, started: float) -> float:
@@ -242,6 +247,7 @@ class LiveConnection:
             trial.generation,
             on_replaced=lambda: self._end(_End("replaced")),
             on_lost=lambda message: self._end(_End("lost", message=message)),
+            batch_rows=max(1, round(trial.tick_hz * HALF_A_SECOND)),
         )
         self.ticker = TrialTicker(trial, self.input, self.now)
         self.ticking = True

@@ -2,10 +2,12 @@
 
 Each trial's ticks append encoded rows (``step_rows.EncodedStep``) to its ``TrialLog`` on the
 loop. Every ``FLUSH_INTERVAL_S`` the loop hands the rows of all trials to the writer in one
-batch; the writer stores a batch, with any others that queued up behind it, in one
-transaction: one query checks which trials this process still owns (``LiveRun.generation``),
-one ``executemany`` (``COPY`` on PostgreSQL) inserts their rows. A crash (SIGKILL) loses the
-rows of at most one interval and the batch being written: well under half a second.
+batch, and a trial's rows go on their own once they hold half a second of its trial time (a
+lock-step bot's trial outruns the wall clock); the writer stores a batch, with any others
+that queued up behind it, in one transaction: one query checks which trials this process
+still owns (``LiveRun.generation``), one ``executemany`` (``COPY`` on PostgreSQL) inserts
+their rows. A crash (SIGKILL) loses the rows of at most one interval and the batch being
+written: well under half a second, of wall-clock and of trial time.
 
 A trial's finish or failure is a call on the same queue (``StepWriter.call``): it runs after
 every batch holding earlier steps of the trial, and stores the trial's last steps in its own
@@ -61,10 +63,13 @@ class TrialLog:
         generation: int,
         on_replaced: Callable[[], None],
         on_lost: Callable[[str], None],
+        batch_rows: int = 30,
     ) -> None:
         self.key = key
         self.generation = generation
         self.rows: list[EncodedStep] = []
+        #: Rows that go to the writer at once, whatever the interval (half a second of ticks).
+        self.batch_rows = batch_rows
         self.on_replaced = on_replaced
         self.on_lost = on_lost
         self.replaced = False
@@ -100,10 +105,12 @@ class StepWriter:
         self._jobs: queue.SimpleQueue[_Batch | _Call | None] = queue.SimpleQueue()
         self._thread: threading.Thread | None = None
         self._start_lock = threading.Lock()
+        self._exit_registered = False
         # Loop side: the logs handed over every interval, and the timer that does it.
         self._logs: dict[TrialLog, None] = {}
         self._timer: asyncio.TimerHandle | None = None
         self._loop: asyncio.AbstractEventLoop | None = None
+        database.on_dispose(self.close)
 
     # -- the loop's side ------------------------------------------------------------------
 
@@ -130,6 +137,12 @@ class StepWriter:
         if entries:
             self._put(_Batch(entries))
 
+    def add(self, log: TrialLog, row: EncodedStep) -> None:
+        """Log ``row``; hand the log's rows over now if they reach its ``batch_rows``."""
+        log.rows.append(row)
+        if len(log.rows) >= log.batch_rows and log in self._logs:
+            self._put(_Batch([(log, log.take())]))
+
     async def store(self, log: TrialLog, rows: list[EncodedStep]) -> None:
         """Store ``rows`` (the last of ``log``'s) after every earlier batch, and wait until
         they are written, or dropped because the trial was replaced or its steps lost."""
@@ -145,14 +158,16 @@ class StepWriter:
         return await asyncio.wrap_future(result)
 
     def _put(self, job: _Batch | _Call) -> None:
-        if self._thread is None:
+        if self._thread is None or not self._thread.is_alive():
             with self._start_lock:
-                if self._thread is None:
+                if self._thread is None or not self._thread.is_alive():
                     self._thread = threading.Thread(
                         target=self._run, name="remotehri-step-writer", daemon=True
                     )
                     self._thread.start()
-                    atexit.register(self.close)
+                    if not self._exit_registered:
+                        atexit.register(self.close)
+                        self._exit_registered = True
         self._jobs.put(job)
 
     def close(self, timeout: float = CLOSE_TIMEOUT_S) -> None:

@@ -203,39 +203,41 @@ class TrialTicker:
             **({} if reading is None else reading.log),
         }
         t = trial.world.time
-        parts = {
-            "time": t,
-            "snapshot": snapshot,
-            "events": result.events,
-            "assistance": internals,
-            "command": command.to_json(),
-            "input": logged_input,
-        }
+        command_json = command.to_json()
         try:
-            encoded = {what: encode_json(value) for what, value in parts.items()}
+            snapshot_text = encode_json(snapshot)
+            events_text = encode_json(result.events) if result.events else "[]"
+            internals_text = "null" if internals is None else encode_json(internals)
             shown = "" if internals is None else ',"assistance":' + encode_json(_shown(internals))
+            row = EncodedStep(
+                session_pk=trial.session_pk,
+                trial_index=trial.trial_index,
+                tick=trial.tick + 1,
+                t=float(t),
+                snapshot=snapshot_text,
+                input=encode_json(logged_input),
+                command=encode_json(command_json),
+                mode=None if mode is None else str(mode),
+                events=events_text,
+                assistance=internals_text,
+            )
+            time_text = encode_json(row.t)
         except ValueError:
+            parts = {
+                "snapshot": snapshot,
+                "events": result.events,
+                "assistance": internals,
+                "command": command_json,
+                "input": logged_input,
+                "time": t,
+            }
             raise ValueError(_nonfinite(parts)) from None
-        trial.tick += 1
-        trial.t = float(t)
-        row = EncodedStep(
-            session_pk=trial.session_pk,
-            trial_index=trial.trial_index,
-            tick=trial.tick,
-            t=trial.t,
-            snapshot=encoded["snapshot"],
-            input=encoded["input"],
-            command=encoded["command"],
-            mode=None if mode is None else str(mode),
-            events=encoded["events"],
-            assistance=encoded["assistance"],
-        )
+        trial.tick, trial.t = row.tick, row.t
         # protocol.Snapshot's shape, from the row's text: building the model (or encoding the
         # snapshot again) for every frame would cost more than stepping most worlds.
         frame = (
-            f'{{"v":1,"type":"snapshot","tick":{trial.tick},"t":{encoded["time"]},'
-            f'"ack":{state.seq},"snapshot":{encoded["snapshot"]},"events":{encoded["events"]}'
-            f"{shown}}}"
+            f'{{"v":1,"type":"snapshot","tick":{row.tick},"t":{time_text},'
+            f'"ack":{state.seq},"snapshot":{snapshot_text},"events":{events_text}{shown}}}'
         )
         return Tick(row, frame, result.done, result.success)
 

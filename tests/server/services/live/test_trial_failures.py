@@ -136,6 +136,30 @@ def test_a_tick_that_raises_ends_the_trial_and_the_session_moves_on(tmp_path: Pa
         assert response["ticks"] == 42
 
 
+def test_a_trial_failing_on_its_first_tick_after_a_resume_stores_the_time_it_failed_at(
+    tmp_path: Path,
+) -> None:
+    database_url = sqlite_url(tmp_path)
+    path = _grid_experiment(tmp_path)
+    with running_server([path], database_url, clock="lockstep") as server:
+        p = _at_live_trial(server.url, "grid", "fails-at-once")
+        first = LiveClient(server.url, p, 1)
+        first.hello()
+        first.pump(0.5)
+        first.close()
+        wait_for_steps(server.url, "grid", p.session_id, 30)
+        _tamper_last_step(database_url, p, lambda s: {**s, "mode": 7})
+
+        second = LiveClient(server.url, p, 1)
+        assert second.hello()["tick"] == 30
+        second.hold([], pressed=["ArrowRight"])
+        error = second.step(1)  # no tick of this connection got through
+        assert error["message"].startswith("tick 31 failed"), error
+        response = _failed_result(server.url, "grid", p)
+        assert response["ticks"] == 30
+        assert response["time_s"] == pytest.approx(0.5)  # the resumed trial's time, not 0
+
+
 @pytest.mark.parametrize(
     ("experiment", "tamper", "said"),
     [
