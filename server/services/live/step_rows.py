@@ -5,11 +5,12 @@ nothing is serialised again per flush and no ORM or type processing runs per row
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from contextlib import contextmanager
 from json import encoder as _json_encoder
 from typing import Any, NamedTuple
 
-from sqlalchemy import Connection, select, tuple_
+from sqlalchemy import Connection
 
 from server.persistence.models import LiveRun, TrialStep
 
@@ -68,6 +69,8 @@ _SQLITE_INSERT = (
     f"INSERT INTO {_TABLE} ({_COLUMN_LIST}) VALUES ({', '.join('?' * len(STEP_COLUMNS))})"
 )
 _POSTGRES_COPY = f"COPY {_TABLE} ({_COLUMN_LIST}) FROM STDIN"
+_RUNS = f"SELECT session_pk, trial_index, generation FROM {LiveRun.__tablename__}"
+_POSTGRES_RUNS = f"{_RUNS} WHERE session_pk = ANY(%s) ORDER BY session_pk, trial_index FOR UPDATE"
 
 
 def insert_steps(connection: Connection, rows: Sequence[EncodedStep]) -> None:
@@ -75,14 +78,26 @@ def insert_steps(connection: Connection, rows: Sequence[EncodedStep]) -> None:
     text), one ``executemany`` elsewhere (SQLite keeps JSON as text)."""
     if not rows:
         return
-    if connection.dialect.name == "postgresql":
-        driver = connection.connection.dbapi_connection
-        assert driver is not None
-        with driver.cursor() as cursor, cursor.copy(_POSTGRES_COPY) as copy:  # type: ignore[attr-defined]
-            for row in rows:
-                copy.write_row(row)
-    else:
-        connection.exec_driver_sql(_SQLITE_INSERT, list(rows))
+    with _cursor(connection) as cursor:
+        if connection.dialect.name == "postgresql":
+            with cursor.copy(_POSTGRES_COPY) as copy:
+                for row in rows:
+                    copy.write_row(row)
+        else:
+            cursor.executemany(_SQLITE_INSERT, rows)
+
+
+@contextmanager
+def _cursor(connection: Connection) -> Iterator[Any]:
+    """A driver cursor in ``connection``'s transaction (SQLAlchemy's statement machinery costs
+    more CPU than these few statements' rows)."""
+    driver = connection.connection.dbapi_connection
+    assert driver is not None
+    cursor = driver.cursor()
+    try:
+        yield cursor
+    finally:
+        cursor.close()
 
 
 def generations(
@@ -91,14 +106,15 @@ def generations(
     """The current ``LiveRun.generation`` of each (session_pk, trial_index) in ``trials``, its
     row locked until the transaction ends (PostgreSQL; SQLite's writer holds the whole file),
     in key order so that two writers never lock each other's rows crosswise."""
-    keys = sorted(set(trials))
-    if not keys:
+    wanted = set(trials)
+    if not wanted:
         return {}
-    runs = LiveRun.__table__
-    query = (
-        select(runs.c.session_pk, runs.c.trial_index, runs.c.generation)
-        .where(tuple_(runs.c.session_pk, runs.c.trial_index).in_(keys))
-        .order_by(runs.c.session_pk, runs.c.trial_index)
-        .with_for_update()
-    )
-    return {(pk, index): generation for pk, index, generation in connection.execute(query)}
+    sessions = sorted({pk for pk, _index in wanted})
+    with _cursor(connection) as cursor:
+        if connection.dialect.name == "postgresql":
+            cursor.execute(_POSTGRES_RUNS, (sessions,))
+        else:
+            marks = ", ".join("?" * len(sessions))
+            cursor.execute(f"{_RUNS} WHERE session_pk IN ({marks})", sessions)
+        rows = cursor.fetchall()
+    return {(pk, index): generation for pk, index, generation in rows if (pk, index) in wanted}
