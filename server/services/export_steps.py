@@ -48,8 +48,9 @@ STEP_COLUMNS = [
 STEPS = TrialStep.__table__
 SESSIONS = ParticipantSession.__table__
 
-#: Rows fetched from the database at a time: a few hundred kilobytes of steps.
-BATCH_ROWS = 1000
+#: Rows fetched from the database at a time: some hundred kilobytes of steps (megabytes of
+#: steps with large snapshots).
+BATCH_ROWS = 500
 
 # The first characters of a JSON object or array.
 _CONTAINER = ("{", "[")
