@@ -7,6 +7,7 @@ ports), so a test that needs a given worker opens connections until one lands th
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
 import http.client
 import json
@@ -409,3 +410,28 @@ def _step_until_error(client: LiveClient, timeout: float = 10.0) -> dict[str, An
             return message
         assert message["type"] == "snapshot", message
     raise AssertionError(f"no error in {timeout} s (last: {client.last})")
+
+
+def test_the_workers_connections_send_without_waiting_for_acks() -> None:
+    """asyncio sets TCP_NODELAY on the connections of a socket that says it is TCP: without
+    it every answer (headers, then body) waited 40 ms for the client's delayed ACK."""
+    (listener,) = listening_sockets("127.0.0.1", 0, 1)
+
+    async def accepted_nodelay() -> int:
+        accepted: asyncio.Future[int] = asyncio.get_running_loop().create_future()
+
+        class Probe(asyncio.Protocol):
+            def connection_made(self, transport: asyncio.BaseTransport) -> None:
+                sock = transport.get_extra_info("socket")
+                accepted.set_result(sock.getsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY))
+                transport.close()
+
+        server = await asyncio.get_running_loop().create_server(Probe, sock=listener)
+        _reader, writer = await asyncio.open_connection("127.0.0.1", listener.getsockname()[1])
+        try:
+            return await asyncio.wait_for(accepted, 10)
+        finally:
+            writer.close()
+            server.close()
+
+    assert asyncio.run(accepted_nodelay()) == 1
