@@ -1,4 +1,4 @@
-"""A synthetic study for the export's tests and ``benchmarks/export_memory.py``: real sessions
+"""A synthetic study for the export's tests and ``benchmarks/export.py``: real sessions
 (started through the participant flow), then results, events and live-trial steps inserted
 with Core ``executemany``, fast enough to make 10^5 steps in about a second."""
 
