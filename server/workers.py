@@ -111,11 +111,11 @@ def uvicorn_config(
         # bigger frame is refused (1009) from its header, before its payload is read.
         ws_max_size=settings.ws_max_message_bytes,
         http=guarded_http_protocol(settings, connections),
-        # asyncio's loop, not uvloop: under load uvloop serves the connections it has and
-        # leaves new ones waiting (a participant's first request took 0.5-1 s at 50 at once,
-        # against 60 ms on asyncio, which also served more requests a second:
-        # benchmarks/participant_api.py).
-        loop="asyncio",
+        # uvloop (uvicorn's "auto"), not asyncio's loop: a live trial's tick costs a third
+        # less CPU on it and its lateness under floods stays a few ms (asyncio's: 20-30);
+        # the price is that a saturated process accepts new connections slowly (libuv takes
+        # one a loop turn), so at 50 participants at once with no pause their first request
+        # may wait 0.5-1 s (benchmarks/README.md, participant_api.py).
         limit_concurrency=connections,
         timeout_keep_alive=settings.keep_alive_timeout_s,
         h11_max_incomplete_event_size=settings.max_header_bytes,
