@@ -1,25 +1,43 @@
-"""Live-trial cost per world: server cost per tick, and concurrent trials one core sustains.
+"""Live-trial cost per world, and the live loop against a bare Starlette loop in the same run.
 
-    .venv/bin/python benchmarks/live_ticks.py [--seconds 7] [--ladder 10,25,50,100,150]
+    .venv/bin/python benchmarks/live_ticks.py [--seconds 5] [--trials 10,50,100] [--rounds 3]
+        [--worlds grid-world,point-robot-modes] [--skip-step-costs]
 
 Part 1 steps each world in-process (step + snapshot, the loop's work per tick) and prints the
-median and p99 cost. Part 2 starts ``remotehri serve`` (one process, so one core runs every
-loop) on a temporary SQLite database, opens K live trials over websockets from this process
-(each sending input every 50 ms, as a browser does), and after ``--seconds`` asks every
-connection for its tick report (``ping`` -> ``pong.ticks``). A load is sustained when the
-worst connection's tick-lateness p99 stays under 4 ms. Loopback only; bounded in time.
+median and p99 cost.
+
+Part 2 runs, for each world and each number K of concurrent trials, two servers one after the
+other, each a fresh process on loopback: ``remotehri serve`` (the wall clock, SQLite in a
+temporary folder, every tick logged) and the bare Starlette loop of
+``baselines/bare_live_loop.py`` (one shared clock, the same world and snapshots, no
+database). K websocket clients (this process) each send input every 50 ms, as a browser does.
+After a warm-up, over a window of ``--seconds``: the server process's CPU time
+(``/proc/<pid>/stat``, all its threads: the step writer too) divided by the trial-ticks it ran
+(each connection's ``pong.ticks`` before and after the window), and each connection's
+tick-lateness p99 over its last 300 ticks (the server's own report, measured the same way by
+both). The table gives both servers' CPU per trial-tick, their ratio, the median and the
+worst connection's lateness p99, the trial-ticks a second each ran (K x 60 when it keeps up,
+"behind" when it ran under 95 % of them), and the load average at the time (the client runs on the same machine: on a busy one,
+every number moves). Issue 12's targets: CPU per trial-tick at most 1.5x the bare loop's, and
+100 concurrent trials with a tick-lateness p99 under 8 ms.
 """
 
 from __future__ import annotations
 
 import argparse
 import asyncio
+import contextlib
 import json
+import os
 import random
+import socket
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Awaitable, Callable, Iterator
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -29,13 +47,18 @@ import websockets
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from server.simulate import serving  # noqa: E402
 from stimuli.registry import REGISTRY  # noqa: E402
 from stimuli.shared_control.pipeline import SharedControl  # noqa: E402
 from stimuli.worlds.base import Command  # noqa: E402
 
 SHARED = REPO.parent / "shared" / "remotehri-experiments"
-LATENESS_BUDGET_MS = 4.0
+LATENESS_TARGET_MS = 8.0
+CPU_RATIO_TARGET = 1.5
+WARMUP_S = 1.5
+INPUT_EVERY_S = 0.05
+CLOCK_TICK_S = 1.0 / os.sysconf("SC_CLK_TCK")
+#: The server's limits on session starts are for one participant's address, not a benchmark.
+SERVER_ENV = {"REMOTEHRI_SESSION_START_BURST": "100000", "REMOTEHRI_CONNECTION_BURST": "100000"}
 
 
 def _trial(path: Path, kind: str) -> dict[str, Any]:
@@ -110,60 +133,6 @@ def step_costs(kind: str, trial: dict[str, Any], steps: int = 2000) -> tuple[flo
     return statistics.median(costs), costs[int(0.99 * len(costs))]
 
 
-async def _one_connection(
-    base: str, slug: str, seconds: float, keys: list[str], ready: asyncio.Barrier
-) -> dict[str, Any] | None:
-    async with httpx.AsyncClient(base_url=base, timeout=30) as http:
-        started = (await http.post(f"/api/experiments/{slug}/sessions", json={})).json()
-        headers = {"Authorization": f"Bearer {started['token']}"}
-        state = (await http.get(f"/api/sessions/{started['session_id']}", headers=headers)).json()
-    url = (
-        base.replace("http://", "ws://")
-        + f"/ws/sessions/{started['session_id']}/trials/{state['trial_index']}"
-    )
-    async with websockets.connect(url, max_size=2**22) as ws:
-        await ws.send(json.dumps({"v": 1, "type": "hello", "token": started["token"]}))
-        json.loads(await ws.recv())
-        await ready.wait()  # measure only once every trial runs: openings stall the loop
-        seq = 0
-        deadline = time.monotonic() + seconds
-        rng = random.Random(seq)
-        pong: asyncio.Future[dict[str, Any] | None] = asyncio.get_running_loop().create_future()
-
-        async def read() -> None:
-            async for text in ws:
-                message = json.loads(text)
-                if message["type"] == "pong" and not pong.done():
-                    pong.set_result(message["ticks"])
-
-        reader = asyncio.ensure_future(read())
-        try:
-            while time.monotonic() < deadline:
-                seq += 1
-                held = [rng.choice(keys)] if keys else []
-                await ws.send(
-                    json.dumps(
-                        {"v": 1, "type": "input", "seq": seq, "t": 0, "keys": held, "events": []}
-                    )
-                )
-                await asyncio.sleep(0.05)
-            await ws.send(json.dumps({"v": 1, "type": "ping", "t": 0}))
-            return await asyncio.wait_for(pong, 10)
-        finally:
-            reader.cancel()
-
-
-async def load(
-    base: str, slug: str, count: int, seconds: float, keys: list[str]
-) -> list[dict[str, Any]]:
-    ready = asyncio.Barrier(count)
-    results = await asyncio.gather(
-        *(_one_connection(base, slug, seconds, keys, ready) for _ in range(count)),
-        return_exceptions=True,
-    )
-    return [r for r in results if isinstance(r, dict)]
-
-
 KEYS = {
     "grid-world": [],
     "continuous-world": ["w", "a", "d"],
@@ -175,25 +144,254 @@ KEYS = {
 }
 
 
-def concurrency(
-    kind: str, trial: dict[str, Any], ladder: list[int], seconds: float
-) -> list[tuple[int, int, float, float]]:
-    """(K, connections reporting, worst lateness p99 ms, median cost p99 ms) per load."""
-    folder = Path(tempfile.mkdtemp(prefix="remotehri-bench-"))
-    # In a folder of its own: the server refuses a database inside an experiment's folder.
-    (folder / "study").mkdir()
-    experiment = folder / "study" / "bench.json"
+def _free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port: int = probe.getsockname()[1]
+        return port
+
+
+def cpu_seconds(pid: int) -> float:
+    """User plus system CPU time of process ``pid`` so far, all its threads."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) * CLOCK_TICK_S
+
+
+@dataclass
+class Server:
+    """A server process under test: its pid and how a client opens one live trial on it."""
+
+    name: str
+    pid: int
+    open_trial: Callable[[], Awaitable[tuple[str, str]]]  # (websocket URL, hello token)
+
+
+@contextlib.contextmanager
+def _process(command: list[str], ready: Callable[[], bool]) -> Iterator[int]:
+    """Run ``command`` (a server) until the block ends; yield its pid once ``ready()``."""
+    with tempfile.TemporaryFile() as output:
+        process = subprocess.Popen(
+            command,
+            cwd=REPO,
+            env={**os.environ, **SERVER_ENV},
+            stdout=output,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+        )
+        try:
+            deadline = time.monotonic() + 60
+            while not ready():
+                if process.poll() is not None or time.monotonic() > deadline:
+                    output.seek(0)
+                    raise RuntimeError(f"{command[2]} did not start:\n{output.read().decode()}")
+                time.sleep(0.1)
+            yield process.pid
+        finally:
+            process.terminate()
+            try:
+                process.wait(15)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait(10)
+
+
+def _answers(url: str) -> bool:
+    try:
+        return httpx.get(url, timeout=1).status_code < 500
+    except httpx.TransportError:
+        return False
+
+
+@contextlib.contextmanager
+def remotehri(trial: dict[str, Any]) -> Iterator[Server]:
+    """``remotehri serve`` on a one-trial experiment and a fresh SQLite database."""
+    with tempfile.TemporaryDirectory(prefix="remotehri-bench-") as folder:
+        # In a folder of its own: the server refuses a database inside an experiment's folder.
+        (Path(folder) / "study").mkdir()
+        experiment = Path(folder) / "study" / "bench.json"
+        experiment.write_text(json.dumps({"slug": "bench", "blocks": [{"trials": [trial]}]}))
+        port = _free_port()
+        base = f"http://127.0.0.1:{port}"
+        command = [sys.executable, "-m", "server.cli", "serve", str(experiment)]
+        command += ["--host", "127.0.0.1", "--port", str(port), "--log-level", "warning"]
+        command += ["--database", f"sqlite:///{Path(folder) / 'bench.sqlite3'}"]
+        command += ["--clock", "wall"]
+
+        async def open_trial() -> tuple[str, str]:
+            async with httpx.AsyncClient(base_url=base, timeout=30) as http:
+                started = (await http.post("/api/experiments/bench/sessions", json={})).json()
+                headers = {"Authorization": f"Bearer {started['token']}"}
+                session = started["session_id"]
+                state = (await http.get(f"/api/sessions/{session}", headers=headers)).json()
+            ws = f"ws://127.0.0.1:{port}/ws/sessions/{session}/trials/{state['trial_index']}"
+            return ws, started["token"]
+
+        with _process(command, lambda: _answers(f"{base}/api/health")) as pid:
+            yield Server("remotehri", pid, open_trial)
+
+
+@contextlib.contextmanager
+def bare_loop(trial: dict[str, Any]) -> Iterator[Server]:
+    """The bare Starlette loop (``baselines/bare_live_loop.py``) serving ``trial``."""
+    with tempfile.TemporaryDirectory(prefix="remotehri-bare-") as folder:
+        spec = Path(folder) / "trial.json"
+        spec.write_text(json.dumps(trial))
+        port = _free_port()
+        command = [sys.executable, str(REPO / "benchmarks" / "baselines" / "bare_live_loop.py")]
+        command.append(str(spec))
+        command.append(str(port))
+
+        async def open_trial() -> tuple[str, str]:
+            return f"ws://127.0.0.1:{port}/ws", "-"
+
+        with _process(command, lambda: _answers(f"http://127.0.0.1:{port}/")) as pid:
+            yield Server("bare loop", pid, open_trial)
+
+
+class Client:
+    """One participant's websocket: input every 50 ms, pongs collected."""
+
+    def __init__(self, ws: Any, keys: list[str], seed: int) -> None:
+        self.ws = ws
+        self.keys = keys
+        self.rng = random.Random(seed)
+        self.pongs: asyncio.Queue[dict[str, Any] | None] = asyncio.Queue()
+        self.tasks = [asyncio.ensure_future(self._read()), asyncio.ensure_future(self._drive())]
+
+    async def _read(self) -> None:
+        async for text in self.ws:
+            if '"type":"pong"' in text:  # snapshots are only counted by the server
+                self.pongs.put_nowait(json.loads(text)["ticks"])
+
+    async def _drive(self) -> None:
+        seq = 0
+        while True:
+            seq += 1
+            held = [self.rng.choice(self.keys)] if self.keys else []
+            message = {"v": 1, "type": "input", "seq": seq, "t": 0, "keys": held, "events": []}
+            await self.ws.send(json.dumps(message))
+            await asyncio.sleep(INPUT_EVERY_S)
+
+    async def report(self) -> dict[str, Any] | None:
+        """The server's tick report for this connection now."""
+        await self.ws.send(json.dumps({"v": 1, "type": "ping", "t": 0}))
+        return await asyncio.wait_for(self.pongs.get(), 10)
+
+    async def close(self) -> None:
+        for task in self.tasks:
+            task.cancel()
+        await asyncio.gather(*self.tasks, return_exceptions=True)
+        await self.ws.close()
+
+
+async def _connect(server: Server, keys: list[str], seed: int) -> Client:
+    url, token = await server.open_trial()
+    ws = await websockets.connect(url, max_size=2**22, open_timeout=30)
+    await ws.send(json.dumps({"v": 1, "type": "hello", "token": token}))
+    welcome = json.loads(await ws.recv())
+    assert welcome["type"] == "welcome", welcome
+    return Client(ws, keys, seed)
+
+
+@dataclass
+class Measured:
+    """One server at one load."""
+
+    trials: int
+    reporting: int
+    cpu_us_per_tick: float
+    lateness_p99_median_ms: float
+    lateness_p99_worst_ms: float
+    ticks_per_s: float
+
+
+async def measure(server: Server, count: int, seconds: float, keys: list[str]) -> Measured:
+    """Open ``count`` trials on ``server``, let them run, measure the window (module docstring)."""
+    opening = asyncio.Semaphore(10)
+
+    async def connect(seed: int) -> Client:
+        async with opening:
+            return await _connect(server, keys, seed)
+
+    clients = await asyncio.gather(*(connect(i) for i in range(count)))
+    try:
+        await asyncio.sleep(WARMUP_S)
+        before = await asyncio.gather(*(c.report() for c in clients))
+        cpu0, t0 = cpu_seconds(server.pid), time.monotonic()
+        await asyncio.sleep(seconds)
+        cpu1, t1 = cpu_seconds(server.pid), time.monotonic()
+        after = await asyncio.gather(*(c.report() for c in clients))
+    finally:
+        await asyncio.gather(*(c.close() for c in clients), return_exceptions=True)
+    pairs = [(b, a) for b, a in zip(before, after, strict=True) if a is not None and b is not None]
+    ticks = sum(a["ticks"] - b["ticks"] for b, a in pairs)
+    p99 = sorted(a["lateness_p99_ms"] for _, a in pairs)
+    return Measured(
+        trials=count,
+        reporting=len(pairs),
+        cpu_us_per_tick=1e6 * (cpu1 - cpu0) / max(1, ticks),
+        lateness_p99_median_ms=statistics.median(p99) if p99 else float("nan"),
+        lateness_p99_worst_ms=p99[-1] if p99 else float("nan"),
+        ticks_per_s=ticks / (t1 - t0),
+    )
+
+
+@dataclass
+class Compared:
+    """One world at one load: each server's median over the rounds, and the paired ratio."""
+
+    ours: Measured
+    bare: Measured
+    ratio: float  # median over the rounds of remotehri's CPU per trial-tick over the bare loop's
+    load: tuple[float, float]  # the 1-minute load average, lowest and highest of the rounds
+
+
+def _median(runs: list[Measured]) -> Measured:
+    """Each field's median over ``runs``."""
+    return Measured(
+        trials=runs[0].trials,
+        reporting=min(r.reporting for r in runs),
+        cpu_us_per_tick=statistics.median(r.cpu_us_per_tick for r in runs),
+        lateness_p99_median_ms=statistics.median(r.lateness_p99_median_ms for r in runs),
+        lateness_p99_worst_ms=statistics.median(r.lateness_p99_worst_ms for r in runs),
+        ticks_per_s=statistics.median(r.ticks_per_s for r in runs),
+    )
+
+
+def _behind(measured: Measured) -> str:
+    """A mark for a server that ran under 95 % of its trials' ticks in the window."""
+    return " (behind)" if measured.ticks_per_s < 0.95 * 60 * measured.trials else ""
+
+
+def compare(
+    kind: str, trial: dict[str, Any], counts: list[int], seconds: float, rounds: int
+) -> list[Compared]:
+    """Both servers at each count, ``rounds`` times, back to back and in alternating order (a
+    machine that gets busier favours neither)."""
     trial = {**trial, "timeLimit": 3600} if "timeLimit" in trial else trial
-    experiment.write_text(json.dumps({"slug": "bench", "blocks": [{"trials": [trial]}]}))
+    keys = KEYS.get(kind, [])
     rows = []
-    with serving(experiment, f"sqlite:///{folder / 'bench.sqlite3'}") as base:
-        for count in ladder:
-            reports = asyncio.run(load(base, "bench", count, seconds, KEYS.get(kind, [])))
-            worst = max((r["lateness_p99_ms"] for r in reports), default=float("nan"))
-            cost = statistics.median(r["cost_p99_ms"] for r in reports) if reports else float("nan")
-            rows.append((count, len(reports), worst, cost))
-            if worst > 4 * LATENESS_BUDGET_MS:
-                break  # far past the budget: larger loads only say the same
+    for count in counts:
+        runs: dict[str, list[Measured]] = {"remotehri": [], "bare": []}
+        loads = []
+        for round_ in range(rounds):
+            order = [("remotehri", remotehri), ("bare", bare_loop)]
+            for name, serve in order if round_ % 2 == 0 else order[::-1]:
+                with serve(trial) as server:
+                    runs[name].append(asyncio.run(measure(server, count, seconds, keys)))
+                loads.append(os.getloadavg()[0])
+        ratios = [
+            ours.cpu_us_per_tick / bare.cpu_us_per_tick
+            for ours, bare in zip(runs["remotehri"], runs["bare"], strict=True)
+        ]
+        rows.append(
+            Compared(
+                _median(runs["remotehri"]),
+                _median(runs["bare"]),
+                statistics.median(ratios),
+                (min(loads), max(loads)),
+            )
+        )
     return rows
 
 
@@ -204,36 +402,64 @@ def main() -> int:
     parser.add_argument(
         "--seconds",
         type=float,
-        default=7.0,
-        help="load time per step of the ladder (the server reports its last 5 s)",
+        default=5.0,
+        help="measured window per load (the tick report covers the last 5 s at 60 Hz)",
     )
-    parser.add_argument("--ladder", default="10,25,50,100,150")
+    parser.add_argument("--trials", default="10,50,100", help="concurrent trials per run")
+    parser.add_argument(
+        "--worlds", default="grid-world,point-robot-modes", help="the worlds of part 2"
+    )
+    parser.add_argument(
+        "--rounds", type=int, default=3, help="runs of each server per load (medians printed)"
+    )
+    parser.add_argument("--skip-step-costs", action="store_true", help="part 2 only")
     args = parser.parse_args()
-    ladder = [int(x) for x in args.ladder.split(",")]
+    counts = [int(x) for x in args.trials.split(",")]
     trials = {
         k: t for k, t in sample_trials().items() if REGISTRY[t["stimulusType"]].world is not None
     }
 
-    print("Per-tick server cost (step + snapshot, dt = 1/60 s, 2000 steps)")
-    print(f"| {'world':26} | median µs | p99 µs |")
-    print(f"|{'-' * 28}|-----------|--------|")
-    for kind, trial in trials.items():
-        median, p99 = step_costs(kind, trial)
-        print(f"| {kind:26} | {median:9.1f} | {p99:6.1f} |")
+    if not args.skip_step_costs:
+        print("Per-tick world cost in-process (step + snapshot, dt = 1/60 s, 2000 steps)")
+        print(f"| {'world':26} | median µs | p99 µs |")
+        print(f"|{'-' * 28}|-----------|--------|")
+        for kind, trial in trials.items():
+            median, p99 = step_costs(kind, trial)
+            print(f"| {kind:26} | {median:9.1f} | {p99:6.1f} |")
+        print()
 
-    print(f"\nConcurrent live trials in one server process at 60 Hz ({args.seconds:g} s each)")
     print(
-        f"| {'world':26} | trials | reporting | worst lateness p99 ms | loop cost p99 ms | within {LATENESS_BUDGET_MS:g} ms |"
+        f"Concurrent live trials at 60 Hz, one server process each, {args.seconds:g} s windows, "
+        f"medians of {args.rounds} rounds: remotehri serve (SQLite, every tick logged) against "
+        "a bare Starlette loop"
     )
     print(
-        f"|{'-' * 28}|--------|-----------|-----------------------|------------------|-------------|"
+        "| world | trials | CPU µs/trial-tick: remotehri | bare | ratio "
+        "| lateness p99 ms, median / worst trial: remotehri | bare "
+        "| trial-ticks/s: remotehri | bare | load 1 min |"
     )
-    for kind, trial in trials.items():
-        for count, reporting, worst, cost in concurrency(kind, trial, ladder, args.seconds):
-            ok = "yes" if reporting == count and worst <= LATENESS_BUDGET_MS else "no"
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for kind in args.worlds.split(","):
+        for row in compare(kind, trials[kind], counts, args.seconds, args.rounds):
+            ours, bare = row.ours, row.bare
+            missing = "" if ours.reporting == ours.trials else f" ({ours.reporting} reporting)"
             print(
-                f"| {kind:26} | {count:6} | {reporting:9} | {worst:21.2f} | {cost:16.3f} | {ok:11} |"
+                f"| {kind} | {ours.trials} | {ours.cpu_us_per_tick:.1f} "
+                f"| {bare.cpu_us_per_tick:.1f} | {row.ratio:.2f} "
+                f"| {ours.lateness_p99_median_ms:.2f} / {ours.lateness_p99_worst_ms:.2f} "
+                f"| {bare.lateness_p99_median_ms:.2f} / {bare.lateness_p99_worst_ms:.2f} "
+                f"| {ours.ticks_per_s:.0f}{_behind(ours)}{missing} "
+                f"| {bare.ticks_per_s:.0f}{_behind(bare)} | {row.load[0]:.2f}-{row.load[1]:.2f} |",
+                flush=True,
             )
+    print(
+        "\n(behind): the server ran under 95 % of its trials' ticks, CPU-starved; its CPU per "
+        "trial-tick and lateness then say more about the machine than about the loop."
+    )
+    print(
+        f"Targets: ratio <= {CPU_RATIO_TARGET:g}; at 100 trials a worst lateness p99 "
+        f"< {LATENESS_TARGET_MS:g} ms."
+    )
     return 0
 
 
