@@ -116,7 +116,9 @@ class StepWriter:
 
     def track(self, log: TrialLog) -> None:
         """Hand ``log``'s rows to the writer every interval from now on."""
-        self._loop = asyncio.get_running_loop()
+        loop = asyncio.get_running_loop()
+        if loop is not self._loop:  # a timer of an earlier loop (tests run several) is gone
+            self._loop, self._timer = loop, None
         self._logs[log] = None
         if self._timer is None:
             self._timer = self._loop.call_later(self.interval_s, self._on_timer)
@@ -128,7 +130,7 @@ class StepWriter:
     def _on_timer(self) -> None:
         self._timer = None
         self.hand_over()
-        if self._logs and self._loop is not None and not self._loop.is_closed():
+        if self._logs and self._loop is not None:
             self._timer = self._loop.call_later(self.interval_s, self._on_timer)
 
     def hand_over(self) -> None:

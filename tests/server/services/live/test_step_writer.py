@@ -211,3 +211,26 @@ def test_a_call_runs_in_the_writer_thread_after_the_trials_earlier_steps(
     stored, thread = asyncio.run(run())
     assert stored == 30 and thread == "remotehri-step-writer"
     writer.close()
+
+
+def test_a_trials_rows_go_to_the_writer_once_they_hold_half_a_second(
+    database: Database,
+) -> None:
+    # A lock-step bot outruns the wall-clock interval: its rows go by count, not by time.
+    writer = StepWriter(database, interval_s=3600.0)
+
+    def stored() -> int:
+        with database.reader() as db:
+            return int(db.scalar(select(func.count()).select_from(TrialStep)) or 0)
+
+    async def run() -> tuple[int, int]:
+        log = TrialLog((1, 0), 1, lambda: None, lambda _message: None, batch_rows=30)
+        writer.track(log)
+        for row in _rows(1, range(1, 76)):
+            writer.add(log, row)
+        written = await writer.call(log, stored)
+        writer.untrack(log)
+        return written, len(log.rows)
+
+    assert asyncio.run(run()) == (60, 15)
+    writer.close()
