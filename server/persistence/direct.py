@@ -1,19 +1,22 @@
-"""Direct DBAPI transactions for the participant hot path (state, results, RemoteHRI answers).
+"""Direct DBAPI transactions for the participant hot path (state, results, RemoteHRI answers,
+session starts).
 
 The ORM costs 20-30x the statement itself per request (``benchmarks/participant_api.py``); the
 hot path therefore runs hand-written SQL on the driver's own connections, in transactions
 that follow SQLite's and PostgreSQL's strengths:
 
-- SQLite has one writer. Every write of this process goes through one writer thread (a queue,
-  first come first served: no polling for the lock) that also holds the process-wide write
-  lock the ORM's transactions take (``Database.write_lock``). Reads run on the calling thread
-  (the event loop) in a short deferred transaction: in WAL mode they never wait for a writer.
-  A read that meets a lock all the same (another process checkpointing) is retried in the
-  thread pool, where it may wait.
+- SQLite has one writer. Every writer of the process first takes its write lock
+  (``Database.write_lock``, which the ORM's transactions take too). A write runs right on the
+  event loop when the lock is free (a few statements, tens of microseconds of Python that hold
+  the GIL on any thread); otherwise it queues, first come first served, for one writer thread
+  (no polling for the lock), which also checkpoints the WAL for the loop's connection. Reads
+  run on the calling thread in a short deferred transaction: in WAL mode they never wait for
+  a writer; one that meets a lock all the same (another process checkpointing) is retried in
+  the thread pool, where it may wait.
 - PostgreSQL writers lock the rows they change (``FOR UPDATE``); reads and writes run in the
-  thread pool on the engine's pooled connections, as many at once as the pool holds.
+  thread pool on this module's own pool of psycopg connections.
 
-A write's future resolves after its COMMIT: an answer the client receives is committed.
+A write returns after its COMMIT: an answer the client receives is committed.
 """
 
 from __future__ import annotations
