@@ -174,7 +174,7 @@ class ParticipantFlow:
 
         Only the stored credentials (``resume``: session id and token) resume a session, or a
         retried start's ``start_key`` the session that start made; a participant id alone
-        never hands one over (see ``_start``).
+        never hands one over (see ``start_in``).
         """
         job = self.start_job(slug, url_params, resume, user_agent, via, start_key)
         for attempt in range(2):
