@@ -154,6 +154,14 @@ def make_app(trial: dict[str, Any]) -> Starlette:
     return Starlette(routes=[WebSocketRoute("/ws", endpoint)])
 
 
+def served_loop() -> str:
+    """The event loop setting of ``remotehri serve``'s uvicorn (``server.workers``)."""
+    from server.core.settings import Settings
+    from server.workers import uvicorn_config
+
+    return str(uvicorn_config(None, Settings(), "127.0.0.1", 0, "warning").loop)
+
+
 def main() -> None:
     trial = json.loads(Path(sys.argv[1]).read_text())
     uvicorn.run(
@@ -162,9 +170,9 @@ def main() -> None:
         port=int(sys.argv[2]),
         log_level="warning",
         ws_per_message_deflate=False,
-        # The event loop ``remotehri serve`` runs on (server/workers.py): the two servers then
-        # differ only in what they do per tick.
-        loop="asyncio",
+        # The event loop ``remotehri serve`` runs on: the two servers then differ only in
+        # what they do per tick.
+        loop=served_loop(),
     )
 
 
