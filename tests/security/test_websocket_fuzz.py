@@ -13,6 +13,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from server.services.live.protocol import MAX_MESSAGE_BYTES
 from tests.server.services.live.live_fixtures import LiveClient, write_point_robot_experiment
 from tests.support import Participant, ServerProcess
 
@@ -37,14 +38,16 @@ shaped = st.fixed_dictionaries(
     {"type": st.sampled_from(MESSAGE_TYPES)},
     optional={name: values for name in FIELDS},
 )
-#: A text frame: a message shaped like the protocol's with hostile fields, any JSON, or no JSON.
+#: A text frame: a message shaped like the protocol's with hostile fields, any JSON, or no JSON;
+#: within the frame size (a bigger one ends the connection with 1009, as tests/security/
+#: test_limits.py checks).
 frames = st.one_of(
     shaped.map(json.dumps),
     values.map(json.dumps),
     st.text(max_size=200),
     st.just("{" * 5000 + "}" * 5000),
     st.just('{"type": "input", "seq": 1, "t": 0, "keys": ["a", "a"], "seq": 2}'),
-)
+).filter(lambda frame: len(frame.encode("utf-8", "surrogatepass")) <= MAX_MESSAGE_BYTES)
 
 
 @pytest.fixture(scope="module")
