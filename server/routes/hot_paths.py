@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import contextlib
 import re
-from typing import Any
+from collections.abc import Awaitable
 
 from pydantic import ValidationError
 from starlette.requests import Request
@@ -58,7 +58,9 @@ class HotPaths:
         await self.app(scope, receive, send)
 
     @staticmethod
-    async def _answer(scope: Scope, receive: Receive, send: Send, answer: Any) -> None:
+    async def _answer(
+        scope: Scope, receive: Receive, send: Send, answer: Awaitable[Response]
+    ) -> None:
         try:
             response: Response = await answer
         except FlowError as error:
