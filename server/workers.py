@@ -49,6 +49,11 @@ MAX_RESTART_PAUSE_S = 5.0
 GRACEFUL_SHUTDOWN_S = 5
 #: How long the supervisor waits for its workers to stop before it kills them.
 STOP_TIMEOUT_S = GRACEFUL_SHUTDOWN_S + 3.0
+#: Listening sockets (SO_REUSEPORT) of a single-process server on its port. A busy uvloop
+#: process accepts one new connection per listening socket and loop turn: with one socket, 50
+#: participants answering without a pause waited 0.4-0.6 s (p99) for their first request on a
+#: new connection, with 16 they wait under 0.15 s (benchmarks/participant_api.py).
+ACCEPTING_SOCKETS = 16
 #: uvicorn's listen backlog.
 BACKLOG = 2048
 #: The signals that stop the server; the supervisor takes them (and SIGCHLD) synchronously.
@@ -112,10 +117,9 @@ def uvicorn_config(
         ws_max_size=settings.ws_max_message_bytes,
         http=guarded_http_protocol(settings, connections),
         # uvloop (uvicorn's "auto"), not asyncio's loop: a live trial's tick costs a third
-        # less CPU on it and its lateness under floods stays a few ms (asyncio's: 20-30);
-        # the price is that a saturated process accepts new connections slowly (libuv takes
-        # one a loop turn), so at 50 participants at once with no pause their first request
-        # may wait 0.5-1 s (benchmarks/README.md, participant_api.py).
+        # less CPU on it and its lateness under floods stays a few ms (asyncio's: 20-30).
+        # A saturated uvloop process accepts one connection per listening socket and loop
+        # turn: hence ACCEPTING_SOCKETS.
         limit_concurrency=connections,
         timeout_keep_alive=settings.keep_alive_timeout_s,
         h11_max_incomplete_event_size=settings.max_header_bytes,
@@ -127,9 +131,24 @@ def uvicorn_config(
 def serve_one(app: Any, settings: Settings, host: str, port: int, log_level: str) -> int:
     """Serve ``app`` in this process until a signal stops it; the exit code."""
     server = uvicorn.Server(uvicorn_config(app, settings, host, port, log_level))
-    with contextlib.suppress(KeyboardInterrupt):
-        server.run()
+    try:
+        sockets = listening_sockets(host, port, ACCEPTING_SOCKETS)
+    except OSError as error:
+        print(
+            f"Not serving: cannot listen on {host}:{port}: {_bind_failure(error)}", file=sys.stderr
+        )
+        return STARTUP_FAILURE
+    try:
+        with contextlib.suppress(KeyboardInterrupt):
+            server.run(sockets=sockets)
+    finally:
+        for sock in sockets:
+            sock.close()
     return 0 if server.started else STARTUP_FAILURE
+
+
+def _bind_failure(error: OSError) -> str:
+    return "address already in use" if error.errno == errno.EADDRINUSE else str(error)
 
 
 def origin(host: str, port: int) -> str:
@@ -149,8 +168,9 @@ def serve_workers(
     try:
         sockets = listening_sockets(host, port, settings.workers)
     except OSError as error:
-        reason = "address already in use" if error.errno == errno.EADDRINUSE else str(error)
-        print(f"Not serving: cannot listen on {host}:{port}: {reason}", file=sys.stderr)
+        print(
+            f"Not serving: cannot listen on {host}:{port}: {_bind_failure(error)}", file=sys.stderr
+        )
         return STARTUP_FAILURE
     try:
         return _prepare_and_supervise(settings, experiments, host, sockets, log_level)

@@ -277,11 +277,15 @@ def test_connections_beyond_the_limit_get_a_503_at_once(tmp_path: Path) -> None:
     """Before: every connection was accepted and held, until the file descriptors ran out."""
     env = {"REMOTEHRI_MAX_CONNECTIONS": "16"}
     with running_server([DEMO], f"sqlite:///{tmp_path / 'db.sqlite3'}", env=env) as server:
-        held = [_connect(server) for _ in range(16)]
-        extra = _connect(server)
-        status, _, body = _response(_read_until_closed(extra, timeout=5))
+        # The server listens on several sockets, which it accepts from in no set order: one
+        # of the 17, not necessarily the last, is the one beyond the limit.
+        opened = [_connect(server) for _ in range(17)]
+        ready, _, _ = select.select(opened, [], [], 5)
+        assert len(ready) == 1, f"{len(ready)} of 17 connections were answered at once"
+        status, _, body = _response(_read_until_closed(ready[0], timeout=5))
         assert _refused(status, body, 503)["code"] == "overloaded"
-        for conn in held:
+        assert not select.select([c for c in opened if c is not ready[0]], [], [], 0.2)[0]
+        for conn in opened:
             conn.close()
         deadline = time.monotonic() + 10
         while True:  # the server notices the closes as it reads them
