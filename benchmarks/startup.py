@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import shutil
 import socket
 import statistics
 import subprocess
@@ -184,7 +183,7 @@ def _label(experiment: Path) -> str:
 def peer_lane(experiment: Path, scratch: Path) -> Lane:
     """RemoteHRI's server, a fresh copy of its folder (node_modules linked) per start."""
     sys.path.insert(0, str(Path(__file__).resolve().parent))
-    from load.peer import PEER, PEER_FILES, installed_modules
+    from load.peer import installed_modules, prepare_folder
 
     modules = installed_modules()
     rounds = iter(range(10**6))
@@ -192,15 +191,7 @@ def peer_lane(experiment: Path, scratch: Path) -> Lane:
     def command() -> tuple[list[str], int, str, Path, dict[str, str]]:
         folder = scratch / f"peer-{next(rounds)}"
         folder.mkdir()
-        for item in PEER_FILES:
-            source = PEER / item
-            if source.is_dir():
-                shutil.copytree(source, folder / item)
-            elif source.is_file():
-                shutil.copy(source, folder / item)
-        (folder / "node_modules").symlink_to(modules, target_is_directory=True)
-        shutil.copy(experiment, folder / "Experiment.json")
-        (folder / "data" / "incomplete").mkdir(parents=True)
+        prepare_folder(folder, modules, experiment)
         port = free_port()
         return ["node", "server.js"], port, "/getExperimentName", folder, {"PORT": str(port)}
 

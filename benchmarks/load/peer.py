@@ -66,21 +66,27 @@ class PeerRun:
         return self.folder / "data"
 
 
+def prepare_folder(folder: Path, modules: Path, experiment: Path) -> None:
+    """Fill ``folder`` (existing, empty) with RemoteHRI's server, its installed ``modules``,
+    ``experiment`` as its Experiment.json and empty data folders."""
+    for item in PEER_FILES:
+        source = PEER / item
+        if source.is_dir():
+            shutil.copytree(source, folder / item)
+        elif source.is_file():
+            shutil.copy(source, folder / item)
+    (folder / "node_modules").symlink_to(modules, target_is_directory=True)
+    shutil.copy(experiment, folder / "Experiment.json")
+    (folder / "data" / "incomplete").mkdir(parents=True)
+
+
 @contextmanager
 def running_peer(experiment: Path) -> Iterator[PeerRun]:
     """RemoteHRI's server on a free port, serving ``experiment``, with empty data folders."""
     modules = installed_modules()
     with tempfile.TemporaryDirectory(prefix="remotehri-bench-peer-") as name:
         folder = Path(name)
-        for item in PEER_FILES:
-            source = PEER / item
-            if source.is_dir():
-                shutil.copytree(source, folder / item)
-            elif source.is_file():
-                shutil.copy(source, folder / item)
-        (folder / "node_modules").symlink_to(modules, target_is_directory=True)
-        shutil.copy(experiment, folder / "Experiment.json")
-        (folder / "data" / "incomplete").mkdir(parents=True)
+        prepare_folder(folder, modules, experiment)
         port = free_port()
         with running(
             ["node", "server.js"],
