@@ -140,9 +140,9 @@ def test_a_device_check_sets_the_thresholds_and_axis_of_later_pressure_trials(
         _breathe(server.url, p, 3, [0.0, PRESSURE])
         steps = _steps(server.url, "checked", 3)
         inputs = [s["input"] for s in steps]
-        # A tick whose input is stale (on a busy machine the client may fall 0.25 s behind)
-        # reads no pressure, so it classifies nothing.
-        assert {i["classified"] for i in inputs if not i["stale"]} == {"none", "hard_puff"}
+        # A tick without a pressure sample (before the first one arrives, or stale because a
+        # busy machine kept the client 0.25 s behind) classifies nothing.
+        assert {i["classified"] for i in inputs if "classified" in i} == {"none", "hard_puff"}
         assert [i["measured"] for i in inputs].count("hard_puff") == 1
         switches = [e for s in steps for e in s["events"] if e["kind"] == "mode_switch"]
         assert [(e["action"], e["from"], e["to"]) for e in switches] == [("mode_next", 0, 1)]
@@ -159,7 +159,7 @@ def test_a_device_check_sets_the_thresholds_and_axis_of_later_pressure_trials(
         _breathe(server.url, p, 4, [PRESSURE, 0.0])
         steps = _steps(server.url, "checked", 4)
         inputs = [s["input"] for s in steps]
-        assert {i["classified"] for i in inputs if not i["stale"]} == {"none", "soft_puff"}
+        assert {i["classified"] for i in inputs if "classified" in i} == {"none", "soft_puff"}
         assert {i["measured"] for i in inputs} == {"none", "soft_puff"}
         assert all(e["kind"] != "mode_switch" for s in steps for e in s["events"])
 
