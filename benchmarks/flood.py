@@ -11,7 +11,9 @@ seconds while one process per flood (``--floods``, at the lowest CPU priority: a
 CPU is elsewhere) floods the server from 127.0.0.3 (the key flooders from 127.0.0.4):
 
 - ``keys``: two live trials sending 200 messages a second of 64 key-downs each (under the
-  240/s limit);
+  240/s limit); they open before the quiet phase and send what a browser sends (one held key
+  every 50 ms) until the flood begins, so both phases tick three trials and the difference is
+  the flood's messages, not two more trials sharing the loop;
 - ``frames``: websocket frames announcing 16 MiB each, 30 sockets at a time;
 - ``idle``: ``--idle`` connections that send nothing or half a request, reopened when the
   server drops them;
@@ -209,11 +211,15 @@ def healthy(url: str, seconds: float, out: Any) -> None:
 class Flood:
     """Every flood of one run, each counting what the server answered."""
 
-    def __init__(self, url: str, port: int, seconds: float, idle: int, kinds: set[str]) -> None:
+    def __init__(
+        self, url: str, port: int, seconds: float, idle: int, kinds: set[str], calm_s: float = 0
+    ) -> None:
         self.url = url
         self.kinds = kinds
         self.port = port
-        self.end = time.monotonic() + seconds
+        #: The key flooders behave until then (the quiet phase); every flood ends at ``end``.
+        self.calm_end = time.monotonic() + calm_s
+        self.end = self.calm_end + seconds
         self.idle = idle
         self.counts: Counter[str] = Counter()
 
@@ -257,6 +263,11 @@ class Flood:
             reader = asyncio.ensure_future(drain())
             seq, batch = 0, KEY_MESSAGES_PER_S // 20
             try:
+                while time.monotonic() < self.calm_end:  # a browser turning in place
+                    seq += 1
+                    calm = {"v": 1, "type": "input", "seq": seq, "t": 0, "keys": ["a"]}
+                    await ws.send(json.dumps({**calm, "events": []}))
+                    await asyncio.sleep(0.05)
                 while self.going():
                     for _ in range(batch):  # 10 every 50 ms: 200 a second
                         seq += 1
@@ -364,7 +375,9 @@ class Flood:
             self.counts["body MB sent"] += sent // (1024 * 1024)
 
 
-def flood(url: str, port: int, seconds: float, idle: int, kinds: set[str], out: Any) -> None:
+def flood(
+    url: str, port: int, seconds: float, idle: int, kinds: set[str], calm_s: float, out: Any
+) -> None:
     """A flooding process (one per kind, so that none starves another): counts to ``out``.
 
     At the lowest priority: an attacker's CPU is on another machine, and here the floods'
@@ -374,7 +387,7 @@ def flood(url: str, port: int, seconds: float, idle: int, kinds: set[str], out: 
     hard = resource.getrlimit(resource.RLIMIT_NOFILE)[1]
     resource.setrlimit(resource.RLIMIT_NOFILE, (hard, hard))
     try:
-        out.send(asyncio.run(Flood(url, port, seconds, idle, kinds).run()))
+        out.send(asyncio.run(Flood(url, port, seconds, idle, kinds, calm_s).run()))
     except Exception as error:  # reported in the table, not lost in a traceback
         out.send({f"the {','.join(kinds)} flood failed: {error!r}": 1})
 
@@ -417,23 +430,27 @@ def main() -> int:
         rss = {"quiet": 0.0, "flooded": 0.0}
         load, cpu = {}, {}
         quiet_start, cpu_start = time.time(), cpu_s(pid)
-        quiet_end = quiet_start + args.quiet + 0.5  # the bot's session start is in the first
-        while time.time() < quiet_end:
+        quiet_s = args.quiet + 0.5  # the bot's session start is in the first
+        pipes, flooders, later = [], [], []
+        for kind in args.floods.split(","):
+            flood_out, flood_in = context.Pipe(duplex=False)
+            pipes.append(flood_out)
+            calm_s = quiet_s if kind == "keys" else 0.0  # see the module docstring
+            flooder = context.Process(
+                target=flood, args=(url, port, args.flood, args.idle, {kind}, calm_s, flood_in)
+            )
+            flooders.append(flooder)
+            if calm_s:
+                flooder.start()
+            else:
+                later.append(flooder)
+        while time.time() < quiet_start + quiet_s:
             rss["quiet"] = max(rss["quiet"], rss_mb(pid))
             time.sleep(0.5)  # a benchmark's sampling period, not a wait for the server
         load["quiet"] = os.getloadavg()[0]
         cpu["quiet"] = 100 * (cpu_s(pid) - cpu_start) / (time.time() - quiet_start)
-        pipes, flooders = [], []
-        for kind in args.floods.split(","):
-            flood_out, flood_in = context.Pipe(duplex=False)
-            pipes.append(flood_out)
-            flooders.append(
-                context.Process(
-                    target=flood, args=(url, port, args.flood, args.idle, {kind}, flood_in)
-                )
-            )
         flood_start, cpu_start = time.time(), cpu_s(pid)
-        for flooder in flooders:
+        for flooder in later:
             flooder.start()
         while any(f.is_alive() for f in flooders) and time.time() < flood_start + args.flood + 30:
             rss["flooded"] = max(rss["flooded"], rss_mb(pid))

@@ -174,6 +174,9 @@ class LiveConnection:
 
     async def receiver(self) -> None:
         while True:
+            # One message per loop turn: the server's receive returns a queued message without
+            # yielding, so a burst would otherwise hold every trial's ticks until it is parsed.
+            await asyncio.sleep(0)
             message = await self.receive()
             if isinstance(message, Input):
                 self.input.apply(message, self.now())

@@ -178,7 +178,7 @@ class LiveClient:
 
 def stored_steps(base_url: str, slug: str, session_id: str) -> list[dict[str, Any]]:
     """The session's rows of the export's steps.csv, JSON columns decoded."""
-    rows = [
+    rows: list[dict[str, Any]] = [
         r
         for r in csv_rows(exported_files(base_url, slug)["steps.csv"])
         if r["session_id"] == session_id

@@ -3,11 +3,16 @@ tick's work does not grow with what one connection sends (issue 11)."""
 
 from __future__ import annotations
 
+import asyncio
 import json
+from collections import deque
+from itertools import pairwise
 from pathlib import Path
+from typing import Any, cast
 
 import pytest
 
+from server.services.live.loop import LiveConnection
 from server.services.live.protocol import MAX_EVENTS, MAX_PENDING_PRESSES, Input, KeyEvent
 from server.services.live.ticks import InputState
 from tests.server.services.live.live_fixtures import LiveClient, wait_for_steps
@@ -45,6 +50,46 @@ def test_presses_a_person_makes_are_all_kept() -> None:
     assert state.take_pressed() == ["ArrowRight", "ArrowUp", "ArrowLeft"]
     assert state.take_pressed() == []
     assert state.take_dropped() == 0
+
+
+class _BurstSocket:
+    """A websocket whose messages have all arrived: like uvicorn's, ``receive`` then returns
+    each one without yielding to the event loop."""
+
+    def __init__(self, texts: list[str]) -> None:
+        self.frames = deque({"type": "websocket.receive", "text": text} for text in texts)
+
+    async def receive(self) -> dict[str, Any]:
+        if self.frames:
+            return self.frames.popleft()
+        await asyncio.Event().wait()  # nothing more comes
+        raise AssertionError
+
+
+def test_a_burst_of_messages_is_taken_one_per_loop_turn() -> None:
+    """A connection's receiver takes one message per loop turn, so a client that sends a
+    burst never holds the event loop, and with it every other trial's ticks, until the whole
+    burst is parsed."""
+    events = [{"key": "ArrowUp", "down": True, "t": 0}] * MAX_EVENTS
+    burst = [
+        json.dumps({"v": 1, "type": "input", "seq": seq, "t": 0, "events": events})
+        for seq in range(20)
+    ]
+
+    async def turns() -> list[int]:
+        socket = _BurstSocket(burst)
+        connection = LiveConnection(cast(Any, None), cast(Any, socket), "session", 0)
+        receiver = asyncio.ensure_future(connection.receiver())
+        seen = [connection.input.seq]
+        for _ in range(2 * len(burst)):
+            await asyncio.sleep(0)  # one turn of the loop for everybody else
+            seen.append(connection.input.seq)
+        receiver.cancel()
+        return seen
+
+    seen = asyncio.run(turns())
+    assert seen[-1] == len(burst) - 1  # every message was taken
+    assert all(later - earlier <= 1 for earlier, later in pairwise(seen)), seen
 
 
 def _grid(folder: Path) -> Path:
