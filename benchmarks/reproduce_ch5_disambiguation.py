@@ -109,7 +109,8 @@ def goal_layout(n_goals: int) -> FloatArray:
     x = np.linspace(0.10, 1.10, n_goals)
     y = 0.45 + 0.01 * np.array(_DEPTHS[:n_goals])
     z = np.where(np.arange(n_goals) % 2 == 0, 0.15, 0.55)
-    layout: FloatArray = np.round(np.stack((x, y, z), axis=1), 4)
+    columns: FloatArray = np.stack((x, y, z), axis=1)
+    layout: FloatArray = np.round(columns, 4)
     return layout
 
 

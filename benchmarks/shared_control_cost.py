@@ -229,7 +229,11 @@ def _pipeline_row(world_type: str, shared_control: dict[str, object]) -> Setup:
     def setup(n: int, rng: np.random.Generator) -> Call:
         from stimuli.registry import REGISTRY
         from stimuli.shared_control.pipeline import SharedControl
+        from stimuli.specs.arm6 import Arm6DofSpec
+        from stimuli.specs.point_robot import PointRobotModesSpec
+        from stimuli.worlds.arm import Arm6Dof
         from stimuli.worlds.base import Command
+        from stimuli.worlds.point_robot import PointRobotModes
 
         if world_type == "point-robot-modes":
             xy = rng.uniform(0.1, 0.9, size=(n, 2))
@@ -245,9 +249,12 @@ def _pipeline_row(world_type: str, shared_control: dict[str, object]) -> Setup:
         spec = entry.spec.model_validate(
             {"stimulusType": world_type, "goals": goals, "sharedControl": shared_control}
         )
-        world = entry.world(spec)  # type: ignore[misc]
+        assert isinstance(spec, PointRobotModesSpec | Arm6DofSpec)
+        assert spec.sharedControl is not None and entry.world is not None
+        world = entry.world(spec)
+        assert isinstance(world, PointRobotModes | Arm6Dof)
         world.reset(seed=0)
-        assist = SharedControl(spec.sharedControl, world.task_view)  # type: ignore[attr-defined]
+        assist = SharedControl(spec.sharedControl, world.task_view)
         commands = [Command(tuple(float(v) for v in u)) for u in rng.uniform(-1, 1, (INPUTS, axes))]
         return lambda i: assist.step(commands[i % INPUTS], DT).command.velocity
 

@@ -5,12 +5,15 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pytest
-import schemathesis
 from schemathesis.openapi import from_path
 
 from tests.support import DEMO, REPO, ServerProcess
+
+if TYPE_CHECKING:
+    from schemathesis.specs.openapi.schemas import OpenApiCase
 
 #: Examples per operation: enough to reach every refusal path of the participant and RemoteHRI
 #: routes in a few seconds each; raise it locally (REMOTEHRI_FUZZ_EXAMPLES) for a longer hunt.
@@ -32,6 +35,6 @@ schema.config.generation.update(max_examples=EXAMPLES, deterministic=True)
 
 @schema.parametrize()
 def test_every_answer_is_documented_and_none_is_a_server_error(
-    case: schemathesis.Case, server: ServerProcess
+    case: OpenApiCase, server: ServerProcess
 ) -> None:
     case.call_and_validate(base_url=server.url)

@@ -216,8 +216,8 @@ def test_the_chapter_4_replica_has_the_studys_design() -> None:
         conditions[kind] = conditions.get(kind, 0) + 1
     assert conditions == {"none": 2, "filtered": 2, "corrective": 2}
     # Driven by a sip-and-puff on a gamepad axis (or its keyboard stand-ins), checked first.
-    kinds = [t["stimulusType"] for t in document["preExperiment"]]
-    assert kinds.index("device-check") < kinds.index("interface-calibration")
+    stimulus_types = [t["stimulusType"] for t in document["preExperiment"]]
+    assert stimulus_types.index("device-check") < stimulus_types.index("interface-calibration")
     trials = [t for block in document["blocks"] for t in block["trials"]]
     assert all(t["input"]["device"] == "gamepad-pressure" for t in trials)
     load_experiment(path)

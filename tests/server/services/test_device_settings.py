@@ -60,12 +60,13 @@ def _result(settings: dict[str, Any], detected: bool = True) -> dict[str, Any]:
 
 def _steps(base_url: str, slug: str, trial_index: int) -> list[dict[str, Any]]:
     rows = csv_rows(exported_files(base_url, slug)["steps.csv"])
-    out = []
+    out: list[dict[str, Any]] = []
     for row in rows:
         if int(row["trial_index"]) == trial_index:
+            step: dict[str, Any] = dict(row)
             for column in ("input", "events"):
-                row[column] = json.loads(row[column]) if row[column] else None
-            out.append(row)
+                step[column] = json.loads(row[column]) if row[column] else None
+            out.append(step)
     assert out, f"no steps of trial {trial_index}"
     return out
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 import io
 import threading
 import zipfile
-from collections.abc import Iterator
+from collections.abc import Generator, Iterator
 
 import pytest
 
@@ -40,6 +40,7 @@ def test_the_archive_holds_every_entry_in_order() -> None:
 
 def test_closing_the_stream_early_ends_its_thread() -> None:
     chunks = zip_chunks([("steps.csv", _texts(50 * zip_stream.PIECE_BYTES))])
+    assert isinstance(chunks, Generator)  # closable, as the HTTP response needs
     assert next(chunks)
     assert _deflating()
     chunks.close()  # what the HTTP response does when its client goes away

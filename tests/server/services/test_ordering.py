@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from itertools import pairwise
 
-from server.core.experiment_file import load_experiment, parse_experiment
+from server.core.experiment_file import Experiment, load_experiment, parse_experiment
 from server.services.ordering import build_order
 from tests.support import remotehri_files
 
@@ -14,7 +14,7 @@ def _text(label: str) -> dict[str, str]:
     return {"stimulusType": "text-display", "text": label}
 
 
-def _experiment(shuffle_blocks: bool = True, shuffle_trials: bool = True) -> object:
+def _experiment(shuffle_blocks: bool = True, shuffle_trials: bool = True) -> Experiment:
     return parse_experiment(
         {
             "shuffleBlocks": shuffle_blocks,
@@ -41,11 +41,8 @@ def _experiment(shuffle_blocks: bool = True, shuffle_trials: bool = True) -> obj
     )
 
 
-def _labels(experiment: object, seed: int) -> list[str]:
-    return [
-        experiment.trials[t["trial_id"]].raw["text"]  # type: ignore[attr-defined]
-        for t in build_order(experiment, seed)
-    ]  # type: ignore[arg-type]
+def _labels(experiment: Experiment, seed: int) -> list[str]:
+    return [experiment.trials[t["trial_id"]].raw["text"] for t in build_order(experiment, seed)]
 
 
 def test_without_shuffles_the_order_is_the_file_order() -> None:
@@ -66,7 +63,7 @@ def test_without_shuffles_the_order_is_the_file_order() -> None:
         "Cpost1",
         "end",
     ]
-    order = build_order(experiment, 1)  # type: ignore[arg-type]
+    order = build_order(experiment, 1)
     assert [t["block_name"] for t in order[:4]] == [None, None, "A", "A"]
     assert order[0]["trial_id"] == "preExperiment[0]"
     assert order[3]["trial_id"] == "blocks[0].trials[0]"
@@ -84,7 +81,7 @@ def test_pre_post_fixed_and_blocks_move_as_units() -> None:
         labels = _labels(experiment, seed)
         assert labels[:2] == ["pre0", "pre1"] and labels[-1] == "end"
         body = labels[2:-1]
-        blocks = []
+        blocks: list[str] = []
         for label in body:
             if not blocks or blocks[-1][0] != label[0]:
                 blocks.append(label[0])

@@ -679,7 +679,9 @@ def test_cost_per_tick() -> None:
         assert median < 0.01
 
 
-def test_a_step_integrates_at_most_a_second_of_fixed_steps_and_keeps_the_clock() -> None:
+def test_a_step_integrates_at_most_a_second_of_fixed_steps_and_keeps_the_clock(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
     from stimuli.worlds.arm import INTEGRATION_STEP, MAX_STEPS_PER_CALL
 
     for world in (planar(), arm6()):
@@ -691,7 +693,7 @@ def test_a_step_integrates_at_most_a_second_of_fixed_steps_and_keeps_the_clock()
             steps += 1
             return step(*args)
 
-        world._fixed_step = counted  # type: ignore[method-assign]
+        monkeypatch.setattr(world, "_fixed_step", counted)
         velocity = (1.0,) * len(world.control_axes)
         world.step(Command(velocity=velocity), 60.0)  # a minute's stall: 14 400 fixed steps
         assert steps == MAX_STEPS_PER_CALL

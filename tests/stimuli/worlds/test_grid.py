@@ -933,9 +933,9 @@ class Searches(list[int]):
 def _count_searches(monkeypatch: pytest.MonkeyPatch) -> Searches:
     """The agent's searches from now on."""
     import stimuli.worlds.grid as grid
+    from stimuli.worlds.planning import astar as search  # the function grid imports
 
     searches = Searches()
-    search = grid.astar
 
     def counted(start: Any, is_goal: Any, neighbors: Any, *args: Any, **kwargs: Any) -> Any:
         searches.append(kwargs["max_expansions"])

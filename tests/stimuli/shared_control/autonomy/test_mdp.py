@@ -11,7 +11,7 @@ import pytest
 
 from stimuli.interfaces.mapping import MOVE_NEG, MOVE_POS
 from stimuli.interfaces.modes import MODE_NEXT, MODE_PREV
-from stimuli.shared_control.autonomy.mdp import GridMDP, MDPParameters, goal_cells
+from stimuli.shared_control.autonomy.mdp import GridMDP, IntArray, MDPParameters, goal_cells
 from stimuli.worlds.point_robot import PointRobotModes
 
 #: Fig. 6.5's 15 x 30 grid as 30 columns (x) by 15 rows (y); goals A, B, C.
@@ -44,10 +44,11 @@ def minimal_switches(mdp: GridMDP, state: int, goal: np.ndarray) -> int:
     return 0 if not needed else int(best)
 
 
-def wrapped(delta: np.ndarray, mdp: GridMDP) -> np.ndarray:
+def wrapped(delta: IntArray, mdp: GridMDP) -> IntArray:
     size = np.array(mdp.shape)
     d = np.abs(delta)
-    return np.where(np.array(mdp.periodic), np.minimum(d, size - d), d)
+    distances: IntArray = np.where(np.array(mdp.periodic), np.minimum(d, size - d), d)
+    return distances
 
 
 # -- the state space and T ------------------------------------------------------------------

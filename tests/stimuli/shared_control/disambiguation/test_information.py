@@ -233,7 +233,13 @@ def test_monte_carlo_is_reproducible_and_checks_its_arguments(
         mutual_information_mc(policy, user, mdp.actions, [1, 1, 1], np.random.default_rng(), 0)
     with pytest.raises(ValueError):
         mutual_information_mc(
-            policy, user, mdp.actions, [1, 1, 1], np.random.default_rng(), 5, estimator="knn"
+            policy,
+            user,
+            mdp.actions,
+            [1, 1, 1],
+            np.random.default_rng(),
+            5,
+            estimator="knn",  # type: ignore[arg-type]  # deliberately not an Estimator
         )
 
 

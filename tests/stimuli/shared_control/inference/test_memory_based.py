@@ -59,7 +59,9 @@ def test_a_horizon_forgets_the_old_path_but_not_during_stillness() -> None:
         p_recent = recent.update(x, np.zeros(3), goals, 0.1)
     assert np.argmax(p_whole) == 0  # the whole path still favours the first goal
     assert np.argmax(p_recent) == 1  # the last 3 moves favour the second
-    np.testing.assert_allclose(recent.start, [0.5, 0.1, 0.0])  # S: 3 moves back
+    moved_start = recent.start
+    assert moved_start is not None
+    np.testing.assert_allclose(moved_start, [0.5, 0.1, 0.0])  # S: 3 moves back
     # detour over the window: ||g - U|| - ||g - S|| + (L cancels)
     u, start = path[-1], path[-4]
     detour = np.linalg.norm(goals - u, axis=1) - np.linalg.norm(goals - start, axis=1)
@@ -68,7 +70,9 @@ def test_a_horizon_forgets_the_old_path_but_not_during_stillness() -> None:
     for _ in range(10):  # standing still adds no samples: S and the belief stay
         held = recent.update(path[-1], np.zeros(3), goals, 0.1)
     np.testing.assert_allclose(held, p_recent)
-    np.testing.assert_allclose(recent.start, [0.5, 0.1, 0.0])
+    held_start = recent.start
+    assert held_start is not None
+    np.testing.assert_allclose(held_start, [0.5, 0.1, 0.0])
     assert recent.path_length == pytest.approx(whole.path_length)
     recent.reset(2)
     assert recent.start is None
