@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import json
+import re
 from typing import Any
 
 import orjson
 
-#: Digit runs this long may be integers beyond 64 bits, which orjson decodes as floats.
-_LONG_DIGITS = 19
-_DIGITS_TO_ZERO = bytes.maketrans(b"123456789", b"000000000")
+#: An integer literal of 19 digits or more may lie beyond 64 bits, which orjson decodes as a
+#: float. Fraction digits (after the point: a float's, which orjson rounds as ``json`` does)
+#: and an integer part followed by a point or an exponent do not count: RemoteHRI's clients
+#: send small floats such as 0.00012345678901234567 in every key-press batch.
+_LONG_INTEGER = re.compile(rb"(?<![.\d])\d{19,}(?![.\deE])")
 
 
 def encode(value: Any) -> bytes:
@@ -27,11 +30,11 @@ def decode_checked(text: bytes) -> tuple[Any, bool]:
     NUL character (its nesting is left to ``deeper_than``).
 
     orjson refuses NaN, infinities and lone surrogates itself; text it refuses, or may round
-    (an integer of more than 18 digits), is decoded by ``json`` (which takes NaN and the
-    rest) and reported unchecked. Raises ``ValueError`` (``RecursionError`` when too deep)
+    (an integer literal of more than 18 digits), is decoded by ``json`` (which takes NaN and
+    the rest) and reported unchecked. Raises ``ValueError`` (``RecursionError`` when too deep)
     for text that is not JSON.
     """
-    if b"0" * _LONG_DIGITS not in text.translate(_DIGITS_TO_ZERO):
+    if _LONG_INTEGER.search(text) is None:
         try:
             return orjson.loads(text), b"\\u0000" not in text
         except orjson.JSONDecodeError:

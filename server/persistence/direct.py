@@ -13,8 +13,12 @@ that follow SQLite's and PostgreSQL's strengths:
   run on the calling thread in a short deferred transaction: in WAL mode they never wait for
   a writer; one that meets a lock all the same (another process checkpointing) is retried in
   the thread pool, where it may wait.
-- PostgreSQL writers lock the rows they change (``FOR UPDATE``); reads and writes run in the
-  thread pool on this module's own pool of psycopg connections.
+- PostgreSQL writers lock the rows they change (``FOR UPDATE``). Reads and writes run on the
+  event loop, on this module's own asynchronous psycopg connections: the job is plain code run
+  in a greenlet (``bridged``) whose round trips the loop awaits while it serves other
+  requests, and its statements go in as few round trips as its reads allow (``_Batches``).
+  Through the thread pool (40 threads) 50 concurrent participants queued for threads: p99
+  300-440 ms against 180-230 now (``benchmarks/participant_api.py``, 2 workers).
 
 A write returns after its COMMIT: an answer the client receives is committed.
 """
@@ -27,6 +31,7 @@ import json
 import queue
 import sqlite3
 import threading
+import weakref
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future
 from datetime import UTC, datetime
@@ -37,15 +42,17 @@ from starlette.concurrency import run_in_threadpool
 
 from server.core.db import Database, sqlite_pragmas
 from server.core.json_codec import encode
+from server.persistence.bridged import run_bridged, wait_for
 
 T = TypeVar("T")
 Params = Sequence[Any]
 
 #: SQLAlchemy's storage format of a DateTime on SQLite (naive UTC), which the ORM reads back.
 _SQLITE_DATETIME = "%Y-%m-%d %H:%M:%S.%f"
-#: Idle PostgreSQL connections kept for direct transactions (as many as the thread pool's
-#: concurrent jobs are likely to need; more are opened and closed on demand).
+#: Idle PostgreSQL connections kept for direct transactions (more are opened and closed on
+#: demand, up to ``PG_MAX_CONNECTIONS`` per event loop; further transactions wait their turn).
 PG_IDLE_CONNECTIONS = 10
+PG_MAX_CONNECTIONS = 20
 #: The writer thread checkpoints the WAL after so many writes on other threads' connections.
 CHECKPOINT_EVERY = 200
 
@@ -239,12 +246,15 @@ class DirectDatabase:
         self._writer_lock = threading.Lock()
         self._inline_commits = 0
         self._pg_connections = _PgConnections(_libpq_url(database), keep=PG_IDLE_CONNECTIONS)
+        self._pg_loop_connections: weakref.WeakKeyDictionary[
+            asyncio.AbstractEventLoop, _PgLoopConnections
+        ] = weakref.WeakKeyDictionary()
         database.on_dispose(self.close)
 
     async def read(self, job: Callable[[DirectTransaction], T]) -> T:
         """Run ``job`` in a read-only transaction and return what it returns."""
         if self.postgresql:
-            return await run_in_threadpool(self._pg_run, job)
+            return await self._pg_run_here(job)
         try:
             return self._sqlite_read(job, self._connection("inline_reader", busy_timeout_ms=0))
         except sqlite3.OperationalError as error:
@@ -262,7 +272,7 @@ class DirectDatabase:
         thread); otherwise it waits in the writer thread's queue.
         """
         if self.postgresql:
-            return await run_in_threadpool(self._pg_run, job)
+            return await self._pg_run_here(job)
         if self.database.write_lock.acquire(blocking=False):
             try:
                 done, result = self._write_inline(job)
@@ -302,6 +312,8 @@ class DirectDatabase:
     def close(self) -> None:
         """Stop the writer thread (after the writes already queued), close idle connections."""
         self._pg_connections.close()
+        for connections in list(self._pg_loop_connections.values()):
+            connections.close()
         if self._writer is not None:
             self._writer.stop()
             self._writer = None
@@ -333,6 +345,32 @@ class DirectDatabase:
         finally:
             connection.execute("ROLLBACK")
 
+    async def _pg_run_here(self, job: Callable[[DirectTransaction], T]) -> T:
+        """``job`` in a transaction on one of this event loop's connections."""
+        loop = asyncio.get_running_loop()
+        connections = self._pg_loop_connections.get(loop)
+        if connections is None:
+            connections = self._pg_loop_connections[loop] = _PgLoopConnections(
+                self._pg_connections.url, PG_IDLE_CONNECTIONS, PG_MAX_CONNECTIONS
+            )
+        async with connections.turn():
+            for attempt in range(2):
+                connection = await connections.take()
+                batches = _Batches(connection)
+                try:
+                    result = await run_bridged(job, DirectTransaction(batches, postgresql=True))
+                    await batches.commit()
+                except BaseException:
+                    if connection.broken and not batches.answered and not attempt:
+                        continue  # died while idle (a database restart): nothing ran, again
+                    if not connection.broken:
+                        await connection.execute("ROLLBACK")
+                    raise
+                finally:
+                    connections.give_back(connection)
+                return result
+        raise AssertionError("unreachable")
+
     def _pg_run(self, job: Callable[[DirectTransaction], T]) -> T:
         for attempt in range(2):
             connection = self._pg_connections.take()
@@ -352,12 +390,98 @@ class DirectDatabase:
         raise AssertionError("unreachable")
 
 
+class _Batches:
+    """A PostgreSQL transaction's statements in as few round trips as its reads allow, with
+    the blocking cursor's face for a job that ``run_bridged`` runs (each round trip waits
+    for the loop: ``bridged.wait_for``).
+
+    A statement is sent with the next one whose rows the job reads, or with the COMMIT;
+    BEGIN rides with the first. RemoteHRI's answer (BEGIN, the session locked, the result
+    inserted, the session moved on, COMMIT) takes two round trips instead of five: each
+    costs the driver, the event loop and the database server a wake-up, about 0.1 ms of CPU
+    on each side here. The statements of one round trip go as one simple query, bound on
+    the client (``ClientCursor``); the first that fails stops the rest and is raised.
+    """
+
+    def __init__(self, connection: Any) -> None:
+        import psycopg
+
+        self._cursor = psycopg.AsyncClientCursor(connection)
+        self._statements: list[str] = ["BEGIN"]
+        self._params: list[Any] = []
+        #: Whether a round trip of this transaction has been answered.
+        self.answered = False
+
+    def execute(self, sql: str, params: Params) -> _Batches:
+        self._statements.append(sql)
+        self._params.extend(params)
+        return self
+
+    def fetchone(self) -> Any:
+        return wait_for(self._send().fetchone())
+
+    def fetchall(self) -> Any:
+        return wait_for(self._send().fetchall())
+
+    async def commit(self) -> None:
+        self._statements.append("COMMIT")
+        await self._round_trip()
+
+    def _send(self) -> Any:
+        """Send the waiting statements; the cursor on the last one's rows."""
+        wait_for(self._round_trip())
+        while self._cursor.nextset():
+            pass
+        return self._cursor
+
+    async def _round_trip(self) -> None:
+        statements, params = self._statements, self._params
+        self._statements, self._params = [], []
+        await self._cursor.execute("; ".join(statements), params)
+        self.answered = True
+
+
+class _PgLoopConnections:
+    """One event loop's idle asynchronous psycopg connections, newest first, and the turns of
+    at most ``most`` transactions at once."""
+
+    def __init__(self, url: str, keep: int, most: int) -> None:
+        self._url = url
+        self._keep = keep
+        self._idle: list[Any] = []
+        self._turns = asyncio.Semaphore(most)
+
+    def turn(self) -> asyncio.Semaphore:
+        return self._turns
+
+    async def take(self) -> Any:
+        while self._idle:
+            connection = self._idle.pop()
+            if not connection.closed:
+                return connection
+        import psycopg
+
+        # Autocommit: ``_Batches`` sends BEGIN and COMMIT itself, with other statements.
+        return await psycopg.AsyncConnection.connect(self._url, autocommit=True)
+
+    def give_back(self, connection: Any) -> None:
+        if connection.broken or connection.closed or len(self._idle) >= self._keep:
+            connection.pgconn.finish()  # closes it without awaiting: nothing is in flight
+            return
+        self._idle.append(connection)
+
+    def close(self) -> None:
+        idle, self._idle = self._idle, []
+        for connection in idle:
+            connection.pgconn.finish()
+
+
 class _PgConnections:
     """Idle psycopg connections for direct transactions, newest first (the engine's pool
     pings every connection it hands out: a round trip per request)."""
 
     def __init__(self, url: str, keep: int) -> None:
-        self._url = url
+        self.url = url
         self._keep = keep
         self._idle: list[Any] = []
         self._lock = threading.Lock()
@@ -370,7 +494,7 @@ class _PgConnections:
                     return connection
         import psycopg
 
-        return psycopg.connect(self._url)
+        return psycopg.connect(self.url)
 
     def give_back(self, connection: Any) -> None:
         if connection.broken or connection.closed:

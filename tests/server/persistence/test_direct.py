@@ -14,7 +14,7 @@ import pytest
 from sqlalchemy import select
 
 from server.core.db import Database
-from server.persistence.direct import DirectDatabase, DirectTransaction
+from server.persistence.direct import DirectDatabase, DirectTransaction, is_duplicate
 from server.persistence.models import ParticipantSession, SessionEvent, TrialResult
 from server.persistence.schema import upgrade
 from server.persistence.session_rows import find_session, insert_event
@@ -109,6 +109,77 @@ def test_a_failing_write_is_rolled_back_alone(flow: ParticipantFlow) -> None:
     with flow.database.reader() as db:
         kinds = [e.kind for e in db.scalars(select(SessionEvent).order_by(SessionEvent.pk))]
     assert kinds == ["started", "a", "c"]
+
+
+_COPY_RESULTS = (  # each copy repeats its (session, trial): a unique violation
+    "INSERT INTO trial_results (session_pk, trial_index, trial_id, trial_type, response, "
+    "started_at, ended_at, time_elapsed_ms, client, experiment_version, result_source) "
+    "SELECT session_pk, trial_index, trial_id, trial_type, response, started_at, ended_at, "
+    "time_elapsed_ms, client, experiment_version, result_source FROM trial_results"
+)
+
+
+def _answered_session(flow: ParticipantFlow, person: str) -> int:
+    """A started session with its first trial answered; its pk."""
+    started = flow.start("flow", {"PROLIFIC_PID": person})
+    direct = DirectFlow(flow)
+    state = asyncio.run(direct.state(started.session.id, started.token))
+    assert state.trial is not None
+    submission = ResultSubmission(
+        trial_index=0, trial_id=state.trial.trial_id, response={"agreed": True}
+    )
+    asyncio.run(direct.record(started.session.id, started.token, submission))
+    return started.session.pk
+
+
+def _event_kinds(flow: ParticipantFlow) -> list[str]:
+    with flow.database.reader() as db:
+        return [e.kind for e in db.scalars(select(SessionEvent).order_by(SessionEvent.pk))]
+
+
+def test_a_statement_that_fails_at_the_database_keeps_nothing_of_its_transaction(
+    flow: ParticipantFlow,
+) -> None:
+    """On PostgreSQL a statement without rows to read is sent with the next read or with the
+    COMMIT: its failure still comes out of ``write`` as the driver's unique violation (which
+    the hot path answers), nothing of the transaction is kept, the reads in between see the
+    transaction's own writes, and the connection serves the next transaction."""
+    pk = _answered_session(flow, "p-4")
+    before = _event_kinds(flow)
+    seen: list[int] = []
+
+    def job(tx: DirectTransaction) -> None:
+        insert_event(tx, pk, 0, "first", {}, datetime.now(UTC))
+        row = tx.one("SELECT COUNT(*) FROM session_events WHERE kind = ?", ("first",))
+        assert row is not None
+        seen.append(row[0])
+        insert_event(tx, pk, 0, "second", {}, datetime.now(UTC))
+        tx.execute(_COPY_RESULTS)
+
+    with pytest.raises(Exception) as raised:
+        asyncio.run(flow.direct.write(job))
+    assert is_duplicate(raised.value), raised.value
+    assert seen == [1]
+    assert _event_kinds(flow) == before
+    asyncio.run(
+        flow.direct.write(lambda tx: insert_event(tx, pk, 0, "after", {}, datetime.now(UTC)))
+    )
+    assert _event_kinds(flow) == [*before, "after"]
+
+
+def test_a_job_that_raises_after_its_writes_keeps_none_of_them(flow: ParticipantFlow) -> None:
+    pk = _answered_session(flow, "p-5")
+    before = _event_kinds(flow)
+
+    def job(tx: DirectTransaction) -> None:
+        insert_event(tx, pk, 0, "written", {}, datetime.now(UTC))
+        assert tx.one("SELECT 1") is not None
+        insert_event(tx, pk, 0, "queued", {}, datetime.now(UTC))
+        raise FlowError(409, "out_of_order", "refused after writing")
+
+    with pytest.raises(FlowError):
+        asyncio.run(flow.direct.write(job))
+    assert _event_kinds(flow) == before
 
 
 def test_sqlite_writes_queue_behind_a_writer_without_blocking_the_loop(tmp_path: Path) -> None:

@@ -54,6 +54,20 @@ def test_the_fast_decoding_decodes_and_finds_what_json_and_the_walk_do(value: An
     assert problems == unstorable(json.loads(text), "answer")
 
 
+def test_long_numbers_decode_as_json_decodes_them() -> None:
+    """Integers beyond 64 bits stay exact (``json`` decodes them); long fraction digits, which
+    orjson decodes, give the floats ``json`` gives."""
+    for text, fast in (
+        (b"[12345678901234567890, -9223372036854775809, 18446744073709551616]", False),
+        (b"[0.00012345678901234567, -0.012345678901234568, 73.12345678901234]", True),
+        (b"[1234567890123456789012.5, 12345678901234567890e-3, 1.23456789012345678901E+5]", True),
+        (b'{"t": 0.000000000000000000001, "s": "a.1234567890123456789"}', True),
+    ):
+        value, clean = decode_checked(text)
+        assert repr(value) == repr(json.loads(text)), text
+        assert clean is fast, text  # "clean": orjson decoded it
+
+
 def test_every_kind_of_unstorable_value_is_found_from_its_text() -> None:
     for value in (
         {"a": "x\x00y"},
