@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import re
 from typing import Any
 
 import orjson
@@ -12,7 +11,28 @@ import orjson
 #: float. Fraction digits (after the point: a float's, which orjson rounds as ``json`` does)
 #: and an integer part followed by a point or an exponent do not count: RemoteHRI's clients
 #: send small floats such as 0.00012345678901234567 in every key-press batch.
-_LONG_INTEGER = re.compile(rb"(?<![.\d])\d{19,}(?![.\deE])")
+_LONG_RUN = b"0" * 19
+_DIGITS_TO_ZERO = bytes.maketrans(b"123456789", b"000000000")
+_POINT, _EXPONENTS = ord("."), (ord("."), ord("e"), ord("E"))
+_ZERO = ord("0")
+
+
+def _long_integer_in(text: bytes) -> bool:
+    """Whether ``text`` may hold an integer literal of 19 digits or more (a run of digits
+    neither after a point nor before a point or an exponent; inside a string too, to err on
+    the safe side). C-speed scans: only the long runs are looked at one by one."""
+    digits = text.translate(_DIGITS_TO_ZERO)
+    at = digits.find(_LONG_RUN)
+    while at >= 0:
+        end = at + len(_LONG_RUN)
+        while end < len(digits) and digits[end] == _ZERO:
+            end += 1
+        before = digits[at - 1] if at else 0
+        after = digits[end] if end < len(digits) else 0
+        if before != _POINT and after not in _EXPONENTS:
+            return True
+        at = digits.find(_LONG_RUN, end)
+    return False
 
 
 def encode(value: Any) -> bytes:
@@ -34,7 +54,7 @@ def decode_checked(text: bytes) -> tuple[Any, bool]:
     the rest) and reported unchecked. Raises ``ValueError`` (``RecursionError`` when too deep)
     for text that is not JSON.
     """
-    if _LONG_INTEGER.search(text) is None:
+    if not _long_integer_in(text):
         try:
             return orjson.loads(text), b"\\u0000" not in text
         except orjson.JSONDecodeError:
