@@ -54,6 +54,8 @@ STOP_TIMEOUT_S = GRACEFUL_SHUTDOWN_S + 3.0
 #: participants answering without a pause waited 0.4-0.6 s (p99) for their first request on a
 #: new connection, with 16 they wait under 0.15 s (benchmarks/participant_api.py).
 ACCEPTING_SOCKETS = 16
+#: The same for each worker of ``--workers N`` (N x 8 sockets on the port).
+ACCEPTING_SOCKETS_PER_WORKER = 8
 #: uvicorn's listen backlog.
 BACKLOG = 2048
 #: The signals that stop the server; the supervisor takes them (and SIGCHLD) synchronously.
@@ -166,7 +168,7 @@ def serve_workers(
         print(f"Not serving: {refusal}", file=sys.stderr)
         return 2
     try:
-        sockets = listening_sockets(host, port, settings.workers)
+        sockets = listening_sockets(host, port, settings.workers * ACCEPTING_SOCKETS_PER_WORKER)
     except OSError as error:
         print(
             f"Not serving: cannot listen on {host}:{port}: {_bind_failure(error)}", file=sys.stderr
@@ -217,13 +219,14 @@ def _prepare_and_supervise(
     )
     supervisor_pid = os.getpid()
 
-    def run_worker(sock: socket.socket) -> int:
-        return _worker(settings, experiments, host, port, log_level, sock, supervisor_pid)
+    def run_worker(own: list[socket.socket]) -> int:
+        return _worker(settings, experiments, host, port, log_level, own, supervisor_pid)
 
     # What the imports and the experiments allocated is shared with the workers, untouched.
     gc.freeze()
     gc.enable()  # ``remotehri serve`` starts with it off
-    return Supervisor(sockets, run_worker).run()
+    groups = [sockets[i :: settings.workers] for i in range(settings.workers)]
+    return Supervisor(groups, run_worker).run()
 
 
 def listening_sockets(host: str, port: int, count: int) -> list[socket.socket]:
@@ -265,10 +268,10 @@ def _worker(
     host: str,
     port: int,
     log_level: str,
-    sock: socket.socket,
+    sockets: list[socket.socket],
     supervisor_pid: int,
 ) -> int:
-    """A forked worker: build the app and serve it on ``sock``; the exit code."""
+    """A forked worker: build the app and serve it on its ``sockets``; the exit code."""
     from sqlalchemy.exc import SQLAlchemyError
 
     from server.app import create_app
@@ -281,7 +284,7 @@ def _worker(
     quiet_garbage_collector()
     server = WorkerServer(uvicorn_config(app, settings, host, port, log_level), supervisor_pid)
     with contextlib.suppress(KeyboardInterrupt):
-        server.run(sockets=[sock])
+        server.run(sockets=sockets)
     return 0 if server.started else STARTUP_FAILURE
 
 
@@ -301,9 +304,10 @@ class WorkerServer(uvicorn.Server):
 
 @dataclass
 class _Slot:
-    """One worker's place: its socket, its process (None while it waits to be forked again)."""
+    """One worker's place: its listening sockets, its process (None while it waits to be
+    forked again)."""
 
-    sock: socket.socket
+    sockets: list[socket.socket]
     pid: int | None = None
     started: float = 0.0
     #: When to fork it again (monotonic), after it ended.
@@ -313,15 +317,16 @@ class _Slot:
 
 
 class Supervisor:
-    """Forks one worker per socket, forks a dead one again, stops them all on a signal."""
+    """Forks one worker per group of listening sockets, forks a dead one again, stops them
+    all on a signal."""
 
     def __init__(
         self,
-        sockets: list[socket.socket],
-        run_worker: Callable[[socket.socket], int],
+        groups: list[list[socket.socket]],
+        run_worker: Callable[[list[socket.socket]], int],
         clock: Callable[[], float] = time.monotonic,
     ) -> None:
-        self.slots = [_Slot(sock) for sock in sockets]
+        self.slots = [_Slot(group) for group in groups]
         self.run_worker = run_worker
         self.clock = clock
         self._mask: set[int | signal.Signals] = set()
@@ -365,14 +370,16 @@ class Supervisor:
         slot.pid, slot.started, slot.restart_at = pid, self.clock(), None
 
     def _child(self, slot: _Slot) -> None:
-        """In the forked worker: this socket only, signals as uvicorn expects them; never returns."""
+        """In the forked worker: its sockets only, signals as uvicorn expects them; never
+        returns."""
         code = 1
         try:
             signal.pthread_sigmask(signal.SIG_SETMASK, self._mask)
             for other in self.slots:
-                if other.sock is not slot.sock:
-                    other.sock.close()
-            code = self.run_worker(slot.sock)
+                if other is not slot:
+                    for sock in other.sockets:
+                        sock.close()
+            code = self.run_worker(slot.sockets)
         except KeyboardInterrupt:
             code = 0
         except SystemExit as exit_:

@@ -28,7 +28,7 @@ import pytest
 from websockets.exceptions import ConnectionClosed
 
 from server.cli import main
-from server.workers import listening_sockets
+from server.workers import ACCEPTING_SOCKETS_PER_WORKER, listening_sockets
 from tests.server.services.live.live_fixtures import (
     LiveClient,
     wait_for_steps,
@@ -316,6 +316,40 @@ def test_a_killed_worker_is_replaced_and_sigterm_stops_every_worker(tmp_path: Pa
         assert row.fetchone() == (last, last, last)
 
 
+def _listening_inodes(port: int) -> set[int]:
+    """The inodes of the sockets listening on ``port`` (TCP state 0A)."""
+    with open("/proc/net/tcp") as lines:
+        next(lines)
+        return {
+            int(fields[9])
+            for fields in (line.split() for line in lines)
+            if fields[3] == "0A" and int(fields[1].rsplit(":", 1)[1], 16) == port
+        }
+
+
+def _held(pid: int, inodes: set[int]) -> set[int]:
+    held = set()
+    for fd in os.listdir(f"/proc/{pid}/fd"):
+        with contextlib.suppress(OSError):
+            link = os.readlink(f"/proc/{pid}/fd/{fd}")
+            if link.startswith("socket:[") and int(link[8:-1]) in inodes:
+                held.add(int(link[8:-1]))
+    return held
+
+
+@pytest.mark.postgres
+def test_each_worker_accepts_on_several_sockets_of_its_own(tmp_path: Path) -> None:
+    """A busy uvloop process accepts one new connection per listening socket and loop turn:
+    each worker listens on several (``ACCEPTING_SOCKETS_PER_WORKER``), none shared."""
+    with two_workers(tmp_path) as (server, _database):
+        workers = wait_for_workers(server, 2)
+        inodes = _listening_inodes(server.port)
+        held = [_held(pid, inodes) for pid in workers]
+        assert [len(own) for own in held] == [ACCEPTING_SOCKETS_PER_WORKER] * 2
+        assert not held[0] & held[1]
+        assert len(inodes) == 2 * ACCEPTING_SOCKETS_PER_WORKER
+
+
 @pytest.mark.postgres
 def test_per_address_limits_are_shared_out_among_the_workers(tmp_path: Path) -> None:
     """Before: each worker allowed the whole burst, so two allowed twice what was set."""
@@ -370,7 +404,7 @@ import socket, sys
 from server.workers import Supervisor
 
 with socket.socket() as sock:
-    sys.exit(Supervisor([sock], lambda _sock: 1).run())
+    sys.exit(Supervisor([[sock]], lambda _sockets: 1).run())
 """
 
 
