@@ -360,11 +360,10 @@ class DirectDatabase:
                 try:
                     result = await run_bridged(job, DirectTransaction(batches, postgresql=True))
                     await batches.commit()
-                except BaseException:
-                    if connection.broken and not batches.answered and not attempt:
+                except BaseException as error:
+                    if connection.broken and not batches.sent and not attempt:
                         continue  # died while idle (a database restart): nothing ran, again
-                    if not connection.broken:
-                        await connection.execute("ROLLBACK")
+                    await _roll_back(connection, error)
                     raise
                 finally:
                     connections.give_back(connection)
@@ -390,6 +389,16 @@ class DirectDatabase:
         raise AssertionError("unreachable")
 
 
+async def _roll_back(connection: Any, error: BaseException) -> None:
+    """End ``connection``'s failed transaction, or close the connection when its state is
+    unknown (cancelled mid-round-trip, broken, or the ROLLBACK itself failing)."""
+    if not connection.broken and not isinstance(error, asyncio.CancelledError):
+        with contextlib.suppress(Exception):  # failing, it is closed instead (below)
+            await connection.execute("ROLLBACK")
+            return
+    connection.pgconn.finish()
+
+
 class _Batches:
     """A PostgreSQL transaction's statements in as few round trips as its reads allow, with
     the blocking cursor's face for a job that ``run_bridged`` runs (each round trip waits
@@ -409,8 +418,9 @@ class _Batches:
         self._cursor = psycopg.AsyncClientCursor(connection)
         self._statements: list[str] = ["BEGIN"]
         self._params: list[Any] = []
-        #: Whether a round trip of this transaction has been answered.
-        self.answered = False
+        #: Whether a round trip of this transaction may have reached the database with its
+        #: COMMIT, or came back: then it is never run again on another connection.
+        self.sent = False
 
     def execute(self, sql: str, params: Params) -> _Batches:
         self._statements.append(sql)
@@ -425,6 +435,7 @@ class _Batches:
 
     async def commit(self) -> None:
         self._statements.append("COMMIT")
+        self.sent = True
         await self._round_trip()
 
     def _send(self) -> Any:
@@ -438,7 +449,7 @@ class _Batches:
         statements, params = self._statements, self._params
         self._statements, self._params = [], []
         await self._cursor.execute("; ".join(statements), params)
-        self.answered = True
+        self.sent = True
 
 
 class _PgLoopConnections:

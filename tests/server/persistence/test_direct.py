@@ -6,12 +6,13 @@ from __future__ import annotations
 import asyncio
 import sqlite3
 import threading
+import time
 from collections.abc import Callable, Iterator
 from datetime import UTC, datetime, timedelta
 from pathlib import Path
 
 import pytest
-from sqlalchemy import select
+from sqlalchemy import select, text
 
 from server.core.db import Database
 from server.persistence.direct import DirectDatabase, DirectTransaction, is_duplicate
@@ -180,6 +181,47 @@ def test_a_job_that_raises_after_its_writes_keeps_none_of_them(flow: Participant
     with pytest.raises(FlowError):
         asyncio.run(flow.direct.write(job))
     assert _event_kinds(flow) == before
+
+
+@pytest.mark.postgres
+def test_a_transaction_cancelled_mid_round_trip_keeps_nothing_and_spoils_no_connection(
+    tmp_path: Path, make_database_url: Callable[[str], str]
+) -> None:
+    database = Database(make_database_url("postgresql"))
+    upgrade(database)
+    catalog = Catalog(database, load_all([write_experiment(tmp_path)]))
+    catalog.register()
+    flow = ParticipantFlow(database, catalog)
+    pk = flow.start("flow", {"PROLIFIC_PID": "p-6"}).session.pk
+    before = _event_kinds(flow)
+
+    def slow(tx: DirectTransaction) -> None:
+        insert_event(tx, pk, 0, "cancelled", {}, datetime.now(UTC))
+        tx.one("SELECT pg_sleep(30)")
+
+    def sleeping() -> bool:
+        with database.reader() as db:
+            query = "SELECT count(*) FROM pg_stat_activity WHERE query LIKE '%pg_sleep(30)%'"
+            return bool(db.execute(text(query)).scalar_one() > 1)  # itself and the job's
+
+    async def cancelled_then_written() -> None:
+        task = asyncio.ensure_future(flow.direct.write(slow))
+        deadline = time.monotonic() + 30
+        while not await asyncio.to_thread(sleeping):
+            assert time.monotonic() < deadline, "the job's query never ran"
+        task.cancel()
+        with pytest.raises(asyncio.CancelledError):
+            await task
+        for _ in range(3):  # every connection the loop keeps still works
+            await flow.direct.write(
+                lambda tx: insert_event(tx, pk, 0, "after", {}, datetime.now(UTC))
+            )
+
+    try:
+        asyncio.run(cancelled_then_written())
+        assert _event_kinds(flow) == [*before, "after", "after", "after"]
+    finally:
+        database.dispose()
 
 
 def test_sqlite_writes_queue_behind_a_writer_without_blocking_the_loop(tmp_path: Path) -> None:
