@@ -13,7 +13,7 @@ import orjson
 #: send small floats such as 0.00012345678901234567 in every key-press batch.
 _LONG_RUN = b"0" * 19
 _DIGITS_TO_ZERO = bytes.maketrans(b"123456789", b"000000000")
-_POINT, _EXPONENTS = ord("."), (ord("."), ord("e"), ord("E"))
+_POINT, _FLOAT_MARKS = ord("."), (ord("."), ord("e"), ord("E"))  # a point, an exponent
 _ZERO = ord("0")
 
 
@@ -29,7 +29,7 @@ def _long_integer_in(text: bytes) -> bool:
             end += 1
         before = digits[at - 1] if at else 0
         after = digits[end] if end < len(digits) else 0
-        if before != _POINT and after not in _EXPONENTS:
+        if before != _POINT and after not in _FLOAT_MARKS:
             return True
         at = digits.find(_LONG_RUN, end)
     return False
