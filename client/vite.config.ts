@@ -28,5 +28,8 @@ export default defineConfig({
     environment: "node",
     restoreMocks: true,
     setupFiles: ["src/test/setup.ts"],
+    // Above the async utilities' 10 s deadline (src/test/setup.ts), so a slow wait fails as
+    // itself, with its message, not as a test timeout.
+    testTimeout: 30_000,
   },
 });

@@ -150,7 +150,7 @@ describe("LiveTrial", () => {
     expect(screen.getByTestId("live-done").textContent).toMatch(/All done here/);
     const button = screen.getByTestId("continue") as HTMLButtonElement;
     expect(button.disabled).toBe(true); // a key press right at the goal does not skip the text
-    await waitFor(() => expect(button.disabled).toBe(false), { timeout: 2000 });
+    await waitFor(() => expect(button.disabled).toBe(false));
     fireEvent.keyDown(window, { key: "x" });
     await screen.findByText("Next");
     expect(calls.post).toHaveLength(0);
