@@ -212,13 +212,14 @@ class Flood:
     """Every flood of one run, each counting what the server answered."""
 
     def __init__(
-        self, url: str, port: int, seconds: float, idle: int, kinds: set[str], calm_s: float = 0
+        self, url: str, port: int, seconds: float, idle: int, kinds: set[str], calm_until: float
     ) -> None:
         self.url = url
         self.kinds = kinds
         self.port = port
-        #: The key flooders behave until then (the quiet phase); every flood ends at ``end``.
-        self.calm_end = time.monotonic() + calm_s
+        #: The key flooders behave until then (the quiet phase's end, ``time.time()`` in the
+        #: main process); every flood ends at ``end``.
+        self.calm_end = time.monotonic() + max(0.0, calm_until - time.time())
         self.end = self.calm_end + seconds
         self.idle = idle
         self.counts: Counter[str] = Counter()
@@ -376,7 +377,7 @@ class Flood:
 
 
 def flood(
-    url: str, port: int, seconds: float, idle: int, kinds: set[str], calm_s: float, out: Any
+    url: str, port: int, seconds: float, idle: int, kinds: set[str], calm_until: float, out: Any
 ) -> None:
     """A flooding process (one per kind, so that none starves another): counts to ``out``.
 
@@ -387,7 +388,7 @@ def flood(
     hard = resource.getrlimit(resource.RLIMIT_NOFILE)[1]
     resource.setrlimit(resource.RLIMIT_NOFILE, (hard, hard))
     try:
-        out.send(asyncio.run(Flood(url, port, seconds, idle, kinds, calm_s).run()))
+        out.send(asyncio.run(Flood(url, port, seconds, idle, kinds, calm_until).run()))
     except Exception as error:  # reported in the table, not lost in a traceback
         out.send({f"the {','.join(kinds)} flood failed: {error!r}": 1})
 
@@ -435,12 +436,14 @@ def main() -> int:
         for kind in args.floods.split(","):
             flood_out, flood_in = context.Pipe(duplex=False)
             pipes.append(flood_out)
-            calm_s = quiet_s if kind == "keys" else 0.0  # see the module docstring
+            calm = kind == "keys"  # see the module docstring
+            calm_until = quiet_start + quiet_s if calm else 0.0
             flooder = context.Process(
-                target=flood, args=(url, port, args.flood, args.idle, {kind}, calm_s, flood_in)
+                target=flood,
+                args=(url, port, args.flood, args.idle, {kind}, calm_until, flood_in),
             )
             flooders.append(flooder)
-            if calm_s:
+            if calm:
                 flooder.start()
             else:
                 later.append(flooder)

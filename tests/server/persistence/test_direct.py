@@ -109,7 +109,8 @@ def test_a_failing_write_is_rolled_back_alone(flow: ParticipantFlow) -> None:
     assert isinstance(outcomes[1], FlowError)
     with flow.database.reader() as db:
         kinds = [e.kind for e in db.scalars(select(SessionEvent).order_by(SessionEvent.pk))]
-    assert kinds == ["started", "a", "c"]
+    # Concurrent transactions commit in any order (on PostgreSQL each has its connection).
+    assert sorted(kinds) == ["a", "c", "started"]
 
 
 _COPY_RESULTS = (  # each copy repeats its (session, trial): a unique violation
