@@ -103,19 +103,23 @@ def _server_inodes(server_port: int, client_port: int) -> set[int]:
     return inodes
 
 
-def _holds(pid: int, inodes: set[int]) -> bool:
-    links = {f"socket:[{inode}]" for inode in inodes}
+def _held(pid: int, inodes: set[int]) -> set[int]:
+    """Which of the socket ``inodes`` process ``pid`` has open."""
     try:
         fds = os.listdir(f"/proc/{pid}/fd")
     except OSError:
-        return False
+        return set()
+    held = set()
     for fd in fds:
-        try:
-            if os.readlink(f"/proc/{pid}/fd/{fd}") in links:
-                return True
-        except OSError:
-            continue  # closed meanwhile
-    return False
+        with contextlib.suppress(OSError):  # closed meanwhile
+            link = os.readlink(f"/proc/{pid}/fd/{fd}")
+            if link.startswith("socket:[") and int(link[8:-1]) in inodes:
+                held.add(int(link[8:-1]))
+    return held
+
+
+def _holds(pid: int, inodes: set[int]) -> bool:
+    return bool(_held(pid, inodes))
 
 
 def worker_of(sock: socket.socket, server_port: int, workers: Iterable[int]) -> int:
@@ -325,16 +329,6 @@ def _listening_inodes(port: int) -> set[int]:
             for fields in (line.split() for line in lines)
             if fields[3] == "0A" and int(fields[1].rsplit(":", 1)[1], 16) == port
         }
-
-
-def _held(pid: int, inodes: set[int]) -> set[int]:
-    held = set()
-    for fd in os.listdir(f"/proc/{pid}/fd"):
-        with contextlib.suppress(OSError):
-            link = os.readlink(f"/proc/{pid}/fd/{fd}")
-            if link.startswith("socket:[") and int(link[8:-1]) in inodes:
-                held.add(int(link[8:-1]))
-    return held
 
 
 @pytest.mark.postgres

@@ -200,19 +200,25 @@ def test_a_transaction_cancelled_mid_round_trip_keeps_nothing_and_spoils_no_conn
         insert_event(tx, pk, 0, "cancelled", {}, datetime.now(UTC))
         tx.one("SELECT pg_sleep(30)")
 
-    def sleeping() -> bool:
+    def sleeping() -> list[int]:
+        """The backends of this database running the job's sleep."""
         with database.reader() as db:
-            query = "SELECT count(*) FROM pg_stat_activity WHERE query LIKE '%pg_sleep(30)%'"
-            return bool(db.execute(text(query)).scalar_one() > 1)  # itself and the job's
+            query = (
+                "SELECT pid FROM pg_stat_activity WHERE datname = current_database() "
+                "AND pid <> pg_backend_pid() AND query LIKE '%pg_sleep(30)%'"
+            )
+            return list(db.execute(text(query)).scalars())
 
     async def cancelled_then_written() -> None:
         task = asyncio.ensure_future(flow.direct.write(slow))
         deadline = time.monotonic() + 30
-        while not await asyncio.to_thread(sleeping):
+        while not (backends := await asyncio.to_thread(sleeping)):
             assert time.monotonic() < deadline, "the job's query never ran"
         task.cancel()
         with pytest.raises(asyncio.CancelledError):
             await task
+        with database.transaction() as db:  # the server would sleep on for 30 s
+            db.execute(text("SELECT pg_terminate_backend(:pid)"), {"pid": backends[0]})
         for _ in range(3):  # every connection the loop keeps still works
             await flow.direct.write(
                 lambda tx: insert_event(tx, pk, 0, "after", {}, datetime.now(UTC))
