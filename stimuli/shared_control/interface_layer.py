@@ -201,7 +201,9 @@ class InterfaceAssist:
             self.user,
             self.mapping,
             spec.assistance,
+            # entropyThreshold is in bits (its description; interface_aware's docstring).
             DEFAULT_EPSILON_BITS if spec.entropyThreshold is None else spec.entropyThreshold,
+            unit="bits",
             target=spec.target,
         )
         self.actions = self.user.task_actions

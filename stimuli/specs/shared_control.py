@@ -123,7 +123,8 @@ class InterfaceSpec(StrictPart):
         default=None,
         gt=0.0,
         le=1e3,
-        description="epsilon of Algorithm 2 (nats); null for the default",
+        description="epsilon of Algorithm 2 in bits (log base 2): assistance acts only when the "
+        "entropy of p(a | phi_m) (eq. 4.6) is below it; null for the default, 1 bit",
     )
     internalModel: UserModelSpec = Field(default_factory=UserModelSpec)
     distortionModel: UserModelSpec = Field(default_factory=UserModelSpec)

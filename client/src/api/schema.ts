@@ -1722,7 +1722,7 @@ export interface components {
             distortionModel: components["schemas"]["UserModelSpec"];
             /**
              * Entropythreshold
-             * @description epsilon of Algorithm 2 (nats); null for the default
+             * @description epsilon of Algorithm 2 in bits (log base 2): assistance acts only when the entropy of p(a | phi_m) (eq. 4.6) is below it; null for the default, 1 bit
              */
             entropyThreshold?: number;
             internalModel: components["schemas"]["UserModelSpec"];

@@ -36,7 +36,15 @@ assistance computes the same inference and always passes phi_m through (the no-a
 condition of Sec. 4.3, for logging what the assistance would have done).
 
 Entropy is in bits by default (``unit="nats"`` for natural logarithms), so H lies in
-[0, log2 |support|]. The default epsilon is 1 bit: the posterior is no more uncertain than a
+[0, log2 |support|], and epsilon is in the same unit. The dissertation states no unit for its
+thresholds: Algorithm 2 (line 4, H(p(a^t | phi_m^t)) < epsilon, Sec. 4.2.4) and Algorithm 4
+(line 12, H(b_g^t) > kappa) name neither a unit nor a value, and chapter 6 writes the log of
+eq. 6.8-6.13 without a base. Bits are chosen everywhere here: the experiment file's
+``entropyThreshold`` (``stimuli.specs.shared_control.InterfaceSpec``, hence the JSON Schema),
+this module's ``DEFAULT_EPSILON_BITS``, chapter 6's kappa and D(s)
+(``stimuli.shared_control.disambiguation.information``) and docs/shared-control.md; the
+interface layer passes ``entropyThreshold`` on unconverted with ``unit="bits"``. The default
+epsilon is 1 bit: the posterior is no more uncertain than a
 fair coin between two candidates, i.e. the inference has narrowed the intent to about one
 alternative to phi_m. It is half of the maximum entropy of the sip-and-puff's four actions
 (Sec. 4.4.1), and it leaves phi_m alone whenever the evidence is split between more than two

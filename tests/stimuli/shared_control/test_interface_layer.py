@@ -410,3 +410,33 @@ def test_a_calibration_with_actions_the_trial_lacks_still_fits() -> None:
     np.testing.assert_allclose(
         layer.user.internal.row(MOVE_POS), np.array([5.5, 0.5, 0.5, 0.5, 1.5]) / 8.5
     )
+
+
+# -- the unit of entropyThreshold (issue 13) ----------------------------------------------------
+
+
+def _documented_unit() -> str:
+    description = InterfaceSpec.model_fields["entropyThreshold"].description or ""
+    units = [unit for unit in ("bits", "nats") if unit in description]
+    assert len(units) == 1, f"entropyThreshold's description names no single unit: {description}"
+    return units[0]
+
+
+def test_the_spec_describes_entropy_threshold_in_the_unit_the_code_uses() -> None:
+    assert _documented_unit() == "bits"
+    assert assist().assistance.unit == "bits"
+
+
+def test_an_entropy_threshold_in_the_documented_unit_acts_as_that_unit_implies() -> None:
+    # The slipped sip of the corrective case has an entropy of H bits. A threshold x with
+    # x < H < x / ln 2 (H between x bits and x nats) must intervene if x is in nats, and must
+    # not if x is in bits.
+    h_bits = assist(SLIPPING).step(view(), "soft_sip", None).internals["entropy"]
+    threshold = h_bits / math.sqrt(1.0 / math.log(2.0))  # x bits < H < x nats
+    assert threshold < h_bits < threshold / math.log(2.0)
+    step = assist({**SLIPPING, "entropyThreshold": threshold}).step(view(), "soft_sip", None)
+    expected = {"bits": "uncertain", "nats": "corrected"}[_documented_unit()]
+    assert step.internals["reason"] == expected
+    # Described and read as bits, a threshold just above H does intervene.
+    above = assist({**SLIPPING, "entropyThreshold": h_bits * 1.01}).step(view(), "soft_sip", None)
+    assert above.internals["reason"] == "corrected"
