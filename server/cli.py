@@ -17,18 +17,30 @@ if TYPE_CHECKING:
 
 
 def _validate(args: argparse.Namespace) -> int:
-    from server.core.experiment_file import ExperimentFileError, load_experiment
+    from server.core.experiment_file import (
+        ExperimentFileError,
+        load_experiment,
+        printable,
+        problem_lines,
+    )
 
+    # A warning (a likely misspelt key, a flag written as a string) leaves the exit code 0;
+    # with --strict it is an error, printed as one.
+    warning = "" if args.strict else "warning: "
     failed = False
     for name in args.files:
         try:
             experiment = load_experiment(Path(name))
         except ExperimentFileError as error:
             failed = True
-            for line in error.lines():
+            for line in error.lines() + problem_lines(error.source, error.warnings, warning):
                 print(line)
             continue
-        if not args.quiet:
+        for line in problem_lines(printable(name), experiment.warnings, warning):
+            print(line)
+        if args.strict and experiment.warnings:
+            failed = True
+        elif not args.quiet:
             print(
                 f"{name}: ok ({experiment.name!r}, {len(experiment.trials)} trials, "
                 f"version {experiment.version[:12]})"
@@ -194,6 +206,11 @@ def parser() -> argparse.ArgumentParser:
     validate = commands.add_parser("validate", help="check experiment files; exit 2 on problems")
     validate.add_argument("files", nargs="+", metavar="FILE")
     validate.add_argument("--quiet", action="store_true", help="print problems only")
+    validate.add_argument(
+        "--strict",
+        action="store_true",
+        help="treat warnings (likely misspelt keys, flags written as strings) as errors",
+    )
     validate.set_defaults(run=_validate)
 
     schema = commands.add_parser("schema", help="print the Experiment.json JSON Schema")

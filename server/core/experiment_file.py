@@ -13,7 +13,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    ValidationInfo,
+    field_validator,
+)
 
 from server.core.json_text import (
     JsonTextError,
@@ -21,6 +28,13 @@ from server.core.json_text import (
     decode_json,
     document_problems,
     read_bounded,
+)
+from server.core.lint import (
+    boolean_warning,
+    key_warnings,
+    known_keys,
+    string_boolean,
+    trial_boolean_warnings,
 )
 from stimuli.registry import REGISTRY
 from stimuli.smoke import smoke_trial
@@ -55,6 +69,11 @@ class Block(BaseModel):
     trials: list[dict[str, Any]] = Field(default_factory=list)
     postTrials: list[dict[str, Any]] = Field(default_factory=list)
 
+    @field_validator("shuffleTrials", mode="before")
+    @classmethod
+    def _flag(cls, value: Any, info: ValidationInfo) -> Any:
+        return string_boolean(value, info) if isinstance(value, str) else value
+
 
 class ExperimentFile(BaseModel):
     """The top level of Experiment.json (RemoteHRI's keys plus this platform's settings)."""
@@ -80,6 +99,11 @@ class ExperimentFile(BaseModel):
     completionMessage: str = "Thank you! Your answers have been saved."
     recordUrlParameters: list[str] = Field(default_factory=lambda: list(RECRUITMENT_PARAMETERS))
     conditions: list[str] = Field(default_factory=list)
+
+    @field_validator("shuffleBlocks", mode="before")
+    @classmethod
+    def _flag(cls, value: Any, info: ValidationInfo) -> Any:
+        return string_boolean(value, info) if isinstance(value, str) else value
 
     @field_validator("conditions")
     @classmethod
@@ -118,6 +142,8 @@ class Experiment:
     model: ExperimentFile
     document: dict[str, Any] = field(repr=False)
     trials: dict[str, TrialDefinition] = field(repr=False)
+    #: Likely mistakes that do not stop the file from being served, as (json path, message).
+    warnings: list[tuple[str, str]] = field(default_factory=list, repr=False)
 
     @property
     def directory(self) -> Path | None:
@@ -125,16 +151,55 @@ class Experiment:
 
 
 class ExperimentFileError(Exception):
-    """An experiment file that cannot be served; ``problems`` holds (json path, message) pairs."""
+    """An experiment file that cannot be served; ``problems`` holds (json path, message) pairs,
+    ``warnings`` the likely mistakes found beside them (a misspelt key may explain an error)."""
 
-    def __init__(self, source: str, problems: list[tuple[str, str]]) -> None:
+    def __init__(
+        self,
+        source: str,
+        problems: list[tuple[str, str]],
+        warnings: list[tuple[str, str]] | None = None,
+    ) -> None:
         # A file name that is not UTF-8 (surrogate-escaped by the OS layer) must still print.
-        self.source = source.encode("utf-8", "backslashreplace").decode("utf-8")
+        self.source = printable(source)
         self.problems = problems
+        self.warnings = warnings or []
         super().__init__("\n".join(self.lines()))
 
     def lines(self) -> list[str]:
-        return [f"{self.source}: {path or '$'}: {message}" for path, message in self.problems]
+        return problem_lines(self.source, self.problems)
+
+
+def printable(source: str) -> str:
+    """A file name that prints, even one that is not UTF-8 (surrogate-escaped by the OS)."""
+    return source.encode("utf-8", "backslashreplace").decode("utf-8")
+
+
+def problem_lines(source: str, problems: list[tuple[str, str]], prefix: str = "") -> list[str]:
+    """``source: path: message`` lines (``prefix`` before the message, e.g. ``warning: ``)."""
+    return [f"{source}: {path or '$'}: {prefix}{message}" for path, message in problems]
+
+
+def experiment_warnings(document: dict[str, Any]) -> list[tuple[str, str]]:
+    """Likely mistakes of a decoded file: misspelt keys (at the top level, in each block and in
+    each trial, against the keys its stimulus type knows) and flags written as strings."""
+    warnings = key_warnings(document, known_keys(ExperimentFile), "")
+    if (message := boolean_warning(document.get("shuffleBlocks"))) is not None:
+        warnings.append(("shuffleBlocks", message))
+    blocks = document.get("blocks")
+    for b, block in enumerate(blocks if isinstance(blocks, list) else []):
+        if isinstance(block, dict):
+            warnings += key_warnings(block, known_keys(Block), f"blocks[{b}]")
+            if (message := boolean_warning(block.get("shuffleTrials"))) is not None:
+                warnings.append((f"blocks[{b}].shuffleTrials", message))
+    for list_path, _, raw_trials in _trial_lists(document):
+        for i, raw in enumerate(raw_trials):
+            entry = REGISTRY.get(str(raw.get("stimulusType"))) if isinstance(raw, dict) else None
+            if entry is not None:
+                path = f"{list_path}[{i}]"
+                warnings += key_warnings(raw, known_keys(entry.spec), path)
+                warnings += trial_boolean_warnings(raw, entry.spec, path)
+    return warnings
 
 
 def json_path(loc: tuple[int | str, ...], prefix: str = "") -> str:
@@ -247,9 +312,10 @@ def parse_experiment(
     problems = [] if stored else document_problems(document)
     if problems:
         raise ExperimentFileError(source, problems)
+    warnings = [] if stored else experiment_warnings(document)
     model = None
     try:
-        model = ExperimentFile.model_validate(document)
+        model = ExperimentFile.model_validate(document, context={"stored": stored})
     except ValidationError as error:
         problems += _problems(error)
 
@@ -276,10 +342,10 @@ def parse_experiment(
     if not problems and not trials:
         problems.append(("blocks", "the experiment has no trials"))
     if problems or model is None:
-        raise ExperimentFileError(source, problems)
+        raise ExperimentFileError(source, problems, warnings)
     slug = model.slug or (slug_for(path) if path else "experiment")
     name = model.experimentName or (path.stem if path else slug)
-    return Experiment(slug, name, version_of(document), path, model, document, trials)
+    return Experiment(slug, name, version_of(document), path, model, document, trials, warnings)
 
 
 def parse_experiment_bytes(data: bytes, source: str, path: Path | None = None) -> Experiment:
