@@ -235,3 +235,15 @@ def test_remotehri_files_get_no_warnings(path: Path) -> None:
     # key; --strict accepts them.
     assert load_experiment(path).warnings == []
     assert main(["validate", "--strict", "--quiet", str(path)]) == 0
+
+
+def test_serve_refuses_a_flag_written_no(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = write(tmp_path, document(shuffleBlocks="no"))
+    assert main(["serve", str(path), "--port", "1"]) == 2
+    assert (
+        capsys.readouterr()
+        .err.splitlines()[1]
+        .startswith(f"{path}: shuffleBlocks: is the string 'no', not a boolean")
+    )
