@@ -138,6 +138,8 @@ describe("LiveTrial", () => {
     expect(screen.getByTestId("live-mode").textContent).toMatch(/up \/ down/);
     expect(screen.getByTestId("live-mode").getAttribute("data-mode-index")).toBe("1");
     expect(document.querySelector('[data-meaning="right"]')?.className).toMatch(/inactive/);
+    // Screen readers are told too, not only shown grey.
+    expect(document.querySelector('[data-meaning="right"]')?.textContent).toMatch(/does nothing in this mode/);
     expect(window.__remotehriLive).toMatchObject({ sent: 2, ack: 2, tick: 1 });
 
     // Leaving the window releases every key.

@@ -517,18 +517,22 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
         <section className="live-keys" aria-label="Keys" data-testid="live-keys">
           <h2 className="live-keys-title">{device ? "Keys (stand-ins for your device)" : "Keys"}</h2>
           <ul className="live-keys-list">
-            {rows.map((row) => (
-              <li key={row.meaning} className={active && !active.has(row.meaning) && !ALWAYS_AVAILABLE.has(row.meaning) ? "live-key inactive" : "live-key"} data-meaning={row.meaning}>
-                <span className="live-key-caps">
-                  {row.keys.map((k) => (
-                    <kbd key={k}>{k}</kbd>
-                  ))}
-                </span>
-                <span className="live-key-text">{row.text}</span>
-              </li>
-            ))}
+            {rows.map((row) => {
+              const inactive = active !== null && !active.has(row.meaning) && !ALWAYS_AVAILABLE.has(row.meaning);
+              return (
+                <li key={row.meaning} className={inactive ? "live-key inactive" : "live-key"} data-meaning={row.meaning}>
+                  <span className="live-key-caps">
+                    {row.keys.map((k) => (
+                      <kbd key={k}>{k}</kbd>
+                    ))}
+                  </span>
+                  <span className="live-key-text">{row.text}</span>
+                  {inactive ? <span className="sr-only"> (does nothing in this mode)</span> : null}
+                </li>
+              );
+            })}
           </ul>
-          {active ? <p className="live-keys-hint">Greyed keys do nothing in this control mode.</p> : null}
+          {active ? <p className="live-keys-hint">Greyed keys in italics, with dashed caps, do nothing in this control mode.</p> : null}
         </section>
       ) : null}
     </>
