@@ -15,10 +15,14 @@ Part 2, the Sec. 6.4.3 validation: 100 simulations, |G| = 3..30 in steps of 3 (1
 the one-step ground truth, the state of the same neighbourhood with the largest expected gap
 between the first and second largest entries of b_g^t after the action the user would issue
 there. A match is s* being one of the ground truth's maximisers (ties within 1e-9 count, as
-both criteria are flat over large regions). The dissertation reports 100 %. A third column
-uses the expected entropy reduction E[H(b) - H(b^t)] of the one-step Bayes update as the
-ground truth; it equals eq. 6.13 analytically, so it checks the implementation (must be
-100 %).
+both criteria are flat over large regions). This is THE result: about 27 % (uniform belief)
+and 45 % (Dirichlet belief) over all 100 simulations, where the dissertation reports 100 %.
+The exit code is 1 unless the rate, for either belief (the text does not say which), is within
+``--tolerance`` (default 5) percentage points of 100 %, so as it stands the script fails: the
+validation does not reproduce. A last column uses the expected entropy reduction
+E[H(b) - H(b^t)] of the one-step Bayes update as the "ground truth"; it equals eq. 6.13
+analytically, so it is eq. 6.13 against itself, a consistency check of the implementation
+(must be 100 %, also checked), not a reproduction of anything.
 
 Part 3: median cost, on the 10 x 10 x 8 x 3 point-robot space (Sec. 6.7.1) with 3 to 6 goals,
 of value iteration for all goals, of p(phi_m | g, s) for every state (once per trial), of D(s)
@@ -330,7 +334,64 @@ def matches(dis: Disambiguation, belief: FloatArray, truths: list[FloatArray]) -
     return hits
 
 
-def part2(models: Models, simulations: int, goal_counts: list[int], seed: int, side: int) -> bool:
+#: Sec. 6.4.3: "the match percentage was 100%" (100 simulations, |G| = 3..30, |S| = 200).
+DISSERTATION_MATCH = 100.0
+#: How far (percentage points) the ground-truth match rate may fall short of it (``--tolerance``).
+TOLERANCE = 5.0
+
+
+@dataclass
+class ValidationRow:
+    """Match rates (%) of one |G|: against the dissertation's ground truth (the gap) for a
+    uniform and a Dirichlet belief, and eq. 6.13 against itself (a consistency check)."""
+
+    n_goals: int
+    simulations: int
+    states: int
+    gap_uniform: float
+    gap_dirichlet: float
+    consistency: float
+
+
+@dataclass
+class Validation:
+    """Part 2's result. ``gap_uniform`` and ``gap_dirichlet`` are THE result: s* against the
+    ground truth the dissertation states. ``consistency`` is eq. 6.13 against itself (the
+    expected entropy reduction equals the mutual information analytically), 100 % by
+    construction when the implementation is right; it says nothing about the dissertation."""
+
+    rows: list[ValidationRow]
+    gap_uniform: float
+    gap_dirichlet: float
+    consistency: float
+    tolerance: float = TOLERANCE
+    dissertation: float = DISSERTATION_MATCH
+
+    @property
+    def consistent(self) -> bool:
+        return self.consistency == 100.0
+
+    @property
+    def reproduced(self) -> bool:
+        """Within ``tolerance`` points of the dissertation's rate for either belief (Sec. 6.4.3
+        does not say which belief b^{t-1} it used)."""
+        best = max(self.gap_uniform, self.gap_dirichlet)
+        return best >= self.dissertation - self.tolerance
+
+    @property
+    def ok(self) -> bool:
+        return self.consistent and self.reproduced
+
+
+def validation(
+    models: Models,
+    simulations: int,
+    goal_counts: list[int],
+    seed: int,
+    side: int,
+    tolerance: float = TOLERANCE,
+) -> Validation:
+    """The Sec. 6.4.3 validation, printed as a table, and its result."""
     mdp = models.mdp((side, side))
     user = models.user(mdp)
     per = max(1, simulations // len(goal_counts))
@@ -340,15 +401,20 @@ def part2(models: Models, simulations: int, goal_counts: list[int], seed: int, s
         f"({side} x {side} x 2 modes), 3 x 3 neighbourhood in both modes, lambda = 0"
     )
     print(
-        "| |G| | sims | states | match % (gap, uniform b) | match % (gap, Dirichlet b) "
-        "| match % (entropy, Dirichlet b) | dissertation % |"
+        "match %: s* = argmax D(s) against the dissertation's ground truth (largest expected gap "
+        "between the first and second maxima of b_g^t), and against eq. 6.13 itself"
     )
     print(
-        "|-----|------|--------|--------------------------|----------------------------|"
-        "--------------------------------|----------------|"
+        "| |G| | sims | states | ground truth, uniform b | ground truth, Dirichlet b "
+        "| dissertation | eq. 6.13 against itself (consistency check) |"
+    )
+    print(
+        "|-----|------|--------|-------------------------|---------------------------|"
+        "--------------|---------------------------------------------|"
     )
     totals = np.zeros(3)
     count = 0
+    rows = []
     started = time.perf_counter()
     for i, n_goals in enumerate(goal_counts):
         hits = np.zeros(3)
@@ -370,19 +436,51 @@ def part2(models: Models, simulations: int, goal_counts: list[int], seed: int, s
         totals += hits
         count += n
         rates = 100 * hits / n
-        print(
-            f"| {n_goals:3} | {per:4} | {n:6} | {rates[0]:24.1f} | {rates[1]:26.1f} "
-            f"| {rates[2]:30.1f} | {100:14.0f} |"
-        )
+        rows.append(ValidationRow(n_goals, per, n, *(float(r) for r in rates)))
+        print(_row(f"{n_goals:3}", per, n, rates))
     rates = 100 * totals / count
+    gap_uniform, gap_dirichlet, consistency = (float(r) for r in rates)
+    result = Validation(rows, gap_uniform, gap_dirichlet, consistency, tolerance)
     print(
-        f"| all | {per * len(goal_counts):4} | {count:6} | {rates[0]:24.1f} | {rates[1]:26.1f} "
-        f"| {rates[2]:30.1f} | {100:14.0f} |   ({time.perf_counter() - started:.0f} s)"
+        _row("all", per * len(goal_counts), count, rates)
+        + f"   ({time.perf_counter() - started:.0f} s)"
     )
-    consistent = bool(totals[2] == count)
-    if not consistent:
+    verdict = "reproduced" if result.reproduced else "NOT reproduced"
+    print(
+        f"Result (the dissertation's ground truth): s* matches {result.gap_uniform:.1f} % "
+        f"(uniform b), {result.gap_dirichlet:.1f} % (Dirichlet b) against the dissertation's "
+        f"{DISSERTATION_MATCH:.0f} %: {verdict} (tolerance {tolerance:g} points, either belief)"
+    )
+    print(
+        f"Consistency check (eq. 6.13 against itself, not a result): {result.consistency:.1f} % "
+        "(must be 100)"
+    )
+    if not result.consistent:
         print("FAILED: s* must maximise the expected one-step entropy reduction (eq. 6.13)")
-    return consistent
+    if not result.reproduced:
+        print(
+            f"FAILED: the ground-truth match rate is more than {tolerance:g} points below the "
+            f"dissertation's {DISSERTATION_MATCH:.0f} %"
+        )
+    return result
+
+
+def _row(label: str, sims: int, states: int, rates: FloatArray) -> str:
+    return (
+        f"| {label} | {sims:4} | {states:6} | {rates[0]:23.1f} | {rates[1]:25.1f} "
+        f"| {DISSERTATION_MATCH:12.0f} | {rates[2]:43.1f} |"
+    )
+
+
+def part2(
+    models: Models,
+    simulations: int,
+    goal_counts: list[int],
+    seed: int,
+    side: int,
+    tolerance: float = TOLERANCE,
+) -> bool:
+    return validation(models, simulations, goal_counts, seed, side, tolerance).ok
 
 
 # -- part 3: cost ----------------------------------------------------------------------------
@@ -460,13 +558,20 @@ def main() -> int:
     parser.add_argument("--timing-goals", default="3..6", help="part 3's numbers of goals")
     parser.add_argument("--repeats", type=int, default=20, help="timed calls per row")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--tolerance",
+        type=float,
+        default=TOLERANCE,
+        help="percentage points the validation's ground-truth match rate may fall short of the "
+        "dissertation's 100 %%",
+    )
     parser.add_argument("--epsilon", type=float, default=defaults.epsilon, help="eq. 6.1")
     parser.add_argument("--w-internal", type=float, default=defaults.w_internal)
     parser.add_argument("--w-distortion", type=float, default=defaults.w_distortion)
     args = parser.parse_args()
     models = Models(args.epsilon, args.w_internal, args.w_distortion)
     ok = part1(models)
-    ok &= part2(models, args.simulations, _counts(args.goals), args.seed, args.side)
+    ok &= part2(models, args.simulations, _counts(args.goals), args.seed, args.side, args.tolerance)
     ok &= part3(models, _counts(args.timing_goals), args.repeats, args.seed)
     if not ok:
         print("FAILED: see above")
