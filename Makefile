@@ -81,9 +81,16 @@ openapi: $(PY_STAMP)
 	$(BIN)/remotehri openapi --out client/openapi.json
 	npm run gen:api --silent -w client
 
+# Every script runs, whatever an earlier one found; the ones that exited non-zero (a target
+# missed, a result the dissertation does not support) are listed at the end, and make fails.
 reproduce: setup build
-	@for script in benchmarks/*.py; do echo "== $$script"; $(BIN)/python $$script || exit 1; done
-	@for script in benchmarks/*.mjs; do echo "== $$script"; node $$script || exit 1; done
+	@failed=""; \
+	for script in benchmarks/*.py benchmarks/*.mjs; do \
+		echo "== $$script"; \
+		case $$script in *.py) run="$(BIN)/python";; *) run=node;; esac; \
+		$$run $$script || failed="$$failed $$script"; \
+	done; \
+	if [ -n "$$failed" ]; then echo "== exited non-zero:$$failed"; exit 1; fi
 
 clean:
 	rm -rf $(VENV) node_modules client/node_modules client/dist
