@@ -65,16 +65,25 @@ def _settings(args: argparse.Namespace, **extra: object) -> Settings:
 
 
 def _load(targets: list[str]) -> list[object] | None:
-    from server.core.experiment_file import ExperimentFileError
+    """The experiments to serve, their warnings printed (as ``validate`` prints them); None,
+    with their problems printed, when one cannot be served."""
+    from server.core.experiment_file import ExperimentFileError, printable, problem_lines
     from server.services.catalog import load_all
 
     try:
-        return list(load_all([Path(t) for t in targets]))
+        experiments = load_all([Path(t) for t in targets])
     except ExperimentFileError as error:
         print("Not serving: the experiments have problems.", file=sys.stderr)
         for path, message in error.problems:
             print(f"{path}: {message}", file=sys.stderr)
+        for line in problem_lines(error.source, error.warnings, "warning: "):
+            print(line, file=sys.stderr)
         return None
+    for experiment in experiments:
+        source = printable(str(experiment.path)) if experiment.path else experiment.slug
+        for line in problem_lines(source, experiment.warnings, "warning: "):
+            print(line, file=sys.stderr)
+    return list(experiments)
 
 
 def _serve(args: argparse.Namespace) -> int:

@@ -247,3 +247,17 @@ def test_serve_refuses_a_flag_written_no(
         .err.splitlines()[1]
         .startswith(f"{path}: shuffleBlocks: is the string 'no', not a boolean")
     )
+
+
+def test_serve_prints_the_warnings_of_what_it_serves(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from server.cli import _load
+
+    doc = document()
+    doc["shuffleBlock"] = doc.pop("shuffleBlocks")
+    path = write(tmp_path, doc)
+    assert _load([str(path)]) is not None  # served all the same
+    err = capsys.readouterr().err
+    assert f"{path}: shuffleBlock: warning: unknown key" in err
+    assert "did you mean 'shuffleBlocks'?" in err
