@@ -1,4 +1,6 @@
+import { useContext } from "react";
 import { SafeHtml } from "./SafeHtml";
+import { StudyNameContext } from "./StudyName";
 
 interface HeaderProps {
   title?: string | null;
@@ -6,14 +8,24 @@ interface HeaderProps {
   filesBase: string;
 }
 
-/** A trial's title and instructions (sanitised HTML). */
+/**
+ * A trial's title and instructions (sanitised HTML), and the page's one h1: the trial's title, or,
+ * for a trial without one, the study's name (visually hidden: the shell shows it above already).
+ * A stimulus's own headings are h2.
+ */
 export function Header({ title, instructions, filesBase }: HeaderProps) {
-  if (!title && !instructions) return null;
+  const study = useContext(StudyNameContext);
+  const heading = title?.trim() ? title : null;
+  if (!heading && !instructions && !study) return null;
   return (
     <header className="trial-header">
-      {title ? (
+      {heading ? (
         <h1 className="trial-title" tabIndex={-1}>
-          {title}
+          {heading}
+        </h1>
+      ) : study ? (
+        <h1 className="trial-title sr-only" tabIndex={-1}>
+          {study}
         </h1>
       ) : null}
       {instructions ? <SafeHtml html={instructions} filesBase={filesBase} className="instructions" testId="instructions" /> : null}

@@ -49,6 +49,7 @@ export function ExperimentPicker({ search, api = defaultApi }: { search: string;
   if (list === null) {
     return (
       <>
+        <h1 className="sr-only">Loading the studies</h1>
         {banner}
         <p className="loading" role="status" data-testid="loading">
           Loading…

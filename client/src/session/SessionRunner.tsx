@@ -3,6 +3,7 @@ import { createApi, type Api } from "../api/client";
 import { ApiError, isRetryable } from "../api/errors";
 import type { Credentials, JsonValue, ResultRequest, SessionState, Trial } from "../api/types";
 import { NetworkBanner } from "../components/NetworkBanner";
+import { StudyNameContext } from "../components/StudyName";
 import { LiveSessionContext, type LiveSession } from "../live/LiveSessionContext";
 import { ProgressBar } from "../components/ProgressBar";
 import { retryUntilAnswered, WakeableSleep } from "../lib/backoff";
@@ -173,6 +174,7 @@ export function SessionRunner({ slug, search, api = defaultApi }: SessionRunnerP
   if (phase.kind === "loading") {
     return (
       <>
+        <h1 className="sr-only">Loading the study</h1>
         {bannerView}
         <p className="loading" role="status" data-testid="loading">
           Loading the study…
@@ -197,16 +199,18 @@ export function SessionRunner({ slug, search, api = defaultApi }: SessionRunnerP
       {ended || trial === null ? (
         <Completion state={state} />
       ) : (
-        <LiveSessionContext.Provider value={live}>
-          <TrialView
-          key={`${trial.trial_index}:${trial.trial_id}`}
-          trial={trial}
-          filesBase={state.experiment.files_base}
-          busy={busy}
-          rejection={rejection && rejection.trialIndex === trial.trial_index ? { message: rejection.message, errors: rejection.errors } : null}
-          onSubmit={submit}
-          />
-        </LiveSessionContext.Provider>
+        <StudyNameContext.Provider value={state.experiment.name}>
+          <LiveSessionContext.Provider value={live}>
+            <TrialView
+              key={`${trial.trial_index}:${trial.trial_id}`}
+              trial={trial}
+              filesBase={state.experiment.files_base}
+              busy={busy}
+              rejection={rejection && rejection.trialIndex === trial.trial_index ? { message: rejection.message, errors: rejection.errors } : null}
+              onSubmit={submit}
+            />
+          </LiveSessionContext.Provider>
+        </StudyNameContext.Provider>
       )}
     </>
   );
