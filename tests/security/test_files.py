@@ -242,3 +242,95 @@ def test_the_default_database_is_absolute_and_ignores_the_working_directory(
     assert sqlite_file(Settings().database_url) == (
         tmp_path / "home" / ".local" / "share" / "remotehri" / "remotehri.sqlite3"
     )
+
+
+# RemoteHRI's client names media relative to its page at ``/``, as RemoteHRI's server served
+# its static folder there: the same files at their folder-relative paths, by the same rules.
+
+CLIENT_INDEX = REPO / "client" / "dist" / "index.html"
+
+
+@pytest.mark.parametrize(
+    ("path", "media_type"),
+    [
+        ("media/robot.png", "image/png"),
+        ("media/tone.wav", "audio/wav"),
+        ("./media/robot.webm", "video/webm"),
+    ],
+)
+def test_media_named_relative_to_the_page_are_served_with_their_types(
+    study_server: ServerProcess, path: str, media_type: str
+) -> None:
+    reply = httpx.get(f"{study_server.url}/{path}")
+    assert reply.status_code == 200
+    assert reply.headers["content-type"] == media_type
+    assert reply.headers["x-content-type-options"] == "nosniff"
+    assert "sandbox" in reply.headers["content-security-policy"]
+    assert reply.content == (DEMO_MEDIA / Path(path).name).read_bytes()
+
+
+@pytest.mark.parametrize("path", ["media/missing.png", "img/goal.PNG", "e/img/robot.png"])
+def test_a_missing_media_file_relative_to_the_page_is_404_not_the_page(
+    study_server: ServerProcess, path: str
+) -> None:
+    reply = httpx.get(f"{study_server.url}/{path}")
+    assert reply.status_code == 404
+    assert reply.json()["detail"]["code"] == "not_found"
+    assert reply.headers["content-type"] == "application/json"
+
+
+@pytest.mark.parametrize("path", REFUSED)
+def test_nothing_but_named_media_is_served_relative_to_the_page(
+    study_server: ServerProcess, path: str
+) -> None:
+    """The database, ``.env``, the experiment's JSON and the rest are refused as under
+    ``/files/``: a 404, never the file, nor the client's page in its place."""
+    reply = httpx.get(f"{study_server.url}/{path}")
+    expected = (400, "invalid_request") if "%00" in path else (404, "not_found")
+    assert (reply.status_code, reply.json()["detail"]["code"]) == expected, reply.content[:200]
+    assert b"5f1e0123456789abcdef0123" not in reply.content
+    assert b"secret outside the folder" not in reply.content
+
+
+@pytest.mark.parametrize("path", ["Experiment.json", "data/remotehri.sqlite3", ".env"])
+def test_the_experiment_file_database_and_env_are_refused_at_the_root(
+    study_server: ServerProcess, path: str
+) -> None:
+    reply = httpx.get(f"{study_server.url}/{path}")
+    assert reply.status_code == 404
+    assert reply.content != CLIENT_INDEX.read_bytes()
+
+
+@pytest.mark.parametrize("path", ["", "e/demo", "e/demo/", "no/such/page", "index.html"])
+def test_the_single_page_apps_routes_still_get_its_page(
+    study_server: ServerProcess, path: str
+) -> None:
+    reply = httpx.get(f"{study_server.url}/{path}")
+    assert reply.status_code == 200
+    assert reply.headers["content-type"].startswith("text/html")
+    assert reply.content == CLIENT_INDEX.read_bytes()
+
+
+def test_the_clients_own_files_are_still_its_own(study_server: ServerProcess) -> None:
+    asset = next((REPO / "client" / "dist" / "assets").iterdir())
+    reply = httpx.get(f"{study_server.url}/assets/{asset.name}")
+    assert reply.status_code == 200
+    assert reply.content == asset.read_bytes()
+
+
+def test_remotehri_pictures_are_served_where_remotehris_client_asks_for_them(
+    remotehri_server: ServerProcess,
+) -> None:
+    """``<img src="img/...">`` of RemoteHRI's HTML, and its ``goal_img`` keys, resolve against
+    the page at ``/``: each experiment's pictures are there (the first served experiment that
+    has the path answers; every copy here holds the same bytes)."""
+    names = sorted({name for source in REMOTEHRI_FILES for name in _pictures(source)})
+    assert names
+    for name in names:
+        reply = httpx.get(f"{remotehri_server.url}/{name}")
+        assert reply.status_code == 200, name
+        assert reply.headers["content-type"] == "image/png"
+        assert reply.content == b"\x89PNG" + name.encode()
+    assert httpx.get(f"{remotehri_server.url}/unnamed.png").status_code == 404
+    for source in REMOTEHRI_FILES:
+        assert httpx.get(f"{remotehri_server.url}/{source.name}").status_code == 404
