@@ -31,13 +31,9 @@ from server.persistence.models import (
     SessionEvent,
     TrialResult,
 )
-from server.services.calibration_export import (
-    PROMPT_COLUMNS,
-    USER_MODEL_COLUMNS,
-    prompt_rows,
-    user_model_rows,
-)
+from server.services.calibration_export import prompt_rows, user_model_rows
 from server.services.catalog import Catalog
+from server.services.export_codebook import CODEBOOK_COLUMNS, codebook_rows, columns, int64_columns
 from server.services.export_steps import STEP_COLUMNS as STEP_COLUMNS
 from server.services.export_steps import step_cells, step_elements
 from server.services.export_steps import step_rows as step_rows
@@ -58,30 +54,8 @@ LIVE_TYPES = {kind for kind, entry in REGISTRY.items() if entry.active}
 
 ExportFormat = Literal["csv", "json", "remotehri"]
 
-SESSION_COLUMNS = [
-    "session_id",
-    "experiment_slug",
-    "experiment_version",
-    "status",
-    "condition",
-    "seed",
-    "external_id",
-    "prolific_pid",
-    "study_id",
-    "prolific_session_id",
-    "worker_id",
-    "assignment_id",
-    "hit_id",
-    "attempt",
-    "repeat_of",
-    "url_params",
-    "user_agent",
-    "via",
-    "trial_count",
-    "current_index",
-    "started_at",
-    "ended_at",
-]
+# Every table's header is its columns in the codebook (``export_codebook``).
+SESSION_COLUMNS = columns("sessions")
 EXTERNAL_COLUMNS = [
     "external_id",
     "prolific_pid",
@@ -96,27 +70,10 @@ EXTERNAL_COLUMNS = [
 # (RemoteHRI's client runs its worlds in the browser).
 SUMMARY_COLUMNS = ["success", "time_s", "path_length", "mode_switches", "collisions"]
 CLIENT_SUMMARY_COLUMNS = [f"client_{key}" for key in SUMMARY_COLUMNS]
-TRIAL_COLUMNS = [
-    "session_id",
-    *EXTERNAL_COLUMNS,
-    "attempt",
-    "condition",
-    "seed",
-    "trial_index",
-    "trial_id",
-    "trial_type",
-    "block_name",
-    "rt",
-    "response",
-    "time_elapsed",
-    "started_at",
-    "ended_at",
-    "experiment_version",
-    "result_source",
-    *SUMMARY_COLUMNS,
-    *CLIENT_SUMMARY_COLUMNS,
-]
-EVENT_COLUMNS = ["session_id", "trial_index", "kind", "payload", "created_at"]
+# Summary keys whose column is a boolean: true or false, empty (null) for anything else.
+BOOLEAN_SUMMARIES = {"success"}
+TRIAL_COLUMNS = columns("trials")
+EVENT_COLUMNS = columns("events")
 
 
 def _iso(moment: datetime | None) -> str | None:
@@ -196,9 +153,18 @@ def _summaries(result: TrialResult) -> dict[str, Any]:
     server = live and result.result_source == "server"
     client = live and result.result_source == "client"
     return {
-        **{key: summary.get(key) if server else None for key in SUMMARY_COLUMNS},
-        **{f"client_{key}": summary.get(key) if client else None for key in SUMMARY_COLUMNS},
+        **{key: _summary(summary, key) if server else None for key in SUMMARY_COLUMNS},
+        **{f"client_{key}": _summary(summary, key) if client else None for key in SUMMARY_COLUMNS},
     }
+
+
+def _summary(summary: dict[str, Any], key: str) -> Any:
+    """The summary's ``key``; a boolean one only when it is true or false (a client's report
+    of ``1`` or ``"yes"`` stays in ``response``), so the column holds nothing else."""
+    value = summary.get(key)
+    if key in BOOLEAN_SUMMARIES and not isinstance(value, bool):
+        return None
+    return value
 
 
 EVENTS = SessionEvent.__table__
@@ -235,22 +201,41 @@ Pieces = Callable[[Session, Catalog, str], Iterator[str]]
 
 @dataclass(frozen=True)
 class Table:
-    """A table of the CSV and JSON exports: its columns, its rows as values, and its text in
-    pieces as each format writes it."""
+    """A table of the CSV and JSON exports: its columns, its rows as values (``rows``, what
+    CSV writes; ``json_rows``, what JSON writes), and its text in pieces as each format
+    writes it."""
 
     columns: list[str]
     rows: Rows
+    json_rows: Rows
     csv: Pieces
     json: Pieces
 
 
-def _table(columns: list[str], rows: Rows) -> Table:
-    """A table whose files are its rows written by ``table_text``."""
+def _json_values(int64: frozenset[str], row: dict[str, Any]) -> dict[str, Any]:
+    """The row as the JSON export holds it: its 64-bit integers (``int64`` in the codebook,
+    seeds) as decimal strings, which JavaScript's numbers would round above 2^53."""
+    return {
+        key: str(value) if key in int64 and isinstance(value, int) else value
+        for key, value in row.items()
+    }
+
+
+def _table(name: str, rows: Rows) -> Table:
+    """The table ``name`` of the codebook, its files its rows written by ``table_text``."""
+    header = columns(name)
+    int64 = int64_columns(name)
+
+    def json_rows(db: Session, catalog: Catalog, slug: str) -> Iterator[dict[str, Any]]:
+        values = rows(db, catalog, slug)
+        return (_json_values(int64, row) for row in values) if int64 else values
+
     return Table(
-        columns,
+        header,
         rows,
-        csv=lambda db, catalog, slug: csv_chunks(columns, rows(db, catalog, slug)),
-        json=lambda db, catalog, slug: json_chunks(rows(db, catalog, slug)),
+        json_rows,
+        csv=lambda db, catalog, slug: csv_chunks(header, rows(db, catalog, slug)),
+        json=lambda db, catalog, slug: json_chunks(json_rows(db, catalog, slug)),
     )
 
 
@@ -258,21 +243,33 @@ def _without_catalog(rows: Callable[[Session, str], Iterator[dict[str, Any]]]) -
     return lambda db, _catalog, slug: rows(db, slug)
 
 
-#: Every table of a CSV or JSON export. The steps, a study's bulk, are written from their
-#: stored JSON text (``export_steps``), the same values as their rows'.
+#: Every table of a CSV or JSON export, as the codebook lists them. The steps, a study's
+#: bulk, are written from their stored JSON text (``export_steps``), the same values as their
+#: rows'.
 TABLES: dict[str, Table] = {
-    "sessions": _table(SESSION_COLUMNS, _without_catalog(session_rows)),
-    "trials": _table(TRIAL_COLUMNS, _without_catalog(trial_rows)),
-    "events": _table(EVENT_COLUMNS, _without_catalog(event_rows)),
+    "sessions": _table("sessions", _without_catalog(session_rows)),
+    "trials": _table("trials", _without_catalog(trial_rows)),
+    "events": _table("events", _without_catalog(event_rows)),
     "steps": Table(
         STEP_COLUMNS,
+        _without_catalog(step_rows),
         _without_catalog(step_rows),
         csv=lambda db, _catalog, slug: csv_cell_chunks(STEP_COLUMNS, step_cells(db, slug)),
         json=lambda db, _catalog, slug: json_element_chunks(step_elements(db, slug)),
     ),
-    "prompts": _table(PROMPT_COLUMNS, prompt_rows),
-    "user_models": _table(USER_MODEL_COLUMNS, user_model_rows),
+    "prompts": _table("prompts", prompt_rows),
+    "user_models": _table("user_models", user_model_rows),
 }
+
+#: The codebook's file name in a CSV and a JSON export: first in the folder and the zip.
+CODEBOOK_NAME = "codebook"
+
+
+def codebook_chunks(fmt: Literal["csv", "json"]) -> Iterator[str]:
+    """The codebook file of a CSV or JSON export: one row per column of each of its files."""
+    if fmt == "csv":
+        return csv_chunks(CODEBOOK_COLUMNS, codebook_rows(fmt))
+    return json_chunks(codebook_rows(fmt))
 
 
 RESULTS = TrialResult.__table__
@@ -394,7 +391,8 @@ def remotehri_documents(
         }
         if unavailable:
             document["VersionUnavailable"] = True
-        name = re.sub(r"[^A-Za-z0-9._ -]+", "_", experiment_name)
+        # No spaces or other characters a shell or a URL would need quoted.
+        name = re.sub(r"[^A-Za-z0-9._-]+", "_", experiment_name)
         started = s.started_at.date().isoformat()
         yield f"data-{name}-{participant}-{started}.json", document
 
@@ -412,6 +410,7 @@ def export_files(
             for name, document in remotehri_documents(db, catalog, slug):
                 yield name, iter([json.dumps(document, indent=2, ensure_ascii=False)])
             return
+        yield f"{CODEBOOK_NAME}.{fmt}", codebook_chunks(fmt)
         for name, table in TABLES.items():
             if fmt == "csv":
                 yield f"{name}.csv", table.csv(db, catalog, slug)

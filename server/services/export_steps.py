@@ -27,23 +27,11 @@ from sqlalchemy import ColumnElement, Select, Text, case, cast, func, literal_co
 from sqlalchemy.orm import Session
 
 from server.persistence.models import ParticipantSession, TrialStep
+from server.services.export_codebook import columns
 from server.services.table_text import csv_cell, json_text_cell
 
-STEP_COLUMNS = [
-    "session_id",
-    "trial_index",
-    "trial_id",
-    "tick",
-    "t",
-    "mode",
-    "snapshot",
-    "input",
-    "command",
-    "events",
-    "inferred_goal",
-    "alpha",
-    "assistance",
-]
+#: The header, from the codebook (``export_codebook``).
+STEP_COLUMNS = columns("steps")
 
 STEPS = TrialStep.__table__
 SESSIONS = ParticipantSession.__table__

@@ -75,7 +75,7 @@ def test_export_command_writes_every_format(tmp_path: Path) -> None:
     assert [r["prolific_pid"] for r in rows].count("c") == 1
     sessions = json.loads((tmp_path / "json" / "sessions.json").read_text())
     assert sorted(s["status"] for s in sessions) == ["active", "completed", "completed"]
-    participants = sorted((tmp_path / "remotehri").glob("data-Flow test flow-P*.json"))
+    participants = sorted((tmp_path / "remotehri").glob("data-Flow_test_flow-P*.json"))
     assert len(participants) == 3
     first = json.loads(participants[0].read_text())
     assert first["ExperimentName"] == "Flow test flow" and len(first["Stimuli"]) == 6

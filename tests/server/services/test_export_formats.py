@@ -1,8 +1,8 @@
-"""The streamed export writes what the whole-table exporter wrote: every file's bytes (CSV row
-by row, JSON element by element, RemoteHRI documents), but the steps table's, which holds the
-same values with its JSON documents spelt as stored (``export_steps``); the zip's entries and
-their order are the files written, byte for byte, through the service (SQLite and
-PostgreSQL) and the HTTP route of a real server."""
+"""The streamed export writes what the whole-table exporter wrote: every file's bytes (the
+codebook, CSV row by row, JSON element by element with 64-bit integers as strings, RemoteHRI
+documents), but the steps table's, which holds the same values with its JSON documents spelt
+as stored (``export_steps``); the zip's entries and their order are the files written, byte
+for byte, through the service (SQLite and PostgreSQL) and the HTTP route of a real server."""
 
 from __future__ import annotations
 
@@ -22,6 +22,7 @@ from server.core.experiment_file import load_experiment
 from server.persistence.models import ParticipantSession, TrialStep
 from server.services.catalog import Catalog
 from server.services.export import (
+    CODEBOOK_NAME,
     TABLES,
     ExportFormat,
     csv_cell,
@@ -29,6 +30,7 @@ from server.services.export import (
     remotehri_documents,
     write_export,
 )
+from server.services.export_codebook import CODEBOOK_COLUMNS, codebook_rows
 from tests.server.services.export_study import SLUG, Study, build_study
 from tests.support import ADMIN_HEADERS, running_server, sqlite_url
 
@@ -44,18 +46,21 @@ def _whole_files(database: Database, catalog: Catalog, fmt: ExportFormat) -> dic
             for name, document in remotehri_documents(db, catalog, SLUG):
                 files[name] = json.dumps(document, indent=2, ensure_ascii=False).encode()
             return files
+        tables = [(CODEBOOK_NAME, CODEBOOK_COLUMNS, list(codebook_rows(fmt)))]
         for name, table in TABLES.items():
-            rows = table.rows(db, catalog, SLUG)
+            read = table.json_rows if fmt == "json" else table.rows
+            tables.append((name, table.columns, list(read(db, catalog, SLUG))))
+        for name, columns, rows in tables:
             if fmt == "json":
-                text = json.dumps(list(rows), indent=1, ensure_ascii=False)
+                text = json.dumps(rows, indent=1, ensure_ascii=False)
                 files[f"{name}.json"] = text.encode()
                 continue
             out = io.StringIO()
             out.write("\ufeff")
             writer = csv.writer(out, lineterminator="\r\n")
-            writer.writerow(table.columns)
+            writer.writerow(columns)
             for row in rows:
-                writer.writerow([csv_cell(row.get(c)) for c in table.columns])
+                writer.writerow([csv_cell(row.get(c)) for c in columns])
             files[f"{name}.csv"] = out.getvalue().encode()
     return files
 
@@ -117,11 +122,11 @@ def test_streamed_files_and_zip_are_the_whole_files(
     finally:
         database.dispose()
     if fmt == "csv":
-        assert list(whole) == [f"{table}.csv" for table in TABLES]
+        assert list(whole) == [f"{table}.csv" for table in [CODEBOOK_NAME, *TABLES]]
     elif fmt == "json":
         assert json.loads(whole["steps.json"])  # not an empty list
     else:
-        assert len(whole) == 3 and all(name.startswith("data-Export study-P") for name in whole)
+        assert len(whole) == 3 and all(name.startswith("data-Export_study-P") for name in whole)
 
 
 def test_streamed_steps_are_the_stored_ticks(tmp_path: Path, database_url: str) -> None:
