@@ -11,17 +11,20 @@ from datetime import UTC, datetime
 from typing import Annotated, Any
 
 from fastapi import APIRouter, Cookie, Header, Request, Response
+from sqlalchemy import select
 from starlette.concurrency import run_in_threadpool
 
 from server.core.experiment_file import Experiment
 from server.core.json_codec import decode_checked, encode
 from server.core.settings import Settings
 from server.persistence.direct import DirectTransaction, is_duplicate
-from server.routes.deps import CatalogDep, Direct, SettingsDep
+from server.persistence.models import ParticipantSession
+from server.routes.deps import Admin, CatalogDep, Direct, Flow, SettingsDep
 from server.routes.documented import errors
 from server.services.catalog import Catalog, UnknownExperiment
 from server.services.direct_flow import DirectFlow
 from server.services.errors import FlowError
+from server.services.export import remotehri_documents
 from server.services.json_values import MAX_DEPTH, deeper_than, unstorable
 from server.services.views import ResultSubmission, SessionState
 
@@ -313,3 +316,41 @@ async def end_experiment(
         "Experiment": name,
         "Time": datetime.now(UTC).isoformat(),
     }
+
+
+@router.get(
+    "/showSessionData",
+    dependencies=[Admin],
+    response_model=dict[str, Any],
+    responses=errors(401, 403, 404, 422, 429),
+)
+def show_session_data(
+    flow: Flow, catalog: CatalogDep, session: str | None = None, cookie: LegacyCookie = None
+) -> dict[str, Any]:
+    """RemoteHRI: the session's data so far (RemoteHRI's ``sessdata``, the document of
+    ``export --format remotehri``): the cookie's session, or the one ``?session=`` names.
+    Unlike RemoteHRI's, only with the admin token."""
+    with flow.database.reader() as db:
+        if session is None:
+            if not cookie or "." not in cookie:
+                raise FlowError(
+                    401,
+                    "unauthorized",
+                    "no experiment session: send RemoteHRI's session cookie or ?session=<id>",
+                )
+            found = flow.authenticate(db, *_credentials(cookie))
+        else:
+            query = select(ParticipantSession).where(ParticipantSession.id == session)
+            named = db.scalars(query).first()
+            if named is None:
+                raise FlowError(
+                    404,
+                    "not_found",
+                    f"no session {session!r}",
+                    [("session", "is not the id of a session")],
+                )
+            found = named
+        for _, document in remotehri_documents(db, catalog, found.experiment_slug):
+            if document["SessionID"] == found.id:
+                return document
+    raise FlowError(404, "not_found", f"no data for session {found.id!r}")
