@@ -1,4 +1,4 @@
-import { useEffect, useRef } from "react";
+import { useLayoutEffect, useRef } from "react";
 
 interface ContinuationProps {
   mode: "button" | "anyKey";
@@ -42,7 +42,10 @@ export function Continuation({ mode, label, onContinue, disabled = false, hint }
   const latest = useRef(onContinue);
   latest.current = onContinue;
 
-  useEffect(() => {
+  // A layout effect: the key listener is in place in the same commit that enables the
+  // control, so a key pressed as soon as it shows enabled is never lost (a passive effect
+  // ran later, and a test's key press right after the enabling render did nothing).
+  useLayoutEffect(() => {
     if (mode !== "anyKey" || disabled) return;
     const onKey = (event: KeyboardEvent) => {
       if (!isContinueKey(event, event.target)) return;
