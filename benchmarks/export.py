@@ -44,7 +44,6 @@ import csv
 import filecmp
 import json
 import os
-import socket
 import sqlite3
 import subprocess
 import sys
@@ -62,6 +61,8 @@ from typing import Any
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
+
+from load.processes import free_port, stop, tree_cpu_s  # noqa: E402
 
 TICKS_PER_SESSION = 10_000
 SLUG = "export-study"
@@ -251,8 +252,7 @@ class Server:
     token: str
 
     def cpu_s(self) -> float:
-        fields = Path(f"/proc/{self.process.pid}/stat").read_text().rsplit(")", 1)[1].split()
-        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+        return tree_cpu_s(self.process.pid)
 
     def reset_peak(self) -> bool:
         """Start the peak RSS afresh (``/proc/<pid>/clear_refs``); False where it cannot."""
@@ -268,23 +268,18 @@ class Server:
         return int(line.split()[1]) / 1024
 
 
-def _free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        port: int = sock.getsockname()[1]
-        return port
-
-
 @contextmanager
 def serving(experiment: Path, database_url: str, log: Path) -> Iterator[Server]:
     """The server of the study on ``database_url``, up (its health check answered)."""
-    port = _free_port()
+    port = free_port()
     token = os.urandom(16).hex()
     argv = [*_command(), "serve", str(experiment), "--database", database_url]
     argv += ["--host", "127.0.0.1", "--port", str(port)]
     env = {**os.environ, "REMOTEHRI_ADMIN_TOKEN": token}
     with log.open("w") as out:
-        process = subprocess.Popen(argv, cwd=REPO, env=env, stdout=out, stderr=out)
+        process = subprocess.Popen(
+            argv, cwd=REPO, env=env, stdout=out, stderr=out, start_new_session=True
+        )
     server = Server(process, f"http://127.0.0.1:{port}", token)
     try:
         deadline = time.monotonic() + 120
@@ -295,12 +290,7 @@ def serving(experiment: Path, database_url: str, log: Path) -> Iterator[Server]:
                 process.wait(0.1)  # a moment, or the exit reported above
         yield server
     finally:
-        process.terminate()
-        try:
-            process.wait(15)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait()
+        stop(process)
 
 
 def _healthy(url: str) -> bool:

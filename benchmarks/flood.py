@@ -37,7 +37,6 @@ import multiprocessing
 import os
 import random
 import resource
-import socket
 import statistics
 import struct
 import subprocess
@@ -51,6 +50,7 @@ from typing import Any
 
 import httpx
 import websockets
+from load.processes import free_port, stop, tree_cpu_s
 
 REPO = Path(__file__).resolve().parents[1]
 DEMO = REPO / "experiments" / "demo" / "Experiment.json"
@@ -92,9 +92,7 @@ def _experiment(folder: Path) -> Path:
 @contextlib.contextmanager
 def serving(folder: Path) -> Iterator[tuple[str, int]]:
     """``remotehri serve`` on a free loopback port; its URL and pid."""
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
+    port = free_port()
     command = [
         sys.executable,
         "-m",
@@ -107,7 +105,9 @@ def serving(folder: Path) -> Iterator[tuple[str, int]]:
         f"sqlite:///{folder / 'flood.sqlite3'}",
     ]
     log = (folder / "server.log").open("w")
-    process = subprocess.Popen(command, cwd=REPO, stdout=log, stderr=subprocess.STDOUT)
+    process = subprocess.Popen(
+        command, cwd=REPO, stdout=log, stderr=subprocess.STDOUT, start_new_session=True
+    )
     url = f"http://127.0.0.1:{port}"
     try:
         deadline = time.monotonic() + 60
@@ -122,18 +122,8 @@ def serving(folder: Path) -> Iterator[tuple[str, int]]:
                 raise RuntimeError((folder / "server.log").read_text()[-3000:])
         yield url, process.pid
     finally:
-        process.terminate()
-        try:
-            process.wait(timeout=15)
-        except subprocess.TimeoutExpired:
-            process.kill()
+        stop(process)
         log.close()
-
-
-def cpu_s(pid: int) -> float:
-    """CPU seconds (user and system) process ``pid`` has used."""
-    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 def rss_mb(pid: int) -> float:
@@ -430,7 +420,7 @@ def main() -> int:
         bot.start()
         rss = {"quiet": 0.0, "flooded": 0.0}
         load, cpu = {}, {}
-        quiet_start, cpu_start = time.time(), cpu_s(pid)
+        quiet_start, cpu_start = time.time(), tree_cpu_s(pid)
         quiet_s = args.quiet + 0.5  # the bot's session start is in the first
         pipes, flooders, later = [], [], []
         for kind in args.floods.split(","):
@@ -451,8 +441,8 @@ def main() -> int:
             rss["quiet"] = max(rss["quiet"], rss_mb(pid))
             time.sleep(0.5)  # a benchmark's sampling period, not a wait for the server
         load["quiet"] = os.getloadavg()[0]
-        cpu["quiet"] = 100 * (cpu_s(pid) - cpu_start) / (time.time() - quiet_start)
-        flood_start, cpu_start = time.time(), cpu_s(pid)
+        cpu["quiet"] = 100 * (tree_cpu_s(pid) - cpu_start) / (time.time() - quiet_start)
+        flood_start, cpu_start = time.time(), tree_cpu_s(pid)
         for flooder in later:
             flooder.start()
         while any(f.is_alive() for f in flooders) and time.time() < flood_start + args.flood + 30:
@@ -460,7 +450,7 @@ def main() -> int:
             time.sleep(0.5)  # the sampling period
         flood_end = min(time.time(), flood_start + args.flood)
         load["flooded"] = os.getloadavg()[0]
-        cpu["flooded"] = 100 * (cpu_s(pid) - cpu_start) / (time.time() - flood_start)
+        cpu["flooded"] = 100 * (tree_cpu_s(pid) - cpu_start) / (time.time() - flood_start)
         counts: Counter[str] = Counter()
         for flood_out in pipes:
             if flood_out.poll(30):

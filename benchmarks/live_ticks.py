@@ -30,7 +30,6 @@ import contextlib
 import json
 import os
 import random
-import socket
 import statistics
 import subprocess
 import sys
@@ -47,6 +46,8 @@ import websockets
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
+from load.processes import free_port, stop, tree_cpu_s  # noqa: E402
+
 from stimuli.registry import REGISTRY  # noqa: E402
 from stimuli.shared_control.pipeline import SharedControl  # noqa: E402
 from stimuli.worlds.base import Command  # noqa: E402
@@ -56,7 +57,6 @@ LATENESS_TARGET_MS = 8.0
 CPU_RATIO_TARGET = 1.5
 WARMUP_S = 1.5
 INPUT_EVERY_S = 0.05
-CLOCK_TICK_S = 1.0 / os.sysconf("SC_CLK_TCK")
 #: The server's limits on session starts are for one participant's address, not a benchmark.
 SERVER_ENV = {"REMOTEHRI_SESSION_START_BURST": "100000", "REMOTEHRI_CONNECTION_BURST": "100000"}
 
@@ -144,19 +144,6 @@ KEYS = {
 }
 
 
-def _free_port() -> int:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        port: int = probe.getsockname()[1]
-        return port
-
-
-def cpu_seconds(pid: int) -> float:
-    """User plus system CPU time of process ``pid`` so far, all its threads."""
-    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) * CLOCK_TICK_S
-
-
 @dataclass
 class Server:
     """A server process under test: its pid and how a client opens one live trial on it."""
@@ -187,12 +174,7 @@ def _process(command: list[str], ready: Callable[[], bool]) -> Iterator[int]:
                 time.sleep(0.1)
             yield process.pid
         finally:
-            process.terminate()
-            try:
-                process.wait(15)
-            except subprocess.TimeoutExpired:
-                process.kill()
-                process.wait(10)
+            stop(process)
 
 
 def _answers(url: str) -> bool:
@@ -210,7 +192,7 @@ def remotehri(trial: dict[str, Any]) -> Iterator[Server]:
         (Path(folder) / "study").mkdir()
         experiment = Path(folder) / "study" / "bench.json"
         experiment.write_text(json.dumps({"slug": "bench", "blocks": [{"trials": [trial]}]}))
-        port = _free_port()
+        port = free_port()
         base = f"http://127.0.0.1:{port}"
         command = [sys.executable, "-m", "server.cli", "serve", str(experiment)]
         command += ["--host", "127.0.0.1", "--port", str(port), "--log-level", "warning"]
@@ -236,7 +218,7 @@ def bare_loop(trial: dict[str, Any]) -> Iterator[Server]:
     with tempfile.TemporaryDirectory(prefix="remotehri-bare-") as folder:
         spec = Path(folder) / "trial.json"
         spec.write_text(json.dumps(trial))
-        port = _free_port()
+        port = free_port()
         command = [sys.executable, str(REPO / "benchmarks" / "baselines" / "bare_live_loop.py")]
         command.append(str(spec))
         command.append(str(port))
@@ -317,9 +299,9 @@ async def measure(server: Server, count: int, seconds: float, keys: list[str]) -
     try:
         await asyncio.sleep(WARMUP_S)
         before = await asyncio.gather(*(c.report() for c in clients))
-        cpu0, t0 = cpu_seconds(server.pid), time.monotonic()
+        cpu0, t0 = tree_cpu_s(server.pid), time.monotonic()
         await asyncio.sleep(seconds)
-        cpu1, t1 = cpu_seconds(server.pid), time.monotonic()
+        cpu1, t1 = tree_cpu_s(server.pid), time.monotonic()
         after = await asyncio.gather(*(c.report() for c in clients))
     finally:
         await asyncio.gather(*(c.close() for c in clients), return_exceptions=True)

@@ -45,6 +45,7 @@ from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import ModuleType
 
 REPO = Path(__file__).resolve().parents[1]
 DEMO = REPO / "experiments" / "demo" / "Experiment.json"
@@ -81,14 +82,6 @@ def bare_server(port: int, database_url: str) -> None:
 # -- starting and timing ------------------------------------------------------------------
 
 
-def free_port() -> int:
-    """A TCP port on 127.0.0.1 that nothing listens on right now."""
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        port: int = probe.getsockname()[1]
-        return port
-
-
 def _answers_200(port: int, path: str) -> bool:
     """Whether ``GET path`` on the port answers 200 (False while nothing listens)."""
     try:
@@ -101,19 +94,13 @@ def _answers_200(port: int, path: str) -> bool:
     return status.startswith((b"HTTP/1.1 200", b"HTTP/1.0 200"))
 
 
-def _cpu_s(pid: int) -> float:
-    """User + system CPU seconds ``pid`` has used so far."""
-    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+def _processes() -> ModuleType:
+    """``benchmarks/load/processes.py``, imported when first needed, not at the top: the bare
+    baseline runs this module, and urllib's imports would count in its start-up."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import load.processes
 
-
-def _stop(process: subprocess.Popen[bytes]) -> None:
-    process.terminate()
-    try:
-        process.wait(15)
-    except subprocess.TimeoutExpired:
-        process.kill()
-        process.wait(10)
+    return load.processes
 
 
 class StartFailed(Exception):
@@ -130,10 +117,17 @@ def timed_start(
     argv: Sequence[str], port: int, path: str, cwd: Path, env: Mapping[str, str], log: Path
 ) -> Start:
     """Start ``argv``; the time from ``Popen`` to the first 200 of ``path`` and its CPU then."""
+    processes = _processes()
     with log.open("wb") as out:
         began = time.perf_counter()
         process = subprocess.Popen(
-            list(argv), cwd=cwd, env=dict(env), stdin=subprocess.DEVNULL, stdout=out, stderr=out
+            list(argv),
+            cwd=cwd,
+            env=dict(env),
+            stdin=subprocess.DEVNULL,
+            stdout=out,
+            stderr=out,
+            start_new_session=True,
         )
         try:
             while not _answers_200(port, path):
@@ -143,9 +137,9 @@ def timed_start(
                     raise StartFailed(f"{' '.join(argv)} did not answer:\n{log.read_text()}")
                 time.sleep(POLL_S)  # polling a starting process: there is nothing to wait on
             seconds = time.perf_counter() - began
-            return Start(seconds, _cpu_s(process.pid))
+            return Start(seconds, processes.tree_cpu_s(process.pid))
         finally:
-            _stop(process)
+            processes.stop(process)
 
 
 @dataclass
@@ -168,7 +162,7 @@ class Lane:
 
 def our_lane(name: str, checkout: Path, experiment: Path, database_url: str) -> Lane:
     def command() -> tuple[list[str], int, str, Path, dict[str, str]]:
-        port = free_port()
+        port = _processes().free_port()
         argv = [sys.executable, "-m", "server.cli", "serve", str(experiment)]
         argv += ["--port", str(port), "--database", database_url]
         return argv, port, "/api/health", checkout, {}
@@ -182,7 +176,7 @@ def _label(experiment: Path) -> str:
 
 def peer_lane(experiment: Path, scratch: Path) -> Lane:
     """RemoteHRI's server, a fresh copy of its folder (node_modules linked) per start."""
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    _processes()  # benchmarks/ on the path
     from load.peer import installed_modules, prepare_folder
 
     modules = installed_modules()
@@ -192,7 +186,7 @@ def peer_lane(experiment: Path, scratch: Path) -> Lane:
         folder = scratch / f"peer-{next(rounds)}"
         folder.mkdir()
         prepare_folder(folder, modules, experiment)
-        port = free_port()
+        port = _processes().free_port()
         return ["node", "server.js"], port, "/getExperimentName", folder, {"PORT": str(port)}
 
     return Lane("RemoteHRI (node server.js)", _label(experiment), command)
@@ -200,7 +194,7 @@ def peer_lane(experiment: Path, scratch: Path) -> Lane:
 
 def bare_lane(database_url: str) -> Lane:
     def command() -> tuple[list[str], int, str, Path, dict[str, str]]:
-        port = free_port()
+        port = _processes().free_port()
         argv = [sys.executable, str(Path(__file__).resolve()), "--bare", str(port), database_url]
         return argv, port, "/api/health", REPO, {}
 

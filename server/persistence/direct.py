@@ -407,8 +407,8 @@ class _Batches:
     A statement is sent with the next one whose rows the job reads, or with the COMMIT;
     BEGIN rides with the first. RemoteHRI's answer (BEGIN, the session locked, the result
     inserted, the session moved on, COMMIT) takes two round trips instead of five: each
-    costs the driver, the event loop and the database server a wake-up, about 0.1 ms of CPU
-    on each side here. The statements of one round trip go as one simple query, bound on
+    costs the driver, the event loop and the database server a wake-up (a bare psycopg loop
+    of such a transaction spent 0.46 ms of CPU in five round trips, 0.33 ms in three). The statements of one round trip go as one simple query, bound on
     the client (``ClientCursor``); the first that fails stops the rest and is raised.
     """
 
