@@ -85,22 +85,31 @@ def wait_for_workers(
         server.process.wait(0.02)
 
 
-def _server_inodes(server_port: int, client_port: int) -> set[int]:
-    """The inodes of the server side of the loopback TCP connection from ``client_port``."""
-    inodes = set()
+def _tcp_sockets() -> Iterator[tuple[int, int, str, int]]:
+    """(local port, remote port, state, inode) of every TCP socket of the machine."""
     for table in ("/proc/net/tcp", "/proc/net/tcp6"):
         with open(table) as lines:
             next(lines)
             for line in lines:
                 fields = line.split()
-                local, remote, inode = fields[1], fields[2], int(fields[9])
-                if (
-                    inode
-                    and int(local.rsplit(":", 1)[1], 16) == server_port
-                    and int(remote.rsplit(":", 1)[1], 16) == client_port
-                ):
-                    inodes.add(inode)
-    return inodes
+                local, remote = (int(f.rsplit(":", 1)[1], 16) for f in fields[1:3])
+                yield local, remote, fields[3], int(fields[9])
+
+
+def _server_inodes(server_port: int, client_port: int) -> set[int]:
+    """The inodes of the server side of the loopback TCP connection from ``client_port``."""
+    return {
+        inode
+        for local, remote, _state, inode in _tcp_sockets()
+        if inode and local == server_port and remote == client_port
+    }
+
+
+def _listening_inodes(port: int) -> set[int]:
+    """The inodes of the sockets listening on ``port`` (TCP state 0A)."""
+    return {
+        inode for local, _remote, state, inode in _tcp_sockets() if state == "0A" and local == port
+    }
 
 
 def _held(pid: int, inodes: set[int]) -> set[int]:
@@ -318,17 +327,6 @@ def test_a_killed_worker_is_replaced_and_sigterm_stops_every_worker(tmp_path: Pa
     with psycopg.connect(database) as db:
         row = db.execute("SELECT count(*), count(DISTINCT tick), max(tick) FROM trial_steps")
         assert row.fetchone() == (last, last, last)
-
-
-def _listening_inodes(port: int) -> set[int]:
-    """The inodes of the sockets listening on ``port`` (TCP state 0A)."""
-    with open("/proc/net/tcp") as lines:
-        next(lines)
-        return {
-            int(fields[9])
-            for fields in (line.split() for line in lines)
-            if fields[3] == "0A" and int(fields[1].rsplit(":", 1)[1], 16) == port
-        }
 
 
 @pytest.mark.postgres
