@@ -190,7 +190,8 @@ export async function armTrial(page, index = 3, post = /arm finished/) {
   assert.match(await page.getByTestId("live-mode").innerText(), /Rotate joints/);
   await page.keyboard.press(" ");
   await until(page, (s) => s.mode === 1);
-  assert.match(await page.getByTestId("live-mode").innerText(), /Move hand/);
+  // The snapshot's mode reaches the page's state before React has drawn its label: wait for it.
+  await page.getByTestId("live-mode").filter({ hasText: /Move hand/ }).waitFor({ timeout: 10_000 });
   const held = new Set();
   const set = async (key, on) => {
     if (on && !held.has(key)) { held.add(key); await page.keyboard.down(key); }
