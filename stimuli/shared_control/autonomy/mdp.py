@@ -32,6 +32,9 @@ The tuple (S, A, T, R_g, gamma, rho_0, Delta) over a discrete grid:
   best (e.g. modeNext and modePrev when both reach the only other mode; in a goal state every
   action ties at 0). The human policy is eq. 6.1, p(a | s, g) = (1 - epsilon) pi_optim^g +
   epsilon pi_unif, with pi_unif uniform over the actions available in s.
+  ``GridMDP.idle_at_goals`` is the same human who stops at their goal: in g's goal states
+  only the epsilon pi_unif part acts (what turn taking's inference uses; its docstring says
+  why).
 
 Parameters: the dissertation only constrains gamma in [0, 1) and epsilon in (0, 1). The
 defaults (``MDPParameters``) are this platform's: gamma = 0.95, a cost of 1 per move and per
@@ -385,6 +388,31 @@ class GridMDP:
             residual=residual,
             converged=residual <= p.tolerance,
         )
+
+    def idle_at_goals(self, policies: GoalPolicies, epsilon: float | None = None) -> FloatArray:
+        """p(a | s, g) of eq. 6.1 for a human who stops at their goal: ``policies.policy``
+        except in g's own goal states, where it is epsilon pi_unif (rows summing to epsilon;
+        default epsilon: the parameters').
+
+        In a goal state every action ties (the goal is absorbing), so ``policy`` is uniform
+        there: eq. 6.1's goal-directed part then says a human at g acts at random, and any
+        action measured at g is as likely under g as the noise term allows under no other
+        goal. But a person who has reached their goal has nothing left to do and stops (the
+        hand-over is "not issuing any commands", Sec. 6.7.1): the goal-directed part of eq.
+        6.1 issues no action there, and only the epsilon uniform part acts. The missing
+        1 - epsilon is the probability of issuing no action, which is never evidence (the
+        belief updates on measured actions only). Given that an action is issued, the
+        conditional p(a | s, g, acting) is still uniform, which is ``policy``'s row: the
+        disambiguation metric, which scores the next action the user issues, keeps ``policy``.
+        """
+        eps = self.parameters.epsilon if epsilon is None else epsilon
+        if not 0.0 <= eps <= 1.0:
+            raise ValueError(f"epsilon must be in [0, 1], not {eps}")
+        is_goal = self.goal_mask(policies.goals)
+        uniform = self.available / self.available.sum(axis=1, keepdims=True)
+        out: FloatArray = policies.policy.copy()
+        out[is_goal] = eps * uniform[np.nonzero(is_goal)[1]]
+        return out
 
     def optimal_policy(self, q_values: FloatArray) -> FloatArray:
         """pi_optim^g: uniform over the actions within ``tie_tolerance`` of max_a Q_g(s, a)."""

@@ -98,6 +98,21 @@ while the robot moves.
   the default kappa a tie can pass Line 12 only as (1/2, 1/2, 0, 0) among four goals), while
   Xi in the human's turn takes ``numpy.argmax``'s first tied goal, as
   ``stimuli.shared_control.pipeline`` does.
+- ``goal_evidence`` (default ``"idle"``): the inference's human at their own goal. In a goal
+  state every MDP action ties (the goal is absorbing), so eq. 6.1's p(a | s, g) is uniform
+  there, and an action measured at g' is then at least as likely under g' as under any goal
+  for which it is not optimal: a person who keeps steering at a wrongly inferred goal g'
+  confirms it (mode switches made to get away are suboptimal for every other goal), alpha
+  stays at rho3 = 0.8 and u_f = 0.8 u_a + 0.2 u_h holds the robot about 7 mm from g' (where
+  the saturated pull is a quarter of the full command), so the trial cannot be finished (the
+  "blending trap": two of the 48 trials of ``experiments/ch6-turn-taking`` with a bot that
+  steers straight at the true goal, ``benchmarks/ch6_person_bot.py``). With ``"idle"`` the
+  human who reached their goal stops, as the study's participants did ("handover ... was
+  triggered by not issuing any commands", Sec. 6.7.1): only eq. 6.1's epsilon-uniform part
+  acts in g's own states (``GridMDP.idle_at_goals``), so acting at g' is evidence against
+  it, the belief moves to the goal the actions are optimal for and alpha yields. Algorithm 4,
+  eq. 6.7 and the blending of Line 8 are unchanged; D(s) keeps the conditional given an
+  action, which is uniform there as before. ``"uniform"`` is the earlier model.
 - ``max_autonomy_s`` (default 10 s) ends an autonomy turn that has not arrived (it cannot
   happen for targets inside the workspace; a guard against a stuck turn).
 - A human action is a measured phi_m other than ``"none"``, a non-zero velocity or a mode
@@ -127,7 +142,7 @@ from stimuli.shared_control.disambiguation.information import (
     Nudge,
 )
 from stimuli.shared_control.inference.interface_aware import entropy
-from stimuli.shared_control.inference.interface_bayes import InterfaceBayes
+from stimuli.shared_control.inference.interface_bayes import InterfaceBayes, interface_likelihoods
 from stimuli.worlds.base import Command
 from stimuli.worlds.point_robot import PointRobotModes, cell_centre, pose_to_cell, wrap_angle
 
@@ -144,6 +159,9 @@ Condition = Literal["disambiguation", "control"]
 Strategy = Literal["disambiguate", "goal", "control"]
 Evidence = Literal["per-action", "per-tick"]
 Centre = Literal["changed", "all"]
+#: The human's policy at their own goal in the inference: stops (``GridMDP.idle_at_goals``) or
+#: acts uniformly at random (``GoalPolicies.policy``, every action tying in a goal state).
+GoalEvidence = Literal["idle", "uniform"]
 CONDITIONS: tuple[Condition, ...] = get_args(Condition)
 DIGITS = 6
 #: Slack when comparing the caller's clock with a deadline (sums of dt drift).
@@ -183,6 +201,8 @@ class TurnTakingParameters:
       (default true); ``goal_margin``: by this fraction of the way to the region (0.25).
     - ``blend``: blending in the human's turn (default true, Sec. 6.7.1; false: u_f = u_h).
     - ``evidence``: ``"per-action"`` (default) or ``"per-tick"`` belief updates.
+    - ``goal_evidence``: the inference's human at their own goal, ``"idle"`` (default: only
+      eq. 6.1's epsilon part acts there) or ``"uniform"`` (every action as likely).
     - ``seed``: of the Control condition's distance draws (default 0).
     """
 
@@ -201,6 +221,7 @@ class TurnTakingParameters:
     goal_margin: float = 0.25
     blend: bool = True
     evidence: Evidence = "per-action"
+    goal_evidence: GoalEvidence = "idle"
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -212,6 +233,10 @@ class TurnTakingParameters:
             raise ValueError(f"centre must be 'changed' or 'all', not {self.centre!r}")
         if self.evidence not in ("per-action", "per-tick"):
             raise ValueError(f"evidence must be 'per-action' or 'per-tick', not {self.evidence!r}")
+        if self.goal_evidence not in ("idle", "uniform"):
+            raise ValueError(
+                f"goal_evidence must be 'idle' or 'uniform', not {self.goal_evidence!r}"
+            )
         positive = ("idle_s", "gain", "arrival_tolerance", "max_autonomy_s")
         for name in positive:
             value = float(getattr(self, name))
@@ -247,6 +272,7 @@ class TurnTakingParameters:
             "goal_margin": self.goal_margin,
             "blend": self.blend,
             "evidence": self.evidence,
+            "goal_evidence": self.goal_evidence,
             "seed": self.seed,
         }
 
@@ -436,8 +462,20 @@ class TurnTaking:
             else:
                 mapping = default_mapping("sip-and-puff", mdp.switching)
                 user = UserModel.mixture(mapping, 0.1, 0.1)
-        inference = InterfaceBayes(policies.policy, user, mdp.actions, prior=prior)
-        disambiguation = Disambiguation(mdp, policies.goals, inference.likelihoods, lam=lam)
+        idle = (TurnTakingParameters() if parameters is None else parameters).goal_evidence
+        inference = InterfaceBayes(
+            mdp.idle_at_goals(policies) if idle == "idle" else policies.policy,
+            user,
+            mdp.actions,
+            prior=prior,
+        )
+        # D(s) scores the next action issued: p(a | s, g, acting), uniform at g's goal.
+        likelihoods = (
+            interface_likelihoods(policies.policy, user, mdp.actions)
+            if idle == "idle"
+            else inference.likelihoods
+        )
+        disambiguation = Disambiguation(mdp, policies.goals, likelihoods, lam=lam)
         return cls(world, mdp, inference, disambiguation, parameters, rho, None, interface)
 
     # -- state ---------------------------------------------------------------------------------

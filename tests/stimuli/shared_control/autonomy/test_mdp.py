@@ -214,3 +214,18 @@ def test_neighbourhood_is_3x3_at_the_current_heading_in_every_mode(robot: GridMD
     assert {robot.state(int(i))[3] for i in own} == {1} and own.size == 9
     with pytest.raises(ValueError):
         robot.neighbourhood(s, (1, 1, 1, 1))
+
+
+def test_idle_at_goals_leaves_only_the_epsilon_part_in_a_goals_own_states(robot: GridMDP) -> None:
+    goals = np.array([(2, 3, 0), (7, 7, 4)])
+    policies = robot.solve(goals)
+    idle = robot.idle_at_goals(policies)
+    is_goal = robot.goal_mask(goals)
+    eps = robot.parameters.epsilon
+    uniform = robot.available / robot.available.sum(axis=1, keepdims=True)
+    assert np.allclose(idle[is_goal], eps * uniform[np.nonzero(is_goal)[1]])
+    assert np.allclose(idle[is_goal].sum(axis=-1), eps)
+    # Everywhere else (other goals' states included) eq. 6.1 as it was.
+    assert np.array_equal(idle[~is_goal], policies.policy[~is_goal])
+    # policy itself is unchanged: uniform in a goal state (every action ties).
+    assert np.allclose(policies.policy[is_goal], uniform[np.nonzero(is_goal)[1]])
