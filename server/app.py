@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
@@ -157,6 +158,32 @@ def _omit_null_defaults(schema: dict[str, Any]) -> dict[str, Any]:
 
 def _mount_client(app: FastAPI, dist: Path) -> None:
     index = dist / "index.html"
+
+    def page(path: str, request: Request) -> Response:
+        """The client's page; under ``/x/<slug>/`` it also remembers the slug for RemoteHRI's
+        root endpoints (``legacy.EXPERIMENT_COOKIE``: RemoteHRI's client asks for
+        ``/startExperiment`` whatever its page's address)."""
+        prefixed = re.fullmatch(r"x/([^/]+)(?:/.*)?", path, re.DOTALL)
+        slug = prefixed[1] if prefixed else None
+        if slug is not None and slug not in request.app.state.catalog.current:
+            raise FlowError(404, "not_found", f"no experiment is served under {slug!r}")
+        if not index.is_file():
+            return Response(
+                "The client is not built: run `make build` (or `make serve`).",
+                media_type="text/plain",
+                status_code=503,
+            )
+        response = FileResponse(index)
+        if slug is not None:
+            response.set_cookie(
+                legacy.EXPERIMENT_COOKIE,
+                slug,
+                httponly=True,
+                samesite="lax",
+                secure=request.app.state.settings.cookie_secure,
+            )
+        return response
+
     if (dist / "assets").is_dir():
         app.mount("/assets", StaticFiles(directory=dist / "assets"), name="assets")
 
@@ -173,13 +200,7 @@ def _mount_client(app: FastAPI, dist: Path) -> None:
         candidate = (dist / path).resolve()
         if path and candidate.is_file() and candidate.is_relative_to(dist.resolve()):
             return FileResponse(candidate)
-        if index.is_file():
-            return FileResponse(index)
-        return Response(
-            "The client is not built: run `make build` (or `make serve`).",
-            media_type="text/plain",
-            status_code=503,
-        )
+        return page(path, request)
 
 
 def _documented_methods(app: FastAPI, request: Request) -> list[str]:

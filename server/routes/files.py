@@ -123,8 +123,16 @@ def media_at_root(path: str, catalog: CatalogDep) -> FileResponse:
     RemoteHRI's server served them from its static folder: the same file as
     ``/files/<slug>/<path>``, of the first served experiment that has it. 404 if none does,
     and for any other file (an experiment's JSON, a database, a dot file): never the client's
-    page in its place."""
-    for experiment in catalog.current.values() if media_type(path) else ():
+    page in its place. Under ``/x/<slug>/`` (a RemoteHRI page of that experiment, see
+    ``legacy``), only that experiment's folder is looked in."""
+    experiments = list(catalog.current.values())
+    prefix, slug, rest = path.split("/", 2) if path.count("/") >= 2 else ("", "", "")
+    if prefix == "x" and slug:
+        try:
+            experiments, path = [catalog.get(slug)], rest
+        except UnknownExperiment:
+            raise FlowError(404, "not_found", f"no experiment is served under {slug!r}") from None
+    for experiment in experiments if media_type(path) else ():
         target = _media_file(experiment, path)
         if target is not None:
             return _send(target)

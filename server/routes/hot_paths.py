@@ -3,7 +3,7 @@ routing and dependency injection (which cost more CPU than the request's own wor
 
 ``HotPaths`` is a pure ASGI middleware inside the limits: it recognises a session's state
 (``GET /api/sessions/{id}``), a result (``POST /api/sessions/{id}/results``) and RemoteHRI's
-``POST /getNextStimulus`` and answers them with the same functions the FastAPI routes call,
+``POST /getNextStimulus`` (also under ``/x/<slug>/``) and answers them with the same functions the FastAPI routes call,
 which stay the documented API. Anything it does not handle itself reaches those routes as
 it came: another method or path, a body that is not JSON or does not fit
 ``ResultSubmission`` (FastAPI's own 422 describes it), so every answer keeps the documented
@@ -31,6 +31,7 @@ from server.services.views import ResultSubmission
 
 _STATE = re.compile(r"/api/sessions/([^/]+)")
 _RESULTS = re.compile(r"/api/sessions/([^/]+)/results")
+_NEXT_STIMULUS = re.compile(r"(?:/x/([^/]+))?/getNextStimulus")
 
 
 class HotPaths:
@@ -47,8 +48,10 @@ class HotPaths:
             if method == "GET" and (match := _STATE.fullmatch(path)):
                 await self._answer(scope, receive, send, self._state(scope, match[1]))
                 return
-            if method == "POST" and path == "/getNextStimulus":
-                request = Request(scope, receive)
+            if method == "POST" and (match := _NEXT_STIMULUS.fullmatch(path)):
+                # The path parameter the route's ``/x/{slug}/getNextStimulus`` would give.
+                params = {} if match[1] is None else {"slug": match[1]}
+                request = Request({**scope, "path_params": params}, receive)
                 answer = next_stimulus(request, self.direct, self.settings)
                 await self._answer(scope, receive, send, answer)
                 return

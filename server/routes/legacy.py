@@ -2,15 +2,22 @@
 
 RemoteHRI keeps the participant in an express session cookie; here the cookie holds the session
 id and token, and everything else is in the database like any other session.
+
+With several experiments served, each endpoint is also served under ``/x/<slug>/`` (or takes
+``?experiment=<slug>``); without either, a root endpoint uses the experiment of the last
+``/x/<slug>/`` page this browser opened (``EXPERIMENT_COOKIE``, for RemoteHRI's client, whose
+requests are root-absolute), else the first one served. A session answers only for the
+experiment it started in: naming another is 409 ``wrong_experiment``.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from datetime import UTC, datetime
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Cookie, Header, Request, Response
+from fastapi import APIRouter, Cookie, Depends, Header, Path, Request, Response
 from sqlalchemy import select
 from starlette.concurrency import run_in_threadpool
 
@@ -19,6 +26,7 @@ from server.core.json_codec import decode_checked, encode
 from server.core.settings import Settings
 from server.persistence.direct import DirectTransaction, is_duplicate
 from server.persistence.models import ParticipantSession
+from server.persistence.session_rows import SessionRow
 from server.routes.deps import Admin, CatalogDep, Direct, Flow, SettingsDep
 from server.routes.documented import errors
 from server.services.catalog import Catalog, UnknownExperiment
@@ -33,6 +41,11 @@ router = APIRouter(tags=["remotehri"])
 INLINE_PARSE_BYTES = 16 * 1024
 COOKIE = "remotehri_session"
 LegacyCookie = Annotated[str | None, Cookie(alias=COOKIE)]
+#: The slug of the last ``/x/<slug>/`` page opened (set by the client's catch-all in ``app``):
+#: the experiment of a root endpoint that names none.
+EXPERIMENT_COOKIE = "remotehri_experiment"
+#: The per-experiment prefix of every endpoint.
+PREFIX = "/x/{slug}"
 #: The keys of a ``/getNextStimulus`` body that are stored (the answer and its client times).
 STORED_KEYS = ("answer", "clockTime", "latency")
 #: What RemoteHRI's client posts to ``/getNextStimulus`` (read by hand: the body is bounded and
@@ -49,21 +62,85 @@ LEGACY_NEXT_STIMULUS: dict[str, Any] = {
 }
 
 
-def _experiment(catalog: Catalog, requested: str | None) -> Experiment:
-    """The experiment named by ``?experiment=``, else the first one served."""
-    if requested is None:
-        if not catalog.current:
-            raise FlowError(404, "not_found", "this server serves no experiment")
-        return next(iter(catalog.current.values()))
+def _slug_in_path(
+    slug: Annotated[str, Path(description="The experiment's slug, as in /e/<slug>.")],
+) -> None:
+    """Declares ``/x/{slug}/``'s path parameter (read from ``request.path_params``)."""
+
+
+def _legacy(method: str, path: str, **options: Any) -> Callable[[Any], Any]:
+    """Register an endpoint at ``path`` and at ``/x/{slug}`` + ``path``."""
+
+    def register(endpoint: Any) -> Any:
+        router.add_api_route(path, endpoint, methods=[method], **options)
+        prefixed = {**options, "dependencies": [*options.get("dependencies", ())]}
+        prefixed["dependencies"].append(Depends(_slug_in_path))
+        router.add_api_route(PREFIX + path, endpoint, methods=[method], **prefixed)
+        return endpoint
+
+    return register
+
+
+def named_slug(request: Request) -> tuple[str, str] | None:
+    """The experiment a request names, and where: its ``/x/<slug>/`` prefix, else
+    ``?experiment=``. A prefix and a query parameter that disagree are refused."""
+    in_path = request.path_params.get("slug")
+    in_query = request.query_params.get("experiment")
+    if in_path is not None and in_query is not None and in_path != in_query:
+        raise FlowError(
+            400,
+            "invalid_request",
+            f"the path names experiment {in_path!r} and ?experiment= names {in_query!r}",
+            [("experiment", "must be the slug of the path's /x/<slug>/ prefix, or left out")],
+        )
+    if in_path is not None:
+        return in_path, "slug"
+    return (in_query, "experiment") if in_query is not None else None
+
+
+def _named(catalog: Catalog, named: tuple[str, str]) -> Experiment:
+    slug, where = named
     try:
-        return catalog.get(requested)
+        return catalog.get(slug)
     except UnknownExperiment:
         raise FlowError(
             404,
             "not_found",
-            f"no experiment is served under {requested!r}",
-            [("experiment", "is not the slug of a served experiment")],
+            f"no experiment is served under {slug!r}",
+            [(where, "is not the slug of a served experiment")],
         ) from None
+
+
+def _experiment(catalog: Catalog, request: Request) -> Experiment:
+    """The experiment the request names (``named_slug``), else that of the last
+    ``/x/<slug>/`` page this browser opened, else the first one served."""
+    named = named_slug(request)
+    if named is not None:
+        return _named(catalog, named)
+    remembered = request.cookies.get(EXPERIMENT_COOKIE)
+    if remembered in catalog.current:
+        return catalog.current[remembered]
+    if not catalog.current:
+        raise FlowError(404, "not_found", "this server serves no experiment")
+    return next(iter(catalog.current.values()))
+
+
+def check_named(catalog: Catalog, request: Request) -> str | None:
+    """The slug the request names, after checking it is served (404 naming it otherwise)."""
+    named = named_slug(request)
+    return None if named is None else _named(catalog, named).slug
+
+
+def bound(session: SessionRow | ParticipantSession, slug: str | None) -> None:
+    """Refuse (409 ``wrong_experiment``) a session of another experiment than ``slug``."""
+    if slug is not None and session.experiment_slug != slug:
+        raise FlowError(
+            409,
+            "wrong_experiment",
+            f"this browser's RemoteHRI session belongs to experiment "
+            f"{session.experiment_slug!r}, not {slug!r}: go on under "
+            f"/x/{session.experiment_slug}/, or call /x/{slug}/startExperiment to start {slug!r}",
+        )
 
 
 def _credentials(cookie: str | None) -> tuple[str, str]:
@@ -90,13 +167,15 @@ def _stimulus(state: SessionState, participant: str) -> dict[str, Any]:
     }
 
 
-@router.get("/getExperimentName", responses=errors(404, 422))
-async def get_experiment_name(catalog: CatalogDep, experiment: str | None = None) -> dict[str, str]:
+@_legacy("GET", "/getExperimentName", responses=errors(400, 404, 422))
+async def get_experiment_name(
+    request: Request, catalog: CatalogDep, experiment: str | None = None
+) -> dict[str, str]:
     """RemoteHRI: the experiment's name."""
-    return {"name": _experiment(catalog, experiment).name}
+    return {"name": _experiment(catalog, request).name}
 
 
-@router.get("/startExperiment", responses=errors(404, 409, 422, 429))
+@_legacy("GET", "/startExperiment", responses=errors(400, 404, 409, 422, 429))
 async def start_experiment(
     request: Request,
     response: Response,
@@ -108,7 +187,8 @@ async def start_experiment(
 ) -> dict[str, str]:
     """RemoteHRI: start (or, under the resume policy, resume) the cookie's session."""
     params = dict(request.query_params)
-    experiment = _experiment(catalog, params.pop("experiment", None))
+    params.pop("experiment", None)
+    experiment = _experiment(catalog, request)
     resume = _credentials(cookie) if cookie and "." in cookie else None
     started = await direct.start(experiment.slug, params, resume, user_agent, "remotehri")
     response.set_cookie(
@@ -172,10 +252,11 @@ def _parse_body(raw: bytes) -> dict[str, Any]:
     return body
 
 
-@router.post(
+@_legacy(
+    "POST",
     "/getNextStimulus",
     response_model=dict[str, Any],
-    responses=errors(400, 401, 409, 422),
+    responses=errors(400, 401, 404, 409, 422),
     openapi_extra={
         "requestBody": {
             "required": True,
@@ -184,7 +265,11 @@ def _parse_body(raw: bytes) -> dict[str, Any]:
     },
 )
 async def get_next_stimulus(
-    request: Request, direct: Direct, settings: SettingsDep, cookie: LegacyCookie = None
+    request: Request,
+    direct: Direct,
+    settings: SettingsDep,
+    cookie: LegacyCookie = None,
+    experiment: str | None = None,
 ) -> Response:
     """RemoteHRI: current stimulus, a key-press batch (``dumpQuery``), or an answer and the next."""
     return await next_stimulus(request, direct, settings)
@@ -192,6 +277,7 @@ async def get_next_stimulus(
 
 async def next_stimulus(request: Request, direct: DirectFlow, settings: Settings) -> Response:
     """``/getNextStimulus``'s answer (also served by ``hot_paths`` without FastAPI's routing)."""
+    slug = check_named(direct.catalog, request)
     session_id, token = _credentials(request.cookies.get(COOKIE))
     raw = await _read_body(request, settings.legacy_max_body_bytes)
     # A real answer is parsed in microseconds; only a big one is worth the thread hop that
@@ -200,7 +286,7 @@ async def next_stimulus(request: Request, direct: DirectFlow, settings: Settings
         body = _parse_body(raw)
     else:
         body = await run_in_threadpool(_parse_body, raw)
-    return await _next(direct, session_id, token, body)
+    return await _next(direct, session_id, token, body, slug)
 
 
 def _trial_index(body: dict[str, Any], answer: Any) -> int | None:
@@ -235,9 +321,12 @@ def _rt_ms(latency: Any) -> float | None:
     return rt_ms
 
 
-async def _next(direct: DirectFlow, session_id: str, token: str, body: dict[str, Any]) -> Response:
+async def _next(
+    direct: DirectFlow, session_id: str, token: str, body: dict[str, Any], slug: str | None
+) -> Response:
     """The answer to a ``/getNextStimulus`` body, in one transaction: store a key-press batch
-    (``dumpQuery``) or an answer, then describe the stimulus that follows."""
+    (``dumpQuery``) or an answer, then describe the stimulus that follows (for a session of
+    experiment ``slug`` when it is given)."""
     answer = body.get("answer")
     index = _trial_index(body, answer)
     progress = True
@@ -259,6 +348,7 @@ async def _next(direct: DirectFlow, session_id: str, token: str, body: dict[str,
 
     def answered(tx: DirectTransaction) -> tuple[SessionState, int]:
         session = direct.authenticate(tx, session_id, token, lock=submission is not None)
+        bound(session, slug)
         if batch:
             direct.add_event_in(tx, session, "keypresses", answer, index)
         elif submission is not None:
@@ -278,6 +368,7 @@ async def _next(direct: DirectFlow, session_id: str, token: str, body: dict[str,
 
     def current(tx: DirectTransaction) -> tuple[SessionState, int]:
         session = direct.authenticate(tx, session_id, token)
+        bound(session, slug)
         return direct.describe(tx, session), session.pk
 
     if batch or submission is not None:
@@ -293,17 +384,24 @@ async def _next(direct: DirectFlow, session_id: str, token: str, body: dict[str,
     return Response(encode(answer), media_type="application/json")
 
 
-@router.get("/endExperiment", responses=errors(401, 422))
+@_legacy("GET", "/endExperiment", responses=errors(400, 401, 404, 409, 422))
 async def end_experiment(
-    response: Response, direct: Direct, catalog: CatalogDep, cookie: LegacyCookie = None
+    request: Request,
+    response: Response,
+    direct: Direct,
+    catalog: CatalogDep,
+    cookie: LegacyCookie = None,
+    experiment: str | None = None,
 ) -> dict[str, str]:
     """RemoteHRI: end the session (the data is already stored) and clear the cookie."""
-    name = next(iter(catalog.current.values())).name if catalog.current else ""
+    slug = check_named(catalog, request)
+    name = _experiment(catalog, request).name if catalog.current else ""
     if cookie and "." in cookie:
         session_id, token = _credentials(cookie)
 
         def ended(tx: DirectTransaction) -> str:
             session = direct.authenticate(tx, session_id, token)
+            bound(session, slug)
             state = direct.describe(tx, session)
             last = min(state.trial_index, max(state.trial_count - 1, 0))
             direct.add_event_in(tx, session, "end_experiment", {"status": state.status}, last)
@@ -318,18 +416,25 @@ async def end_experiment(
     }
 
 
-@router.get(
+@_legacy(
+    "GET",
     "/showSessionData",
     dependencies=[Admin],
     response_model=dict[str, Any],
-    responses=errors(401, 403, 404, 422, 429),
+    responses=errors(400, 401, 403, 404, 409, 422, 429),
 )
 def show_session_data(
-    flow: Flow, catalog: CatalogDep, session: str | None = None, cookie: LegacyCookie = None
+    request: Request,
+    flow: Flow,
+    catalog: CatalogDep,
+    session: str | None = None,
+    cookie: LegacyCookie = None,
+    experiment: str | None = None,
 ) -> dict[str, Any]:
     """RemoteHRI: the session's data so far (RemoteHRI's ``sessdata``, the document of
     ``export --format remotehri``): the cookie's session, or the one ``?session=`` names.
     Unlike RemoteHRI's, only with the admin token."""
+    slug = check_named(catalog, request)
     with flow.database.reader() as db:
         if session is None:
             if not cookie or "." not in cookie:
@@ -350,6 +455,7 @@ def show_session_data(
                     [("session", "is not the id of a session")],
                 )
             found = named
+        bound(found, slug)
         for _, document in remotehri_documents(db, catalog, found.experiment_slug):
             if document["SessionID"] == found.id:
                 return document

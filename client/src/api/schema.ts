@@ -286,6 +286,108 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/x/{slug}/endExperiment": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * End Experiment
+         * @description RemoteHRI: end the session (the data is already stored) and clear the cookie.
+         */
+        get: operations["end_experiment_x__slug__endExperiment_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/x/{slug}/getExperimentName": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Get Experiment Name
+         * @description RemoteHRI: the experiment's name.
+         */
+        get: operations["get_experiment_name_x__slug__getExperimentName_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/x/{slug}/getNextStimulus": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Get Next Stimulus
+         * @description RemoteHRI: current stimulus, a key-press batch (``dumpQuery``), or an answer and the next.
+         */
+        post: operations["get_next_stimulus_x__slug__getNextStimulus_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/x/{slug}/showSessionData": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Show Session Data
+         * @description RemoteHRI: the session's data so far (RemoteHRI's ``sessdata``, the document of
+         *     ``export --format remotehri``): the cookie's session, or the one ``?session=`` names.
+         *     Unlike RemoteHRI's, only with the admin token.
+         */
+        get: operations["show_session_data_x__slug__showSessionData_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/x/{slug}/startExperiment": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Start Experiment
+         * @description RemoteHRI: start (or, under the resume policy, resume) the cookie's session.
+         */
+        get: operations["start_experiment_x__slug__startExperiment_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
 }
 export type webhooks = Record<string, never>;
 export interface components {
@@ -295,7 +397,10 @@ export interface components {
          * @description alpha from p(g*) (``probability``: rho1, rho2, rho3 of eq. 5.8, chapter 5 or 6 preset) or
          *     from the confidence c (``confidence``: theta1..theta3 of fig. 7.1, a preset of Sec. 7.3.2 or
          *     ``tuned``: the preset changed by the cues the participant gave in earlier
-         *     ``assistance-tuning`` trials of the session, table 7.1).
+         *     ``assistance-tuning`` trials of the session, table 7.1; ``tuningTable``: ``printed``,
+         *     table 7.1 as printed (default), or ``corrected``, with theta1 of "Less" and "Little More"
+         *     (which move alpha against the cue) and of "Little Less" (no change) read as typos, see
+         *     ``stimuli.shared_control.arbitration.tuning``).
          */
         ArbitrationSpec: {
             /**
@@ -312,6 +417,13 @@ export interface components {
              * @default false
              */
             tuned: boolean;
+            /**
+             * Tuningtable
+             * @description the cue-to-theta table of a tuned arbitration: table 7.1 as printed, or corrected (theta1 of Less, Little More and Little Less moved with the cue)
+             * @default printed
+             * @enum {string}
+             */
+            tuningTable: "printed" | "corrected";
             /**
              * Type
              * @default probability
@@ -2142,6 +2254,11 @@ export interface components {
              */
             points?: 5 | 7;
             /**
+             * Requiremovement
+             * @description Sliders only (jsPsych's require_movement): the participant must move or set the slider (a drag, a click, even on its current value, or an arrow key) before it counts as answered; an untouched slider sends no answer. Default: the slider's 'required'. The way on stays disabled while a required slider is untouched.
+             */
+            requireMovement?: boolean;
+            /**
              * Required
              * @default true
              */
@@ -2662,6 +2779,10 @@ export interface components {
         /**
          * VideoSpec
          * @description ``video``: a video, then its questions (RemoteHRI's ``videoLink`` is accepted).
+         *
+         *     ``captions`` names a WebVTT file like ``src`` names the video (relative to the experiment's
+         *     folder, e.g. ``media/robot.vtt``, served from it as ``text/vtt``; or an absolute address);
+         *     the client shows it as the video's default ``<track kind="captions">``.
          */
         VideoSpec: {
             /**
@@ -2676,6 +2797,23 @@ export interface components {
             blockName?: string;
             /** Caption */
             caption?: string;
+            /**
+             * Captions
+             * @description A WebVTT (.vtt) captions file, relative to the experiment's folder like 'src' (e.g. 'media/robot.vtt'); shown as the video's default captions track.
+             */
+            captions?: string;
+            /**
+             * Captionslabel
+             * @description The captions track's name in the player.
+             * @default Captions
+             */
+            captionsLabel: string;
+            /**
+             * Captionslanguage
+             * @description BCP 47 language tag of the captions (the track's srclang).
+             * @default en
+             */
+            captionsLanguage: string;
             /**
              * Continuelabel
              * @default Continue
@@ -3388,7 +3526,9 @@ export interface operations {
     };
     end_experiment_endExperiment_get: {
         parameters: {
-            query?: never;
+            query?: {
+                experiment?: string | null;
+            };
             header?: never;
             path?: never;
             cookie?: {
@@ -3419,6 +3559,24 @@ export interface operations {
             };
             /** @description Unknown session, wrong token or wrong admin token. */
             401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description No such experiment, session or file. */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The request conflicts with the session's state (order, status, policy). */
+            409: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -3567,7 +3725,9 @@ export interface operations {
     };
     get_next_stimulus_getNextStimulus_post: {
         parameters: {
-            query?: never;
+            query?: {
+                experiment?: string | null;
+            };
             header?: never;
             path?: never;
             cookie?: {
@@ -3617,6 +3777,15 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorResponse"];
                 };
             };
+            /** @description No such experiment, session or file. */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
             /** @description The request conflicts with the session's state (order, status, policy). */
             409: {
                 headers: {
@@ -3659,6 +3828,7 @@ export interface operations {
         parameters: {
             query?: {
                 session?: string | null;
+                experiment?: string | null;
             };
             header?: {
                 authorization?: string | null;
@@ -3717,6 +3887,15 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorResponse"];
                 };
             };
+            /** @description The request conflicts with the session's state (order, status, policy). */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
             /** @description The request does not fit the API: each problem names its field. */
             422: {
                 headers: {
@@ -3753,6 +3932,443 @@ export interface operations {
                 "user-agent"?: string | null;
             };
             path?: never;
+            cookie?: {
+                remotehri_session?: string | null;
+            };
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": {
+                        [key: string]: string;
+                    };
+                };
+            };
+            /** @description The request is not one this route understands (e.g. no session cookie). */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description No such experiment, session or file. */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The request conflicts with the session's state (order, status, policy). */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The request does not fit the API: each problem names its field. */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description Too many requests from this address: retry after the Retry-After seconds. */
+            429: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The server has too many connections: retry soon. */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+        };
+    };
+    end_experiment_x__slug__endExperiment_get: {
+        parameters: {
+            query?: {
+                experiment?: string | null;
+            };
+            header?: never;
+            path: {
+                /** @description The experiment's slug, as in /e/<slug>. */
+                slug: string;
+            };
+            cookie?: {
+                remotehri_session?: string | null;
+            };
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": {
+                        [key: string]: string;
+                    };
+                };
+            };
+            /** @description The request is not one this route understands (e.g. no session cookie). */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description Unknown session, wrong token or wrong admin token. */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description No such experiment, session or file. */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The request conflicts with the session's state (order, status, policy). */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The request does not fit the API: each problem names its field. */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The server has too many connections: retry soon. */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+        };
+    };
+    get_experiment_name_x__slug__getExperimentName_get: {
+        parameters: {
+            query?: {
+                experiment?: string | null;
+            };
+            header?: never;
+            path: {
+                /** @description The experiment's slug, as in /e/<slug>. */
+                slug: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": {
+                        [key: string]: string;
+                    };
+                };
+            };
+            /** @description The request is not one this route understands (e.g. no session cookie). */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description No such experiment, session or file. */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The request does not fit the API: each problem names its field. */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The server has too many connections: retry soon. */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+        };
+    };
+    get_next_stimulus_x__slug__getNextStimulus_post: {
+        parameters: {
+            query?: {
+                experiment?: string | null;
+            };
+            header?: never;
+            path: {
+                /** @description The experiment's slug, as in /e/<slug>. */
+                slug: string;
+            };
+            cookie?: {
+                remotehri_session?: string | null;
+            };
+        };
+        requestBody: {
+            content: {
+                "application/json": {
+                    /** @description The trial's answer, or a batch of key presses (dumpQuery). */
+                    answer?: unknown;
+                    clockTime?: unknown;
+                    dumpQuery?: boolean;
+                    /** @description Seconds. */
+                    latency?: number;
+                    trialIndex?: number;
+                };
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": {
+                        [key: string]: unknown;
+                    };
+                };
+            };
+            /** @description The request is not one this route understands (e.g. no session cookie). */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description Unknown session, wrong token or wrong admin token. */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description No such experiment, session or file. */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The request conflicts with the session's state (order, status, policy). */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The body is larger than the server accepts. */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The request does not fit the API: each problem names its field. */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The server has too many connections: retry soon. */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+        };
+    };
+    show_session_data_x__slug__showSessionData_get: {
+        parameters: {
+            query?: {
+                session?: string | null;
+                experiment?: string | null;
+            };
+            header?: {
+                authorization?: string | null;
+            };
+            path: {
+                /** @description The experiment's slug, as in /e/<slug>. */
+                slug: string;
+            };
+            cookie?: {
+                remotehri_session?: string | null;
+            };
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": {
+                        [key: string]: unknown;
+                    };
+                };
+            };
+            /** @description The request is not one this route understands (e.g. no session cookie). */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description Unknown session, wrong token or wrong admin token. */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The route is switched off on this server. */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description No such experiment, session or file. */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The request conflicts with the session's state (order, status, policy). */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The request does not fit the API: each problem names its field. */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description Too many requests from this address: retry after the Retry-After seconds. */
+            429: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The server has too many connections: retry soon. */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+        };
+    };
+    start_experiment_x__slug__startExperiment_get: {
+        parameters: {
+            query?: never;
+            header?: {
+                "user-agent"?: string | null;
+            };
+            path: {
+                /** @description The experiment's slug, as in /e/<slug>. */
+                slug: string;
+            };
             cookie?: {
                 remotehri_session?: string | null;
             };
