@@ -138,6 +138,10 @@ class SessionEvent(Base):
     kind: Mapped[str] = mapped_column(String(32))
     payload: Mapped[Any]
     created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utcnow)
+    #: A key-press batch's attempt at its trial: 1, then one more for every resume of the
+    #: session at that trial (a resumed RemoteHRI client runs the trial again from its start).
+    #: None for other events.
+    attempt: Mapped[int | None] = mapped_column(Integer)
 
 
 class TrialStep(Base):

@@ -259,13 +259,25 @@ def insert_event(
     kind: str,
     payload: Any,
     created_at: datetime,
+    attempt: int | None = None,
 ) -> None:
-    """Insert a ``session_events`` row."""
+    """Insert a ``session_events`` row (``attempt``: a key-press batch's, ``trial_attempt``)."""
     tx.execute(
-        "INSERT INTO session_events (session_pk, trial_index, kind, payload, created_at) "
-        "VALUES (?, ?, ?, ?, ?)",
-        (session_pk, trial_index, kind, tx.json(payload), tx.moment(created_at)),
+        "INSERT INTO session_events (session_pk, trial_index, kind, payload, created_at, attempt)"
+        " VALUES (?, ?, ?, ?, ?, ?)",
+        (session_pk, trial_index, kind, tx.json(payload), tx.moment(created_at), attempt),
     )
+
+
+def trial_attempt(tx: DirectTransaction, session_pk: int, trial_index: int) -> int:
+    """The session's attempt at trial ``trial_index`` so far: 1, plus one for every time the
+    session was resumed at that trial (a resumed client runs the trial again from its start)."""
+    row = tx.one(
+        "SELECT COUNT(*) FROM session_events WHERE session_pk = ? AND trial_index = ? "
+        "AND kind = 'resumed'",
+        (session_pk, trial_index),
+    )
+    return 1 + int(row[0] if row is not None else 0)
 
 
 def earlier_responses(

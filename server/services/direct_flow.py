@@ -24,6 +24,7 @@ from server.persistence.session_rows import (
     insert_result,
     move_on,
     stored_version,
+    trial_attempt,
 )
 from server.services.device_settings import (
     DEVICE_CHECK_TYPE,
@@ -143,7 +144,8 @@ class DirectFlow:
                 f"trial index {index} is not in this session",
                 [("trial_index", f"must be below {count}")],
             )
-        insert_event(tx, session.pk, index, kind, payload, datetime.now(UTC))
+        attempt = trial_attempt(tx, session.pk, index) if kind == "keypresses" else None
+        insert_event(tx, session.pk, index, kind, payload, datetime.now(UTC), attempt)
 
     # -- whole operations -----------------------------------------------------------------
 

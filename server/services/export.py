@@ -33,7 +33,17 @@ from server.persistence.models import (
 )
 from server.services.calibration_export import prompt_rows, user_model_rows
 from server.services.catalog import Catalog
-from server.services.export_codebook import CODEBOOK_COLUMNS, codebook_rows, columns, int64_columns
+from server.services.export_codebook import (
+    CODEBOOK_COLUMNS,
+    WIDE_COLUMNS,
+    WIDE_TABLE,
+    Column,
+    answer_column,
+    codebook_rows,
+    columns,
+    int64_columns,
+    remotehri_codebook_rows,
+)
 from server.services.export_steps import STEP_COLUMNS as STEP_COLUMNS
 from server.services.export_steps import step_cells, step_elements
 from server.services.export_steps import step_rows as step_rows
@@ -139,10 +149,18 @@ def trial_rows(db: Session, slug: str) -> Iterator[dict[str, Any]]:
             "time_elapsed": result.time_elapsed_ms,
             "started_at": _iso(result.started_at),
             "ended_at": _iso(result.ended_at),
+            "client_clock_time": _client_clock_time(result.client),
             "experiment_version": result.experiment_version,
             "result_source": result.result_source,
             **_summaries(result),
         }
+
+
+def _client_clock_time(client: Any) -> Any:
+    """The ``clockTime`` the client posted with its answer (RemoteHRI's): text as it sent it,
+    any other value as its JSON text; None when it sent none."""
+    value = client.get("clockTime") if isinstance(client, dict) else None
+    return value if value is None or isinstance(value, str) else json.dumps(value)
 
 
 def _summaries(result: TrialResult) -> dict[str, Any]:
@@ -177,6 +195,7 @@ def event_rows(db: Session, slug: str) -> Iterator[dict[str, Any]]:
             SESSIONS.c.id,
             EVENTS.c.trial_index,
             EVENTS.c.kind,
+            EVENTS.c.attempt,
             EVENTS.c.payload,
             EVENTS.c.created_at,
         )
@@ -185,14 +204,74 @@ def event_rows(db: Session, slug: str) -> Iterator[dict[str, Any]]:
         .order_by(EVENTS.c.pk)
         .execution_options(yield_per=BATCH_ROWS)
     )
-    for session_id, trial_index, kind, payload, created_at in db.execute(query):
+    for session_id, trial_index, kind, attempt, payload, created_at in db.execute(query):
         yield {
             "session_id": session_id,
             "trial_index": trial_index,
             "kind": kind,
+            "attempt": attempt,
             "payload": payload,
             "created_at": _iso(created_at),
         }
+
+
+def answer_columns(db: Session, catalog: Catalog, slug: str) -> list[Column]:
+    """The wide trials table's ``answer.<question id>`` columns: every question of the
+    experiment's stored versions (oldest first), in the order the files ask them, each id
+    once."""
+    asked: dict[str, tuple[list[str], list[str], list[str]]] = {}
+    versions = db.scalars(
+        select(ExperimentVersion.version)
+        .where(ExperimentVersion.slug == slug)
+        .order_by(ExperimentVersion.first_loaded_at, ExperimentVersion.version)
+    )
+    for version in list(versions):
+        experiment = catalog.readable_version(db, version)
+        if experiment is None:
+            continue
+        for trial_id, definition in experiment.trials.items():
+            for question in getattr(definition.spec, "questions", None) or []:
+                kinds, texts, trials = asked.setdefault(question.id, ([], [], []))
+                kinds.append(question.type)
+                texts.append(question.text)
+                if trial_id not in trials:
+                    trials.append(trial_id)
+    return [answer_column(qid, *described) for qid, described in asked.items()]
+
+
+def _fits(kind: str, value: Any) -> bool:
+    """Whether ``value`` is an answer of the codebook type ``kind``."""
+    if value is None:
+        return False
+    if kind == "string":
+        return isinstance(value, str)
+    if kind == "number":
+        return isinstance(value, int | float) and not isinstance(value, bool)
+    if kind == "integer":
+        return isinstance(value, int) and not isinstance(value, bool)
+    return True
+
+
+def wide_trial_rows(db: Session, slug: str, answers: list[Column]) -> Iterator[dict[str, Any]]:
+    """One row per stored trial result, its survey answers one column per question."""
+    for result, s in experiment_results(db, slug):
+        response = result.response
+        given = response.get("answers") if isinstance(response, dict) else None
+        given = given if isinstance(given, dict) else {}
+        row = {
+            "session_id": s.id,
+            "external_id": s.external_id,
+            "attempt": s.attempt,
+            "condition": s.condition,
+            "trial_index": result.trial_index,
+            "trial_id": result.trial_id,
+            "trial_type": result.trial_type,
+            "block_name": result.block_name,
+        }
+        for column in answers:
+            value = given.get(column.name.removeprefix("answer."))
+            row[column.name] = value if _fits(column.type, value) else None
+        yield row
 
 
 Rows = Callable[[Session, Catalog, str], Iterator[dict[str, Any]]]
@@ -265,19 +344,22 @@ TABLES: dict[str, Table] = {
 CODEBOOK_NAME = "codebook"
 
 
-def codebook_chunks(fmt: Literal["csv", "json"]) -> Iterator[str]:
-    """The codebook file of a CSV or JSON export: one row per column of each of its files."""
+def codebook_chunks(
+    fmt: Literal["csv", "json"], answers: list[Column] | None = None
+) -> Iterator[str]:
+    """The codebook file of a CSV or JSON export: one row per column of each of its files
+    (``answers``: the wide trials table's answer columns)."""
     if fmt == "csv":
-        return csv_chunks(CODEBOOK_COLUMNS, codebook_rows(fmt))
-    return json_chunks(codebook_rows(fmt))
+        return csv_chunks(CODEBOOK_COLUMNS, codebook_rows(fmt, answers))
+    return json_chunks(codebook_rows(fmt, answers))
 
 
 RESULTS = TrialResult.__table__
 
 
-class _ServedSpecs:
-    """Each trial's spec as served, by experiment version and trial id: computed once, the
-    most recently used ``keep`` of them kept."""
+class _WrittenSpecs:
+    """Each trial as the experiment file writes it (no defaults filled in, RemoteHRI's keys
+    as they are), by experiment version and trial id: the most recently used ``keep`` kept."""
 
     def __init__(self, db: Session, catalog: Catalog, keep: int = 1024) -> None:
         self._db = db
@@ -286,12 +368,12 @@ class _ServedSpecs:
         self._known: OrderedDict[tuple[str, str], dict[str, Any]] = OrderedDict()
 
     def of(self, version: str, trial_id: str) -> dict[str, Any]:
-        """The served spec of trial ``trial_id`` of the experiment at ``version``; shared by
-        every caller, so not to be changed."""
+        """Trial ``trial_id`` of the experiment at ``version`` as written in its file; shared
+        by every caller, so not to be changed."""
         key = (version, trial_id)
         found = self._known.get(key)
         if found is None:
-            found = self._catalog.version(self._db, version).trials[trial_id].served_spec()
+            found = self._catalog.version(self._db, version).trials[trial_id].raw
             self._known[key] = found
             if len(self._known) > self._keep:
                 self._known.popitem(last=False)
@@ -300,17 +382,51 @@ class _ServedSpecs:
         return found
 
 
-def _keypresses(db: Session, session_pk: int) -> dict[int, list[Any]]:
-    """The session's batches of RemoteHRI key presses by trial index, in the order stored."""
-    batches: dict[int, list[Any]] = defaultdict(list)
+def _keypresses(db: Session, session_pk: int) -> dict[int, dict[int, list[Any]]]:
+    """The session's batches of RemoteHRI key presses by trial index and attempt at the trial
+    (``session_events.attempt``), in the order stored."""
+    batches: dict[int, dict[int, list[Any]]] = defaultdict(lambda: defaultdict(list))
     query = (
-        select(EVENTS.c.trial_index, EVENTS.c.payload)
+        select(EVENTS.c.trial_index, EVENTS.c.attempt, EVENTS.c.payload)
         .where(EVENTS.c.session_pk == session_pk, EVENTS.c.kind == "keypresses")
         .order_by(EVENTS.c.pk)
     )
-    for trial_index, payload in db.execute(query):
-        batches[trial_index or 0].append(payload)
+    for trial_index, attempt, payload in db.execute(query):
+        batches[trial_index or 0][attempt or 1].append(payload)
     return batches
+
+
+#: The questions of RemoteHRI's demographics form, as ``experiments/questionnaires/
+#: demographics.json`` asks them: their answers become the participant file's fields of the
+#: same name, as RemoteHRI's server stored its form's ``a``, ``s``, ``r`` and ``h``.
+DEMOGRAPHICS_FIELDS = ("Age", "Sex", "Race", "Hand")
+
+
+def _form_text(value: Any) -> str | None:
+    """An answer as RemoteHRI's form parameters held it: text (``30``, not ``30.0``); None
+    for no answer."""
+    if value is None or value == "" or isinstance(value, dict | list):
+        return None
+    if isinstance(value, float) and value.is_integer():
+        return str(int(value))
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return str(value)
+
+
+def _demographics(responses: Iterator[Any]) -> dict[str, str]:
+    """RemoteHRI's demographics fields from the answers to questions of those ids (the first
+    answer of each, in trial order)."""
+    found: dict[str, str] = {}
+    for response in responses:
+        answers = response.get("answers") if isinstance(response, dict) else None
+        if not isinstance(answers, dict):
+            continue
+        for field in DEMOGRAPHICS_FIELDS:
+            text = _form_text(answers.get(field))
+            if text is not None and field not in found:
+                found[field] = text
+    return found
 
 
 def _version_name(db: Session, session: Row[Any]) -> str:
@@ -327,7 +443,7 @@ def remotehri_documents(
 ) -> Iterator[tuple[str, dict[str, Any]]]:
     """RemoteHRI's per-participant files: ``data-<ExperimentName>-P<n>-<date>.json``, one
     session's document at a time."""
-    specs = _ServedSpecs(db, catalog)
+    specs = _WrittenSpecs(db, catalog)
     for s in _sessions(db, slug):
         experiment = catalog.readable_version(db, s.experiment_version)
         # A version this server's checks refuse (stored by a looser one): its answers are
@@ -343,11 +459,13 @@ def remotehri_documents(
                     RESULTS.c.ended_at,
                     RESULTS.c.result_source,
                     RESULTS.c.rt_ms,
+                    RESULTS.c.client,
                 ).where(RESULTS.c.session_pk == s.pk)
             )
         }
         keypresses = _keypresses(db, s.pk)
         participant = f"P{s.pk}"
+        started = _iso(s.started_at)
         stimuli = []
         for index, entry in enumerate(s.trial_order):
             stimulus: dict[str, Any] = {
@@ -358,34 +476,56 @@ def remotehri_documents(
                 "trialIndex": index,
             }
             result = results.get(index)
+            attempts = keypresses.get(index)
+            # RemoteHRI's Answer.keypresses: the batches of the trial's last attempt (the one
+            # answered); a resumed session's earlier attempts are kept apart beside it.
+            last = max(attempts, default=0) if attempts else 0
             if result is not None:
                 answer = result.response
-                if index in keypresses:
+                if attempts:
                     answer = {**answer} if isinstance(answer, dict) else {"value": answer}
-                    answer["keypresses"] = keypresses[index]
+                    answer["keypresses"] = attempts[last]
+                client_clock = _client_clock_time(result.client)
                 stimulus.update(
                     {
-                        "ClockTime": _iso(result.ended_at),
+                        # RemoteHRI's: the client's clockTime (its extendJSON's start time
+                        # when the client sent none); the server's beside it.
+                        "ClockTime": started if client_clock is None else client_clock,
+                        "ServerEndTime": _iso(result.ended_at),
                         "Answer": answer,
                         "ResultSource": result.result_source,
                         "Latency": None if result.rt_ms is None else result.rt_ms / 1000.0,
                         "TrialNumber": index + 1,
                     }
                 )
-            elif index in keypresses:
-                stimulus["Answer"] = {"keypresses": keypresses[index]}
+            else:
+                stimulus["ClockTime"] = started
+                if attempts:
+                    stimulus["Answer"] = {"keypresses": attempts[last]}
+            if attempts:
+                stimulus["KeypressAttempt"] = last
+                earlier = [
+                    {"attempt": n, "keypresses": batches}
+                    for n, batches in sorted(attempts.items())
+                    if n != last
+                ]
+                if earlier:
+                    stimulus["EarlierAttemptKeypresses"] = earlier
             stimuli.append(stimulus)
         document = {
             "ExperimentInformationHeader": "ExperimentInformation",
             "ParticipantID": participant,
             "SessionID": s.id,
             "ExperimentName": experiment_name,
-            "StartTime": _iso(s.started_at),
+            "StartTime": started,
             "EndTime": _iso(s.ended_at),
             "CurrentStimulus": s.current_index,
             "Status": s.status,
             "Attempt": s.attempt,
             "RepeatOf": s.repeat_of,
+            # The demographics questionnaire's answers; RemoteHRI's form parameters, sent with
+            # the start, win over them.
+            **_demographics(results[i].response for i in sorted(results)),
             **{REMOTEHRI_FORM_PARAMETERS.get(k, k): v for k, v in s.url_params.items()},
             "Stimuli": stimuli,
         }
@@ -407,15 +547,25 @@ def export_files(
     transaction: each file's pieces are to be taken before the next file is asked for."""
     with database.reader() as db:
         if fmt == "remotehri":
+            yield f"{CODEBOOK_NAME}.json", json_chunks(remotehri_codebook_rows())
             for name, document in remotehri_documents(db, catalog, slug):
                 yield name, iter([json.dumps(document, indent=2, ensure_ascii=False)])
             return
-        yield f"{CODEBOOK_NAME}.{fmt}", codebook_chunks(fmt)
+        answers = answer_columns(db, catalog, slug)
+        yield f"{CODEBOOK_NAME}.{fmt}", codebook_chunks(fmt, answers)
         for name, table in TABLES.items():
             if fmt == "csv":
                 yield f"{name}.csv", table.csv(db, catalog, slug)
             else:
                 yield f"{name}.json", table.json(db, catalog, slug)
+            if name == "trials":
+                yield f"{WIDE_TABLE}.{fmt}", _wide_chunks(db, slug, answers, fmt)
+
+
+def _wide_chunks(db: Session, slug: str, answers: list[Column], fmt: str) -> Iterator[str]:
+    header = [column.name for column in [*WIDE_COLUMNS, *answers]]
+    rows = wide_trial_rows(db, slug, answers)
+    return csv_chunks(header, rows) if fmt == "csv" else json_chunks(rows)
 
 
 def write_export(

@@ -144,7 +144,19 @@ CODEBOOK: dict[str, list[Column]] = {
             "ms",
         ),
         _c("started_at", "timestamp", "when the trial started", f"{_RESULTS}.started_at"),
-        _c("ended_at", "timestamp", "when the result was stored", f"{_RESULTS}.ended_at"),
+        _c(
+            "ended_at",
+            "timestamp",
+            "when the result was stored: the server's clock",
+            f"{_RESULTS}.ended_at",
+        ),
+        _c(
+            "client_clock_time",
+            "string",
+            "the clockTime the client posted with its answer (RemoteHRI's client: its clock "
+            "when the trial ended), as sent; empty when it sent none",
+            f"{_RESULTS}.client.clockTime",
+        ),
         _VERSION,
         _c(
             "result_source",
@@ -176,6 +188,14 @@ CODEBOOK: dict[str, list[Column]] = {
             "string",
             "the event's kind (started, resume, keypresses, ...)",
             "session_events",
+        ),
+        _c(
+            "attempt",
+            "integer",
+            "a keypresses batch's attempt at its trial: 1, one more for every resume of the "
+            "session at that trial (the client ran the trial again from its start); empty for "
+            "other events",
+            "session_events.attempt",
         ),
         _c("payload", "json", "the event's data as stored", "session_events.payload"),
         _c("created_at", "timestamp", "when the event was stored", "session_events.created_at"),
@@ -238,6 +258,54 @@ CODEBOOK: dict[str, list[Column]] = {
     ],
 }
 
+#: The wide trials table (``trials_wide``): one row per trial, these columns, then one
+#: ``answer.<question id>`` column per question of the experiment (``answer_column``).
+WIDE_COLUMNS: list[Column] = [
+    _SESSION_ID,
+    _EXTERNAL[0],
+    _ATTEMPT,
+    _CONDITION,
+    replace(_TRIAL_INDEX, source=f"{_RESULTS}.trial_index"),
+    _TRIAL_ID,
+    _c("trial_type", "string", "the trial's stimulusType", f"{_RESULTS}.trial_type"),
+    _c("block_name", "string", "the trial's block", f"{_RESULTS}.block_name"),
+]
+WIDE_TABLE = "trials_wide"
+
+# What an answer of each question type is; one that is not (a RemoteHRI client's answers
+# are stored unchecked) leaves its cell empty and stays in trials' ``response``.
+_ANSWER_TYPES: dict[str, ColumnType] = {
+    "text": "string",
+    "textarea": "string",
+    "dropdown": "string",
+    "single": "string",
+    "number": "number",
+    "slider": "number",
+    "likert": "integer",
+    "multiple": "json",
+    "likert-matrix": "json",
+}
+
+
+def answer_column(
+    question_id: str, kinds: list[str], texts: list[str], trials: list[str]
+) -> Column:
+    """The ``answer.<question_id>`` column of the wide trials table: asked as the question
+    types ``kinds`` with ``texts`` in ``trials`` (one type unless the experiment reuses an id
+    for another kind of question, then ``json``)."""
+    types = {_ANSWER_TYPES.get(kind, "json") for kind in kinds}
+    kind: ColumnType = types.pop() if len(types) == 1 else "json"
+    asked = "; ".join(dict.fromkeys(texts))
+    return _c(
+        f"answer.{question_id}",
+        kind,
+        f"the answer to question {question_id!r} ({asked}) of {', '.join(trials)}; empty for "
+        "another trial, no answer, or an answer that is not of this type (it stays in "
+        "trials' response)",
+        f"{_RESULTS}.response.answers.{question_id}",
+    )
+
+
 CODEBOOK_COLUMNS = ["file", "column", "type", "unit", "meaning", "source"]
 CODEBOOK["codebook"] = [
     _c("file", "string", "the export's file the row describes", "export"),
@@ -259,15 +327,132 @@ def int64_columns(table: str) -> frozenset[str]:
     return frozenset(column.name for column in CODEBOOK[table] if column.type == "int64")
 
 
-def codebook_rows(extension: str) -> Iterator[dict[str, Any]]:
-    """One row per column of every file of a CSV (``csv``) or JSON (``json``) export."""
+def _row(file: str, column: Column) -> dict[str, Any]:
+    return {
+        "file": file,
+        "column": column.name,
+        "type": column.type,
+        "unit": column.unit,
+        "meaning": column.meaning,
+        "source": column.source,
+    }
+
+
+def codebook_rows(extension: str, answers: list[Column] | None = None) -> Iterator[dict[str, Any]]:
+    """One row per column of every file of a CSV (``csv``) or JSON (``json``) export; the wide
+    trials table after the trials, with the experiment's ``answers`` columns."""
     for table, described in CODEBOOK.items():
         for column in described:
-            yield {
-                "file": f"{table}.{extension}",
-                "column": column.name,
-                "type": column.type,
-                "unit": column.unit,
-                "meaning": column.meaning,
-                "source": column.source,
-            }
+            yield _row(f"{table}.{extension}", column)
+        if table == "trials":
+            for column in [*WIDE_COLUMNS, *(answers or [])]:
+                yield _row(f"{WIDE_TABLE}.{extension}", column)
+
+
+#: The RemoteHRI layout's files (``export --format remotehri``): what each key of a
+#: participant's document and of each of its ``Stimuli`` holds.
+REMOTEHRI_FILE = "data-<ExperimentName>-P<n>-<date>.json"
+_STIMULUS = "Stimuli[]."
+REMOTEHRI_CODEBOOK: list[Column] = [
+    _c("ExperimentInformationHeader", "string", "always ExperimentInformation", "RemoteHRI"),
+    _c("ParticipantID", "string", "P and the session's number", f"{_SESSIONS}.pk"),
+    _c("SessionID", "string", "the session's id", f"{_SESSIONS}.id"),
+    _c("ExperimentName", "string", "the experiment's name", "experiment file"),
+    _c("StartTime", "timestamp", "when the session started (server)", f"{_SESSIONS}.started_at"),
+    _c("EndTime", "timestamp", "when the session ended (server)", f"{_SESSIONS}.ended_at"),
+    _c("CurrentStimulus", "integer", "the trial the session is at", f"{_SESSIONS}.current_index"),
+    _c("Status", "string", "active, completed, ...", f"{_SESSIONS}.status"),
+    _c("Attempt", "integer", _ATTEMPT.meaning, f"{_SESSIONS}.attempt"),
+    _c("RepeatOf", "string", "the id of the session this one followed", f"{_SESSIONS}.repeat_of"),
+    *[
+        _c(
+            field,
+            "string",
+            f"RemoteHRI's demographics field {field}: the start URL's {param} parameter, else "
+            f"the answer to question {field!r} (experiments/questionnaires/demographics.json) "
+            "as text; absent when neither was given",
+            f"{_SESSIONS}.url_params.{param}, {_RESULTS}.response.answers.{field}",
+        )
+        for field, param in (("Age", "a"), ("Sex", "s"), ("Race", "r"), ("Hand", "h"))
+    ],
+    _c(
+        "<other URL parameter>",
+        "string",
+        "every other recorded URL parameter under its own name (c: Coursework, l: Language)",
+        f"{_SESSIONS}.url_params",
+    ),
+    _c(
+        "VersionUnavailable",
+        "boolean",
+        "true when today's checks refuse the stored experiment version (no trial keys then)",
+        "experiment_versions",
+    ),
+    _c(
+        "Stimuli", "json", "one object per trial of the session's order", f"{_SESSIONS}.trial_order"
+    ),
+    _c(
+        f"{_STIMULUS}<trial key>",
+        "json",
+        "every key of the trial as written in the experiment file (no defaults filled in)",
+        "experiment file",
+    ),
+    _c(f"{_STIMULUS}blockName", "string", "the trial's block", "experiment file"),
+    _c(f"{_STIMULUS}ParticipantID", "string", "as the document's", f"{_SESSIONS}.pk"),
+    _c(f"{_STIMULUS}TrialHeader", "string", "always Trial", "RemoteHRI"),
+    _c(
+        f"{_STIMULUS}trialIndex",
+        "integer",
+        "the trial's position, from 0",
+        f"{_SESSIONS}.trial_order",
+    ),
+    _c(
+        f"{_STIMULUS}ClockTime",
+        "string",
+        "as RemoteHRI stores it: the clockTime the client posted with its answer; the "
+        "session's StartTime for a trial not answered or answered without one",
+        f"{_RESULTS}.client.clockTime",
+    ),
+    _c(
+        f"{_STIMULUS}ServerEndTime",
+        "timestamp",
+        "when the server stored the answer (its clock); absent for a trial not answered",
+        f"{_RESULTS}.ended_at",
+    ),
+    _c(f"{_STIMULUS}Answer", "json", "the trial's answer as stored", f"{_RESULTS}.response"),
+    _c(
+        f"{_STIMULUS}Answer.keypresses",
+        "json",
+        "the key-press batches (dumpQuery) of the trial's last attempt, in the order stored",
+        "session_events.payload",
+    ),
+    _c(
+        f"{_STIMULUS}KeypressAttempt",
+        "integer",
+        "the attempt Answer.keypresses belongs to (1 unless the session was resumed at this trial)",
+        "session_events.attempt",
+    ),
+    _c(
+        f"{_STIMULUS}EarlierAttemptKeypresses",
+        "json",
+        "the batches of earlier attempts at the trial, as [{attempt, keypresses}]; absent "
+        "when there were none",
+        "session_events",
+    ),
+    _c(
+        f"{_STIMULUS}ResultSource",
+        "string",
+        "server (the server ran the world) or client (a client reported it)",
+        f"{_RESULTS}.result_source",
+    ),
+    _c(f"{_STIMULUS}Latency", "number", "the response time", f"{_RESULTS}.rt_ms", "s"),
+    _c(f"{_STIMULUS}TrialNumber", "integer", "trialIndex + 1", f"{_RESULTS}.trial_index"),
+]
+
+
+def remotehri_codebook_rows() -> Iterator[dict[str, Any]]:
+    """The RemoteHRI layout's codebook (``codebook.json`` of its export): one row per key of
+    the participant files, and the codebook's own columns."""
+    for column in REMOTEHRI_CODEBOOK:
+        yield _row(REMOTEHRI_FILE, column)
+    for column in CODEBOOK["codebook"]:
+        yield _row("codebook.json", column)

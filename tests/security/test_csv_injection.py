@@ -80,8 +80,10 @@ def test_legacy_answers_that_look_like_formulas_and_negative_numbers(tmp_path: P
 
         exact = json.loads(exported_files(server.url, "experimentold", "json")["trials.json"])
         assert [t["response"] for t in exact] == ["=1+1", -5]
-        (document,) = exported_files(server.url, "experimentold", "remotehri").values()
-        assert json.loads(document)["Age"] == "=1+1"  # RemoteHRI's layout is JSON: exact
+        remotehri = exported_files(server.url, "experimentold", "remotehri")
+        book, name = remotehri  # the codebook, then the one participant's file
+        assert book == "codebook.json" and name.startswith("data-")
+        assert json.loads(remotehri[name])["Age"] == "=1+1"  # RemoteHRI's layout is JSON: exact
 
 
 def test_cells() -> None:

@@ -92,7 +92,10 @@ def test_hostile_legacy_bodies_get_4xx_and_nothing_stored_is_lost(
         ]
         batches = [e["payload"] for e in files["events.json"] if e["kind"] == "keypresses"]
         assert batches == [[{"key": "w"}]]
-        (document,) = [v for k, v in _export(server.url, fmt="remotehri").items()]
+        remotehri = _export(server.url, fmt="remotehri")
+        book, participant = remotehri  # the codebook, then the one participant's file
+        assert book == "codebook.json" and participant.startswith("data-")
+        document = remotehri[participant]
         assert document["Stimuli"][0]["Answer"] == {"ok": 1}
 
 

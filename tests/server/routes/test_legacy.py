@@ -75,7 +75,8 @@ def test_an_unmodified_remotehri_client_runs_an_experiment(tmp_path: Path) -> No
             headers=ADMIN_HEADERS,
         )
         archive = zipfile.ZipFile(io.BytesIO(export.content))
-        (name,) = archive.namelist()
+        book, name = archive.namelist()
+        assert book == "codebook.json"
         assert name.startswith("data-ExperimentOld-P1-") and name.endswith(".json")
         document = json.loads(archive.read(name))
         assert document["ParticipantID"] == "P1"
@@ -163,7 +164,9 @@ def test_a_remotehri_clients_live_answer_is_stored_as_client_reported(
         assert (stored["client_success"], stored["client_time_s"]) == (True, 0.1)
 
         documents = [
-            json.loads(d) for d in exported_files(server.url, "experiment-gw", "remotehri").values()
+            json.loads(d)
+            for n, d in exported_files(server.url, "experiment-gw", "remotehri").items()
+            if n != "codebook.json"
         ]
         (document,) = [d for d in documents if d["Stimuli"][1].get("Answer")]
         assert document["Stimuli"][1]["Answer"] == claim

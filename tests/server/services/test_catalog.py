@@ -52,7 +52,7 @@ def test_a_stored_version_the_current_rules_refuse_is_a_clear_409_not_a_crash(
             for name, text in export_files(database, later.catalog, experiment.slug, fmt)
         }
         assert files, fmt
-    (document,) = (json.loads(text) for text in files.values())
+    (document,) = (json.loads(text) for name, text in files.items() if name != "codebook.json")
     assert document["SessionID"] == started.session.id and document["VersionUnavailable"]
     assert document["ExperimentName"] == experiment.name
     assert [s["trialIndex"] for s in document["Stimuli"]] == [0, 1]

@@ -25,12 +25,20 @@ from server.services.export import (
     CODEBOOK_NAME,
     TABLES,
     ExportFormat,
+    answer_columns,
     csv_cell,
     export_zip,
     remotehri_documents,
+    wide_trial_rows,
     write_export,
 )
-from server.services.export_codebook import CODEBOOK_COLUMNS, codebook_rows
+from server.services.export_codebook import (
+    CODEBOOK_COLUMNS,
+    WIDE_COLUMNS,
+    WIDE_TABLE,
+    codebook_rows,
+    remotehri_codebook_rows,
+)
 from tests.server.services.export_study import SLUG, Study, build_study
 from tests.support import ADMIN_HEADERS, running_server, sqlite_url
 
@@ -43,13 +51,19 @@ def _whole_files(database: Database, catalog: Catalog, fmt: ExportFormat) -> dic
     files: dict[str, bytes] = {}
     with database.reader() as db:
         if fmt == "remotehri":
+            book = list(remotehri_codebook_rows())
+            files["codebook.json"] = json.dumps(book, indent=1, ensure_ascii=False).encode()
             for name, document in remotehri_documents(db, catalog, SLUG):
                 files[name] = json.dumps(document, indent=2, ensure_ascii=False).encode()
             return files
-        tables = [(CODEBOOK_NAME, CODEBOOK_COLUMNS, list(codebook_rows(fmt)))]
+        answers = answer_columns(db, catalog, SLUG)
+        tables = [(CODEBOOK_NAME, CODEBOOK_COLUMNS, list(codebook_rows(fmt, answers)))]
         for name, table in TABLES.items():
             read = table.json_rows if fmt == "json" else table.rows
             tables.append((name, table.columns, list(read(db, catalog, SLUG))))
+            if name == "trials":
+                wide = [c.name for c in [*WIDE_COLUMNS, *answers]]
+                tables.append((WIDE_TABLE, wide, list(wide_trial_rows(db, SLUG, answers))))
         for name, columns, rows in tables:
             if fmt == "json":
                 text = json.dumps(rows, indent=1, ensure_ascii=False)
@@ -122,11 +136,16 @@ def test_streamed_files_and_zip_are_the_whole_files(
     finally:
         database.dispose()
     if fmt == "csv":
-        assert list(whole) == [f"{table}.csv" for table in [CODEBOOK_NAME, *TABLES]]
+        tables = [CODEBOOK_NAME, *TABLES]
+        tables.insert(tables.index("trials") + 1, WIDE_TABLE)
+        assert list(whole) == [f"{table}.csv" for table in tables]
     elif fmt == "json":
         assert json.loads(whole["steps.json"])  # not an empty list
     else:
-        assert len(whole) == 3 and all(name.startswith("data-Export_study-P") for name in whole)
+        codebook, *participants = whole
+        assert codebook == "codebook.json"  # the RemoteHRI layout explains itself too
+        assert len(participants) == 3
+        assert all(name.startswith("data-Export_study-P") for name in participants)
 
 
 def test_streamed_steps_are_the_stored_ticks(tmp_path: Path, database_url: str) -> None:
