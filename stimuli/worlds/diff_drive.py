@@ -94,11 +94,13 @@ one collision. Events: ``{"kind": "collision", "agent", "with": "boundary" | "ob
 Goal
 ----
 The goal region is ``[goalLocationX, +goalWidth] x [goalLocationY, +goalHeight]``. A robot is
-at the goal when its body is inside the region (all four corners; ``goalCriterion``, an extra
-key, may say ``"centre"`` or ``"overlap"``: RemoteHRI's test was any overlap) and, when
-``goalLocationAngle`` is given, its heading is within ``goalAngleTolerance`` degrees (extra
-key, default 10) of it. Two robots cannot both lie inside the goals these files give, so with
-both agents present the default criterion is RemoteHRI's ``"overlap"``. Reaching the goal is
+at the goal when its body overlaps the region (RemoteHRI's test, the default for both types,
+which are RemoteHRI's: its files carry no criterion) and, when ``goalLocationAngle`` is given,
+its heading is within ``goalAngleTolerance`` degrees (extra key, default 10) of it.
+``goalCriterion``, an extra key, chooses another test: ``"inside"`` (all four corners of the
+body inside the region: the robot must be parked in it; two robots cannot both lie inside
+the goals RemoteHRI's files give) or ``"centre"`` (the body's centre inside the region); the
+default is ``"overlap"`` (``DEFAULT_GOAL_CRITERION``). Reaching the goal is
 latched: from then on the robot's input is ignored, as RemoteHRI cleared its keys (so it
 stops; a dynamic robot coasts to rest, an autonomous one brakes), and the trial ends, with
 success, when every robot present has reached the goal (RemoteHRI's ``winningState``).

@@ -26,6 +26,11 @@ DEFAULT_RISE_S = 0.5
 DEFAULT_COAST_S = 1.0
 
 GoalCriterion = Literal["inside", "centre", "overlap"]
+#: When the robot is at the goal if the trial has no ``goalCriterion``: RemoteHRI's test, any
+#: overlap of the robot's body with the goal region (both continuous-world types are
+#: RemoteHRI's and its files carry no such key). ``"inside"`` (the whole body) and
+#: ``"centre"`` are options.
+DEFAULT_GOAL_CRITERION: GoalCriterion = "overlap"
 _PX = METRES_PER_PX
 
 
@@ -77,7 +82,7 @@ class GoalParams:
     rect: Rect
     angle: float | None = None
     tolerance: float = DEFAULT_GOAL_TOLERANCE_DEG
-    criterion: GoalCriterion = "inside"
+    criterion: GoalCriterion = DEFAULT_GOAL_CRITERION
 
 
 @dataclass(frozen=True)
@@ -137,7 +142,7 @@ class DiffDriveParams:
         given = extra.get("goalCriterion")
         criterion: GoalCriterion
         if given is None:
-            criterion = "overlap" if human is not None and autonomous is not None else "inside"
+            criterion = DEFAULT_GOAL_CRITERION
         elif given in ("inside", "centre", "overlap"):
             criterion = given
         else:

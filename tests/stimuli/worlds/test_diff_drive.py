@@ -179,6 +179,9 @@ def test_the_autonomous_robot_alone_ends_inside_and_oriented(goal_angle: float |
     del data["humanAgent"]
     if goal_angle is not None:
         data["goalLocationAngle"] = goal_angle
+    # "inside" was this trial's default (one robot) until RemoteHRI's "overlap" became every
+    # trial's; the test is that the autonomy can park the whole body in the goal, so it asks.
+    data["goalCriterion"] = "inside"
     world = build(data)
     assert world.scene()["goal"]["criterion"] == "inside"
     for _ in range(round(25 / DT)):
@@ -380,8 +383,9 @@ def test_velocity_limits_hold(kind: str) -> None:
 # -- goal ----------------------------------------------------------------------------------------
 
 
-def test_goal_success_needs_the_whole_body_inside() -> None:
-    world = build(trial())  # the robot's centre travels from x = 100; the goal is 400..500
+def test_goal_criterion_inside_needs_the_whole_body_inside() -> None:
+    # The option, no longer the default (RemoteHRI's overlap is, test below).
+    world = build(trial(goalCriterion="inside"))  # the centre travels from x = 100; goal 400..500
     events = run(world, FORWARD, 1.2)  # centre at about 395: overlapping, not inside
     assert not world.done and not any(e["kind"] == "goal" for e in events)
     for _ in range(12):
@@ -398,12 +402,20 @@ def test_goal_success_needs_the_whole_body_inside() -> None:
     assert world.step(FORWARD, DT).done and world.snapshot() == frozen
 
 
-def test_goal_overlap_criterion_is_remotehris() -> None:
-    world = build(trial(goalCriterion="overlap"))
+@pytest.mark.parametrize("given", [None, "overlap"])
+def test_goal_overlap_criterion_is_remotehris_and_the_default(given: str | None) -> None:
+    world = build(trial() if given is None else trial(goalCriterion=given))
+    assert world.scene()["goal"]["criterion"] == "overlap"
     run(world, FORWARD, 1.0)  # front edge at about 349
     assert not world.done
     run(world, FORWARD, 0.25)  # front edge past 400
     assert world.done
+
+
+def test_every_remotehri_continuous_trial_defaults_to_overlap() -> None:
+    for name, _, data in TRIALS:
+        if "goalCriterion" not in data:
+            assert build(copy.deepcopy(data)).scene()["goal"]["criterion"] == "overlap", name
 
 
 def test_goal_with_orientation_needs_the_heading_within_tolerance() -> None:
