@@ -36,9 +36,12 @@ def _validate(args: argparse.Namespace) -> int:
             for line in error.lines() + problem_lines(error.source, error.warnings, warning):
                 print(line)
             continue
+        # A trial nobody can finish is an error here, though the file is served.
+        for line in problem_lines(printable(name), experiment.unfinishable):
+            print(line)
         for line in problem_lines(printable(name), experiment.warnings, warning):
             print(line)
-        if args.strict and experiment.warnings:
+        if experiment.unfinishable or (args.strict and experiment.warnings):
             failed = True
         elif not args.quiet:
             print(
@@ -81,6 +84,8 @@ def _load(targets: list[str]) -> list[object] | None:
         return None
     for experiment in experiments:
         source = printable(str(experiment.path)) if experiment.path else experiment.slug
+        for line in problem_lines(source, experiment.unfinishable, "warning: "):
+            print(line, file=sys.stderr)
         for line in problem_lines(source, experiment.warnings, "warning: "):
             print(line, file=sys.stderr)
     return list(experiments)

@@ -33,8 +33,10 @@ from server.core.lint import (
     boolean_warning,
     key_warnings,
     known_keys,
+    nested_key_warnings,
     string_boolean,
     trial_boolean_warnings,
+    trial_findings,
 )
 from stimuli.registry import REGISTRY
 from stimuli.smoke import smoke_trial
@@ -94,6 +96,14 @@ class ExperimentFile(BaseModel):
         "'new-attempt' (a new session flagged as a repeated attempt). The session in progress "
         "is never handed over.",
     )
+    allowAnonymous: bool = Field(
+        default=False,
+        description="Whether the start page / offers this experiment (and, as the only one "
+        "offered, starts it) to a visitor whose link carries no participant id (PROLIFIC_PID, "
+        "workerId, participantId). Off by default: such a visitor is asked to open the link "
+        "from their study invitation and no session is made. The experiment's own link "
+        "/e/<slug> is not affected.",
+    )
     completionCode: str | None = None
     completionRedirectUrl: str | None = Field(default=None, pattern=r"^https?://")
     completionMessage: str = "Thank you! Your answers have been saved."
@@ -144,6 +154,10 @@ class Experiment:
     trials: dict[str, TrialDefinition] = field(repr=False)
     #: Likely mistakes that do not stop the file from being served, as (json path, message).
     warnings: list[tuple[str, str]] = field(default_factory=list, repr=False)
+    #: Trials nobody can finish (``server.core.finishability``), as (json path, message). The
+    #: file is still served (RemoteHRI served such trials; a time limit ends them), but
+    #: ``remotehri validate`` reports them as errors.
+    unfinishable: list[tuple[str, str]] = field(default_factory=list, repr=False)
 
     @property
     def directory(self) -> Path | None:
@@ -199,6 +213,7 @@ def experiment_warnings(document: dict[str, Any]) -> list[tuple[str, str]]:
                 path = f"{list_path}[{i}]"
                 warnings += key_warnings(raw, known_keys(entry.spec), path)
                 warnings += trial_boolean_warnings(raw, entry.spec, path)
+                warnings += nested_key_warnings(raw, entry.spec, path)
     return warnings
 
 
@@ -210,23 +225,56 @@ def json_path(loc: tuple[int | str, ...], prefix: str = "") -> str:
     return out
 
 
+def _given(value: Any) -> str:
+    """A value of the file as a message quotes it: short, and kinds for containers."""
+    if isinstance(value, dict):
+        return "an object"
+    if isinstance(value, list):
+        return "an array"
+    if isinstance(value, bool) or value is None:
+        return json.dumps(value)
+    text = repr(value)
+    return text if len(text) <= 40 else f"{text[:30]}...{text[-6:]}"
+
+
+def _message(item: Any) -> str:
+    """pydantic's message, saying what is allowed and what the file gave: ``must be one of
+    'button', 'anyKey', not 'hologram'``, ``must be greater than 0, not -3``."""
+    message: str = item["msg"].removeprefix("Value error, ")
+    kind = item["type"]
+    if kind == "extra_forbidden":
+        return "unknown key"
+    if kind == "missing" or "input" not in item:
+        return message
+    if kind in ("literal_error", "enum"):
+        expected = str((item.get("ctx") or {}).get("expected", ""))
+        allowed = expected.replace(" or ", ", ")
+        return f"must be one of {allowed}, not {_given(item['input'])}"
+    if message.startswith("Input should be "):
+        rest = message.removeprefix("Input should be ")
+        return f"must be {rest}, not {_given(item['input'])}"
+    return message
+
+
 def _problems(
     error: ValidationError,
     prefix: str = "",
     raw: dict[str, Any] | None = None,
     legacy_paths: dict[str, str] | None = None,
+    hints: dict[str, str] | None = None,
 ) -> list[tuple[str, str]]:
     problems = []
     for item in error.errors(include_url=False):
-        message = item["msg"].removeprefix("Value error, ")
-        if item["type"] == "extra_forbidden":
-            message = "unknown key"
+        message = _message(item)
         loc = tuple(item["loc"])
         if raw is not None and legacy_paths and loc and loc[0] not in raw:
             # The model filled this field from a legacy key: point at the key the file has.
             legacy = legacy_paths.get(json_path(loc))
             loc = (legacy,) if legacy is not None else loc
-        problems.append((json_path(loc, prefix), message))
+        where = json_path(loc, prefix)
+        if item["type"] == "extra_forbidden" and hints and where in hints:
+            message = f"unknown key: did you mean {hints[where]!r}?"
+        problems.append((where, message))
     return problems
 
 
@@ -278,7 +326,9 @@ def parse_trial(
     try:
         spec = entry.spec.model_validate(raw)
     except ValidationError as error:
-        return None, _problems(error, path, raw, entry.spec.legacy_paths)
+        hints: dict[str, str] = {}
+        nested_key_warnings(raw, entry.spec, path, hints)
+        return None, _problems(error, path, raw, entry.spec.legacy_paths, hints)
     # Numbers written as strings are read by the model: "1" * 400 is an integer no browser holds.
     if stored:
         return spec, []
@@ -320,6 +370,7 @@ def parse_experiment(
         problems += _problems(error)
 
     trials: dict[str, TrialDefinition] = {}
+    unfinishable: list[tuple[str, str]] = []
     for list_path, block_name, raw_trials in _trial_lists(document):
         for i, raw in enumerate(raw_trials):
             if not isinstance(raw, dict):
@@ -329,6 +380,10 @@ def parse_experiment(
             problems += trial_problems
             if spec is not None:
                 trials[trial_id] = TrialDefinition(trial_id, block_name, spec, raw)
+                if not stored:
+                    certain, likely = trial_findings(spec, trial_id)
+                    unfinishable += certain
+                    warnings += likely
     if model is not None:
         for b, block in enumerate(model.blocks):
             for condition in block.conditions or []:
@@ -345,7 +400,9 @@ def parse_experiment(
         raise ExperimentFileError(source, problems, warnings)
     slug = model.slug or (slug_for(path) if path else "experiment")
     name = model.experimentName or (path.stem if path else slug)
-    return Experiment(slug, name, version_of(document), path, model, document, trials, warnings)
+    return Experiment(
+        slug, name, version_of(document), path, model, document, trials, warnings, unfinishable
+    )
 
 
 def parse_experiment_bytes(data: bytes, source: str, path: Path | None = None) -> Experiment:

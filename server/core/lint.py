@@ -181,3 +181,73 @@ def trial_boolean_warnings(raw: dict[str, Any], model: type[BaseModel], path: st
             elif (message := boolean_warning(value)) is not None:
                 problems.append((where, message))
     return problems
+
+
+def _submodel(annotation: Any) -> tuple[type[BaseModel], bool] | None:
+    """The model a field holds (``True``: a list of them), through ``Optional`` and
+    ``Annotated``; None for anything else (a union of several models is not guessed)."""
+    while typing.get_origin(annotation) is typing.Annotated:
+        annotation = typing.get_args(annotation)[0]
+    if typing.get_origin(annotation) in (typing.Union, types.UnionType):
+        args = [a for a in typing.get_args(annotation) if a is not type(None)]
+        if len(args) != 1:
+            return None
+        return _submodel(args[0])
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation, False
+    if typing.get_origin(annotation) is list:
+        (item,) = typing.get_args(annotation) or (None,)
+        inner = _submodel(item)
+        if inner is not None and not inner[1]:
+            return inner[0], True
+    return None
+
+
+def _forbids_extra(model: type[BaseModel]) -> bool:
+    return model.model_config.get("extra") == "forbid"
+
+
+def nested_key_warnings(
+    raw: dict[str, Any], model: type[BaseModel], path: str, hints: dict[str, str] | None = None
+) -> list[Problem]:
+    """Misspelt keys inside the objects a model nests (``humanAgent``, ``questions[2]``,
+    ``sharedControl.arbitration``), with their full JSON path. A nested model that refuses
+    unknown keys reports them as errors; its suggestions go into ``hints`` (path -> key)."""
+    problems: list[Problem] = []
+    for name, info in model.model_fields.items():
+        inner = _submodel(info.annotation)
+        if inner is None:
+            continue
+        sub, many = inner
+        key = info.alias if info.alias and info.alias in raw else name
+        value = raw.get(key)
+        where = child_path(path, key)
+        items = (
+            [(f"{where}[{i}]", v) for i, v in enumerate(value)]
+            if many and isinstance(value, list)
+            else [(where, value)]
+            if not many
+            else []
+        )
+        for item_path, item in items:
+            if not isinstance(item, dict):
+                continue
+            known = known_keys(sub)
+            if not _forbids_extra(sub):
+                problems += key_warnings(item, known, item_path)
+            elif hints is not None:
+                for k in item:
+                    if (match := suggestion(k, known)) is not None:
+                        hints[child_path(item_path, k)] = match
+            problems += nested_key_warnings(item, sub, item_path, hints)
+    return problems
+
+
+def trial_findings(spec: BaseModel, path: str) -> tuple[list[Problem], list[Problem]]:
+    """``(errors, warnings)``: whether anyone can finish the trial (``finishability``)."""
+    from server.core.finishability import finishability
+    from stimuli.specs.base import TrialSpec
+
+    if not isinstance(spec, TrialSpec):
+        return [], []
+    return finishability(spec, path)

@@ -335,6 +335,12 @@ class GridWorld(World):
     def done(self) -> bool:
         return self._done
 
+    @property
+    def static_cells(self) -> tuple[Cell, ...]:
+        """The cells of the obstacles that never move (a delta that is a multiple of the grid
+        size counts as none)."""
+        return self._static_cells
+
     def obstacle_cells(self) -> list[Cell]:
         """Where every obstacle is now, in the trial's order."""
         return list(self._cells)

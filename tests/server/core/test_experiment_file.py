@@ -44,8 +44,12 @@ def test_cli_validates_every_remotehri_file() -> None:
         text=True,
         cwd=REPO,
     )
-    assert run.returncode == 0, run.stdout + run.stderr
-    assert run.stdout.count(": ok (") == len(files)
+    # Experiment_ContDyn.json's second trial cannot be finished (test_finishability): reported
+    # as an error, though the file loads and is served.
+    assert run.returncode == 2, run.stdout + run.stderr
+    assert run.stdout.count(": ok (") == len(files) - 1
+    [error] = [line for line in run.stdout.splitlines() if ": ok (" not in line]
+    assert "Experiment_ContDyn.json: blocks[0].trials[1].humanAgent.rotationMu:" in error
 
 
 def test_legacy_robot_location_maps_to_human_agent_and_strings_are_coerced() -> None:
@@ -466,9 +470,9 @@ def test_a_deeply_nested_document_is_refused_without_recursing_into_it() -> None
 @pytest.mark.parametrize(
     ("question", "problem"),
     [
-        ({"min": "-Infinity"}, ("min", "Input should be a finite number")),
-        ({"max": "NaN"}, ("max", "Input should be a finite number")),
-        ({"step": "1e999"}, ("step", "Input should be a finite number")),
+        ({"min": "-Infinity"}, ("min", "must be a finite number, not '-Infinity'")),
+        ({"max": "NaN"}, ("max", "must be a finite number, not 'NaN'")),
+        ({"step": "1e999"}, ("step", "must be a finite number, not '1e999'")),
     ],
 )
 def test_numbers_written_as_strings_must_be_finite(

@@ -234,7 +234,9 @@ def test_remotehri_files_get_no_warnings(path: Path) -> None:
     # Their own keys (block_type, goal_img, trial_type, blockType...) are far from every known
     # key; --strict accepts them.
     assert load_experiment(path).warnings == []
-    assert main(["validate", "--strict", "--quiet", str(path)]) == 0
+    # Experiment_ContDyn.json's second trial cannot be finished (test_finishability): an error.
+    unfinishable = path.name == "Experiment_ContDyn.json"
+    assert main(["validate", "--strict", "--quiet", str(path)]) == (2 if unfinishable else 0)
 
 
 def test_serve_refuses_a_flag_written_no(
@@ -261,3 +263,66 @@ def test_serve_prints_the_warnings_of_what_it_serves(
     err = capsys.readouterr().err
     assert f"{path}: shuffleBlock: warning: unknown key" in err
     assert "did you mean 'shuffleBlocks'?" in err
+
+
+def test_misspelt_keys_in_nested_objects_are_warnings_with_their_full_path() -> None:
+    questions = [{"type": "text", "text": "?"}, {"type": "slider", "text": "?", "minn": 0}]
+    survey = {"stimulusType": "survey", "questions": questions}
+    trial = grid_trial(humanAgent={"x": 1, "y": 1, "angel": 0})
+    trial["obstacles"] = [{"locationX": 3, "locationY": 3, "deltax": 1}]
+    doc = document()
+    doc["blocks"][0]["trials"] = [survey, trial]
+    assert warnings_of(doc) == {
+        "blocks[0].trials[0].questions[1].minn": "unknown key, kept but not read: did you mean "
+        "'min'?",
+        "blocks[0].trials[1].humanAgent.angel": "unknown key, kept but not read: did you mean "
+        "'angle'?",
+        "blocks[0].trials[1].obstacles[0].deltax": "unknown key, kept but not read: did you mean "
+        "'deltaX'?",
+    }
+
+
+def test_a_misspelt_key_of_a_part_that_refuses_unknown_keys_gets_a_suggestion() -> None:
+    source = json.loads((REPO / "experiments/ch4-interface-aware/Experiment.json").read_text())
+    trial = next(
+        t for b in source["blocks"] for t in b["trials"] if isinstance(t.get("sharedControl"), dict)
+    )
+    trial["sharedControl"]["arbitraton"] = {}
+    with pytest.raises(ExperimentFileError) as caught:
+        parse_experiment({"blocks": [{"trials": [trial]}]}, "x")
+    assert caught.value.problems == [
+        ("blocks[0].trials[0].sharedControl.arbitraton", "unknown key: did you mean 'arbitration'?")
+    ]
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "message"),
+    [
+        ("continueWith", "mouse", "must be one of 'button', 'anyKey', not 'mouse'"),
+        ("width", -5, "must be greater than 0, not -5"),
+        ("width", 1000, "must be less than or equal to 200, not 1000"),
+        ("tickTime", [1], "must be a valid number, not an array"),
+        ("visualizeGridLines", None, "must be a valid boolean, not null"),
+    ],
+)
+def test_an_error_names_the_value_given_and_what_is_allowed(
+    key: str, value: Any, message: str
+) -> None:
+    doc = document()
+    doc["blocks"][0]["trials"] = [grid_trial(**{key: value})]
+    with pytest.raises(ExperimentFileError) as caught:
+        parse_experiment(doc, "x")
+    assert (f"blocks[0].trials[0].{key}", message) in caught.value.problems
+
+
+def test_an_unknown_question_type_names_the_types_there_are() -> None:
+    doc = document()
+    doc["blocks"][0]["trials"] = [
+        {"stimulusType": "survey", "questions": [{"type": "hologram", "text": "?"}]}
+    ]
+    with pytest.raises(ExperimentFileError) as caught:
+        parse_experiment(doc, "x")
+    [(path, message)] = caught.value.problems
+    assert path == "blocks[0].trials[0].questions[0].type"
+    assert message.startswith("must be one of 'text', 'textarea', 'number', 'slider'")
+    assert message.endswith(", not 'hologram'")

@@ -71,7 +71,7 @@ def test_an_experiment_file_names_the_json_path_of_a_bad_device_check_input() ->
         parse_experiment({"blocks": [{"trials": trials}]}, "check.json")
     assert caught.value.problems == [
         ("blocks[0].trials[0].input.thresholds.sip.hard", "must be at least softLimit (0.4)"),
-        ("blocks[0].trials[1].input.deadZone", "Input should be less than 1"),
+        ("blocks[0].trials[1].input.deadZone", "must be less than 1, not 1"),
         (
             "blocks[0].trials[2].input.device",
             "must be one of gamepad-joystick, gamepad-pressure, buttons, keys, not 'trackball'",
