@@ -1,12 +1,15 @@
 """Sec. 5.3's simulations of the heuristic disambiguation (Tables 5.1, 5.2) and a request's cost.
 
     .venv/bin/python benchmarks/reproduce_ch5_disambiguation.py [--samples 2000] [--locations 500]
-        [--commands 100] [--seed 0] [--requests 200]
+        [--commands 100] [--seed 0] [--requests 200] [--search-layouts] [--held-out-seeds 10]
 
 ``stimuli.shared_control.disambiguation.heuristic`` (Algorithm 3, eqs. 5.1-5.5) is run
 
 1. **Table 5.1**: k* at ``--samples`` points drawn uniformly in the workspace, with C1 and C2 of
-   Sec. 5.3.1 as UpdateIntent, counting X, Y, Z and NULL (all D_k equal: k* is None);
+   Sec. 5.3.1 as UpdateIntent, counting X, Y, Z and NULL (all D_k equal: k* is None), on
+   ``--seed`` and (rows ``s1-10``) the mean over the held-out seeds 1-10; then the layout
+   search: the chosen layout's distance to the table on seed 0 (where it was chosen) and on
+   the held-out seeds, next to the other 53 layouts' distances on seed 0;
 2. **Table 5.2**: m* at ``--locations`` uniformly spaced points, then ``--commands`` random
    commands feasible in m* perturb the robot and m* is computed again at each perturbed
    point; the percentage of matches for n_g = 3, 4, 5;
@@ -29,11 +32,17 @@ What it leaves open, chosen here (options in brackets):
 - **Goals** (``GOALS``). n_g goals in a zig-zag over the full width, x evenly from 0.10 to
   1.10 m, alternately at z = 0.15 and 0.55 m, all about 0.45 m deep, the depths staggered
   within 1 cm. n_g = 4 is Table 5.1's configuration (the "Hard" task of Fig. 5.2 taken to
-  be the middle one of the n_g = 3, 4, 5 configurations of Table 5.2). Among 54 layouts of
-  this shape (2 depths x 3 x-ranges x 3 z-levels x 3 depth spreads) it was the closest to
-  Table 5.1 (L1 over both rows) on seed 0. The staggering matters for C2's Y column: C2's
-  D_y depends only on the robot's y and the goals' depths, and with equal depths D_y = 0
-  everywhere.
+  be the middle one of the n_g = 3, 4, 5 configurations of Table 5.2). It was chosen as the
+  closest to Table 5.1 (L1 distance over both rows, counts per 2000) on seed 0 among the 54
+  layouts of this shape in ``LAYOUTS``: depth 0.30 or 0.45 m x x-range 0.10-1.10, 0.20-1.00
+  or 0.30-0.90 m x z-levels 0.15/0.55, 0.10/0.60 or 0.20/0.50 m x depth spread 0.5, 1 or
+  2 cm (the grid of the original choice was not recorded; this is its stated shape around the
+  layout used, which the search confirms as the closest on seed 0). Every run searches the
+  54 on seed 0 and scores the chosen layout on seeds 1-10 (``--held-out-seeds``), which
+  the choice never saw; ``--search-layouts`` scores all 54 on the held-out seeds too and
+  prints every layout's distances (about 1-2 min). The staggering matters for C2's Y column:
+  C2's D_y depends only on the robot's y and the goals' depths, and with equal depths
+  D_y = 0 everywhere.
 - **Projection.** The module's defaults: Delta t = 0.05 s, t_b = 0.5 s, t_c = 1.5 s and the
   unit command moving 0.2 m/s (the arm's translational speed limit), so 10 cm and 30 cm of
   motion; point-like kinematics without workspace limits (as written); uniform p(t_a).
@@ -101,17 +110,52 @@ MODE_SETS: dict[str, tuple[tuple[int, ...], ...]] = {
 }
 PERTURBATIONS = (0.025, 0.05, 0.10)
 
-_DEPTHS = (0.0, 2.0 / 3.0, 1.0 / 3.0, 1.0, 1.0 / 6.0)  # cm above 0.45 m, staggered
+_DEPTHS = (0.0, 2.0 / 3.0, 1.0 / 3.0, 1.0, 1.0 / 6.0)  # fractions of the spread, staggered
+
+
+@dataclass(frozen=True)
+class Layout:
+    """A zig-zag goal layout: x evenly over ``x_range``, alternately at the two ``z_levels``,
+    about ``depth`` deep with the depths staggered within ``spread`` (m)."""
+
+    depth: float = 0.45
+    x_range: tuple[float, float] = (0.10, 1.10)
+    z_levels: tuple[float, float] = (0.15, 0.55)
+    spread: float = 0.01
+
+    def goals(self, n_goals: int) -> FloatArray:
+        x = np.linspace(*self.x_range, n_goals)
+        y = self.depth + self.spread * np.array(_DEPTHS[:n_goals])
+        z = np.where(np.arange(n_goals) % 2 == 0, *self.z_levels)
+        columns: FloatArray = np.stack((x, y, z), axis=1)
+        layout: FloatArray = np.round(columns, 4)
+        return layout
+
+    @property
+    def label(self) -> str:
+        return (
+            f"y {self.depth:.2f}, x {self.x_range[0]:.2f}-{self.x_range[1]:.2f}, "
+            f"z {self.z_levels[0]:.2f}/{self.z_levels[1]:.2f}, spread {100 * self.spread:.1f} cm"
+        )
+
+
+#: The layout used (the module docstring's choice).
+CHOSEN = Layout()
+#: The 54 candidates of the layout search (see the module docstring); CHOSEN is one of them.
+LAYOUTS = tuple(
+    Layout(depth, x_range, z_levels, spread)
+    for depth in (0.30, 0.45)
+    for x_range in ((0.10, 1.10), (0.20, 1.00), (0.30, 0.90))
+    for z_levels in ((0.15, 0.55), (0.10, 0.60), (0.20, 0.50))
+    for spread in (0.005, 0.01, 0.02)
+)
+#: Seeds never used to choose the layout: the held-out check of Table 5.1.
+HELD_OUT_SEEDS = tuple(range(1, 11))
 
 
 def goal_layout(n_goals: int) -> FloatArray:
     """The n_g goals of the module docstring: a zig-zag over x at z = 0.15 / 0.55 m."""
-    x = np.linspace(0.10, 1.10, n_goals)
-    y = 0.45 + 0.01 * np.array(_DEPTHS[:n_goals])
-    z = np.where(np.arange(n_goals) % 2 == 0, 0.15, 0.55)
-    columns: FloatArray = np.stack((x, y, z), axis=1)
-    layout: FloatArray = np.round(columns, 4)
-    return layout
+    return CHOSEN.goals(n_goals)
 
 
 GOALS = {n: goal_layout(n) for n in (3, 4, 5)}
@@ -154,10 +198,11 @@ class BestDimension:
         return x, y, z, int(np.count_nonzero(self.best < 0))
 
 
-def table_5_1(samples: int, seed: int) -> dict[str, BestDimension]:
-    """k* at ``samples`` uniform points of the workspace for C1 and C2 (same points)."""
+def table_5_1(samples: int, seed: int, layout: Layout = CHOSEN) -> dict[str, BestDimension]:
+    """k* at ``samples`` uniform points of the workspace for C1 and C2 (same points), with
+    the n_g = 4 goals of ``layout``."""
     points = np.random.default_rng(seed).uniform(0.0, 1.0, (samples, 3)) * WORKSPACE
-    goals = GOALS[4]
+    goals = layout.goals(4)
     out = {}
     for name in ("C1", "C2"):
         batch = disambiguator(((0,), (1,), (2,)), inference_named(name.lower())).evaluate_many(
@@ -165,6 +210,117 @@ def table_5_1(samples: int, seed: int) -> dict[str, BestDimension]:
         )
         out[name] = BestDimension(points, batch.dimension, batch.d_k)
     return out
+
+
+def distance_to_table_5_1(best: dict[str, BestDimension]) -> float:
+    """The L1 distance of both rows (8 cells) to Table 5.1, counts scaled to 2000 samples."""
+    total = 0.0
+    for name, result in best.items():
+        scale = 2000.0 / len(result.samples)
+        total += sum(
+            abs(ours * scale - paper)
+            for ours, paper in zip(result.counts, TABLE_5_1[name], strict=True)
+        )
+    return total
+
+
+@dataclass
+class LayoutSearch:
+    """The layout search: per layout (``LAYOUTS`` order) the distance to Table 5.1 on the
+    choice seed and on each held-out seed."""
+
+    choice_seed: int
+    held_out_seeds: tuple[int, ...]
+    choice: list[float]
+    held_out: list[list[float]]
+    chosen_counts: dict[str, list[tuple[int, int, int, int]]]  # per held-out seed
+
+    @property
+    def chosen_index(self) -> int:
+        return LAYOUTS.index(CHOSEN)
+
+    @property
+    def closest_on_choice(self) -> int:
+        return int(np.argmin(self.choice))
+
+    def rank(self, distances: Sequence[float], index: int) -> int:
+        """1 + how many layouts are strictly closer than ``index``."""
+        return 1 + sum(d < distances[index] for d in distances)
+
+
+def search_layouts(
+    samples: int, choice_seed: int, held_out_seeds: Sequence[int], every_layout: bool
+) -> LayoutSearch:
+    """Every layout's distance on the choice seed; on the held-out seeds every layout's
+    (``every_layout``) or only CHOSEN's (the others' lists are left empty)."""
+    choice = [distance_to_table_5_1(table_5_1(samples, choice_seed, a)) for a in LAYOUTS]
+    chosen = [table_5_1(samples, seed) for seed in held_out_seeds]
+    held_out = [
+        [distance_to_table_5_1(t) for t in chosen]
+        if a == CHOSEN
+        else [distance_to_table_5_1(table_5_1(samples, seed, a)) for seed in held_out_seeds]
+        if every_layout
+        else []
+        for a in LAYOUTS
+    ]
+    counts = {name: [t[name].counts for t in chosen] for name in TABLE_5_1}
+    return LayoutSearch(choice_seed, tuple(held_out_seeds), choice, held_out, counts)
+
+
+def print_layout_search(search: LayoutSearch, every_layout: bool) -> None:
+    """The search's summary (and with ``every_layout`` its table of all layouts)."""
+    chosen = search.chosen_index
+    others = [d for i, d in enumerate(search.choice) if i != chosen]
+    held = search.held_out[chosen]
+    seeds = search.held_out_seeds
+    seed_text = f"{seeds[0]}-{seeds[-1]}" if len(seeds) > 1 else str(seeds[0])
+    closest = search.closest_on_choice
+    print(
+        f"\nLayout search: L1 distance to Table 5.1 (both rows, counts per 2000) of the "
+        f"{len(LAYOUTS)} layouts, chosen on seed {search.choice_seed}, held-out seeds {seed_text}"
+    )
+    print("| layout (n_g = 4) | seed | L1 distance | rank of 54 |")
+    print("|---|---|---|---|")
+    print(
+        f"| chosen: {CHOSEN.label} | {search.choice_seed} (choice) | "
+        f"{search.choice[chosen]:.0f} | {search.rank(search.choice, chosen)} |"
+    )
+    if closest != chosen:
+        print(
+            f"| closest on seed {search.choice_seed}: {LAYOUTS[closest].label} | "
+            f"{search.choice_seed} (choice) | {search.choice[closest]:.0f} | 1 |"
+        )
+    print(
+        f"| chosen, held out | {seed_text} | mean {statistics.mean(held):.0f}, "
+        f"min {min(held):.0f}, max {max(held):.0f} | |"
+    )
+    print(
+        f"| the other {len(others)} layouts | {search.choice_seed} | min {min(others):.0f}, "
+        f"median {statistics.median(others):.0f}, max {max(others):.0f} | |"
+    )
+    if every_layout:
+        means = [statistics.mean(h) for h in search.held_out]
+        rank = search.rank(means, chosen)
+        winners = [int(np.argmin([h[j] for h in search.held_out])) for j in range(len(seeds))]
+        print(f"| chosen, mean over held-out seeds | {seed_text} | {means[chosen]:.0f} | {rank} |")
+        best_mean = int(np.argmin(means))
+        print(
+            f"| closest by the held-out mean: {LAYOUTS[best_mean].label} | {seed_text} | "
+            f"{means[best_mean]:.0f} | 1 |"
+        )
+        print(
+            f"  the chosen layout is the closest on {winners.count(chosen)} of {len(seeds)} "
+            f"held-out seeds; the closest per held-out seed: " + ", ".join(f"#{w}" for w in winners)
+        )
+        print(f"\n| # | layout | seed {search.choice_seed} | held-out mean | held-out min-max |")
+        print("|---|---|---|---|---|")
+        for i, layout in enumerate(LAYOUTS):
+            mark = " (chosen)" if i == chosen else ""
+            h = search.held_out[i]
+            print(
+                f"| {i} | {layout.label}{mark} | {search.choice[i]:.0f} | "
+                f"{statistics.mean(h):.0f} | {min(h):.0f}-{max(h):.0f} |"
+            )
 
 
 # -- Table 5.2 -------------------------------------------------------------------------------
@@ -389,6 +545,18 @@ def main() -> int:
         "--save", type=Path, default=None, help="also save/load the 5-goal table here"
     )
     parser.add_argument("--skip-timing", action="store_true")
+    parser.add_argument(
+        "--search-layouts",
+        action="store_true",
+        help="the full layout search: every one of the 54 layouts on the held-out seeds too, "
+        "and a table of all of them (~1-2 min)",
+    )
+    parser.add_argument(
+        "--held-out-seeds",
+        type=int,
+        default=len(HELD_OUT_SEEDS),
+        help="Table 5.1 seeds 1..N not used for the layout choice (default 10)",
+    )
     args = parser.parse_args()
     failures: list[str] = []
 
@@ -408,6 +576,23 @@ def main() -> int:
             expected = paper * scale
             cells.append(f"{ours:>4} ({expected:5.0f}, {ours - expected:+5.0f})")
         print(f"| {name:10} | " + " | ".join(cells) + " |")
+    started = time.perf_counter()
+    search = search_layouts(args.samples, 0, range(1, args.held_out_seeds + 1), args.search_layouts)
+    seeds = search.held_out_seeds
+    for name, per_seed in search.chosen_counts.items():
+        means = np.mean(np.array(per_seed, dtype=float), axis=0)
+        cells = []
+        for ours, paper in zip(means, TABLE_5_1[name], strict=True):
+            expected = paper * scale
+            cells.append(f"{ours:4.0f} ({expected:5.0f}, {ours - expected:+5.0f})")
+        label = f"{name} s{seeds[0]}-{seeds[-1]}"
+        print(f"| {label:10} | " + " | ".join(cells) + " |")
+    print(
+        f"  (s{seeds[0]}-{seeds[-1]}: the chosen layout, mean counts over seeds "
+        f"{seeds[0]}-{seeds[-1]}, held out: the layout was chosen on seed 0)"
+    )
+    print_layout_search(search, args.search_layouts)
+    print(f"  ({time.perf_counter() - started:.1f} s)")
     c1, c2 = best["C1"], best["C2"]
     c2_top = max(c2.counts[:3])
     check(

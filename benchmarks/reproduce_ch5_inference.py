@@ -54,7 +54,15 @@ What it leaves open, chosen here (options in brackets):
   (trials disjoint from the default seed 0) of kappa in {1, 2, 4, 8} x R in
   {0.05, 0.1, 0.15, 0.3}. Smaller R was better for every kappa: the simulated human ignores
   proximity, and after a switch the goal just left keeps its proximity bonus. With the
-  R = 0.3 m of Sec. 5.3.2 the field scores about 15 points lower (``--radius 0.3``).
+  R = 0.3 m of Sec. 5.3.2 the field scores about 15 points lower (``--radius 0.3``);
+- the field's simplex constraint: the dissertation only says it is enforced. The
+  ``field-theoretic`` row uses ``DynamicField``'s default, the Euclidean projection onto the
+  simplex (one common offset subtracted, clipped at 0; kappa and R above were chosen with
+  it); the ``field, clip+renorm`` row is the same field with the authors' code's constraint
+  (clip at 0, divide by the sum, ``simplex="clip-renormalise"``), scored against the same
+  87.46 %. On seed 0 it scores about 1.6 points lower (87.9 vs 89.6 %, most of it at
+  n_g = 5), with kappa and R left at the values chosen for the projection. The check below
+  uses the default row.
 
 Randomness: one ``numpy.random.SeedSequence(seed)`` spawns a child per trial, so the first N
 trials are the same whatever ``--trials`` is.
@@ -85,6 +93,9 @@ from stimuli.shared_control.inference.recursive_bayes import RecursiveBayes  # n
 WORKSPACE = np.array([1.2, 0.6, 0.7])
 IntArray = npt.NDArray[np.int64]
 DISSERTATION = {"memory-based": 59.15, "recursive Bayes": 87.43, "field-theoretic": 87.46}
+#: The field with the authors' simplex constraint (clip at 0, renormalise) instead of the
+#: Euclidean projection; both are scored against the dissertation's field figure.
+CLIPPED = "field, clip+renorm"
 
 
 @dataclass(frozen=True)
@@ -161,6 +172,12 @@ def schemes(settings: Settings) -> dict[str, Callable[[], GoalInference]]:
             tau=10.0 * settings.dt,
             excitation=settings.excitation / settings.dt,
             radius=settings.radius,
+        ),
+        CLIPPED: lambda: DynamicField(
+            tau=10.0 * settings.dt,
+            excitation=settings.excitation / settings.dt,
+            radius=settings.radius,
+            simplex="clip-renormalise",
         ),
     }
 
@@ -346,26 +363,26 @@ def main() -> int:
         f"mean {results.mean_length:.0f} steps, {results.excluded:.1f} % of steps with u_h = 0 "
         f"excluded, {elapsed:.0f} s)"
     )
-    print(f"| {'scheme':16} | accuracy % | dissertation % | difference pp |")
-    print(f"|{'-' * 18}|------------|----------------|---------------|")
+    print(f"| {'scheme':18} | accuracy % | dissertation % | difference pp |")
+    print(f"|{'-' * 20}|------------|----------------|---------------|")
     for name, score in results.overall.items():
-        paper = DISSERTATION[name]
+        paper = DISSERTATION["field-theoretic" if name == CLIPPED else name]
         print(
-            f"| {name:16} | {score.percent:10.2f} | {paper:14.2f} | {score.percent - paper:+13.2f} |"
+            f"| {name:18} | {score.percent:10.2f} | {paper:14.2f} | {score.percent - paper:+13.2f} |"
         )
 
     names = list(results.overall)
-    print(f"\nPer number of goals\n| n_g | trials | {' | '.join(f'{n:15}' for n in names)} |")
-    print(f"|-----|--------|{'|'.join('-' * 17 for _ in names)}|")
+    print(f"\nPer number of goals\n| n_g | trials | {' | '.join(f'{n:18}' for n in names)} |")
+    print(f"|-----|--------|{'|'.join('-' * 20 for _ in names)}|")
     for n_goals, scores in results.by_goals.items():
-        cells = " | ".join(f"{scores[n].percent:15.2f}" for n in names)
+        cells = " | ".join(f"{scores[n].percent:18.2f}" for n in names)
         print(f"| {n_goals:3} | {results.trials_by_goals[n_goals]:6} | {cells} |")
 
     print("\nCost per update (dt = 1/60 s, median of 5 x 2000 updates)")
-    print(f"| {'scheme':16} | 3 goals µs | 10 goals µs |")
-    print(f"|{'-' * 18}|------------|-------------|")
+    print(f"| {'scheme':18} | 3 goals µs | 10 goals µs |")
+    print(f"|{'-' * 20}|------------|-------------|")
     for name, make in schemes(settings).items():
-        print(f"| {name:16} | {update_cost(make, 3):10.1f} | {update_cost(make, 10):11.1f} |")
+        print(f"| {name:18} | {update_cost(make, 3):10.1f} | {update_cost(make, 10):11.1f} |")
 
     memory = results.overall["memory-based"].percent
     beaten = all(

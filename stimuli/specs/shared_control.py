@@ -188,13 +188,21 @@ class ArbitrationSpec(StrictPart):
     """alpha from p(g*) (``probability``: rho1, rho2, rho3 of eq. 5.8, chapter 5 or 6 preset) or
     from the confidence c (``confidence``: theta1..theta3 of fig. 7.1, a preset of Sec. 7.3.2 or
     ``tuned``: the preset changed by the cues the participant gave in earlier
-    ``assistance-tuning`` trials of the session, table 7.1)."""
+    ``assistance-tuning`` trials of the session, table 7.1; ``tuningTable``: ``printed``,
+    table 7.1 as printed (default), or ``corrected``, with theta1 of "Less" and "Little More"
+    (which move alpha against the cue) and of "Little Less" (no change) read as typos, see
+    ``stimuli.shared_control.arbitration.tuning``)."""
 
     type: Literal["probability", "confidence", "none"] = "probability"
     preset: Literal["chapter5", "chapter6", "tel", "min", "mid", "max"] | None = None
     rho: Annotated[list[Unit], Field(min_length=3, max_length=3)] | None = None
     theta: Annotated[list[Unit], Field(min_length=3, max_length=3)] | None = None
     tuned: bool = False
+    tuningTable: Literal["printed", "corrected"] = Field(
+        default="printed",
+        description="the cue-to-theta table of a tuned arbitration: table 7.1 as printed, or "
+        "corrected (theta1 of Less, Little More and Little Less moved with the cue)",
+    )
 
     @model_validator(mode="after")
     def _consistent(self) -> ArbitrationSpec:
@@ -206,6 +214,8 @@ class ArbitrationSpec(StrictPart):
                 raise ValueError(f"preset {self.preset!r} is a confidence preset")
             if self.rho is not None and not self.rho[0] < self.rho[1]:
                 raise ValueError("rho needs rho1 < rho2")
+        if self.tuningTable != "printed" and not self.tuned:
+            raise ValueError("tuningTable belongs to a tuned confidence arbitration")
         if self.type == "confidence":
             if self.rho is not None:
                 raise ValueError("rho belongs to a probability arbitration")

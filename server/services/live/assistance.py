@@ -18,7 +18,7 @@ from server.persistence.models import ParticipantSession
 from server.services.stored_results import earlier_results
 from stimuli.interfaces.calibration import PromptedTrial, final_attempt
 from stimuli.shared_control.arbitration.blending import Rho
-from stimuli.shared_control.arbitration.tuning import Theta, Tuner, preset
+from stimuli.shared_control.arbitration.tuning import TableName, Theta, Tuner, preset
 from stimuli.shared_control.factory import make_turn_parameters
 from stimuli.shared_control.interface_layer import InterfaceAssist
 from stimuli.shared_control.pipeline import Assistant, SharedControl
@@ -33,10 +33,12 @@ TUNING_TYPE = "assistance-tuning"
 CALIBRATION_TYPE = "interface-calibration"
 
 
-def tuned_theta(db: Session, session_pk: int, before_index: int, start: Theta) -> Tuner:
+def tuned_theta(
+    db: Session, session_pk: int, before_index: int, start: Theta, table: TableName = "printed"
+) -> Tuner:
     """The tuning state after every cue the participant gave before trial ``before_index``,
-    starting from theta ``start``."""
-    tuner = Tuner(theta=start)
+    starting from theta ``start``, with table 7.1 ``table`` (printed or corrected)."""
+    tuner = Tuner(theta=start, table=table)
     for result in earlier_results(db, session_pk, TUNING_TYPE, before_index):
         response = result.response
         for cue in response.get("cues", []) if isinstance(response, dict) else []:
@@ -87,7 +89,7 @@ def build(
             if arbitration.theta is not None
             else preset(arbitration.preset or "mid")
         )
-        theta = tuned_theta(db, session_pk, trial_index, start).theta
+        theta = tuned_theta(db, session_pk, trial_index, start, arbitration.tuningTable).theta
     interface = None
     if config.interface is not None:
         view = task_view()

@@ -12,19 +12,23 @@ the reversing cue is applied, so the reversing cue already takes the smaller ste
 
 Decisions of this platform (the dissertation leaves them open or is inconsistent):
 
-* **Table 7.1's signs.** alpha_theta(c) is non-decreasing in theta3 and non-increasing in
-  theta1 and theta2 (in the ramp, d alpha / d theta1 = theta3 (c - theta2) / (theta2 -
-  theta1)^2 <= 0 and d alpha / d theta2 = -theta3 (c - theta1) / (theta2 - theta1)^2 <= 0).
-  So "More" = (theta3 up, theta2 down, theta1 down) raises alpha for every c, as intended. The
-  table's "Less" row reads (theta3 down, theta2 up, theta1 down): its theta1 down *raises*
-  alpha, against the cue, so "Less" is not the mirror of "More"; "Little
-  More" reads theta1 up, which lowers alpha, against the cue; "Little Less" leaves theta1
-  unchanged. We read these as typos and use one rule (``TABLE_CORRECTED``): every cue moves
+* **Table 7.1's signs** (``table``). The default, ``"printed"`` (``TABLE_PRINTED``), is the
+  table exactly as printed: "More" (theta3 up, theta2 down, theta1 down), "Less" (theta3
+  down, theta2 up, theta1 down), "Little More" (theta3 up, theta2 down, theta1 up), "Little
+  Less" (theta3 down, theta2 up, theta1 no change). Two of its twelve cells move alpha
+  against the cue: alpha_theta(c) is non-decreasing in theta3 and non-increasing in theta1
+  and theta2 (in the ramp, d alpha / d theta1 = theta3 (c - theta2) / (theta2 - theta1)^2
+  <= 0 and d alpha / d theta2 = -theta3 (c - theta1) / (theta2 - theta1)^2 <= 0), so
+  "Less"'s theta1 down *raises* alpha for confidences in the ramp and "Little More"'s theta1
+  up lowers it; a third, "Little Less"'s theta1 (no change), is not against the cue but
+  breaks the symmetry with "Less" and "Little More". ``table="corrected"``
+  (``TABLE_CORRECTED``) reads these three cells as typos and uses one rule: every cue moves
   all three parameters in the direction that agrees with it -- "More"/"Little More" =
   (theta1 down, theta2 down, theta3 up), "Less"/"Little Less" = (theta1 up, theta2 up,
   theta3 down) -- so every cue changes alpha_theta(c) monotonically for all c, and "Less"
-  undoes "More" (up to the halving and the bounds). "Little Less"'s theta1 also moves, for
-  the same symmetry. The literal table is kept as ``table="literal"`` (``TABLE_LITERAL``).
+  undoes "More" (up to the halving and the bounds). A trial chooses with the arbitration's
+  ``tuningTable`` key; ``benchmarks/reproduce_ch7_tuning.py`` prints what each table does.
+  (``"literal"``, this module's old name of the printed table, is still read.)
 * **"Little" cues** use half the current step, delta-theta / 2, and leave delta-theta itself
   unchanged (table 7.1's "delta-theta <- 1/2 delta-theta" column read as the amount of
   change, not as a persistent halving). They count as increase/decrease requests for the
@@ -34,7 +38,7 @@ Decisions of this platform (the dissertation leaves them open or is inconsistent
 * **A floor** ``min_delta`` (default 0.0125 = 0.1 / 8, three reversals) on delta-theta, so
   a long series of reversals keeps cues perceptible; ``min_delta=0`` is the literal rule.
 * **Bounds repair** after every cue: each theta_i is clipped to [0, 1]; if then theta1 >
-  theta2 (only the literal table's "Little More", which moves them towards each other, can
+  theta2 (only the printed table's "Little More", which moves them towards each other, can
   do that: clipping keeps their order), both are set to their midpoint, which alpha_theta treats as a step (see ``blending.alpha_theta``). With
   the corrected table theta1 and theta2 move together, so only clipping can bring them
   together.
@@ -55,7 +59,9 @@ from enum import StrEnum
 from typing import Any, Literal
 
 JSON = dict[str, Any]
-TableName = Literal["corrected", "literal"]
+TableName = Literal["printed", "corrected"]
+#: The table a Tuner uses unless told otherwise: table 7.1 as printed.
+DEFAULT_TABLE: TableName = "printed"
 
 #: delta-theta at initialisation (Sec. 7.2.4).
 INITIAL_DELTA = 0.1
@@ -151,24 +157,36 @@ class Cue(StrEnum):
             ) from None
 
 
-#: Signs of the change of (theta1, theta2, theta3) per cue; see the module docstring.
+#: Table 7.1 exactly as printed (the default); signs of the change of (theta1, theta2,
+#: theta3) per cue, 0 for "no change".
+TABLE_PRINTED: dict[Cue, tuple[int, int, int]] = {
+    Cue.MORE: (-1, -1, 1),
+    Cue.LESS: (-1, 1, -1),
+    Cue.LITTLE_MORE: (1, -1, 1),
+    Cue.LITTLE_LESS: (0, 1, -1),
+}
+#: The three cells against their cue corrected (see the module docstring).
 TABLE_CORRECTED: dict[Cue, tuple[int, int, int]] = {
     Cue.MORE: (-1, -1, 1),
     Cue.LESS: (1, 1, -1),
     Cue.LITTLE_MORE: (-1, -1, 1),
     Cue.LITTLE_LESS: (1, 1, -1),
 }
-#: Table 7.1 exactly as printed.
-TABLE_LITERAL: dict[Cue, tuple[int, int, int]] = {
-    Cue.MORE: (-1, -1, 1),
-    Cue.LESS: (-1, 1, -1),
-    Cue.LITTLE_MORE: (1, -1, 1),
-    Cue.LITTLE_LESS: (0, 1, -1),
-}
+#: The printed table's old name.
+TABLE_LITERAL = TABLE_PRINTED
 TABLES: dict[str, dict[Cue, tuple[int, int, int]]] = {
+    "printed": TABLE_PRINTED,
     "corrected": TABLE_CORRECTED,
-    "literal": TABLE_LITERAL,
 }
+
+
+def table_name(name: str) -> TableName:
+    """``"printed"`` or ``"corrected"`` (``"literal"``: the printed table's old name)."""
+    if name in ("printed", "literal"):
+        return "printed"
+    if name == "corrected":
+        return "corrected"
+    raise ValueError(f"table must be one of {', '.join(TABLES)}, got {name!r}")
 
 
 def repair(theta1: float, theta2: float, theta3: float) -> Theta:
@@ -214,15 +232,15 @@ class Tuner:
     ``theta``: current parameters (default ``MID``, where Sec. 7.3.2's customisation starts);
     ``delta``: current delta-theta (default 0.1, ``INITIAL_DELTA``); ``last_direction``: +1/-1
     for the last cue's direction, 0 before the first; ``min_delta``: floor on delta-theta
-    (default ``DEFAULT_MIN_DELTA``); ``table``: ``"corrected"`` (default) or ``"literal"``
-    table 7.1; ``history``: the cues applied so far, oldest first.
+    (default ``DEFAULT_MIN_DELTA``); ``table``: ``"printed"`` (default, table 7.1 as printed)
+    or ``"corrected"`` (its three cells against the cue corrected); ``history``: the cues applied so far, oldest first.
     """
 
     theta: Theta = MID
     delta: float = INITIAL_DELTA
     last_direction: int = 0
     min_delta: float = DEFAULT_MIN_DELTA
-    table: TableName = "corrected"
+    table: TableName = DEFAULT_TABLE
     history: tuple[AppliedCue, ...] = ()
 
     def __post_init__(self) -> None:
@@ -234,8 +252,7 @@ class Tuner:
             raise ValueError(f"delta ({self.delta}) must not be below min_delta ({self.min_delta})")
         if self.last_direction not in (-1, 0, 1):
             raise ValueError(f"last_direction must be -1, 0 or 1, got {self.last_direction!r}")
-        if self.table not in TABLES:
-            raise ValueError(f"table must be one of {', '.join(TABLES)}, got {self.table!r}")
+        object.__setattr__(self, "table", table_name(self.table))
 
     @classmethod
     def from_preset(cls, name: str, **kwargs: Any) -> Tuner:
@@ -274,14 +291,12 @@ class Tuner:
 
     @classmethod
     def from_json(cls, data: JSON) -> Tuner:
-        table = str(data.get("table", "corrected"))
-        if table not in TABLES:
-            raise ValueError(f"table must be one of {', '.join(TABLES)}, got {table!r}")
+        table = table_name(str(data.get("table", DEFAULT_TABLE)))
         return cls(
             theta=Theta.from_json(data["theta"]),
             delta=float(data.get("delta", INITIAL_DELTA)),
             last_direction=int(data.get("last_direction", 0)),
             min_delta=float(data.get("min_delta", DEFAULT_MIN_DELTA)),
-            table="literal" if table == "literal" else "corrected",
+            table=table,
             history=tuple(AppliedCue.from_json(h) for h in data.get("history", ())),
         )

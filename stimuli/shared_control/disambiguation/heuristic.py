@@ -81,7 +81,7 @@ from stimuli.shared_control.inference.confidence import (
     proximity,
     unit_rows,
 )
-from stimuli.shared_control.inference.dynamic_field import DynamicField
+from stimuli.shared_control.inference.dynamic_field import DynamicField, Simplex
 from stimuli.shared_control.task import TaskView
 
 JSON = dict[str, Any]
@@ -115,10 +115,19 @@ def pairwise_spread(values: FloatArray) -> FloatArray:
     return result
 
 
-def simplex_rows(v: FloatArray) -> FloatArray:
-    """``project_to_simplex`` of ``dynamic_field`` applied to every row of ``v`` (..., n):
-    the Euclidean projection onto {p >= 0, sum p = 1} (Duchi et al. 2008), with the same fast
-    path (a row that already is a distribution up to 1e-9 is only renormalised)."""
+def simplex_rows(v: FloatArray, simplex: Simplex = "projection") -> FloatArray:
+    """``dynamic_field.constrain`` applied to every row of ``v`` (..., n): by default
+    ``project_to_simplex``, the Euclidean projection onto {p >= 0, sum p = 1} (Duchi et al.
+    2008), with the same fast path (a row that already is a distribution up to 1e-9 is only
+    renormalised); ``"clip-renormalise"``: ``clip_renormalise`` per row."""
+    if simplex == "clip-renormalise":
+        clipped = np.maximum(v, 0.0)
+        sums = clipped.sum(axis=-1, keepdims=True)
+        empty = sums[..., 0] <= 0.0
+        out: FloatArray = clipped / np.where(empty[..., None], 1.0, sums)
+        if empty.any():
+            out[empty] = simplex_rows(v[empty])
+        return out
     total = v.sum(axis=-1, keepdims=True)
     fast = (v.min(axis=-1, keepdims=True) >= 0.0) & (np.abs(total - 1.0) < 1e-9)
     result: FloatArray = v / np.where(fast, total, 1.0)
@@ -304,7 +313,7 @@ class BatchedField:
         p = belief
         for j in range(len(drive)):
             for _ in range(min(substeps, f.max_substeps)):
-                stepped = simplex_rows(keep * p + forcing[j])
+                stepped = simplex_rows(keep * p + forcing[j], f.simplex)
                 settled = substeps > 1 and float(np.abs(stepped - p).max()) < _SETTLED
                 p = stepped
                 if settled:

@@ -36,10 +36,24 @@ with the pieces chosen as follows (all per goal i, vectorised over the n_g goals
   cut into ceil(dt / tau) equal substeps, each followed by the constraint. For very long ticks
   the substeps stop once p no longer changes (the field has reached its fixed point for the
   held input), at most ``max_substeps``.
-- **Constraint.** After each (sub)step p is replaced by its Euclidean projection onto the
-  probability simplex (Duchi et al. 2008): the closest valid distribution, which subtracts one
-  common offset and clips at 0, so it keeps the differences between the surviving goals
-  (clipping then renormalising would rescale them).
+- **Constraint** (``simplex``). The dissertation only says p is kept on the probability
+  simplex. After each (sub)step p is replaced by
+
+  - ``"projection"`` (default): its Euclidean projection onto the simplex (Duchi et al.
+    2008), the closest valid distribution, which subtracts one common offset and clips at 0,
+    so it keeps the differences between the surviving goals; or
+  - ``"clip-renormalise"``: p clipped at 0 and divided by its sum, as the authors' code does,
+    which keeps the ratios between the surviving goals instead (so it rescales their
+    differences). If nothing is positive it falls back to the projection.
+
+  The Euler step keeps sum p = 1 (the drive's columns sum to zero), so the two differ only
+  once an entry would go negative: the projection then takes the excess from every surviving
+  goal equally, clip-renormalise in proportion to their probability. The default stays the
+  projection because it is the one the text's "enforced" constraint names without further
+  choices (the nearest point of the simplex) and the one this module was tested and tuned
+  with (the simulation's kappa and R were chosen with it);
+  ``benchmarks/reproduce_ch5_inference.py`` prints both: on its seed 0 the projection scores
+  89.6 % and clip-renormalise 87.9 % (benchmarks/README.md).
 
 g* = argmax_i p^i (``argmax_goal`` in ``confidence``).
 """
@@ -48,7 +62,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, Literal, get_args
 
 import numpy as np
 
@@ -62,6 +76,10 @@ from stimuli.shared_control.inference.confidence import (
 )
 
 JSON = dict[str, Any]
+
+#: How the simplex constraint is enforced (see the module docstring).
+Simplex = Literal["projection", "clip-renormalise"]
+SIMPLEX_METHODS: tuple[str, ...] = get_args(Simplex)
 
 #: Substeps stop early once no probability moves by more than this.
 _SETTLED = 1e-12
@@ -89,6 +107,22 @@ def project_to_simplex(v: FloatArray) -> FloatArray:
     return projected
 
 
+def clip_renormalise(v: FloatArray) -> FloatArray:
+    """``v`` clipped at 0 and divided by its sum (the authors' constraint); the Euclidean
+    projection when no entry is positive."""
+    clipped = np.maximum(v, 0.0)
+    total = float(clipped.sum())
+    if not total > 0.0:
+        return project_to_simplex(v)
+    result: FloatArray = clipped / total
+    return result
+
+
+def constrain(v: FloatArray, simplex: Simplex = "projection") -> FloatArray:
+    """``v`` put on the probability simplex by ``simplex`` (see the module docstring)."""
+    return clip_renormalise(v) if simplex == "clip-renormalise" else project_to_simplex(v)
+
+
 class DynamicField:
     """Eq. 5.7 as a ``GoalInference``. Parameters (see the module docstring for each symbol;
     the dissertation gives tau = 10 only, the other defaults are the ones
@@ -103,6 +137,8 @@ class DynamicField:
     - ``prior``: the task prior pi the field rests at (default uniform); its length fixes n_g.
     - ``translational_dims``: how many leading components are translational (default all).
     - ``max_substeps``: bound on the Euler substeps of one update (default 1000).
+    - ``simplex``: how p is kept on the simplex, ``"projection"`` (default, the Euclidean
+      projection) or ``"clip-renormalise"`` (the authors' code).
     """
 
     def __init__(
@@ -115,6 +151,7 @@ class DynamicField:
         prior: Sequence[float] | FloatArray | None = None,
         translational_dims: int | None = None,
         max_substeps: int = 1000,
+        simplex: Simplex = "projection",
     ) -> None:
         if not tau > 0.0 or not radius > 0.0:
             raise ValueError("tau and radius must be positive")
@@ -124,6 +161,10 @@ class DynamicField:
             raise ValueError("excitation and inhibition are magnitudes: non-negative")
         if max_substeps < 1 or (translational_dims is not None and translational_dims < 0):
             raise ValueError("max_substeps must be >= 1 and translational_dims >= 0")
+        if simplex not in SIMPLEX_METHODS:
+            raise ValueError(
+                f"simplex must be one of {', '.join(SIMPLEX_METHODS)}, got {simplex!r}"
+            )
         self.tau = tau
         self.excitation = excitation
         self.inhibition = inhibition
@@ -132,6 +173,7 @@ class DynamicField:
         self.prior = None if prior is None else as_distribution(prior)
         self.translational_dims = translational_dims
         self.max_substeps = max_substeps
+        self.simplex: Simplex = simplex
         self._belief = np.ones(1)
         self._rest = np.ones(1)
         self._rest_fixed_point = np.ones(1)
@@ -213,7 +255,7 @@ class DynamicField:
         keep = 1.0 - h * self._decay
         p = self._belief
         for _ in range(min(substeps, self.max_substeps)):
-            stepped = project_to_simplex(keep * p + forcing)
+            stepped = constrain(keep * p + forcing, self.simplex)
             settled = substeps > 1 and float(abs(stepped - p).max()) < _SETTLED
             p = stepped
             if settled:
@@ -232,4 +274,5 @@ class DynamicField:
             "prior": None if self.prior is None else self.prior.tolist(),
             "translational_dims": self.translational_dims,
             "max_substeps": self.max_substeps,
+            "simplex": self.simplex,
         }

@@ -45,6 +45,11 @@ def test_every_part_has_a_default() -> None:
         ({"type": "confidence", "rho": [0.1, 0.2, 0.3]}, "rho belongs to a probability"),
         ({"theta": [0.1, 0.2, 0.3]}, "theta and tuned belong to a confidence arbitration"),
         ({"tuned": True}, "theta and tuned belong to a confidence arbitration"),
+        (
+            {"type": "confidence", "tuningTable": "corrected"},
+            "tuningTable belongs to a tuned confidence arbitration",
+        ),
+        ({"type": "confidence", "tuned": True, "tuningTable": "typo"}, "'printed' or 'corrected'"),
         ({"rho": [0.1, 0.2, 1.5]}, "less than or equal to 1"),
         ({"rho": [0.1, 0.2]}, "at least 3 items"),
         ({"type": "blend"}, "'probability', 'confidence' or 'none'"),
@@ -64,6 +69,7 @@ def test_an_inconsistent_arbitration_is_refused(arbitration: dict[str, Any], mes
         {"type": "confidence", "theta": [0.5, 0.5, 0.7]},  # theta1 == theta2: a step
         {"type": "confidence", "preset": "tel", "tuned": True},
         {"type": "confidence", "theta": [0.2, 0.6, 0.8], "tuned": True},
+        {"type": "confidence", "tuned": True, "tuningTable": "corrected"},
         {"type": "none"},
     ],
 )
@@ -93,6 +99,21 @@ def test_unknown_or_invalid_parameters_are_refused_by_name(
     loc, msg = refused(SharedControlSpec, {part: data})
     assert loc[0] == part
     assert message in msg
+
+
+def test_table_7_1_as_printed_is_the_tuned_default() -> None:
+    assert ArbitrationSpec.model_validate({"type": "confidence", "tuned": True}).tuningTable == (
+        "printed"
+    )
+
+
+def test_the_fields_simplex_constraint_is_a_parameter() -> None:
+    spec = SharedControlSpec.model_validate(
+        {"inference": {"type": "dynamic-field", "simplex": "clip-renormalise"}}
+    )
+    assert extra_parameters(spec.inference) == {"simplex": "clip-renormalise"}
+    loc, msg = refused(SharedControlSpec, {"inference": {"type": "dynamic-field", "simplex": "x"}})
+    assert loc[0] == "inference" and "simplex must be one of" in msg
 
 
 def test_parameters_reach_the_scheme_in_either_case() -> None:

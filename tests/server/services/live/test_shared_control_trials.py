@@ -70,10 +70,20 @@ def test_blending_assists_the_participant_and_logs_its_internals(
         assert json.loads(steps[-1]["snapshot"])["pose"]["y"] > 0.6
 
 
+@pytest.mark.parametrize(
+    ("table", "theta1"),
+    [
+        # Table 7.1 as printed (the default): Little Less leaves theta1 unchanged
+        ({}, 0.2),
+        # the corrected table: Little Less raises theta1 with theta2
+        ({"tuningTable": "corrected"}, 0.225),
+    ],
+)
 def test_a_tuned_arbitration_starts_from_the_cues_given_before_it(
-    tmp_path: Path, database_url: str
+    tmp_path: Path, database_url: str, table: dict[str, str], theta1: float
 ) -> None:
-    tuned = _point_robot({"arbitration": {"type": "confidence", "preset": "mid", "tuned": True}})
+    arbitration = {"type": "confidence", "preset": "mid", "tuned": True, **table}
+    tuned = _point_robot({"arbitration": arbitration})
     path = _experiment(tmp_path, [{"stimulusType": "assistance-tuning"}, tuned])
     with running_server([path], database_url, clock="lockstep") as server:
         p = Participant(server.url, "assisted", {"PROLIFIC_PID": "sc-2"})
@@ -84,9 +94,9 @@ def test_a_tuned_arbitration_starts_from_the_cues_given_before_it(
         p.post(p.state()["trial"], {"cues": ["more", "more", "little_less"]}).raise_for_status()
         welcome = LiveClient(server.url, p, 1).hello()
         # mid (0.4, 0.7, 0.5); More twice: (0.2, 0.5, 0.7); Little Less reverses, so the step
-        # halves to 0.05 and the little cue takes half of it: (0.225, 0.525, 0.675).
+        # halves to 0.05 and the little cue takes half of it: (theta1, 0.525, 0.675).
         theta = welcome["assistance"]["arbitration"]["theta"]
-        assert theta == pytest.approx({"theta1": 0.225, "theta2": 0.525, "theta3": 0.675})
+        assert theta == pytest.approx({"theta1": theta1, "theta2": 0.525, "theta3": 0.675})
 
 
 def _interface_trial(interface: dict[str, Any], **shared: Any) -> dict[str, Any]:

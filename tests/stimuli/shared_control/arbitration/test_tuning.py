@@ -16,7 +16,9 @@ from stimuli.shared_control.arbitration.tuning import (
     MID,
     MIN,
     PRESETS,
+    TABLE_CORRECTED,
     TABLE_LITERAL,
+    TABLE_PRINTED,
     TEL,
     Cue,
     Theta,
@@ -27,6 +29,10 @@ from stimuli.shared_control.arbitration.tuning import (
 
 CUES = list(Cue)
 GRID = np.linspace(0.0, 1.0, 201)
+
+
+def corrected(**kwargs: object) -> Tuner:
+    return Tuner(table="corrected", **kwargs)  # type: ignore[arg-type]
 
 
 def approx(theta: Theta) -> object:
@@ -68,26 +74,26 @@ def test_tuner_starts_at_mid_with_the_initial_delta() -> None:
 
 
 def test_more_and_less_by_hand() -> None:
-    more = Tuner().apply("More")
+    more = corrected().apply("More")
     assert more.theta.as_tuple() == approx(Theta(0.3, 0.6, 0.6))
     assert more.delta == 0.1
     assert more.last_direction == 1
-    less = Tuner().apply(Cue.LESS)
+    less = corrected().apply(Cue.LESS)
     assert less.theta.as_tuple() == approx(Theta(0.5, 0.8, 0.4))
     assert less.last_direction == -1
 
 
 def test_little_cues_use_half_the_step_and_keep_delta() -> None:
-    little = Tuner().apply("little more")
+    little = corrected().apply("little more")
     assert little.theta.as_tuple() == approx(Theta(0.35, 0.65, 0.55))
     assert little.delta == 0.1
     assert little.history[-1].step == pytest.approx(0.05)
-    little_less = Tuner().apply("Little Less")
+    little_less = corrected().apply("Little Less")
     assert little_less.theta.as_tuple() == approx(Theta(0.45, 0.75, 0.45))
 
 
 def test_reversal_halves_delta_before_the_step() -> None:
-    tuner = Tuner().apply(Cue.MORE).apply(Cue.LESS)
+    tuner = corrected().apply(Cue.MORE).apply(Cue.LESS)
     # mid + (-0.1, -0.1, +0.1) + (0.05, 0.05, -0.05)
     assert tuner.theta.as_tuple() == approx(Theta(0.35, 0.65, 0.55))
     assert tuner.delta == pytest.approx(0.05)
@@ -99,21 +105,21 @@ def test_reversal_halves_delta_before_the_step() -> None:
 
 
 def test_same_direction_keeps_delta() -> None:
-    tuner = Tuner().apply(Cue.MORE).apply(Cue.MORE).apply(Cue.LITTLE_MORE)
+    tuner = corrected().apply(Cue.MORE).apply(Cue.MORE).apply(Cue.LITTLE_MORE)
     assert tuner.delta == 0.1
     assert not any(h.halved for h in tuner.history)
     assert tuner.theta.as_tuple() == approx(Theta(0.15, 0.45, 0.75))
 
 
 def test_little_cues_count_as_reversals() -> None:
-    tuner = Tuner().apply(Cue.MORE).apply(Cue.LITTLE_LESS)
+    tuner = corrected().apply(Cue.MORE).apply(Cue.LITTLE_LESS)
     assert tuner.delta == pytest.approx(0.05)
     assert tuner.history[-1].step == pytest.approx(0.025)
 
 
 def test_delta_floor_and_the_literal_halving() -> None:
-    floored = Tuner()
-    unfloored = Tuner(min_delta=0.0)
+    floored = corrected()
+    unfloored = corrected(min_delta=0.0)
     for i in range(10):
         cue = Cue.MORE if i % 2 == 0 else Cue.LESS
         floored, unfloored = floored.apply(cue), unfloored.apply(cue)
@@ -131,16 +137,43 @@ def test_corrected_cues_move_alpha_in_their_direction_for_every_confidence() -> 
         start = Theta(float(lo), float(hi), float(rng.uniform()))
         before = alphas(start)
         for cue in CUES:
-            after = alphas(Tuner(theta=start).apply(cue).theta)
+            after = alphas(corrected(theta=start).apply(cue).theta)
             if cue.direction > 0:
                 assert np.all(after >= before - 1e-12), cue
             else:
                 assert np.all(after <= before + 1e-12), cue
 
 
+def test_the_default_is_table_7_1_as_printed() -> None:
+    # Table 7.1's twelve cells, (theta1, theta2, theta3), 0 for "(no change)"
+    assert TABLE_PRINTED == {
+        Cue.MORE: (-1, -1, 1),
+        Cue.LESS: (-1, 1, -1),
+        Cue.LITTLE_MORE: (1, -1, 1),
+        Cue.LITTLE_LESS: (0, 1, -1),
+    }
+    assert Tuner().table == "printed"
+    assert Tuner().apply(Cue.LITTLE_LESS).theta.as_tuple() == approx(Theta(0.4, 0.75, 0.45))
+    assert Tuner.from_json({"theta": MID.to_json()}).table == "printed"
+    # the old name of the printed table is still read
+    assert Tuner(table="literal").table == "printed"  # type: ignore[arg-type]
+    assert Tuner.from_json({"theta": MID.to_json(), "table": "literal"}).table == "printed"
+    assert TABLE_LITERAL is TABLE_PRINTED
+
+
+def test_the_corrected_table_differs_in_three_cells() -> None:
+    cells = [
+        (cue, i)
+        for cue in CUES
+        for i in range(3)
+        if TABLE_PRINTED[cue][i] != TABLE_CORRECTED[cue][i]
+    ]
+    assert cells == [(Cue.LESS, 0), (Cue.LITTLE_MORE, 0), (Cue.LITTLE_LESS, 0)]
+
+
 def test_literal_table_is_available_and_shows_why_it_was_corrected() -> None:
     assert TABLE_LITERAL[Cue.LESS] == (-1, 1, -1)
-    literal = Tuner(table="literal")
+    literal = Tuner(table="printed")
     less = literal.apply(Cue.LESS)
     assert less.theta.as_tuple() == approx(Theta(0.3, 0.8, 0.4))
     # The printed "Less" raises alpha for some confidences: theta1 moved down.
@@ -161,7 +194,7 @@ def test_repair_clips_then_meets_at_the_midpoint() -> None:
 
 
 def test_literal_little_more_crossing_is_repaired() -> None:
-    tuner = Tuner(theta=Theta(0.5, 0.52, 0.5), table="literal").apply(Cue.LITTLE_MORE)
+    tuner = Tuner(theta=Theta(0.5, 0.52, 0.5), table="printed").apply(Cue.LITTLE_MORE)
     assert tuner.theta.as_tuple() == approx(Theta(0.51, 0.51, 0.55))
 
 
@@ -170,16 +203,20 @@ def test_saturating_cues_stay_in_bounds() -> None:
     for _ in range(20):
         tuner = tuner.apply(Cue.MORE)
     assert tuner.theta.as_tuple() == (0.0, 0.0, 1.0)
-    tuner = Tuner.from_preset("tel")
+    tuner = Tuner.from_preset("tel", table="corrected")
     for _ in range(20):
         tuner = tuner.apply(Cue.LESS)
     assert tuner.theta.as_tuple() == (1.0, 1.0, 0.0)
+    tuner = Tuner.from_preset("tel")  # the printed "Less" lowers theta1
+    for _ in range(20):
+        tuner = tuner.apply(Cue.LESS)
+    assert tuner.theta.as_tuple() == (0.0, 1.0, 0.0)
 
 
-@pytest.mark.parametrize("table", ["corrected", "literal"])
+@pytest.mark.parametrize("table", ["corrected", "printed"])
 @pytest.mark.parametrize("start", ["tel", "min", "mid", "max"])
 def test_random_cue_sequences_never_leave_the_bounds(table: str, start: str) -> None:
-    rng = np.random.default_rng([list(PRESETS).index(start), table == "literal"])
+    rng = np.random.default_rng([list(PRESETS).index(start), table == "printed"])
     tuner = Tuner.from_preset(start, table=table)
     for index in rng.integers(len(CUES), size=1000):
         tuner = tuner.apply(CUES[int(index)])
@@ -219,7 +256,7 @@ def test_unknown_cue_raises() -> None:
         ({"delta": 0.01}, "delta"),  # below the floor
         ({"min_delta": -0.1}, "min_delta"),
         ({"last_direction": 2}, "last_direction"),
-        ({"table": "printed"}, "table"),
+        ({"table": "typo"}, "table"),
     ],
 )
 def test_tuner_validation(kwargs: dict[str, object], name: str) -> None:
@@ -228,7 +265,7 @@ def test_tuner_validation(kwargs: dict[str, object], name: str) -> None:
 
 
 def test_json_round_trip_keeps_the_session_state() -> None:
-    tuner = Tuner.from_preset("mid", table="literal")
+    tuner = Tuner.from_preset("mid", table="corrected")
     for cue in ("more", "little less", "less", "little more"):
         tuner = tuner.apply(cue)
     text = json.dumps(tuner.to_json())

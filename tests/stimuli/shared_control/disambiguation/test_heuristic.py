@@ -38,7 +38,11 @@ from stimuli.shared_control.inference.confidence import (
     DirectednessConfidence,
     ProximityConfidence,
 )
-from stimuli.shared_control.inference.dynamic_field import DynamicField, project_to_simplex
+from stimuli.shared_control.inference.dynamic_field import (
+    DynamicField,
+    clip_renormalise,
+    project_to_simplex,
+)
 from stimuli.shared_control.inference.memory_based import MemoryBased
 from stimuli.worlds.arm_kinematics import quat_from_axis_angle, quat_mul
 
@@ -102,6 +106,9 @@ def test_pairwise_spread_and_simplex_rows_match_the_plain_versions() -> None:
     rows = np.concatenate((rng.normal(size=(40, 5)), rng.dirichlet(np.ones(5), 10)))
     expected = np.array([project_to_simplex(r.copy()) for r in rows])
     np.testing.assert_allclose(simplex_rows(rows), expected, atol=1e-15)
+    rows[0] = -1.0 - rows[0] ** 2  # nothing positive: the projection's fallback
+    clipped = np.array([clip_renormalise(r.copy()) for r in rows])
+    np.testing.assert_allclose(simplex_rows(rows, "clip-renormalise"), clipped, atol=1e-15)
 
 
 def test_orientation_autonomy_matches_the_potential_field() -> None:
@@ -202,6 +209,16 @@ def test_batched_field_equals_the_reference_for_the_6d_arm() -> None:
     dis = Disambiguator(modes_for("head-array"), make, rotational=3, speeds=ARM_SPEEDS)
     result = dis.evaluate(belief, x0, goals, q0, goal_quats)
     assert_matches(result, reference(dis, make, belief, x0, goals, q0, goal_quats))
+
+    def clipping() -> DynamicField:
+        field = make()
+        field.simplex = "clip-renormalise"
+        field.excitation = 40.0  # strong enough that goals are clipped
+        return field
+
+    dis = Disambiguator(modes_for("head-array"), clipping, rotational=3, speeds=ARM_SPEEDS)
+    clipped = dis.evaluate(belief, x0, goals, q0, goal_quats)
+    assert_matches(clipped, reference(dis, clipping, belief, x0, goals, q0, goal_quats))
     # the agreement term mattered: without it the rotational directions score differently
     plain = Disambiguator(
         modes_for("head-array"), make, rotational=3, speeds=ARM_SPEEDS, agreement=False

@@ -17,6 +17,7 @@ from stimuli.shared_control.inference.base import FloatArray
 from stimuli.shared_control.inference.dynamic_field import (
     DynamicField,
     biased_sigmoid,
+    clip_renormalise,
     project_to_simplex,
 )
 
@@ -185,6 +186,40 @@ def test_projection_onto_the_simplex() -> None:
     np.testing.assert_allclose(project_to_simplex(np.array([0.9, 0.4, -0.3])), [0.75, 0.25, 0])
 
 
+def test_the_two_simplex_constraints_by_hand() -> None:
+    v = np.array([0.9, 0.4, -0.3])
+    # the projection keeps the difference 0.5; clipping and renormalising keeps the ratio 9:4
+    np.testing.assert_allclose(project_to_simplex(v), [0.75, 0.25, 0.0])
+    np.testing.assert_allclose(clip_renormalise(v), [0.9 / 1.3, 0.4 / 1.3, 0.0])
+    np.testing.assert_allclose(clip_renormalise(np.array([-1.0, -0.5])), [0.25, 0.75])
+    with pytest.raises(ValueError, match="simplex"):
+        DynamicField(simplex="softmax")  # type: ignore[arg-type]
+
+
+def test_clip_renormalise_is_an_option_and_the_projection_the_default() -> None:
+    assert DynamicField().simplex == "projection"
+    assert DynamicField(simplex="clip-renormalise").to_json()["simplex"] == "clip-renormalise"
+    x_r = np.array([0.5, 0.3, 0.35])
+    u_h = GOALS[0] - x_r + np.array([0.0, 0.3, 0.0])
+    beliefs = {}
+    for simplex in ("projection", "clip-renormalise"):
+        field = DynamicField(tau=10.0, excitation=4.0, simplex=simplex)
+        before = field.reset(4)
+        for _ in range(6):
+            previous = before.copy()
+            before = field.update(x_r, u_h, GOALS, 1.0)
+        beliefs[simplex] = before
+        # the last step by hand: Euler, then the constraint
+        step = previous + (0.25 - previous) / 10.0 + field.drive(x_r, u_h, GOALS)
+        expected = project_to_simplex(step) if simplex == "projection" else clip_renormalise(step)
+        np.testing.assert_allclose(before, expected, atol=1e-12)
+    # goals 1 and 3 are clipped either way; the survivors share the mass differently
+    for p in beliefs.values():
+        assert p[1] == p[3] == 0.0
+    np.testing.assert_allclose(beliefs["projection"], [0.1032, 0, 0.8968, 0], atol=1e-4)
+    np.testing.assert_allclose(beliefs["clip-renormalise"], [0.4116, 0, 0.5884, 0], atol=1e-4)
+
+
 def test_belief_is_a_distribution_at_every_tick() -> None:
     for seed in range(6):
         n_goals = 1 + seed
@@ -192,6 +227,7 @@ def test_belief_is_a_distribution_at_every_tick() -> None:
             DynamicField(),
             DynamicField(tau=1e-3, excitation=1e6, switch_probability=0.49, radius=1e6),
             DynamicField(inhibition=0.0, translational_dims=2),
+            DynamicField(tau=1e-3, excitation=1e6, simplex="clip-renormalise"),
         ):
             field.reset(n_goals)
             with warnings.catch_warnings():
