@@ -17,7 +17,9 @@ router = APIRouter(prefix="/api/experiments", tags=["experiments"])
 def list_experiments(catalog: CatalogDep) -> list[ExperimentSummary]:
     """The experiments this server serves."""
     return [
-        ExperimentSummary(slug=e.slug, name=e.name, version=e.version)
+        ExperimentSummary(
+            slug=e.slug, name=e.name, version=e.version, allow_anonymous=e.model.allowAnonymous
+        )
         for e in catalog.current.values()
     ]
 
@@ -33,6 +35,7 @@ def get_experiment(slug: str, catalog: CatalogDep) -> ExperimentDetail:
         slug=e.slug,
         name=e.name,
         version=e.version,
+        allow_anonymous=e.model.allowAnonymous,
         resume_policy=e.model.resumePolicy,
         trial_count_hint=len(e.trials),
     )

@@ -77,6 +77,10 @@ class ExperimentSummary(BaseModel):
     slug: str
     name: str
     version: str
+    allow_anonymous: bool = Field(
+        description="The file's allowAnonymous: whether the start page / offers it to a visitor "
+        "whose link carries no participant id (PROLIFIC_PID, workerId, participantId)."
+    )
 
 
 class ExperimentDetail(ExperimentSummary):

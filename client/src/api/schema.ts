@@ -1192,6 +1192,11 @@ export interface components {
         };
         /** ExperimentDetail */
         ExperimentDetail: {
+            /**
+             * Allow Anonymous
+             * @description The file's allowAnonymous: whether the start page / offers it to a visitor whose link carries no participant id (PROLIFIC_PID, workerId, participantId).
+             */
+            allow_anonymous: boolean;
             /** Name */
             name: string;
             /**
@@ -1218,11 +1223,21 @@ export interface components {
             files_base: string;
             /** Name */
             name: string;
+            /**
+             * Required Input
+             * @description The devices the study can be done with, any one enough (the file's requiredInput, else inferred from its trials); [] when a touch screen will do.
+             */
+            required_input?: ("keyboard" | "gamepad" | "sipAndPuff" | "headArray")[];
             /** Slug */
             slug: string;
         };
         /** ExperimentSummary */
         ExperimentSummary: {
+            /**
+             * Allow Anonymous
+             * @description The file's allowAnonymous: whether the start page / offers it to a visitor whose link carries no participant id (PROLIFIC_PID, workerId, participantId).
+             */
+            allow_anonymous: boolean;
             /** Name */
             name: string;
             /** Slug */

@@ -10,9 +10,21 @@ import { StopMessage, type Stop } from "./StopMessage";
 
 const defaultApi = createApi();
 
-/** `/`: runs the only experiment there is, or lists them. */
+/** The URL parameters that name a participant (the server's `PARTICIPANT_ID_PARAMETERS`). */
+export const PARTICIPANT_ID_PARAMETERS = ["PROLIFIC_PID", "workerId", "participantId"] as const;
+
+/** Whether the link names a participant (a non-empty participant id parameter). */
+export function namesParticipant(search: string): boolean {
+  const params = new URLSearchParams(search);
+  return PARTICIPANT_ID_PARAMETERS.some((key) => (params.get(key) ?? "") !== "");
+}
+
+/** `/`: runs the only experiment there is, or lists them. A visitor whose link names no
+ * participant is offered only the experiments that allow it (`allowAnonymous`); with none,
+ * they are asked to open the link from their invitation, and no session is started. */
 export function ExperimentPicker({ search, api = defaultApi }: { search: string; api?: Api }) {
   const [list, setList] = useState<ExperimentSummary[] | null>(null);
+  const [withoutId, setWithoutId] = useState(false);
   const [stop, setStop] = useState<Stop | null>(null);
   const [deadline, setDeadline] = useState<number | null | undefined>(undefined);
   const sleeper = useMemo(() => new WakeableSleep(), []);
@@ -28,9 +40,12 @@ export function ExperimentPicker({ search, api = defaultApi }: { search: string;
       (experiments) => {
         if (!alive) return;
         setDeadline(undefined);
-        const only = experiments.length === 1 ? experiments[0] : undefined;
+        const named = namesParticipant(search);
+        const offered = named ? experiments : experiments.filter((e) => e.allow_anonymous);
+        const only = offered.length === 1 ? offered[0] : undefined;
+        setWithoutId(!named && experiments.length > 0);
         if (only) navigate(experimentPath(only.slug, search), true);
-        else setList(experiments);
+        else setList(offered);
       },
       (error: unknown) => {
         if (!alive) return;
@@ -55,6 +70,17 @@ export function ExperimentPicker({ search, api = defaultApi }: { search: string;
           Loading…
         </p>
       </>
+    );
+  }
+  if (list.length === 0 && withoutId) {
+    return (
+      <section data-testid="invitation-needed">
+        <h1>Please open the link from your study invitation</h1>
+        <p>
+          This page does not start a study by itself. To take part, open the link you were given in your study
+          invitation (for example on Prolific or Mechanical Turk, or in the invitation email).
+        </p>
+      </section>
     );
   }
   if (list.length === 0) {
