@@ -10,6 +10,12 @@ participant gets: on it the same live trials would take their trial time (at lea
 ``speed-up`` = trial time / wall time is how much faster piloting is in lock-step. The run
 fails (exit 1) when a replica loses or duplicates anything, a bot does not complete, or a
 replica takes longer than ``--budget`` seconds (issue 10's acceptance: 3 minutes for 3 bots).
+The stored data is verified in the database and through the admin export (``verified``).
+
+With ch6 in the list, ``benchmarks/ch6_person_bot.py`` then drives every ch6 trial in process
+with a bot that steers straight at the true goal (what a person who knows the goal does): the
+check that the blending trap of issue 13 is gone. The run fails when one of them is not
+reached.
 """
 
 from __future__ import annotations
@@ -24,10 +30,17 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
+sys.path.insert(0, str(REPO / "benchmarks"))
 
 from server.simulate import BotBehaviour, simulate  # noqa: E402
 
-REPLICAS = ("ch4-interface-aware", "ch5-disambiguation", "ch6-turn-taking", "ch7-user-tuning")
+REPLICAS = (
+    "ch4-interface-aware",
+    "ch5-disambiguation",
+    "ch6-turn-taking",
+    "ch7-user-tuning",
+    "demo",
+)
 
 
 def _trial_time(database: Path) -> tuple[float, int, int, int]:
@@ -87,6 +100,17 @@ def main() -> int:
         for problem in report.problems:
             print(f"  problem: {problem}")
         failed |= not report.ok or wall > args.budget
+    if "ch6-turn-taking" in args.replicas.split(","):
+        from ch6_person_bot import run_all
+
+        runs = run_all()
+        times = [r.trial_s for r in runs if r.reached]
+        mean = sum(times) / max(len(times), 1)
+        print(
+            f"ch6 person-like bot (in process): reached {len(times)} of {len(runs)}, trial "
+            f"time mean {mean:.1f} s, max {max(times, default=0.0):.1f} s"
+        )
+        failed |= len(times) != len(runs)
     print(f"load average at end: {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
     return 1 if failed else 0
 

@@ -8,8 +8,14 @@ stored credentials in ``resume`` and reads the state. Neither may store anything
 
 Afterwards the stored data is checked against what the bots were told was stored: every
 completed session must hold exactly one trial row per trial index ``0..trial_count-1``. In
-``--database`` and temporary mode the database is read directly; with ``--server`` the admin
-export endpoint is used when ``REMOTEHRI_ADMIN_TOKEN`` is set.
+``--database`` and temporary mode simulate starts the server itself with an admin token of its
+own (a fresh random one, whatever ``REMOTEHRI_ADMIN_TOKEN`` says), reads the database directly
+and also downloads the admin export and checks it the same way. With ``--server`` the admin
+export endpoint is used when ``REMOTEHRI_ADMIN_TOKEN`` is set; without it, what the
+participant side can see: each bot's session state (``GET /api/sessions/{id}`` with the bot's
+own token), whose status, position and trial count must agree with what the bot was told.
+That finds a lost result and a session not completed, but neither a duplicated row nor a
+stored response that differs from the one posted; the report says so.
 
 Bots only talk to loopback servers: they create real sessions.
 """
@@ -963,6 +969,61 @@ def verify_rows(
     return check
 
 
+PARTICIPANT_SIDE = (
+    "participant API; no admin token: duplicated rows and stored responses not checked"
+)
+
+
+def verify_through_sessions(base_url: str, bots: list[BotRecord]) -> Verification:
+    """What the participant side can see, without an admin token: every bot's session state
+    (``GET /api/sessions/{id}`` with the bot's own token). A completed bot's session must be
+    completed at its last trial, any other's at the position of the results it got a 200 for;
+    the trial count must be the one the bot saw. A lost result shows as a position short of
+    the bot's; a duplicated row (the state counts positions, not rows) and a stored response
+    other than the posted one are not visible here (the source says so)."""
+    check = Verification(PARTICIPANT_SIDE)
+    with httpx.Client(base_url=check_loopback(base_url), timeout=30) as client:
+        for bot in bots:
+            if bot.session_id is None or bot.token is None:
+                continue
+            try:
+                response = client.get(
+                    f"/api/sessions/{bot.session_id}",
+                    headers={"Authorization": f"Bearer {bot.token}"},
+                )
+            except httpx.TransportError as error:
+                check.problems.append(f"session {bot.session_id}: GET state failed: {error}")
+                continue
+            if response.status_code != 200:
+                check.lost += max(len(bot.posted), 1)
+                check.problems.append(
+                    f"session {bot.session_id} (participant {bot.number}): GET state answered "
+                    f"HTTP {response.status_code}: {response.text[:200]}"
+                )
+                continue
+            state = response.json()
+            check.sessions += 1
+            trial_count = int(state["trial_count"])
+            position = trial_count if state["status"] == "completed" else int(state["trial_index"])
+            check.trial_rows += position
+            if bot.trial_count is not None and bot.trial_count != trial_count:
+                check.problems.append(
+                    f"session {bot.session_id}: the bot saw {bot.trial_count} trials, "
+                    f"the server has {trial_count}"
+                )
+            if bot.status == "completed" and state["status"] != "completed":
+                check.problems.append(
+                    f"session {bot.session_id} was completed for the bot but is {state['status']}"
+                )
+            expected = trial_count if bot.status == "completed" else len(bot.posted)
+            if position < expected:
+                check.lost += expected - position
+                check.problems.append(
+                    f"session {bot.session_id}: at trial {position}, the bot stored {expected}"
+                )
+    return check
+
+
 def verify_in_database(database_url: str, slug: str, bots: list[BotRecord]) -> Verification:
     """Read the experiment's session and trial rows from the database and ``verify_rows``."""
     from server.core.db import Database
@@ -1042,13 +1103,17 @@ def _free_port() -> int:
 
 @contextmanager
 def serving(
-    experiment: Path, database_url: str, timeout_s: float = 60.0, clock: ClockKind = "wall"
+    experiment: Path,
+    database_url: str,
+    timeout_s: float = 60.0,
+    clock: ClockKind = "wall",
+    admin_token: str | None = None,
 ) -> Iterator[str]:
     """Run ``remotehri serve`` for ``experiment`` on ``database_url`` on loopback; yield its URL.
 
     The server is a subprocess on a free port (``clock``: how its live trials tick), in a
     session of its own so that a Ctrl-C stops the bots first; it is stopped when the block
-    ends.
+    ends. ``admin_token`` is its ``REMOTEHRI_ADMIN_TOKEN`` (default: the environment's).
     """
     port = _free_port()
     command = [
@@ -1070,6 +1135,8 @@ def serving(
     ]
     python_path = os.pathsep.join(p for p in (str(REPO_ROOT), os.environ.get("PYTHONPATH")) if p)
     env = {**os.environ, "PYTHONPATH": python_path}
+    if admin_token is not None:
+        env["REMOTEHRI_ADMIN_TOKEN"] = admin_token
     url = f"http://127.0.0.1:{port}"
     with tempfile.TemporaryFile() as output:
         process = subprocess.Popen(
@@ -1132,10 +1199,13 @@ def simulate(
     """Run the bots and verify the stored data; return the report.
 
     With ``server`` the bots use that running (loopback) server, and the data is verified
-    through the admin export when ``admin_token`` (default: ``REMOTEHRI_ADMIN_TOKEN``) is set;
-    its live trials run on its clock. Otherwise a server is started on ``database`` (a
-    temporary SQLite file when None), in lock-step unless ``real_time``, so the bots take every
-    live trial in trial time, as fast as the server steps it; the database is read afterwards.
+    through the admin export when ``admin_token`` (default: ``REMOTEHRI_ADMIN_TOKEN``) is set,
+    otherwise through the bots' own session states (``verify_through_sessions``); its live
+    trials run on its clock. Otherwise a server is started on ``database`` (a temporary SQLite
+    file when None), in lock-step unless ``real_time``, so the bots take every live trial in
+    trial time, as fast as the server steps it, with an admin token simulate makes for it
+    (``admin_token``, default a random one; the environment's is not used): the database is
+    read afterwards and the admin export downloaded, and both are verified.
     """
     if database and server:
         raise SimulationError("give either a database or a server, not both")
@@ -1161,18 +1231,50 @@ def simulate(
         if verify and token:
             report.verification = verify_through_export(base_url, slug, token, report.bots)
         elif verify:
-            report.notes.append("not verified: set REMOTEHRI_ADMIN_TOKEN to verify via the export")
+            report.verification = verify_through_sessions(base_url, report.bots)
+            report.notes.append(
+                "verified through the participant API (each bot's session state): without an "
+                "admin token duplicated rows and stored responses cannot be checked; set "
+                "REMOTEHRI_ADMIN_TOKEN (the server's) to verify through the admin export"
+            )
         return report
     with tempfile.TemporaryDirectory(prefix="remotehri-simulate-") as folder:
         temporary = database is None
         url = database or f"sqlite:///{Path(folder) / 'simulate.sqlite3'}"
         backend = _backend_name(url) + (" (temporary file)" if temporary else "")
         backend += ", wall clock" if real_time else ", lock-step clock"
-        with serving(Path(experiment), url, clock="wall" if real_time else "lockstep") as base_url:
+        own_token = admin_token if admin_token is not None else secrets.token_urlsafe(32)
+        with serving(
+            Path(experiment),
+            url,
+            clock="wall" if real_time else "lockstep",
+            admin_token=own_token,
+        ) as base_url:
             report = asyncio.run(simulate_async(base_url, slug, backend=backend, **options))
+            exported = (
+                verify_through_export(base_url, slug, own_token, report.bots) if verify else None
+            )
         if verify:
-            report.verification = verify_in_database(url, slug, report.bots)
+            report.verification = _both(verify_in_database(url, slug, report.bots), exported)
     return report
+
+
+def _both(database: Verification, exported: Verification | None) -> Verification:
+    """The database's verification, with the export's discrepancies added (named as such)."""
+    if exported is None:
+        return database
+    database.source = "database and admin export"
+    if not exported.ok:
+        database.lost = max(database.lost, exported.lost)
+        database.duplicated = max(database.duplicated, exported.duplicated)
+        database.altered = max(database.altered, exported.altered)
+        database.problems += [f"admin export: {problem}" for problem in exported.problems]
+        if not exported.problems:
+            database.problems.append(
+                f"admin export: {exported.lost} lost, {exported.duplicated} duplicated, "
+                f"{exported.altered} altered"
+            )
+    return database
 
 
 def run_simulation(

@@ -30,6 +30,7 @@ from server.live_bots import _LiveDriver, drive_live_trial
 from server.services.catalog import Catalog
 from server.services.export import session_rows, trial_rows, write_export
 from server.simulate import (
+    PARTICIPANT_SIDE,
     UNSEEN,
     BotBehaviour,
     BotRecord,
@@ -42,6 +43,7 @@ from server.simulate import (
     run_simulation,
     simulate,
     verify_rows,
+    verify_through_sessions,
 )
 from server.simulate_progress import progress_line
 from stimuli.registry import REGISTRY
@@ -540,3 +542,51 @@ def test_retry_for_must_be_a_number_of_seconds(capsys: pytest.CaptureFixture[str
     for value in ("-1", "nan", "inf"):
         assert main(["simulate", str(DEMO), "--retry-for", value]) == 2
         assert "--retry-for must be a number of seconds >= 0" in capsys.readouterr().err
+
+
+def test_a_simulation_on_its_own_server_verifies_through_its_own_admin_token(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # Whatever the environment says (nothing, or a token of another server), simulate gives
+    # the server it starts a token of its own and checks the export as well as the database.
+    for environment in (None, "a-token-of-some-other-server-0123456789"):
+        if environment is None:
+            monkeypatch.delenv("REMOTEHRI_ADMIN_TOKEN", raising=False)
+        else:
+            monkeypatch.setenv("REMOTEHRI_ADMIN_TOKEN", environment)
+        report = simulate(passive_demo(tmp_path), participants=2, concurrency=2, seed=3)
+        assert report.problems == []
+        assert report.verification is not None and report.verification.ok, report.verification
+        assert report.verification.source == "database and admin export"
+        assert report.verification.trial_rows == report.results_posted
+
+
+def test_without_an_admin_token_an_external_server_is_verified_by_the_participant_side(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.delenv("REMOTEHRI_ADMIN_TOKEN", raising=False)
+    demo = passive_demo(tmp_path)
+    with running_server([demo], sqlite_url(tmp_path)) as server:
+        report = simulate(demo, participants=3, concurrency=3, server=server.url, seed=5)
+        assert report.problems == []
+        check = report.verification
+        assert check is not None and check.ok, check
+        assert check.source == PARTICIPANT_SIDE
+        assert (check.sessions, check.trial_rows) == (3, report.results_posted)
+        assert "not verified" not in report.summary() + "".join(report.notes)
+        assert any("participant API" in note for note in report.notes)
+        # A bot told its session was completed whose session stopped at its first trial.
+        person = Participant(server.url, report.slug, {"PROLIFIC_PID": "p-lost"})
+        assert person.start().status_code == 200
+        record = BotRecord(
+            0,
+            {"PROLIFIC_PID": "p-lost"},
+            session_id=person.session_id,
+            token=person.token,
+            status="completed",
+            trial_count=report.bots[0].trial_count,
+        )
+        lost = verify_through_sessions(server.url, [record])
+    assert not lost.ok
+    assert lost.lost == record.trial_count
+    assert any("completed for the bot but is active" in p for p in lost.problems)
