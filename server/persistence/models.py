@@ -166,6 +166,9 @@ class TrialStep(Base):
     mode: Mapped[str | None] = mapped_column(String(64))
     events: Mapped[list[Any]]
     assistance: Mapped[dict[str, Any] | None]
+    #: The session's attempt at the trial when the tick was logged: 1, one more for every
+    #: resume of the session at that trial (as a key-press batch's ``SessionEvent.attempt``).
+    attempt: Mapped[int | None] = mapped_column(Integer)
 
 
 class LiveRun(Base):

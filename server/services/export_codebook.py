@@ -204,6 +204,14 @@ CODEBOOK: dict[str, list[Column]] = {
         _SESSION_ID,
         replace(_TRIAL_INDEX, source=f"{_STEPS}.trial_index"),
         _TRIAL_ID,
+        _c(
+            "attempt",
+            "integer",
+            "the session's attempt at the trial when the tick was logged: 1, one more for every "
+            "resume of the session at that trial (the run goes on from the last logged tick); "
+            "empty for steps logged before attempts were recorded",
+            f"{_STEPS}.attempt",
+        ),
         _c("tick", "integer", "the live loop's tick, from 1", f"{_STEPS}.tick"),
         _c("t", "number", "the world's time at the tick", f"{_STEPS}.t", "s"),
         _c("mode", "string", "the control mode at the tick", f"{_STEPS}.mode"),

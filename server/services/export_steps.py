@@ -100,6 +100,7 @@ def _query(db: Session, slug: str) -> Select[*tuple[Any, ...]]:
         select(
             STEPS.c.session_pk,
             STEPS.c.trial_index,
+            STEPS.c.attempt,
             STEPS.c.tick,
             STEPS.c.t,
             STEPS.c.mode,
@@ -159,7 +160,7 @@ def step_cells(db: Session, slug: str) -> Iterator[tuple[Any, ...]]:
     modes: dict[str | None, Any] = {}
     cell = json_text_cell
     for batch in _batches(db, slug):
-        for pk, index, tick, t, mode, snap, inp, cmd, events, goal, alpha, helped in batch:
+        for pk, index, attempt, tick, t, mode, snap, inp, cmd, events, goal, alpha, helped in batch:
             if goal is None and alpha is None and helped is not None and helped != "null":
                 goal, alpha = _members(helped)
             s = sessions.of(pk)
@@ -173,6 +174,7 @@ def step_cells(db: Session, slug: str) -> Iterator[tuple[Any, ...]]:
                 s.id_cell,
                 index,
                 s.trial_id_cells[index],
+                attempt,
                 tick,
                 t,
                 mode_cell,
@@ -203,7 +205,7 @@ def step_elements(db: Session, slug: str) -> Iterator[str]:
     sessions = _Sessions(db)
     modes: dict[str | None, str] = {}
     for batch in _batches(db, slug):
-        for pk, index, tick, t, mode, snap, inp, cmd, events, goal, alpha, helped in batch:
+        for pk, index, attempt, tick, t, mode, snap, inp, cmd, events, goal, alpha, helped in batch:
             if goal is None and alpha is None and helped is not None and helped != "null":
                 goal, alpha = _members(helped)
             s = sessions.of(pk)
@@ -216,6 +218,7 @@ def step_elements(db: Session, slug: str) -> Iterator[str]:
                 s.id_json,
                 index,
                 s.trial_id_jsons[index],
+                "null" if attempt is None else attempt,
                 tick,
                 _number(t),
                 mode_json,

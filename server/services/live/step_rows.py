@@ -25,6 +25,7 @@ STEP_COLUMNS = (
     "mode",
     "events",
     "assistance",
+    "attempt",
 )
 
 
@@ -41,6 +42,8 @@ class EncodedStep(NamedTuple):
     mode: str | None
     events: str
     assistance: str
+    #: The session's attempt at the trial (``OpenedTrial.attempt``).
+    attempt: int | None = None
 
 
 def _encoder() -> Callable[[Any], str]:

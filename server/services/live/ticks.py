@@ -220,6 +220,7 @@ class TrialTicker:
                 mode=None if mode is None else str(mode),
                 events=events_text,
                 assistance=internals_text,
+                attempt=trial.attempt,
             )
             time_text = encode_json(row.t)
         except ValueError:

@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from sqlalchemy import select
+from sqlalchemy import func, select
 from sqlalchemy.exc import SQLAlchemyError
 from sqlalchemy.orm import Session
 
@@ -102,6 +102,9 @@ class OpenedTrial:
     timed_out: bool = False
     #: Trial time of the last tick run (or of the step it resumed from).
     t: float = 0.0
+    #: The session's attempt at the trial: 1, one more for every resume of the session at it
+    #: (``TrialStep.attempt`` of every step this run logs).
+    attempt: int = 1
 
 
 def input_device(spec: TrialSpec, world: World, assist: Assistant | None) -> DeviceReader | None:
@@ -206,6 +209,7 @@ class LiveTrials:
                     tick=last.tick if last else 0,
                     t=last.t if last else 0.0,
                     resumed=last is not None,
+                    attempt=self._attempt(db, session.pk, trial_index),
                     tick_hz=tick_rate(definition.spec),
                     time_limit_s=time_limit(definition.spec),
                     assist=assist,
@@ -263,6 +267,20 @@ class LiveTrials:
             .order_by(TrialStep.tick.desc())
             .limit(1)
         ).first()
+
+    @staticmethod
+    def _attempt(db: Session, session_pk: int, trial_index: int) -> int:
+        """1 plus the session's resumes at the trial (``session_rows.trial_attempt``)."""
+        resumes = db.scalar(
+            select(func.count())
+            .select_from(SessionEvent)
+            .where(
+                SessionEvent.session_pk == session_pk,
+                SessionEvent.trial_index == trial_index,
+                SessionEvent.kind == "resumed",
+            )
+        )
+        return 1 + int(resumes or 0)
 
     def _own(self, db: Session, trial: OpenedTrial) -> None:
         run = db.get(

@@ -164,6 +164,7 @@ def test_streamed_steps_are_the_stored_ticks(tmp_path: Path, database_url: str) 
                     "session_id": sessions[s.session_pk].id,
                     "trial_index": s.trial_index,
                     "trial_id": sessions[s.session_pk].trial_order[s.trial_index]["trial_id"],
+                    "attempt": s.attempt,
                     "tick": s.tick,
                     "t": s.t,
                     "mode": s.mode,

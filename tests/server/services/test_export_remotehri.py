@@ -11,8 +11,15 @@ from pathlib import Path
 from typing import Any
 
 import httpx
+import pytest
 
-from tests.support import csv_rows, exported_files, running_server, sqlite_url
+from tests.server.services.live.live_fixtures import (
+    LiveClient,
+    stored_steps,
+    wait_for_steps,
+    write_point_robot_experiment,
+)
+from tests.support import Participant, csv_rows, exported_files, running_server, sqlite_url
 
 ROOT = Path(__file__).resolve().parents[3]
 DEMOGRAPHICS = json.loads((ROOT / "experiments/questionnaires/demographics.json").read_text())
@@ -145,3 +152,37 @@ def test_remotehri_form_parameters_win_over_the_questionnaire(tmp_path: Path) ->
     # Not answered yet: ClockTime is the session's start, as RemoteHRI's extendJSON set it.
     assert document["Stimuli"][1]["ClockTime"] == document["StartTime"]
     assert "ServerEndTime" not in document["Stimuli"][1]
+
+
+@pytest.mark.filterwarnings("ignore:connect\\(\\) must be used as a context manager")
+def test_a_live_trials_steps_carry_their_attempt_at_the_trial(tmp_path: Path) -> None:
+    """steps.csv keeps a resumed session's runs of a live trial apart: the ticks before the
+    resume are attempt 1, those after it attempt 2 (a reconnect alone is no new attempt)."""
+    path = write_point_robot_experiment(tmp_path / "e")
+    with running_server([path], sqlite_url(tmp_path), clock="lockstep") as server:
+        p = Participant(server.url, "live", {"PROLIFIC_PID": "attempts"})
+        p.start()
+        p.post(p.state()["trial"], {})
+        first = LiveClient(server.url, p, 1)
+        first.hello()
+        moved = first.drive(["d"], 0.2)
+        first.close()
+        wait_for_steps(server.url, "live", p.session_id, moved["tick"])
+        again = LiveClient(server.url, p, 1)  # a reconnect: the same attempt
+        again.hello()
+        moved = again.drive(["d"], 0.2)
+        again.close()
+        wait_for_steps(server.url, "live", p.session_id, moved["tick"])
+        assert p.start(resume=True).status_code == 200  # a reload resumes the session
+        second = LiveClient(server.url, p, 1)
+        assert second.hello()["resumed"] is True
+        done = second.drive(["d"], 3.0)
+        assert done["type"] == "done"
+        steps = stored_steps(server.url, "live", p.session_id)  # done: all stored
+        exact = json.loads(exported_files(server.url, "live", "json")["steps.json"])
+    attempts = [(int(s["tick"]), int(s["attempt"])) for s in steps]
+    assert [a for _, a in attempts] == sorted(a for _, a in attempts)  # in tick order
+    assert attempts[0][1] == 1 and attempts[-1][1] == 2
+    assert {a for t, a in attempts if t <= moved["tick"]} == {1}
+    assert {a for t, a in attempts if t > moved["tick"]} == {2}
+    assert [s["attempt"] for s in exact] == [a for _, a in attempts]

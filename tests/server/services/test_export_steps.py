@@ -111,6 +111,7 @@ def _expected(database: Database) -> list[dict[str, Any]]:
             {
                 "session_id": session.id,
                 "trial_id": session.trial_order[step["trial_index"]]["trial_id"],
+                "attempt": step.pop("attempt", None),  # the study's steps were logged without
                 **step,
                 "inferred_goal": members.get("inferred_goal"),
                 "alpha": members.get("alpha"),
