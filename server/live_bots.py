@@ -480,7 +480,16 @@ class _LiveDriver:
             while self.now() < self.deadline:
                 if bot is not None:
                     if not frames:
-                        frames.extend(bot.frames(*policy(world, scene, snapshot), snapshot))
+                        held, pressed = policy(world, scene, snapshot)
+                        where = _where(snapshot)
+                        if where != last_where or not held:
+                            last_where, moved_at = where, self.now()
+                        elif self.now() - moved_at > STUCK_S and "modes" in scene:
+                            # As with keys (below): a held device input that moves nothing
+                            # (an assistance filtering it, a wall) makes a person switch mode.
+                            held, pressed = [], ["mode_next"]
+                            moved_at = self.now()
+                        frames.extend(bot.frames(held, pressed, snapshot))
                     frame = frames.popleft()
                 else:
                     held, pressed = policy(world, scene, snapshot)

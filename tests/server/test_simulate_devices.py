@@ -218,3 +218,43 @@ def test_a_distortion_outside_zero_to_one_is_refused(tmp_path: Path) -> None:
             database=sqlite_url(tmp_path, "x"),
             behaviour=BotBehaviour(distortion=1.5),
         )
+
+
+def test_a_device_bot_whose_held_input_moves_nothing_switches_mode(tmp_path: Path) -> None:
+    # ch4's filtered assistance with the heading 0.197 rad off the goal's, inside its 0.2 rad
+    # threshold but outside the bot's 0.4 x threshold: Algorithm 2 takes the bot's soft sip
+    # for a mis-executed hard puff (the heading is done) and filters it, every time. A key bot
+    # then tries another mode after STUCK_S; a device bot held its breath to the time limit.
+    trial = _point_robot(
+        start={"x": 0.5075, "y": 0.85, "theta": 0.197},
+        goals=[{"x": 0.85, "y": 0.85, "theta": 0.0, "name": "goal"}],
+        initialMode=2,
+        positionThreshold=0.04,
+        angleThreshold=0.2,
+        maxLinearSpeed=0.15,
+        timeLimit=20,
+        input={"device": "gamepad-pressure"},
+        sharedControl={
+            "interface": {
+                "device": "sip-and-puff",
+                "assistance": "filtered",
+                # About what ch4's calibration fits from a bot's few prompted trials.
+                "internalModel": {"wUniform": 0.3},
+                "distortionModel": {"wUniform": 0.3},
+            },
+            "arbitration": {"type": "none"},
+        },
+    )
+    path = tmp_path / f"{SLUG}.json"
+    path.write_text(json.dumps({"slug": SLUG, "blocks": [{"trials": [trial]}]}))
+    database_url = sqlite_url(tmp_path, "stuck")
+    report = simulate(path, participants=1, concurrency=1, database=database_url, seed=2)
+    assert report.problems == [], report.problems
+    database = Database(database_url)
+    try:
+        with database.reader() as db:
+            (result,) = trial_rows(db, SLUG)
+    finally:
+        database.dispose()
+    assert result["response"]["success"], result["response"]
+    assert result["response"]["time_s"] < 10.0
