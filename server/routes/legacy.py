@@ -17,7 +17,7 @@ from collections.abc import Callable
 from datetime import UTC, datetime
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Cookie, Depends, Header, Path, Request, Response
+from fastapi import APIRouter, Cookie, Depends, Header, Path, Query, Request, Response
 from sqlalchemy import select
 from starlette.concurrency import run_in_threadpool
 
@@ -37,6 +37,8 @@ from server.services.json_values import MAX_DEPTH, deeper_than, unstorable
 from server.services.views import ResultSubmission, SessionState
 
 router = APIRouter(tags=["remotehri"])
+#: A described session: its state, its current trial as the file writes it, its pk.
+Described = tuple[SessionState, dict[str, Any] | None, int]
 #: Bodies up to this size are parsed on the event loop (well under a millisecond).
 INLINE_PARSE_BYTES = 16 * 1024
 COOKIE = "remotehri_session"
@@ -46,6 +48,16 @@ LegacyCookie = Annotated[str | None, Cookie(alias=COOKIE)]
 EXPERIMENT_COOKIE = "remotehri_experiment"
 #: The per-experiment prefix of every endpoint.
 PREFIX = "/x/{slug}"
+#: What every served experiment's slug looks like (documented, not enforced: any other name is
+#: a 404 naming it, like an unknown slug).
+SLUG_SCHEMA = {"pattern": r"^[a-z0-9][a-z0-9-]{0,62}$"}
+ExperimentQuery = Annotated[
+    str | None,
+    Query(
+        description="The experiment's slug (as in /e/<slug>); the /x/<slug>/ prefix instead.",
+        json_schema_extra=SLUG_SCHEMA,
+    ),
+]
 #: The keys of a ``/getNextStimulus`` body that are stored (the answer and its client times).
 STORED_KEYS = ("answer", "clockTime", "latency")
 #: What RemoteHRI's client posts to ``/getNextStimulus`` (read by hand: the body is bounded and
@@ -63,7 +75,10 @@ LEGACY_NEXT_STIMULUS: dict[str, Any] = {
 
 
 def _slug_in_path(
-    slug: Annotated[str, Path(description="The experiment's slug, as in /e/<slug>.")],
+    slug: Annotated[
+        str,
+        Path(description="The experiment's slug, as in /e/<slug>.", json_schema_extra=SLUG_SCHEMA),
+    ],
 ) -> None:
     """Declares ``/x/{slug}/``'s path parameter (read from ``request.path_params``)."""
 
@@ -83,13 +98,13 @@ def _legacy(method: str, path: str, **options: Any) -> Callable[[Any], Any]:
 
 def named_slug(request: Request) -> tuple[str, str] | None:
     """The experiment a request names, and where: its ``/x/<slug>/`` prefix, else
-    ``?experiment=``. A prefix and a query parameter that disagree are refused."""
+    ``?experiment=``. A prefix and a query parameter that disagree are refused (409)."""
     in_path = request.path_params.get("slug")
     in_query = request.query_params.get("experiment")
     if in_path is not None and in_query is not None and in_path != in_query:
         raise FlowError(
-            400,
-            "invalid_request",
+            409,
+            "wrong_experiment",
             f"the path names experiment {in_path!r} and ?experiment= names {in_query!r}",
             [("experiment", "must be the slug of the path's /x/<slug>/ prefix, or left out")],
         )
@@ -154,11 +169,16 @@ def _js_truthy(value: Any) -> bool:
     return value not in (None, False, 0, "")
 
 
-def _stimulus(state: SessionState, participant: str) -> dict[str, Any]:
+def _stimulus(
+    state: SessionState, written: dict[str, Any] | None, participant: str
+) -> dict[str, Any]:
+    """RemoteHRI's stimulus: the trial as the experiment file writes it (``written``: no
+    defaults filled in, as RemoteHRI's server sent it; this project's client gets the
+    normalised spec) and the keys RemoteHRI adds."""
     if state.trial is None:
         return {"Data": "Done"}
     return {
-        **state.trial.spec,
+        **(state.trial.spec if written is None else written),
         "blockName": state.trial.block_name,
         "trialIndex": state.trial.trial_index,
         "trialId": state.trial.trial_id,
@@ -167,15 +187,15 @@ def _stimulus(state: SessionState, participant: str) -> dict[str, Any]:
     }
 
 
-@_legacy("GET", "/getExperimentName", responses=errors(400, 404, 422))
+@_legacy("GET", "/getExperimentName", responses=errors(404, 409, 422))
 async def get_experiment_name(
-    request: Request, catalog: CatalogDep, experiment: str | None = None
+    request: Request, catalog: CatalogDep, experiment: ExperimentQuery = None
 ) -> dict[str, str]:
     """RemoteHRI: the experiment's name."""
     return {"name": _experiment(catalog, request).name}
 
 
-@_legacy("GET", "/startExperiment", responses=errors(400, 404, 409, 422, 429))
+@_legacy("GET", "/startExperiment", responses=errors(404, 409, 422, 429))
 async def start_experiment(
     request: Request,
     response: Response,
@@ -269,7 +289,7 @@ async def get_next_stimulus(
     direct: Direct,
     settings: SettingsDep,
     cookie: LegacyCookie = None,
-    experiment: str | None = None,
+    experiment: ExperimentQuery = None,
 ) -> Response:
     """RemoteHRI: current stimulus, a key-press batch (``dumpQuery``), or an answer and the next."""
     return await next_stimulus(request, direct, settings)
@@ -293,6 +313,8 @@ def _trial_index(body: dict[str, Any], answer: Any) -> int | None:
     index = body.get("trialIndex")
     if index is None and isinstance(answer, dict):
         index = answer.get("trialIndex")
+    if isinstance(index, float) and index.is_integer() and index >= 0:
+        index = int(index)  # 3.0: a whole number, as JSON Schema's "integer" has it
     if index is not None and (isinstance(index, bool) or not isinstance(index, int) or index < 0):
         raise FlowError(
             400,
@@ -346,7 +368,15 @@ async def _next(
             client={k: body[k] for k in ("clockTime", "latency") if k in body},
         )
 
-    def answered(tx: DirectTransaction) -> tuple[SessionState, int]:
+    def described(tx: DirectTransaction, session: SessionRow) -> Described:
+        state = direct.describe(tx, session)
+        written = None
+        if state.trial is not None:
+            experiment = direct.experiment(tx, session.experiment_version)
+            written = experiment.trials[state.trial.trial_id].raw
+        return state, written, session.pk
+
+    def answered(tx: DirectTransaction) -> Described:
         session = direct.authenticate(tx, session_id, token, lock=submission is not None)
         bound(session, slug)
         if batch:
@@ -364,34 +394,34 @@ async def _next(
                 validate=False,
                 client_reported=True,
             )
-        return direct.describe(tx, session), session.pk
+        return described(tx, session)
 
-    def current(tx: DirectTransaction) -> tuple[SessionState, int]:
+    def current(tx: DirectTransaction) -> Described:
         session = direct.authenticate(tx, session_id, token)
         bound(session, slug)
-        return direct.describe(tx, session), session.pk
+        return described(tx, session)
 
     if batch or submission is not None:
         try:
-            state, pk = await direct.write(answered)
+            state, written, pk = await direct.write(answered)
         except Exception as error:
             if not is_duplicate(error):
                 raise
-            state, pk = await direct.read(current)  # a concurrent repeat stored it
+            state, written, pk = await direct.read(current)  # a concurrent repeat stored it
     else:
-        state, pk = await direct.read(current)
-    answer = {"data": _stimulus(state, f"P{pk}"), "progress": progress}
+        state, written, pk = await direct.read(current)
+    answer = {"data": _stimulus(state, written, f"P{pk}"), "progress": progress}
     return Response(encode(answer), media_type="application/json")
 
 
-@_legacy("GET", "/endExperiment", responses=errors(400, 401, 404, 409, 422))
+@_legacy("GET", "/endExperiment", responses=errors(401, 404, 409, 422))
 async def end_experiment(
     request: Request,
     response: Response,
     direct: Direct,
     catalog: CatalogDep,
     cookie: LegacyCookie = None,
-    experiment: str | None = None,
+    experiment: ExperimentQuery = None,
 ) -> dict[str, str]:
     """RemoteHRI: end the session (the data is already stored) and clear the cookie."""
     slug = check_named(catalog, request)
@@ -421,7 +451,7 @@ async def end_experiment(
     "/showSessionData",
     dependencies=[Admin],
     response_model=dict[str, Any],
-    responses=errors(400, 401, 403, 404, 409, 422, 429),
+    responses=errors(401, 403, 404, 409, 422, 429),
 )
 def show_session_data(
     request: Request,
@@ -429,7 +459,7 @@ def show_session_data(
     catalog: CatalogDep,
     session: str | None = None,
     cookie: LegacyCookie = None,
-    experiment: str | None = None,
+    experiment: ExperimentQuery = None,
 ) -> dict[str, Any]:
     """RemoteHRI: the session's data so far (RemoteHRI's ``sessdata``, the document of
     ``export --format remotehri``): the cookie's session, or the one ``?session=`` names.

@@ -114,8 +114,8 @@ def test_another_device_gets_a_flagged_new_attempt_when_the_experiment_allows_it
         )
         (document,) = [
             json.loads(d)
-            for d in exported_files(server.url, "flow", "remotehri").values()
-            if json.loads(d)["SessionID"] == second.session_id
+            for n, d in exported_files(server.url, "flow", "remotehri").items()
+            if n != "codebook.json" and json.loads(d)["SessionID"] == second.session_id
         ]
         assert (document["Attempt"], document["RepeatOf"]) == (2, victim.session_id)
 

@@ -53,6 +53,24 @@ def _answer(http: httpx.Client, answer: Any) -> dict[str, Any]:
     return reply
 
 
+def test_remotehris_endpoints_serve_each_trial_as_the_file_writes_it(tmp_path: Path) -> None:
+    """No defaults filled in (continueWith, a humanAgent's deltaX): the file's trial and the
+    keys RemoteHRI's server added, as it served them."""
+    path = _experiment(tmp_path / "e")
+    with running_server([path], sqlite_url(tmp_path)) as server:
+        http = httpx.Client(base_url=server.url, timeout=30)
+        http.get("/startExperiment")
+        served = [http.post("/getNextStimulus", json={}).json()["data"]]
+        served.append(_answer(http, {"answers": {"Age": 20}})["data"])
+        served.append(_answer(http, {"ok": True})["data"])
+    added = {"blockName", "trialIndex", "trialId", "ParticipantID", "TrialHeader"}
+    for index, (stimulus, written) in enumerate(
+        zip(served, [DEMOGRAPHICS, TEXT, GRID], strict=True)
+    ):
+        assert {k: v for k, v in stimulus.items() if k not in added} == written, index
+        assert stimulus["trialIndex"] == index and stimulus["blockName"] == "main"
+
+
 def _run(http: httpx.Client) -> None:
     """A participant: demographics, the text, then the grid world in two attempts (a reload
     between them resumes the session), then the grid world's answer."""
