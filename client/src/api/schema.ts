@@ -3542,6 +3542,7 @@ export interface operations {
     end_experiment_endExperiment_get: {
         parameters: {
             query?: {
+                /** @description The experiment's slug (as in /e/<slug>); the /x/<slug>/ prefix instead. */
                 experiment?: string | null;
             };
             header?: never;
@@ -3681,6 +3682,7 @@ export interface operations {
     get_experiment_name_getExperimentName_get: {
         parameters: {
             query?: {
+                /** @description The experiment's slug (as in /e/<slug>); the /x/<slug>/ prefix instead. */
                 experiment?: string | null;
             };
             header?: never;
@@ -3718,6 +3720,15 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorResponse"];
                 };
             };
+            /** @description The request conflicts with the session's state (order, status, policy). */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
             /** @description The request does not fit the API: each problem names its field. */
             422: {
                 headers: {
@@ -3741,6 +3752,7 @@ export interface operations {
     get_next_stimulus_getNextStimulus_post: {
         parameters: {
             query?: {
+                /** @description The experiment's slug (as in /e/<slug>); the /x/<slug>/ prefix instead. */
                 experiment?: string | null;
             };
             header?: never;
@@ -3843,6 +3855,7 @@ export interface operations {
         parameters: {
             query?: {
                 session?: string | null;
+                /** @description The experiment's slug (as in /e/<slug>); the /x/<slug>/ prefix instead. */
                 experiment?: string | null;
             };
             header?: {
@@ -4023,6 +4036,7 @@ export interface operations {
     end_experiment_x__slug__endExperiment_get: {
         parameters: {
             query?: {
+                /** @description The experiment's slug (as in /e/<slug>); the /x/<slug>/ prefix instead. */
                 experiment?: string | null;
             };
             header?: never;
@@ -4106,6 +4120,7 @@ export interface operations {
     get_experiment_name_x__slug__getExperimentName_get: {
         parameters: {
             query?: {
+                /** @description The experiment's slug (as in /e/<slug>); the /x/<slug>/ prefix instead. */
                 experiment?: string | null;
             };
             header?: never;
@@ -4146,6 +4161,15 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorResponse"];
                 };
             };
+            /** @description The request conflicts with the session's state (order, status, policy). */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
             /** @description The request does not fit the API: each problem names its field. */
             422: {
                 headers: {
@@ -4169,6 +4193,7 @@ export interface operations {
     get_next_stimulus_x__slug__getNextStimulus_post: {
         parameters: {
             query?: {
+                /** @description The experiment's slug (as in /e/<slug>); the /x/<slug>/ prefix instead. */
                 experiment?: string | null;
             };
             header?: never;
@@ -4274,6 +4299,7 @@ export interface operations {
         parameters: {
             query?: {
                 session?: string | null;
+                /** @description The experiment's slug (as in /e/<slug>); the /x/<slug>/ prefix instead. */
                 experiment?: string | null;
             };
             header?: {

@@ -172,3 +172,26 @@ def test_media_under_the_prefix_come_from_that_experiments_folder(tmp_path: Path
         _error(client.get("/x/b/media/none.png"), 404, "not_found")
         assert "'nope'" in _error(client.get("/x/nope/media/pic.png"), 404, "not_found")["message"]
         _error(client.get("/x/b/Experiment.json"), 404, "not_found")
+
+
+def test_a_prefix_and_a_parameter_that_disagree_are_refused(client: TestClient) -> None:
+    reply = client.get(f"/x/{SECOND}/getExperimentName", params={"experiment": FIRST})
+    detail = _error(reply, 409, "wrong_experiment")
+    assert FIRST in detail["message"] and SECOND in detail["message"]
+    same = client.get(f"/x/{SECOND}/getExperimentName", params={"experiment": SECOND})
+    assert same.json() == {"name": NAMES[SECOND]}
+
+
+def test_a_whole_number_written_with_a_point_is_a_trial_index(client: TestClient) -> None:
+    """JSON Schema's "integer" (the documented body) takes 0.0; so does the server."""
+    client.get(f"/x/{FIRST}/startExperiment")
+    reply = client.post(
+        f"/x/{FIRST}/getNextStimulus", json={"answer": {"ok": 1}, "trialIndex": 0.0}
+    )
+    assert reply.status_code == 200, reply.text
+    assert reply.json()["data"]["trialIndex"] == 1
+    _error(
+        client.post("/getNextStimulus", json={"answer": 1, "trialIndex": 0.5}),
+        400,
+        "invalid_request",
+    )
