@@ -38,6 +38,7 @@ from server.core.lint import (
     trial_boolean_warnings,
     trial_findings,
 )
+from server.core.required_input import RequiredInput
 from stimuli.registry import REGISTRY
 from stimuli.smoke import smoke_trial
 from stimuli.specs.base import TrialSpec
@@ -103,6 +104,14 @@ class ExperimentFile(BaseModel):
         "workerId, participantId). Off by default: such a visitor is asked to open the link "
         "from their study invitation and no session is made. The experiment's own link "
         "/e/<slug> is not affected.",
+    )
+    requiredInput: list[RequiredInput] | None = Field(
+        default=None,
+        description="The input devices the study can be done with, any one of them enough "
+        "('keyboard', 'gamepad', 'sipAndPuff', 'headArray'): the first page warns a "
+        "touch-only device (a phone) before the participant invests time, and offers to go "
+        "on anyway. Unset: inferred from the trials (their input devices; the keyboard for "
+        "a live trial without one); []: no device needed.",
     )
     completionCode: str | None = None
     completionRedirectUrl: str | None = Field(default=None, pattern=r"^https?://")

@@ -26,6 +26,7 @@ from sqlalchemy.orm import Session
 
 from server.core.db import Database
 from server.core.experiment_file import PARTICIPANT_ID_PARAMETERS, Experiment, TrialDefinition
+from server.core.required_input import required_input
 from server.persistence import session_rows as rows
 from server.persistence.direct import DirectDatabase, DirectTransaction, is_duplicate
 from server.persistence.models import ParticipantSession, TrialResult
@@ -499,7 +500,10 @@ class ParticipantFlow:
             session_id=session.id,
             status=session.status,
             experiment=ExperimentRef(
-                slug=experiment.slug, name=experiment.name, files_base=f"/files/{experiment.slug}/"
+                slug=experiment.slug,
+                name=experiment.name,
+                files_base=f"/files/{experiment.slug}/",
+                required_input=required_input(experiment),
             ),
             trial_index=session.current_index,
             trial_count=len(order),

@@ -6,6 +6,8 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, Field
 
+from server.core.required_input import RequiredInput
+
 SessionStatus = Literal["active", "completed", "declined", "abandoned"]
 
 
@@ -13,6 +15,11 @@ class ExperimentRef(BaseModel):
     slug: str
     name: str
     files_base: str = Field(description="URL folder that relative media paths resolve against.")
+    required_input: list[RequiredInput] = Field(
+        default_factory=list,
+        description="The devices the study can be done with, any one enough (the file's "
+        "requiredInput, else inferred from its trials); [] when a touch screen will do.",
+    )
 
 
 class TrialView(BaseModel):

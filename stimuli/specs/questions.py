@@ -61,6 +61,13 @@ class Question(SpecModel):
     anchors: list[str] | None = None
     items: list[MatrixItem] | None = None
     placeholder: str | None = None
+    requireMovement: bool | None = Field(
+        default=None,
+        description="Sliders only (jsPsych's require_movement): the participant must move or "
+        "set the slider (a drag, a click, even on its current value, or an arrow key) before "
+        "it counts as answered; an untouched slider sends no answer. Default: the slider's "
+        "'required'. The way on stays disabled while a required slider is untouched.",
+    )
 
     @model_validator(mode="before")
     @classmethod
@@ -91,6 +98,9 @@ class Question(SpecModel):
                 # RemoteHRI starts a slider at floor((min + max) / 2).
                 # Halved first: min + max of two finite extremes (-1.7e308 each) overflows.
                 self.initial = float(math.floor(self.min / 2 + self.max / 2))
+            if self.requireMovement is None:
+                # A required slider left where it started is no answer (NASA-TLX's six 50s).
+                self.requireMovement = self.required
         if self.min is not None and self.max is not None and self.min > self.max:
             raise ValueError(f"'min' ({self.min}) is larger than 'max' ({self.max})")
         if self.type in ("likert", "likert-matrix"):
@@ -111,7 +121,12 @@ class Question(SpecModel):
     def check_answer(self, value: Any) -> str | None:
         """What is wrong with ``value`` as an answer to this question, or None when it is fine."""
         if value is None or value == "" or value == [] or value == {}:
-            return "this question is required" if self.required else None
+            if not self.required:
+                return None
+            if self.type == "slider" and self.requireMovement:
+                # The client sends no answer for a slider the participant never moved.
+                return "this slider is required: it must be moved or set"
+            return "this question is required"
         if self.type in ("text", "textarea"):
             return None if isinstance(value, str) else "must be text"
         if self.type in ("number", "slider"):

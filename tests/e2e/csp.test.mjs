@@ -67,7 +67,8 @@ async function answer(page, { type, index }) {
       break;
     case "survey":
       if (await question(page, "tlx_mental").count()) {
-        await question(page, "tlx_mental").getByRole("slider").fill("70");
+        // Every required slider must be moved or set (requireMovement).
+        for (const slider of await page.getByRole("slider").all()) await slider.fill("70");
         break;
       }
       await question(page, "age").getByRole("spinbutton").fill("41");

@@ -67,16 +67,34 @@ async function answerTrial(page, { type, index }, spec) {
       await finishMedia(page);
       await question(page, "tone_pleasant").getByLabel("Yes", { exact: true }).check();
       break;
-    case "video":
+    case "video": {
+      // The captions track (`captions`), served from the experiment's folder as WebVTT.
+      const track = page.getByTestId("video-captions");
+      assert.equal(await track.getAttribute("kind"), "captions");
+      assert.equal(await track.getAttribute("srclang"), "en");
+      const vtt = await page.request.get(new URL(await track.getAttribute("src"), page.url()).href);
+      assert.equal(vtt.status(), 200);
+      assert.match(vtt.headers()["content-type"], /^text\/vtt/);
+      assert.match(await vtt.text(), /^WEBVTT/);
       await finishMedia(page);
       await question(page, "video_direction").getByRole("combobox").selectOption("Left to right");
       break;
+    }
     case "survey":
       if (spec.questions.some((q) => q.id === "tlx_mental")) {
         await question(page, "tlx_mental").getByRole("slider").fill("70");
+        // Five sliders untouched (requireMovement): the submit waits, naming the next one.
+        assert.equal(await page.getByTestId("continue").isDisabled(), true);
+        assert.match(await page.getByTestId("continue-hint").textContent(), /Physical demand.*4 more sliders/);
+        await question(page, "tlx_physical").getByRole("slider").click(); // its current value, 50
+        await question(page, "tlx_temporal").getByRole("slider").press("ArrowRight"); // 55
+        for (const id of ["tlx_performance", "tlx_effort", "tlx_frustration"]) await question(page, id).getByRole("slider").fill("30");
         break;
       }
-      // Required questions block submission, with the message at the question.
+      // An untouched required slider keeps the submit disabled; once set, the other
+      // required questions block submission, with the message at the question.
+      assert.equal(await page.getByTestId("continue").isDisabled(), true);
+      await question(page, "difficulty").getByRole("slider").press("Home");
       await page.getByTestId("continue").click();
       await question(page, "age").getByTestId("field-error").waitFor();
       await question(page, "age").getByRole("spinbutton").fill("41");
@@ -158,7 +176,7 @@ test("a participant completes the demo with a reload in the middle", async () =>
     assert.equal(by("audio")[0].response.media.ended, true);
     assert.deepEqual(by("video")[0].response.answers, { video_direction: "Left to right" });
     const tlx = by("survey", (t) => "tlx_mental" in t.response.answers)[0].response.answers;
-    assert.deepEqual(tlx, { tlx_mental: 70, tlx_physical: 50, tlx_temporal: 50, tlx_performance: 50, tlx_effort: 50, tlx_frustration: 50 });
+    assert.deepEqual(tlx, { tlx_mental: 70, tlx_physical: 50, tlx_temporal: 55, tlx_performance: 30, tlx_effort: 30, tlx_frustration: 30 });
     const about = by("survey", (t) => "age" in t.response.answers)[0].response.answers;
     assert.deepEqual(about, { age: 41, hand: "Left", devices: ["Joystick", "Sip-and-puff"], robot_trust: { reliable: 6, helpful: 2 }, difficulty: 3 });
     const post = by("post-experiment-questionnaire")[0].response.answers;

@@ -1,4 +1,4 @@
-import { useLayoutEffect, useRef } from "react";
+import { useId, useLayoutEffect, useRef } from "react";
 
 interface ContinuationProps {
   mode: "button" | "anyKey";
@@ -56,11 +56,12 @@ export function Continuation({ mode, label, onContinue, disabled = false, hint }
     return () => window.removeEventListener("keydown", onKey);
   }, [mode, disabled]);
 
+  const hintId = `${useId().replace(/[^A-Za-z0-9_-]/g, "")}-hint`;
   const text = mode === "anyKey" ? "Press any key to continue" : label;
   return (
     <div className="continuation-row">
       {hint ? (
-        <p className="continuation-hint" data-testid="continue-hint">
+        <p className="continuation-hint" id={hintId} data-testid="continue-hint" aria-live="polite">
           {hint}
         </p>
       ) : null}
@@ -70,6 +71,7 @@ export function Continuation({ mode, label, onContinue, disabled = false, hint }
         data-testid="continue"
         data-continue-with={mode}
         disabled={disabled}
+        aria-describedby={hint ? hintId : undefined}
         onClick={() => onContinue()}
       >
         {text}

@@ -4,6 +4,7 @@ import { Content } from "./Content";
 import { Continuation } from "./Continuation";
 import { MissingAnswersNotice, QuestionList } from "../questions/QuestionList";
 import { useAnswerForm } from "../questions/useAnswerForm";
+import { unmovedHint } from "../questions/answers";
 import { playedSeconds } from "../lib/media";
 import { continueLabel, passthroughText, questionsOf } from "../lib/spec";
 import { resolveMediaUrl } from "../lib/urls";
@@ -24,6 +25,8 @@ export function MediaStimulus({ spec, filesBase, submit, busy, rejection }: Stim
   const [failed, setFailed] = useState(false);
   const { mustComplete, autoplay } = spec;
   const url = resolveMediaUrl(spec.src, filesBase);
+  // `captions` (video only): a WebVTT file, resolved against the experiment's folder like `src`.
+  const captions = spec.stimulusType === "video" && spec.captions ? resolveMediaUrl(spec.captions, filesBase) : "";
   // Not a key of the server's audio/video specs: an experiment file's own `caption` passes through.
   const caption = passthroughText(spec, "caption");
   const blocked = mustComplete && !ended && !failed;
@@ -63,8 +66,8 @@ export function MediaStimulus({ spec, filesBase, submit, busy, rejection }: Stim
         <Continuation
           mode={questions.length > 0 ? "button" : spec.continueWith}
           label={continueLabel(spec)}
-          disabled={busy || blocked}
-          hint={blocked ? `Please ${kind === "video" ? "watch the video" : "listen to the recording"} to the end to continue.` : null}
+          disabled={busy || blocked || form.unmoved.length > 0}
+          hint={blocked ? `Please ${kind === "video" ? "watch the video" : "listen to the recording"} to the end to continue.` : unmovedHint(form.unmoved)}
           onContinue={onContinue}
         />
       }
@@ -78,6 +81,9 @@ export function MediaStimulus({ spec, filesBase, submit, busy, rejection }: Stim
         </div>
       ) : kind === "video" ? (
         <video ref={setRef} className="stimulus-video" playsInline {...common}>
+          {captions ? (
+            <track kind="captions" src={captions} srcLang={spec.captionsLanguage} label={spec.captionsLabel} default data-testid="video-captions" />
+          ) : null}
           Your browser cannot play this video.
         </video>
       ) : (

@@ -1,6 +1,6 @@
 import type { CSSProperties, ReactNode } from "react";
 import type { Question } from "../api/types";
-import { likertPoints, sliderBounds, type DraftValue } from "./answers";
+import { likertPoints, requiresMovement, sliderBounds, sliderInitial, type DraftValue } from "./answers";
 
 export interface QuestionFieldProps {
   question: Question;
@@ -37,6 +37,9 @@ export function anchorFor(q: Question, p: number): string | null {
   }
   return null;
 }
+
+/** Keys that move a range input (each counts as setting an untouched slider). */
+const SLIDER_KEYS = new Set(["ArrowLeft", "ArrowRight", "ArrowUp", "ArrowDown", "Home", "End", "PageUp", "PageDown"]);
 
 function range(n: number): number[] {
   return Array.from({ length: n }, (_, i) => i + 1);
@@ -116,14 +119,20 @@ export function QuestionField({ question: q, domId, value, error, onChange, disa
       );
     case "slider": {
       const { min, max, step } = sliderBounds(q);
-      const current = typeof value === "number" ? value : min;
+      const untouched = typeof value !== "number";
+      // An untouched slider (see requireMovement) shows where it starts but has no answer yet.
+      const current = untouched ? sliderInitial(q) : value;
       const outputId = `${domId}-value`;
       const ends = `${domId}-ends`;
+      // Clicking the current value, or an arrow key at an end, fires no change: it sets it.
+      const set = (el: HTMLInputElement) => {
+        if (typeof value !== "number") onChange(Number(el.value));
+      };
       return (
         <>
           {label}
           <FieldError id={errId} error={error} />
-          <div className="slider">
+          <div className={untouched && requiresMovement(q) ? "slider slider-untouched" : "slider"} data-untouched={untouched || undefined}>
             <input
               id={inputId}
               className="slider-input"
@@ -134,12 +143,17 @@ export function QuestionField({ question: q, domId, value, error, onChange, disa
               value={current}
               aria-invalid={invalid}
               aria-describedby={[describedBy, ends].filter(Boolean).join(" ")}
-              aria-valuetext={String(current)}
+              aria-valuetext={untouched ? `${current}, not set yet` : String(current)}
+              aria-required={q.required || undefined}
               disabled={disabled}
               onChange={(e) => onChange(Number(e.target.value))}
+              onClick={(e) => set(e.currentTarget)}
+              onKeyDown={(e) => {
+                if (SLIDER_KEYS.has(e.key)) set(e.currentTarget);
+              }}
             />
             <output className="slider-value" id={outputId} htmlFor={inputId} aria-live="polite">
-              {current}
+              {untouched ? "–" : current}
             </output>
           </div>
           <div className="slider-ends" id={ends}>

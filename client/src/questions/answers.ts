@@ -34,10 +34,35 @@ export function sliderInitial(q: Question): number {
   return Math.min(max, mid);
 }
 
+/**
+ * A slider that must be moved or set before it counts as answered (jsPsych's
+ * `require_movement`): `requireMovement`, by default the slider's `required`.
+ */
+export function requiresMovement(q: Question): boolean {
+  if (q.type !== "slider") return false;
+  return typeof q.requireMovement === "boolean" ? q.requireMovement : q.required !== false;
+}
+
+/** Required sliders the participant has not moved or set yet (they block the way on). */
+export function unmovedSliders(questions: readonly Question[], drafts: Drafts): Question[] {
+  return questions.filter((q) => q.required !== false && requiresMovement(q) && typeof drafts[q.id] !== "number");
+}
+
+/** The way on's hint while sliders are untouched: names the first, counts the rest. */
+export function unmovedHint(unmoved: readonly Question[]): string | null {
+  const first = unmoved[0];
+  if (first === undefined) return null;
+  const name = first.text.trim() ? `“${first.text.trim()}”` : "the slider";
+  if (unmoved.length === 1) return `To continue, move or click the slider ${name}.`;
+  const rest = unmoved.length - 1;
+  return `To continue, move or click each slider: ${name} and ${rest} more ${rest === 1 ? "slider" : "sliders"} still need an answer.`;
+}
+
 export function initialDraft(q: Question): DraftValue {
   switch (q.type) {
     case "slider":
-      return sliderInitial(q);
+      // An untouched slider that must be moved has no value yet (it shows its start).
+      return requiresMovement(q) ? null : sliderInitial(q);
     case "multiple":
       return [];
     case "single":
@@ -103,6 +128,7 @@ export function validateQuestion(q: Question, value: DraftValue | undefined): st
     if (!q.required) return null;
     if (q.type === "multiple") return "Please choose at least one option.";
     if (q.type === "likert-matrix") return "Please answer every row.";
+    if (q.type === "slider") return "Please move or click the slider to give your answer.";
     if (["single", "dropdown", "likert"].includes(q.type)) return "Please choose an answer.";
     return "Please answer this question.";
   }

@@ -1,4 +1,4 @@
-import { useCallback, useEffect, useRef, useState, type RefObject } from "react";
+import { useCallback, useEffect, useMemo, useRef, useState, type RefObject } from "react";
 import type { ErrorItem, JsonValue, Question } from "../api/types";
 import {
   firstInvalid,
@@ -7,6 +7,7 @@ import {
   shapeAnswers,
   validateAnswers,
   validateQuestion,
+  unmovedSliders,
   type AnswerErrors,
   type DraftValue,
   type Drafts,
@@ -31,6 +32,8 @@ export interface AnswerForm {
   /** Validates; returns the shaped answers, or null (errors shown, focus on the first one). */
   collect: () => Record<string, JsonValue> | null;
   rootRef: RefObject<HTMLDivElement | null>;
+  /** Required sliders not yet moved or set: while any is left the way on stays disabled. */
+  unmoved: Question[];
 }
 
 export function useAnswerForm(questions: readonly Question[], serverErrors: readonly ErrorItem[] | null): AnswerForm {
@@ -79,5 +82,7 @@ export function useAnswerForm(questions: readonly Question[], serverErrors: read
     if (first !== null) focusQuestion(rootRef.current, first);
   }, [serverErrors, questions]);
 
-  return { drafts, errors, setValue, collect, rootRef };
+  const unmoved = useMemo(() => unmovedSliders(questions, drafts), [questions, drafts]);
+
+  return { drafts, errors, setValue, collect, rootRef, unmoved };
 }

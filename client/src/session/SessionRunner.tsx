@@ -10,6 +10,7 @@ import { retryUntilAnswered, WakeableSleep } from "../lib/backoff";
 import { clearPending, savePending } from "../lib/storage";
 import { clientInfo } from "./clientInfo";
 import { Completion } from "./Completion";
+import { InputGate, isTouchOnly } from "./InputNotice";
 import { startOrResume, stopFromError } from "./flow";
 import { StopMessage, type Stop } from "./StopMessage";
 import { TrialView } from "./TrialView";
@@ -26,12 +27,14 @@ interface SessionRunnerProps {
   slug: string;
   search: string;
   api?: Api;
+  /** Whether this is a touch-only device (tests replace the browser's media queries). */
+  detectTouchOnly?: () => boolean;
 }
 
 const defaultApi = createApi();
 
 /** Starts or resumes the session of one experiment and runs its trials to the end. */
-export function SessionRunner({ slug, search, api = defaultApi }: SessionRunnerProps) {
+export function SessionRunner({ slug, search, api = defaultApi, detectTouchOnly = isTouchOnly }: SessionRunnerProps) {
   const [phase, setPhase] = useState<Phase>({ kind: "loading" });
   const [busy, setBusy] = useState(false);
   const [rejection, setRejection] = useState<Rejection | null>(null);
@@ -199,18 +202,20 @@ export function SessionRunner({ slug, search, api = defaultApi }: SessionRunnerP
       {ended || trial === null ? (
         <Completion state={state} />
       ) : (
-        <StudyNameContext.Provider value={state.experiment.name}>
-          <LiveSessionContext.Provider value={live}>
-            <TrialView
-              key={`${trial.trial_index}:${trial.trial_id}`}
-              trial={trial}
-              filesBase={state.experiment.files_base}
-              busy={busy}
-              rejection={rejection && rejection.trialIndex === trial.trial_index ? { message: rejection.message, errors: rejection.errors } : null}
-              onSubmit={submit}
-            />
-          </LiveSessionContext.Provider>
-        </StudyNameContext.Provider>
+        <InputGate slug={slug} required={state.experiment.required_input} firstPage={state.trial_index === 0} detect={detectTouchOnly}>
+          <StudyNameContext.Provider value={state.experiment.name}>
+            <LiveSessionContext.Provider value={live}>
+              <TrialView
+                key={`${trial.trial_index}:${trial.trial_id}`}
+                trial={trial}
+                filesBase={state.experiment.files_base}
+                busy={busy}
+                rejection={rejection && rejection.trialIndex === trial.trial_index ? { message: rejection.message, errors: rejection.errors } : null}
+                onSubmit={submit}
+              />
+            </LiveSessionContext.Provider>
+          </StudyNameContext.Provider>
+        </InputGate>
       )}
     </>
   );

@@ -28,7 +28,7 @@ export const SPEC_DEFAULTS = {
   },
   image: { ...QUESTIONS, alt: "" },
   audio: { ...QUESTIONS, mustComplete: true, autoplay: false },
-  video: { ...QUESTIONS, mustComplete: true, autoplay: false },
+  video: { ...QUESTIONS, mustComplete: true, autoplay: false, captionsLanguage: "en", captionsLabel: "Captions" },
   survey: { ...QUESTIONS, submitLabel: "Submit" },
   // The server fills RemoteHRI's default questionnaire when `questions` is empty: give them.
   "post-experiment-questionnaire": { ...QUESTIONS, submitLabel: "Submit" },

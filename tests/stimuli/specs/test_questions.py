@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import pytest
 from pydantic import ValidationError
 
 from stimuli.registry import REGISTRY
 from stimuli.specs.passive import SurveySpec
+
+REPO = Path(__file__).resolve().parents[3]
 
 
 def survey(*questions: dict[str, object]) -> SurveySpec:
@@ -109,3 +114,31 @@ def test_post_experiment_questionnaire_has_remotehri_defaults() -> None:
         {"stimulusType": "post-experiment-questionnaire"}
     )
     assert [q.id for q in spec.questions] == ["td1", "td2", "iwr1", "iwr2", "iwr3", "iwr4"]  # type: ignore[attr-defined]
+
+
+def test_required_sliders_require_movement_by_default() -> None:
+    spec = survey(
+        {"id": "tlx", "type": "slider", "min": 0, "max": 100, "step": 5, "initial": 50},
+        {"id": "free", "type": "slider", "required": False},
+        {"id": "still", "type": "slider", "requireMovement": False},
+        {"id": "name", "type": "text"},
+    )
+    moves = {q.id: q.requireMovement for q in spec.questions}
+    assert moves == {"tlx": True, "free": False, "still": False, "name": None}
+    served = spec.model_dump(mode="json")["questions"][0]
+    assert served["requireMovement"] is True
+    # An untouched slider sends no answer: the server refuses it, naming the slider.
+    assert spec.validate_response({"answers": {"name": "Ann", "still": 50}}) == [
+        ("response.answers.tlx", "this slider is required: it must be moved or set"),
+    ]
+    assert spec.validate_response({"answers": {"name": "Ann", "tlx": 50, "still": 50}}) == []
+
+
+def test_nasa_tlx_sliders_must_be_moved() -> None:
+    tlx = json.loads((REPO / "experiments" / "questionnaires" / "nasa-tlx-raw.json").read_text())
+    spec = SurveySpec.model_validate(tlx)
+    sliders = [q for q in spec.questions if q.type == "slider"]
+    assert len(sliders) == 6
+    assert all(q.requireMovement for q in sliders)
+    problems = spec.validate_response({"answers": {}})
+    assert [path for path, _ in problems] == [f"response.answers.{q.id}" for q in sliders]

@@ -4,6 +4,7 @@ import { Content } from "../../components/Content";
 import { Continuation } from "../../components/Continuation";
 import { MissingAnswersNotice, QuestionList } from "../../questions/QuestionList";
 import { useAnswerForm } from "../../questions/useAnswerForm";
+import { unmovedHint } from "../../questions/answers";
 import { continueLabel, questionsOf } from "../../lib/spec";
 import { resolveMediaUrl } from "../../lib/urls";
 import type { StimulusProps } from "../types";
@@ -44,7 +45,11 @@ export function ImageStimulus({ spec, filesBase, submit, busy, rejection }: Stim
       filesBase={filesBase}
       notice={<MissingAnswersNotice count={Object.keys(form.errors).length} />}
       continuation={
-        autoContinue ? null : <Continuation mode={spec.continueWith} label={continueLabel(spec)} disabled={busy} onContinue={onContinue} />
+        autoContinue ? null : <Continuation mode={spec.continueWith} label={continueLabel(spec)}
+            disabled={busy || form.unmoved.length > 0}
+            hint={unmovedHint(form.unmoved)}
+            onContinue={onContinue}
+          />
       }
     >
       {timed && expired ? null : (

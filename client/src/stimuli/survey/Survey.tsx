@@ -3,6 +3,7 @@ import { Content } from "../../components/Content";
 import { Continuation } from "../../components/Continuation";
 import { MissingAnswersNotice, QuestionList } from "../../questions/QuestionList";
 import { useAnswerForm } from "../../questions/useAnswerForm";
+import { unmovedHint } from "../../questions/answers";
 import { labelOr, questionsOf } from "../../lib/spec";
 import type { StimulusProps } from "../types";
 
@@ -22,7 +23,7 @@ export function Survey({ spec, filesBase, submit, busy, rejection }: StimulusPro
       spec={spec}
       filesBase={filesBase}
       notice={<MissingAnswersNotice count={Object.keys(form.errors).length} />}
-      continuation={<Continuation mode={questions.length > 0 ? "button" : spec.continueWith} label={label} disabled={busy} onContinue={onContinue} />}
+      continuation={<Continuation mode={questions.length > 0 ? "button" : spec.continueWith} label={label} disabled={busy || form.unmoved.length > 0} hint={unmovedHint(form.unmoved)} onContinue={onContinue} />}
     >
       <QuestionList questions={questions} form={form} disabled={busy} />
     </Content>
