@@ -31,6 +31,11 @@ test("the demo starts at / without a participant id", async () => {
     await page.getByTestId("trial").waitFor();
     assert.equal(new URL(page.url()).pathname, "/e/demo");
     assert.equal((await sessions(server, "demo")).length, 1);
+    // The per-experiment prefix of RemoteHRI's endpoints is a page of the experiment too.
+    await page.goto(`${server.url}/x/demo/`);
+    await page.getByTestId("trial").waitFor();
+    const cookies = await page.context().cookies();
+    assert.equal(cookies.find((c) => c.name === "remotehri_experiment")?.value, "demo");
   } finally {
     await page.close();
     await server.stop();

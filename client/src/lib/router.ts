@@ -2,10 +2,12 @@ import { useEffect, useState } from "react";
 
 export type Route = { name: "home" } | { name: "experiment"; slug: string } | { name: "not-found" };
 
-/** `/` → home, `/e/<slug>` (optionally with a trailing slash) → that experiment. */
+/** `/` → home, `/e/<slug>` (optionally with a trailing slash) → that experiment; so is
+ * `/x/<slug>/`, the per-experiment prefix of RemoteHRI's endpoints (its page is this client's
+ * unless the server serves RemoteHRI's own build). */
 export function matchRoute(pathname: string): Route {
   if (pathname === "/" || pathname === "" || pathname === "/index.html") return { name: "home" };
-  const m = /^\/e\/([^/]+)\/?$/.exec(pathname);
+  const m = /^\/[ex]\/([^/]+)\/?$/.exec(pathname);
   if (m && m[1] !== undefined) {
     try {
       return { name: "experiment", slug: decodeURIComponent(m[1]) };
