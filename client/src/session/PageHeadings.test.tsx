@@ -109,10 +109,10 @@ describe("one h1 on every participant page", () => {
     await expectOneH1(/loading/i);
   });
 
-  it("the start page: loading, a list, none", async () => {
+  it("the start page: loading, a list, none, an invitation needed", async () => {
     const list: ExperimentSummary[] = [
-      { slug: "a", name: "Study A" },
-      { slug: "b", name: "Study B" },
+      { slug: "a", name: "Study A", allow_anonymous: true },
+      { slug: "b", name: "Study B", allow_anonymous: true },
     ] as ExperimentSummary[];
     const pending: Api = { ...fakeApi({}).api, listExperiments: () => new Promise(() => {}) };
     render(<ExperimentPicker search="" api={pending} />);
@@ -123,5 +123,9 @@ describe("one h1 on every participant page", () => {
     cleanup();
     render(<ExperimentPicker search="" api={{ ...fakeApi({}).api, listExperiments: async () => [] }} />);
     await expectOneH1("No study is open");
+    cleanup();
+    const invited = list.map((e) => ({ ...e, allow_anonymous: false }));
+    render(<ExperimentPicker search="" api={{ ...fakeApi({}).api, listExperiments: async () => invited }} />);
+    await expectOneH1(/open the link from your study invitation/i);
   });
 });
