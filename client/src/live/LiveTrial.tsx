@@ -59,6 +59,10 @@ declare global {
 
 /** The canvas is never taller than this fraction of the window. */
 const MAX_HEIGHT_FRACTION = 0.72;
+/** Room kept under the canvas for the note and the legend, so both stay above the fold. */
+const BELOW_CANVAS_PX = 84;
+/** The smallest world drawn, however little room the viewport leaves. */
+const MIN_CANVAS_PX = 240;
 /** A key press right after the goal does not skip the post-trial text: the continuation waits this long. */
 const CONTINUE_ARM_MS = 600;
 /** Event messages stay this long (ms). */
@@ -369,7 +373,11 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
     const bounds = renderer.bounds(scene);
     const resize = () => {
       const dpr = window.devicePixelRatio || 1;
-      const size = canvasSize(bounds, wrap.clientWidth, window.innerHeight * MAX_HEIGHT_FRACTION);
+      // As tall as the viewport leaves below the canvas's top (at most 72% of it): the whole
+      // world, its note and legend are in view without scrolling (a laptop's 1280x800).
+      const top = wrap.getBoundingClientRect().top + window.scrollY;
+      const room = Math.max(MIN_CANVAS_PX, window.innerHeight - top - BELOW_CANVAS_PX);
+      const size = canvasSize(bounds, wrap.clientWidth, Math.min(window.innerHeight * MAX_HEIGHT_FRACTION, room));
       canvas.style.width = `${size.width}px`;
       canvas.style.height = `${size.height}px`;
       const w = Math.max(1, Math.round(size.width * dpr));
