@@ -253,7 +253,9 @@ def _message(item: Any) -> str:
     kind = item["type"]
     if kind == "extra_forbidden":
         return "unknown key"
-    if kind == "missing" or "input" not in item:
+    if kind == "missing":
+        return "is missing (required)"
+    if "input" not in item:
         return message
     if kind in ("literal_error", "enum"):
         expected = str((item.get("ctx") or {}).get("expected", ""))

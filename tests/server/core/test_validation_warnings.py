@@ -73,7 +73,7 @@ def test_a_misspelt_required_key_explains_the_error_it_causes() -> None:
     doc["blocks"][0]["trials"] = [trial]
     with pytest.raises(ExperimentFileError) as caught:
         parse_experiment(doc, "x")
-    assert caught.value.problems == [("blocks[0].trials[0].goalLocationX", "Field required")]
+    assert caught.value.problems == [("blocks[0].trials[0].goalLocationX", "is missing (required)")]
     assert [p for p, _ in caught.value.warnings] == ["blocks[0].trials[0].goalLocationx"]
 
 

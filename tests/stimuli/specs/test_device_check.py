@@ -76,7 +76,7 @@ def test_an_experiment_file_names_the_json_path_of_a_bad_device_check_input() ->
             "blocks[0].trials[2].input.device",
             "must be one of gamepad-joystick, gamepad-pressure, buttons, keys, not 'trackball'",
         ),
-        ("blocks[0].trials[3].input", "Field required"),
+        ("blocks[0].trials[3].input", "is missing (required)"),
         ("blocks[0].trials[4].input.map.b0", "is not button:<k> with k in 0..31"),
     ]
 
