@@ -76,6 +76,7 @@ STEP_COLUMNS = [
     "session_id",
     "trial_index",
     "trial_id",
+    "attempt",
     "tick",
     "t",
     "mode",
@@ -119,12 +120,12 @@ def measured(argv: list[str], log: Path, cwd: Path = REPO) -> Run:
 # -- the bare exporter (runs in its own process: only the standard library and psycopg) -----
 
 _SQLITE_STEPS = (
-    "SELECT session_pk, trial_index, tick, t, mode, snapshot, input, command, events,"
+    "SELECT session_pk, trial_index, attempt, tick, t, mode, snapshot, input, command, events,"
     " assistance -> 'inferred_goal', assistance -> 'alpha', assistance"
     " FROM trial_steps ORDER BY session_pk, trial_index, tick"
 )
 _POSTGRES_STEPS = (
-    "SELECT session_pk, trial_index, tick, t, mode, snapshot::text, input::text,"
+    "SELECT session_pk, trial_index, attempt, tick, t, mode, snapshot::text, input::text,"
     " command::text, events::text, (assistance -> 'inferred_goal')::text,"
     " (assistance -> 'alpha')::text, assistance::text"
     " FROM trial_steps ORDER BY session_pk, trial_index, tick"
@@ -190,20 +191,27 @@ def bare_export(url: str, fmt: str, out: Path) -> None:
             file.write("\ufeff")
             writer = csv.writer(file, lineterminator="\r\n")
             writer.writerow(STEP_COLUMNS)
-            for pk, index, tick, t, mode, *documents in rows:
+            for pk, index, attempt, tick, t, mode, *documents in rows:
                 session_id, trial_ids = sessions[pk]
                 if documents[-1] == "null":  # assistance
                     documents[-1] = None
-                writer.writerow(
-                    (session_id, index, trial_ids[index], tick, t, _guard(mode), *documents)
-                )
+                cells = (session_id, index, trial_ids[index], attempt, tick, t, _guard(mode))
+                writer.writerow((*cells, *documents))
             return
         opening = "[\n "
-        for pk, index, tick, t, mode, *documents in rows:
+        for pk, index, attempt, tick, t, mode, *documents in rows:
             session_id, trial_ids = sessions[pk]
             mode_json = "null" if mode is None else encode_basestring(mode)
             head = (encode_basestring(session_id), index, encode_basestring(trial_ids[index]))
-            values = (*head, tick, repr(t), mode_json, *(d or "null" for d in documents))
+            attempt_json = "null" if attempt is None else attempt
+            values = (
+                *head,
+                attempt_json,
+                tick,
+                repr(t),
+                mode_json,
+                *(d or "null" for d in documents),
+            )
             file.write(opening + _ELEMENT % values)
             opening = ",\n "
         file.write("[]" if opening == "[\n " else "\n]")
