@@ -1,7 +1,8 @@
 // The security headers against the real client in Debian's chromium: a participant goes
 // through the demo's first trials (researcher HTML with a styled picture, the image, audio and
 // video from /files/, the surveys, the first live trial over the websocket) and the browser
-// reports no Content-Security-Policy violation and no policy error in the console.
+// reports no Content-Security-Policy violation and no policy error in the console, and asks
+// the server for nothing it does not have.
 import assert from "node:assert/strict";
 import { after, before, test } from "node:test";
 import { gridTrial } from "./drivers.mjs";
@@ -98,6 +99,11 @@ test("the demo's first trials run under the security headers with no policy viol
   });
   const errors = [];
   page.on("pageerror", (error) => errors.push(error.message));
+  // Nothing the page asks its server for is missing (a favicon included).
+  const failed = [];
+  page.on("response", (response) => {
+    if (response.status() >= 400 && response.url().startsWith(server.url)) failed.push(`${response.status()} ${response.url()}`);
+  });
   await page.addInitScript(recordViolations);
   try {
     const reply = await page.goto(`${server.url}/e/demo?PROLIFIC_PID=e2e-csp&STUDY_ID=s&SESSION_ID=1`);
@@ -122,6 +128,13 @@ test("the demo's first trials run under the security headers with no policy viol
     assert.deepEqual(await page.evaluate(() => window.__violations), []);
     assert.deepEqual(policyMessages, []);
     assert.deepEqual(errors, []);
+    assert.deepEqual(failed, []);
+    // Headless chromium asks for no favicon, a person's browser does: the page names its own.
+    const icon = await page.evaluate(() => document.querySelector("link[rel=icon]")?.href);
+    assert.ok(icon, "the page names its icon");
+    const iconReply = await page.request.get(icon);
+    assert.equal(iconReply.status(), 200);
+    assert.match(iconReply.headers()["content-type"], /^image\/svg\+xml/);
   } finally {
     await page.close();
     await server.stop();
