@@ -152,9 +152,10 @@ test("a calibration answered by keys, a tuning by a click and a number key, then
 
     const live = trials[2].response;
     assert.equal(live.success, true);
-    // mid (0.4, 0.7, 0.5); More: -0.1, -0.1, +0.1; A little more: half a step (0.05).
+    // mid (0.4, 0.7, 0.5); More: -0.1, -0.1, +0.1; A little more, half a step (0.05) with
+    // Table 7.1's signs as printed (the default): +, -, +.
     const theta = live.assistance.arbitration.theta;
-    const expected = { theta1: 0.25, theta2: 0.55, theta3: 0.65 };
+    const expected = { theta1: 0.35, theta2: 0.55, theta3: 0.65 };
     for (const [key, value] of Object.entries(expected)) {
       assert.ok(Math.abs(theta[key] - value) < 1e-9, `${key}: ${theta[key]}, expected ${value}`);
     }
