@@ -172,8 +172,6 @@ TABLE_CORRECTED: dict[Cue, tuple[int, int, int]] = {
     Cue.LITTLE_MORE: (-1, -1, 1),
     Cue.LITTLE_LESS: (1, 1, -1),
 }
-#: The printed table's old name.
-TABLE_LITERAL = TABLE_PRINTED
 TABLES: dict[str, dict[Cue, tuple[int, int, int]]] = {
     "printed": TABLE_PRINTED,
     "corrected": TABLE_CORRECTED,

@@ -17,7 +17,6 @@ from stimuli.shared_control.arbitration.tuning import (
     MIN,
     PRESETS,
     TABLE_CORRECTED,
-    TABLE_LITERAL,
     TABLE_PRINTED,
     TEL,
     Cue,
@@ -158,7 +157,6 @@ def test_the_default_is_table_7_1_as_printed() -> None:
     # the old name of the printed table is still read
     assert Tuner(table="literal").table == "printed"  # type: ignore[arg-type]
     assert Tuner.from_json({"theta": MID.to_json(), "table": "literal"}).table == "printed"
-    assert TABLE_LITERAL is TABLE_PRINTED
 
 
 def test_the_corrected_table_differs_in_three_cells() -> None:
@@ -171,8 +169,8 @@ def test_the_corrected_table_differs_in_three_cells() -> None:
     assert cells == [(Cue.LESS, 0), (Cue.LITTLE_MORE, 0), (Cue.LITTLE_LESS, 0)]
 
 
-def test_literal_table_is_available_and_shows_why_it_was_corrected() -> None:
-    assert TABLE_LITERAL[Cue.LESS] == (-1, 1, -1)
+def test_printed_table_shows_why_it_was_corrected() -> None:
+    assert TABLE_PRINTED[Cue.LESS] == (-1, 1, -1)
     literal = Tuner(table="printed")
     less = literal.apply(Cue.LESS)
     assert less.theta.as_tuple() == approx(Theta(0.3, 0.8, 0.4))
