@@ -8,6 +8,8 @@ so a world that cannot run is refused when the file loads, never when a particip
 it. It costs about a millisecond a trial (MuJoCo models are compiled once per process,
 ``stimuli.worlds.arm_mjcf.compiled``). The shared-control pipeline is not built here (turn
 taking solves an MDP, tens of ms a trial); the live loop ends a trial whose pipeline fails.
+Its parts are (``stimuli.shared_control.factory.shared_control_problems``): the spec names
+them and their parameters, but only the schemes know which values they take.
 """
 
 from __future__ import annotations
@@ -58,6 +60,15 @@ def check_finite(value: Any, what: str) -> None:
 
 def smoke_trial(spec: TrialSpec, path: str) -> list[Problem]:
     """Problems of running ``spec``'s world (none for a trial that is not live), at ``path``."""
+    shared = getattr(spec, "sharedControl", None)
+    if shared is not None:
+        # Imported here: only a trial with shared control pays for the schemes' modules.
+        from stimuli.shared_control.factory import shared_control_problems
+
+        refused = shared_control_problems(shared)
+        if refused:
+            prefix = f"{path}.sharedControl"
+            return [(".".join([prefix, *map(str, loc)]), message) for loc, message in refused]
     entry = REGISTRY.get(spec.stimulusType)
     factory = None if entry is None else entry.world
     if factory is None:

@@ -1,5 +1,10 @@
 """Build inference schemes and autonomy policies from their JSON parameters.
 
+The layer above both the specs and the algorithms: ``stimuli.specs.shared_control`` is data
+(the names of the parts and of their parameters) and imports no algorithm; this module turns a
+validated part into the objects, and ``shared_control_problems`` builds a trial's parts once
+when its file loads (``stimuli.smoke``), so a value a scheme refuses is refused then.
+
 Experiment.json names parameters in camelCase (``switchProbability``) or snake_case
 (``switch_probability``); both reach the constructor's keyword of the same name. An unknown
 or invalid parameter raises ``ValueError`` naming it, so a bad file is refused when it loads.
@@ -8,7 +13,6 @@ or invalid parameter raises ``ValueError`` naming it, so a bad file is refused w
 from __future__ import annotations
 
 import inspect
-import re
 from collections.abc import Callable, Mapping
 from typing import Any
 
@@ -23,6 +27,8 @@ from stimuli.shared_control.inference.dynamic_field import DynamicField
 from stimuli.shared_control.inference.memory_based import MemoryBased
 from stimuli.shared_control.inference.recursive_bayes import RecursiveBayes
 from stimuli.shared_control.protocols.turn_taking import TurnTakingParameters
+from stimuli.specs.base import Problem
+from stimuli.specs.shared_control import SharedControlSpec, extra_parameters, snake_case
 
 
 def _confidence(**kwargs: Any) -> ConfidenceBelief:
@@ -37,10 +43,6 @@ INFERENCE: dict[str, Callable[..., GoalInference]] = {
 }
 # Parameters the platform sets from the world, not the researcher.
 _RESERVED = {"translational_dims"}
-
-
-def snake_case(name: str) -> str:
-    return re.sub(r"(?<=[a-z0-9])([A-Z])", r"_\1", name).lower()
 
 
 def _keywords(what: str, params: Mapping[str, Any], signature_of: Any) -> dict[str, Any]:
@@ -129,3 +131,28 @@ def make_turn_parameters(params: Mapping[str, Any]) -> TurnTakingParameters:
         return TurnTakingParameters(**params)
     except (TypeError, ValueError) as error:
         raise ValueError(f"turn taking: {error}") from None
+
+
+def shared_control_problems(shared: SharedControlSpec) -> list[Problem]:
+    """Build ``shared``'s inference, autonomy and turn-taking parameters once (as the live loop
+    will, with the world's dimensions left at their defaults) and return what they refuse, at
+    the part's path within ``sharedControl``: an out-of-range value, or demonstrations a
+    dynamical system cannot be fitted to."""
+    problems: list[Problem] = []
+    try:
+        make_inference(shared.inference.type, extra_parameters(shared.inference), 2)
+    except ValueError as error:
+        problems.append((("inference",), str(error)))
+    try:
+        if shared.autonomy.type == "dynamical-system":
+            make_dynamical_system(extra_parameters(shared.autonomy))
+        else:
+            make_potential_field(extra_parameters(shared.autonomy), {})
+    except ValueError as error:
+        problems.append((("autonomy",), str(error)))
+    if shared.turnTaking is not None:
+        try:
+            make_turn_parameters(shared.turnTaking.parameters())
+        except ValueError as error:
+            problems.append((("turnTaking",), str(error)))
+    return problems

@@ -22,23 +22,100 @@ alpha, u_h, u_a, u_f, and p(a | phi_m), entropy and intervention for the interfa
 
 from __future__ import annotations
 
+import re
+from collections.abc import Iterable
 from typing import Annotated, Any, Literal
 
 from pydantic import ConfigDict, Field, model_validator
 
 from stimuli.interfaces.devices import default_mapping
 from stimuli.interfaces.modes import ModeSwitching, Paradigm
-from stimuli.shared_control.factory import (
-    make_dynamical_system,
-    make_inference,
-    make_potential_field,
-    make_turn_parameters,
-    snake_case,
-)
 from stimuli.specs.base import Loc, Problem, SpecModel, refuse
 from stimuli.specs.limits import MAX_TIME_LIMIT_S, Bound
 
 Unit = Annotated[float, Field(ge=0.0, le=1.0)]
+
+# What each part accepts, as plain data: a spec names the algorithms and their parameters but
+# imports none of them (``stimuli.shared_control.factory`` builds them, and checks at load that
+# they build; tests/stimuli/shared_control/test_factory.py keeps these names equal to the
+# constructors' keywords).
+
+#: The keywords of each goal-inference scheme (``stimuli.shared_control.inference``) the
+#: researcher may set; ``translational_dims`` is the world's.
+INFERENCE_PARAMETERS: dict[str, tuple[str, ...]] = {
+    "dynamic-field": (
+        "tau",
+        "excitation",
+        "inhibition",
+        "switch_probability",
+        "radius",
+        "prior",
+        "max_substeps",
+        "simplex",
+    ),
+    "recursive-bayes": ("concentration", "switch_rate", "transition", "prior"),
+    "memory-based": ("cost_scale", "prior", "horizon"),
+    "confidence": ("window", "w1", "w2", "distance_scale"),
+}
+#: The keywords of ``PotentialField``.
+POTENTIAL_FIELD_PARAMETERS = (
+    "mu",
+    "mu_angular",
+    "min_distance",
+    "min_angle",
+    "max_speed",
+    "max_angular_speed",
+)
+#: The keywords of ``StableDSEstimator`` (a ``dynamical-system`` autonomy also takes
+#: ``demonstrations`` and ``dt``).
+DS_ESTIMATOR_PARAMETERS = (
+    "n_components",
+    "kmeans_iterations",
+    "em_iterations",
+    "em_tolerance",
+    "covariance_reg",
+    "ridge",
+    "stability_margin",
+    "refine_iterations",
+    "seed",
+    "align_ends",
+)
+#: The keywords of ``TurnTakingParameters``.
+TURN_TAKING_PARAMETERS = (
+    "condition",
+    "idle_s",
+    "countdown_s",
+    "require_action",
+    "kappa",
+    "beta",
+    "domain",
+    "gain",
+    "arrival_tolerance",
+    "max_autonomy_s",
+    "centre",
+    "end_in_human_turn",
+    "goal_margin",
+    "blend",
+    "evidence",
+    "goal_evidence",
+    "seed",
+)
+
+
+def snake_case(name: str) -> str:
+    """``switchProbability`` -> ``switch_probability`` (snake_case names stay as they are)."""
+    return re.sub(r"(?<=[a-z0-9])([A-Z])", r"_\1", name).lower()
+
+
+def refuse_unknown(what: str, names: Iterable[str], accepted: Iterable[str]) -> None:
+    """``ValueError`` naming the first of ``names`` (any case) that ``accepted`` lacks."""
+    known = set(accepted)
+    for key in names:
+        if snake_case(key) not in known:
+            raise ValueError(
+                f"{what} has no parameter {key!r}; it takes {', '.join(sorted(known)) or 'none'}"
+            )
+
 
 #: Any number among the parameters an inference, autonomy or turn-taking part passes on by
 #: name (gains, radii, scales, the entries of a prior or of a demonstration): finite, and
@@ -154,8 +231,13 @@ class InferenceSpec(SpecModel):
     def _buildable(self) -> InferenceSpec:
         # Built once here, so a misspelt or out-of-range parameter is refused when the file
         # loads rather than when a participant reaches the trial.
+        # A misspelt or out-of-range parameter is refused when the file loads rather than when
+        # a participant reaches the trial; the values the scheme itself checks are checked by
+        # building it (``stimuli.shared_control.factory.shared_control_problems``).
         refuse(parameter_problems(extra_parameters(self)), self.model_extra)
-        make_inference(self.type, extra_parameters(self), 2)
+        refuse_unknown(
+            f"inference {self.type!r}", extra_parameters(self), INFERENCE_PARAMETERS[self.type]
+        )
         return self
 
 
@@ -171,11 +253,24 @@ class AutonomySpec(SpecModel):
 
     @model_validator(mode="after")
     def _buildable(self) -> AutonomySpec:
-        refuse(parameter_problems(extra_parameters(self)), self.model_extra)
-        if self.type == "dynamical-system":
-            make_dynamical_system(extra_parameters(self))
-        else:
-            make_potential_field(extra_parameters(self), {})
+        params = extra_parameters(self)
+        refuse(parameter_problems(params), self.model_extra)
+        if self.type == "potential-field":
+            refuse_unknown("autonomy 'potential-field'", params, POTENTIAL_FIELD_PARAMETERS)
+            return self
+        demonstrations = {snake_case(k): v for k, v in params.items()}.get("demonstrations")
+        if not isinstance(demonstrations, list) or not demonstrations:
+            raise ValueError(
+                "autonomy 'dynamical-system' needs demonstrations: per goal a list of trajectories"
+            )
+        unknown = sorted(
+            {snake_case(k) for k in params} - {"demonstrations", "dt", *DS_ESTIMATOR_PARAMETERS}
+        )
+        if unknown:
+            raise ValueError(
+                f"autonomy 'dynamical-system' has no parameter {unknown[0]!r}; it takes "
+                f"demonstrations, dt, {', '.join(sorted(DS_ESTIMATOR_PARAMETERS))}"
+            )
         return self
 
     def n_policies(self) -> int | None:
@@ -271,7 +366,12 @@ class TurnTakingSpec(StrictPart):
     def _buildable(self) -> TurnTakingSpec:
         problems = parameter_problems(self.options)
         refuse([(("options", *loc), message) for loc, message in problems], self.options)
-        make_turn_parameters(self.parameters())
+        unknown = sorted(set(self.parameters()) - set(TURN_TAKING_PARAMETERS))
+        if unknown:
+            raise ValueError(
+                f"turn taking has no parameter {unknown[0]!r}; "
+                f"it takes {', '.join(sorted(TURN_TAKING_PARAMETERS))}"
+            )
         return self
 
     def parameters(self) -> dict[str, Any]:

@@ -83,17 +83,21 @@ def test_a_consistent_arbitration_loads(arbitration: dict[str, Any]) -> None:
     [
         ("inference", {"type": "recursive-bayes", "tau": 3}, "has no parameter 'tau'"),
         ("inference", {"type": "dynamic-field", "tua": 3}, "has no parameter 'tua'"),
-        ("inference", {"type": "memory-based", "costScale": -1}, "inference 'memory-based'"),
         ("inference", {"type": "kalman"}, "'dynamic-field', 'recursive-bayes'"),
         ("autonomy", {"type": "potential-field", "gain": 2}, "has no parameter 'gain'"),
-        ("autonomy", {"maxSpeed": -0.1}, "max_speed must be a positive number"),
+        ("autonomy", {"type": "dynamical-system"}, "needs demonstrations"),
+        (
+            "autonomy",
+            {"type": "dynamical-system", "demonstrations": [[[[0, 0]]]], "nComponent": 2},
+            "has no parameter 'n_component'",
+        ),
         ("interface", {"device": "joystick"}, "'sip-and-puff' or 'head-array'"),
         ("interface", {"policyRationality": 0}, "greater than 0"),
         ("interface", {"internalModel": {"wUniform": 1.2}}, "less than or equal to 1"),
         ("interface", {"internalModel": {"calibration": "survey"}}, "'internal-model'"),
     ],
 )
-def test_unknown_or_invalid_parameters_are_refused_by_name(
+def test_unknown_or_invalid_parameters_are_refused_by_name(  # values: test_factory.py
     part: str, data: dict[str, Any], message: str
 ) -> None:
     loc, msg = refused(SharedControlSpec, {part: data})
@@ -112,8 +116,6 @@ def test_the_fields_simplex_constraint_is_a_parameter() -> None:
         {"inference": {"type": "dynamic-field", "simplex": "clip-renormalise"}}
     )
     assert extra_parameters(spec.inference) == {"simplex": "clip-renormalise"}
-    loc, msg = refused(SharedControlSpec, {"inference": {"type": "dynamic-field", "simplex": "x"}})
-    assert loc[0] == "inference" and "simplex must be one of" in msg
 
 
 def test_parameters_reach_the_scheme_in_either_case() -> None:
@@ -125,6 +127,12 @@ def test_parameters_reach_the_scheme_in_either_case() -> None:
         {"inference": {"type": "dynamic-field", "switch_probability": 0.1}}
     )
     assert extra_parameters(snake.inference) == {"switch_probability": 0.1}
+
+
+def test_turn_taking_options_are_refused_by_name() -> None:
+    loc, msg = refused(SharedControlSpec, {"turnTaking": {"options": {"idleS2": 1}}})
+    assert loc[0] == "turnTaking"
+    assert "turn taking has no parameter 'idle_s2'" in msg
 
 
 def test_a_trial_refuses_a_bad_shared_control_with_its_path() -> None:
