@@ -1,6 +1,6 @@
 """``robot-arm-6dof``: reaching with a 6-DoF assistive arm through control modes (SI units).
 
-The arm is a Kinova MICO-sized six-joint chain (``stimuli.worlds.arm_kinematics.ARM6_CHAIN``)
+The arm is a Kinova MICO-sized six-joint chain (``stimuli.specs.arm6_chain.ARM6_CHAIN``)
 on a table, teleoperated in the Cartesian velocity of its end effector, "controlling the 6D
 Cartesian velocity of the end-effector" (Sec. 5.5, Sec. 7.2.6). The six controllable
 dimensions K are ``x, y, z`` (linear velocities v_x, v_y, v_z) and ``roll, pitch, yaw``
@@ -54,15 +54,15 @@ from pydantic import Field, field_validator, model_validator
 
 from stimuli.interfaces.devices import INTERFACES, mode_table
 from stimuli.interfaces.modes import Paradigm, paradigm_actions
-from stimuli.specs.base import AxesMode, SpecModel
-from stimuli.specs.input_device import InputDevice, fit_input
-from stimuli.specs.limits import MAX_EXTENT_M, MAX_SIZE_M, MAX_TIME_LIMIT_S, LiveSpec
-from stimuli.specs.shared_control import SharedControlSpec, check_fit
-from stimuli.worlds.arm_kinematics import (
+from stimuli.specs.arm6_chain import (
     ARM6_CHAIN,
     ARM6_REACH,
     ARM6_SHOULDER,
 )
+from stimuli.specs.base import AxesMode, SpecModel
+from stimuli.specs.input_device import InputDevice, fit_input
+from stimuli.specs.limits import MAX_EXTENT_M, MAX_SIZE_M, MAX_TIME_LIMIT_S, LiveSpec
+from stimuli.specs.shared_control import SharedControlSpec, check_fit
 
 Arm6Axis = Literal["x", "y", "z", "roll", "pitch", "yaw"]
 
