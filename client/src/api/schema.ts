@@ -1153,7 +1153,12 @@ export interface components {
              */
             v: 1;
         };
-        /** Error */
+        /**
+         * Error
+         * @description A refused message (``bad_message``: the connection goes on), or the reason of the close
+         *     that follows. A trial that ends with 1011 names itself in ``trial``; ``message`` is one
+         *     line, never a traceback (the server's log has that).
+         */
         Error: {
             /** Code */
             code: string;
@@ -1164,6 +1169,11 @@ export interface components {
              * @default null
              */
             path: string | null;
+            /**
+             * @description The trial that ended (left out of an error that ends no trial).
+             * @default null
+             */
+            trial: components["schemas"]["FailedTrial"] | null;
             /**
              * Type
              * @default error
@@ -1244,6 +1254,28 @@ export interface components {
             slug: string;
             /** Version */
             version: string;
+        };
+        /**
+         * FailedTrial
+         * @description The trial an ``error`` that ends it is about (``trial_failed``, ``storage_failed``,
+         *     ``internal_error``): what a participant can quote to the researcher.
+         */
+        FailedTrial: {
+            /**
+             * Id
+             * @description The trial's id in the experiment file.
+             */
+            id: string;
+            /**
+             * Index
+             * @description The trial's index in the session's order.
+             */
+            index: number;
+            /**
+             * Stimulus Type
+             * @description The trial's stimulusType.
+             */
+            stimulus_type: string;
         };
         /**
          * GamepadJoystick

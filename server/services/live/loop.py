@@ -10,9 +10,13 @@ Each tick's step row goes to the trial's ``TrialLog``, which the process's ``Ste
 stores off the loop.
 
 A world or pipeline that raises, or whose tick is not finite JSON, ends its trial: the steps
-so far are stored with the trial as failed, the client gets an ``error`` (``trial_failed``)
-and close 1011, and the session moves on. Nothing of it reaches the event loop or another
-connection.
+so far are stored with the trial as failed, the client gets an ``error`` (``trial_failed``,
+naming the trial, one line without a traceback) and close 1011, the server logs it with the
+session and the trial (``trials.log_failure``), and the session moves on. Anything else that
+raises while a trial runs (a bug of the loop itself) stores the steps so far and ends the
+connection the same way with ``internal_error``; the trial stays current, so a reconnect
+resumes it (and meets the bug again: the client's bounded retries end that). Nothing of it
+reaches the event loop or another connection.
 """
 
 from __future__ import annotations
@@ -37,6 +41,7 @@ from server.services.live.protocol import (
     Control,
     Done,
     Error,
+    FailedTrial,
     Hello,
     Input,
     Ping,
@@ -56,6 +61,7 @@ from server.services.live.trials import (
     Replaced,
     TrialFailed,
     failure_message,
+    log_failure,
     offered_actions,
 )
 from stimuli.smoke import nonfinite_path
@@ -67,6 +73,8 @@ HALF_A_SECOND = 0.5
 MAX_MESSAGES_PER_S = 240.0
 #: The code of the ``error`` a connection gets when its trial's steps could not be stored.
 STORAGE_FAILED = "storage_failed"
+#: The code of the ``error`` a connection gets when the loop itself failed.
+INTERNAL_ERROR = "internal_error"
 
 
 @dataclass(frozen=True)
@@ -76,6 +84,8 @@ class _End:
     kind: Literal["done", "failed", "replaced", "lost"]
     success: bool = False
     message: str = ""
+    #: What raised, for the server's log (never sent).
+    error: BaseException | None = None
 
 
 class LiveConnection:
@@ -115,10 +125,26 @@ class LiveConnection:
             with contextlib.suppress(RuntimeError, WebSocketDisconnect):
                 await self.ws.close(code, reason[:120])
 
-    async def fail(self, code: str, message: str, close_code: int, path: str | None = None) -> None:
+    async def fail(
+        self,
+        code: str,
+        message: str,
+        close_code: int,
+        path: str | None = None,
+        trial: FailedTrial | None = None,
+    ) -> None:
         with contextlib.suppress(RuntimeError, WebSocketDisconnect):
-            await self.send(Error(code=code, message=message, path=path))
+            await self.send(Error(code=code, message=message, path=path, trial=trial))
         await self.close(close_code, message)
+
+    async def crash(
+        self, trial: OpenedTrial, code: str, message: str, error: BaseException | None
+    ) -> None:
+        """End the trial's connection with ``code`` and close 1011, logged with the session and
+        the trial."""
+        named = trial.named()
+        log_failure(self.session_id, named, code, message, error)
+        await self.fail(code, message, CloseCode.INTERNAL_ERROR, trial=named)
 
     # -- receiving ------------------------------------------------------------------------
 
@@ -206,7 +232,7 @@ class LiveConnection:
         try:
             tick = self.ticker.tick()
         except TrialFailed as failed:
-            self._end(_End("failed", message=failed.message))
+            self._end(_End("failed", message=failed.message, error=failed.__cause__ or failed))
             return None
         if tick.done:  # the last row goes with the result, in one transaction
             self.log.rows.append(tick.row)
@@ -229,7 +255,8 @@ class LiveConnection:
         return ended
 
     def fault(self, error: Exception) -> None:
-        self._end(_End("failed", message=failure_message("the trial's tick failed", error)))
+        message = failure_message("the trial's tick failed", error)
+        self._end(_End("failed", message=message, error=error))
 
     async def _lockstep_ticks(self, clock: LockstepClock) -> None:
         """Run the ticks the client grants; send the frame of the last one it granted."""
@@ -308,8 +335,16 @@ class LiveConnection:
             )
         except Exception as error:  # the world's or the pipeline's: the trial fails
             self.log = TrialLog((trial.session_pk, trial.trial_index), trial.generation, _no, _no)
-            await self._fail(trial, failure_message("the trial could not start", error))
+            await self._fail(trial, failure_message("the trial could not start", error), error)
             return
+        try:
+            await self._run(trial, welcome)
+        except WebSocketDisconnect:
+            pass  # the client went away while hearing why the trial ended
+        except Exception as error:  # a bug of the loop, not of the trial's own code
+            await self._crashed(trial, error)
+
+    async def _run(self, trial: OpenedTrial, welcome: Welcome) -> None:
         await self.send(welcome)
         self.input.received_at = self.now()
         self.ended = asyncio.get_running_loop().create_future()
@@ -317,10 +352,18 @@ class LiveConnection:
         receiver = asyncio.ensure_future(self.receiver())
         try:
             waits: set[asyncio.Future[Any]] = {receiver, self.ended}
+            if lockstep is not None:
+                waits.add(lockstep)
             await asyncio.wait(waits, return_when=asyncio.FIRST_COMPLETED)
             if self.ended.done():
                 await self._ended(trial, self.ended.result())
             else:
+                # The receiver ended (the client went away, or the loop's own bug raised), or
+                # the lock-step ticks did (only by raising).
+                for task in (receiver, lockstep):
+                    failure = task.exception() if task is not None and task.done() else None
+                    if failure is not None and not isinstance(failure, WebSocketDisconnect):
+                        raise failure
                 await self._disconnected()
         finally:
             self._stop_ticking()
@@ -328,6 +371,16 @@ class LiveConnection:
             for task in tasks:
                 task.cancel()
             await asyncio.gather(*tasks, return_exceptions=True)
+
+    async def _crashed(self, trial: OpenedTrial, error: Exception) -> None:
+        """Store the steps so far (the trial stays current: a reconnect resumes it), then end
+        the connection with ``internal_error``."""
+        self._stop_ticking()
+        if self.log is not None:
+            with contextlib.suppress(Exception):  # StorageLost, Replaced: logged by the writer
+                await self.trials.writer.store(self.log, self.log.take())
+        message = failure_message(f"the live trial stopped at tick {trial.tick}", error)
+        await self.crash(trial, INTERNAL_ERROR, message, error)
 
     async def _disconnected(self) -> None:
         """After a lost connection: store what was stepped, so a reconnect resumes there."""
@@ -339,11 +392,11 @@ class LiveConnection:
         if end.kind == "done":
             await self._finish(trial, end.success)
         elif end.kind == "failed":
-            await self._fail(trial, end.message)
+            await self._fail(trial, end.message, end.error)
         elif end.kind == "replaced":
             await self._replaced()
         else:
-            await self.fail(STORAGE_FAILED, end.message, CloseCode.INTERNAL_ERROR)
+            await self.crash(trial, STORAGE_FAILED, end.message, None)
 
     async def _replaced(self) -> None:
         await self.fail("replaced", "this trial was opened in another window", CloseCode.REPLACED)
@@ -363,9 +416,9 @@ class LiveConnection:
             raise ValueError(f"the summary holds a NaN or infinity at {path}") from None
         return summary
 
-    async def _fail(self, trial: OpenedTrial, message: str) -> None:
+    async def _fail(self, trial: OpenedTrial, message: str, error: BaseException | None) -> None:
         """End a trial whose world or pipeline failed: store the steps so far and the trial
-        as failed (the session moves on), then tell the client and close 1011."""
+        as failed (the session moves on), then log it, tell the client and close 1011."""
         assert self.log is not None
         try:
             await self.trials.writer.call(
@@ -375,11 +428,11 @@ class LiveConnection:
             await self._replaced()
             return
         except StorageLost as lost:
-            await self.fail(STORAGE_FAILED, lost.message, CloseCode.INTERNAL_ERROR)
+            await self.crash(trial, STORAGE_FAILED, lost.message, None)
             return
         except FlowError:
             pass  # the session ended meanwhile: nothing left to store, the client still hears
-        await self.fail(FAILURE_CODE, message, CloseCode.INTERNAL_ERROR)
+        await self.crash(trial, FAILURE_CODE, message, error)
 
     @staticmethod
     def _keys(trial: OpenedTrial) -> dict[str, str]:
@@ -411,8 +464,10 @@ class LiveConnection:
             close = CloseCode.UNAUTHORIZED if error.status == 401 else CloseCode.NOT_CURRENT
             await self.fail(error.code, error.message, close)
             return None
-        except TrialFailed as failed:  # already stored as failed: the session has moved on
-            await self.fail(FAILURE_CODE, failed.message, CloseCode.INTERNAL_ERROR)
+        except TrialFailed as failed:  # stored as failed and logged: the session has moved on
+            await self.fail(
+                FAILURE_CODE, failed.message, CloseCode.INTERNAL_ERROR, trial=failed.trial
+            )
             return None
 
     async def _finish(self, trial: OpenedTrial, success: bool) -> None:
@@ -420,7 +475,7 @@ class LiveConnection:
         try:
             summary = self._summary(trial)
         except Exception as error:  # the world's or the pipeline's: the trial fails
-            await self._fail(trial, failure_message("the trial's summary failed", error))
+            await self._fail(trial, failure_message("the trial's summary failed", error), error)
             return
         try:
             state = await self.trials.writer.call(
@@ -430,7 +485,7 @@ class LiveConnection:
             await self._replaced()
             return
         except StorageLost as lost:
-            await self.fail(STORAGE_FAILED, lost.message, CloseCode.INTERNAL_ERROR)
+            await self.crash(trial, STORAGE_FAILED, lost.message, None)
             return
         await self.send(
             Done(success=success, summary=summary, state=json.loads(state.model_dump_json()))

@@ -143,11 +143,29 @@ class Done(_Message):
     state: dict[str, Any] = Field(description="The SessionState that follows the stored result.")
 
 
+class FailedTrial(BaseModel):
+    """The trial an ``error`` that ends it is about (``trial_failed``, ``storage_failed``,
+    ``internal_error``): what a participant can quote to the researcher."""
+
+    index: int = Field(description="The trial's index in the session's order.")
+    id: str = Field(description="The trial's id in the experiment file.")
+    stimulus_type: str = Field(description="The trial's stimulusType.")
+
+
 class Error(_Message):
+    """A refused message (``bad_message``: the connection goes on), or the reason of the close
+    that follows. A trial that ends with 1011 names itself in ``trial``; ``message`` is one
+    line, never a traceback (the server's log has that)."""
+
     type: Literal["error"] = "error"
     code: str
     message: str
     path: str | None = None
+    trial: FailedTrial | None = Field(
+        default=None,
+        exclude_if=lambda trial: trial is None,
+        description="The trial that ended (left out of an error that ends no trial).",
+    )
 
 
 class TickReport(BaseModel):

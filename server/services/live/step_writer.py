@@ -231,7 +231,10 @@ class StepWriter:
                         self._store_alone(log, rows)
         finally:
             for future in written:
-                future.set_result(None)
+                # A caller cancelled while waiting (its connection's task was cancelled, e.g.
+                # at shutdown) cancelled its future: setting it would kill this thread.
+                if future.set_running_or_notify_cancel():
+                    future.set_result(None)
 
     def _store(self, grouped: dict[TrialLog, list[EncodedStep]]) -> list[TrialLog]:
         """One transaction: the rows of every log this process still owns; the others'."""

@@ -7,6 +7,8 @@ earlier steps."""
 
 from __future__ import annotations
 
+import logging
+import re
 from dataclasses import dataclass
 from typing import Any
 
@@ -21,6 +23,7 @@ from server.services.device_settings import session_input_spec
 from server.services.errors import FlowError
 from server.services.live import assistance
 from server.services.live.clock import Metronome
+from server.services.live.protocol import FailedTrial
 from server.services.live.step_rows import EncodedStep, insert_steps
 from server.services.live.step_writer import StepWriter
 from server.services.participants import ParticipantFlow
@@ -52,6 +55,8 @@ FAILURE_CODE = "trial_failed"
 FAILURE_EVENT = "live_trial_failed"
 _MAX_MESSAGE = 500
 
+logger = logging.getLogger(__name__)
+
 
 class Replaced(Exception):
     """A newer connection took this live trial over."""
@@ -59,23 +64,58 @@ class Replaced(Exception):
 
 class TrialFailed(Exception):
     """The trial's world or pipeline raised or went non-finite; ``message`` says what (and is
-    what the participant is told: the trial is stored as failed and the session moves on)."""
+    what the participant is told: the trial is stored as failed and the session moves on);
+    ``trial`` names the trial when it is known where the failure is raised."""
 
-    def __init__(self, message: str) -> None:
+    def __init__(self, message: str, trial: FailedTrial | None = None) -> None:
         self.message = message
+        self.trial = trial
         super().__init__(message)
+
+
+_LINE_BREAKS = re.compile(r"\s*[\r\n\u2028\u2029]+\s*")
+
+
+def log_failure(
+    session_id: str,
+    trial: FailedTrial,
+    code: str,
+    message: str,
+    error: BaseException | None,
+) -> None:
+    """Log a live trial that ended with 1011, with the session and the trial as ``key=value``
+    fields (the same fields are in the record's ``extra``) and the traceback of ``error``."""
+    logger.error(
+        "live trial ended: session=%s trial_index=%d trial_id=%s stimulus_type=%s code=%s: %s",
+        session_id,
+        trial.index,
+        trial.id,
+        trial.stimulus_type,
+        code,
+        message,
+        exc_info=error,
+        extra={
+            "session_id": session_id,
+            "trial_index": trial.index,
+            "trial_id": trial.id,
+            "stimulus_type": trial.stimulus_type,
+            "code": code,
+        },
+    )
 
 
 def failure_message(what: str, error: BaseException) -> str:
     """A one-line account of ``error`` while doing ``what``, safe to store and send (no NUL,
-    no lone surrogate, at most ``_MAX_MESSAGE`` characters)."""
+    no lone surrogate, no line break, at most ``_MAX_MESSAGE`` characters): the exception's
+    type and text, never its traceback (the server's log has that)."""
     said = (
         str(error)
         if isinstance(error, ValueError | TrialFailed)
         else (f"{type(error).__name__}: {error}")
     )
     text = f"{what}: {said}" if said else what
-    clean = text.replace("\x00", "").encode("utf-8", "replace").decode("utf-8")
+    text = _LINE_BREAKS.sub(" ", text.replace("\x00", "")).strip()
+    clean = text.encode("utf-8", "replace").decode("utf-8")
     return clean if len(clean) <= _MAX_MESSAGE else clean[: _MAX_MESSAGE - 3] + "..."
 
 
@@ -105,6 +145,12 @@ class OpenedTrial:
     #: The session's attempt at the trial: 1, one more for every resume of the session at it
     #: (``TrialStep.attempt`` of every step this run logs).
     attempt: int = 1
+
+    def named(self) -> FailedTrial:
+        """The trial, as an ``error`` that ends it names it."""
+        return FailedTrial(
+            index=self.trial_index, id=self.trial_id, stimulus_type=self.spec.stimulusType
+        )
 
 
 def input_device(spec: TrialSpec, world: World, assist: Assistant | None) -> DeviceReader | None:
@@ -149,6 +195,8 @@ class LiveTrials:
         failed, so the session moves on instead of failing the same way on every reconnect.
         """
         failure: str | None = None
+        cause: Exception | None = None
+        named: FailedTrial | None = None
         with self.database.transaction() as db:
             session = self.flow.authenticate(db, session_id, token, lock=True)
             if session.status != "active" or session.current_index != trial_index:
@@ -185,6 +233,10 @@ class LiveTrials:
                 raise  # the database's or the flow's: nothing wrong with the trial
             except Exception as error:  # the trial's own code: its world or pipeline
                 failure = failure_message("the trial could not start", error)
+                cause = error
+                named = FailedTrial(
+                    index=trial_index, id=trial_id, stimulus_type=definition.trial_type
+                )
                 self._store_failure(
                     db,
                     session,
@@ -215,8 +267,9 @@ class LiveTrials:
                     assist=assist,
                     device=device,
                 )
-        assert failure is not None  # the transaction returned otherwise
-        raise TrialFailed(failure)
+        assert failure is not None and named is not None  # the transaction returned otherwise
+        log_failure(session_id, named, FAILURE_CODE, failure, cause)
+        raise TrialFailed(failure, named) from cause
 
     @staticmethod
     def _build(
