@@ -123,7 +123,9 @@ def _unit_quaternion(value: list[float]) -> list[float]:
     norm = math.sqrt(sum(v * v for v in value))
     if norm < 1e-9:
         raise ValueError("the quaternion [w, x, y, z] must not be zero")
-    unit = [v / norm for v in value]
+    # A unit quaternion is kept as it is: dividing by a norm one ulp off 1 would move its last
+    # bits, so a spec served as JSON and validated again would be another spec.
+    unit = list(value) if abs(norm - 1.0) < 1e-12 else [v / norm for v in value]
     return [-v for v in unit] if unit[0] < 0 else unit
 
 
