@@ -64,12 +64,15 @@ build: client/dist/index.html
 client/dist/index.html: $(NODE_STAMP) $(CLIENT_SOURCES)
 	npm run build --silent
 
-lint: $(PY_STAMP)
+# The client's, browser tests' and JS benchmarks' format and lint (Biome, biome.jsonc) and the
+# client's import layers (dependency-cruiser, .dependency-cruiser.cjs); `npm run format` fixes the format.
+lint: $(PY_STAMP) $(NODE_STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
 	$(BIN)/mypy
 	$(BIN)/lint-imports
 	npm run typecheck --silent
+	npm run lint --silent
 
 client-test: $(NODE_STAMP)
 	npm test --silent

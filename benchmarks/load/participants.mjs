@@ -84,7 +84,10 @@ class Stats {
     this.total += 1;
     if (endedAt < this.windowStart || endedAt > this.windowEnd) return;
     let list = this.samples.get(endpoint);
-    if (!list) this.samples.set(endpoint, (list = []));
+    if (!list) {
+      list = [];
+      this.samples.set(endpoint, list);
+    }
     list.push(endedAt - startedAt);
   }
   connected(startedAt, endedAt) {
@@ -470,7 +473,7 @@ async function main() {
       total_s: (cpu.user + cpu.system) / 1e6,
     },
   };
-  process.stdout.write(JSON.stringify(report) + "\n");
+  process.stdout.write(`${JSON.stringify(report)}\n`);
 }
 
 main().catch((error) => {

@@ -78,7 +78,8 @@ export function painted(page) {
 export async function until(page, predicate, arg, timeout = 10_000) {
   // Playwright defines the predicate in the page: the page's Content-Security-Policy (no
   // 'unsafe-eval') refuses an eval or `new Function` of the page's own scripts.
-  const name = `__until${(untilCount += 1)}`;
+  untilCount += 1;
+  const name = `__until${untilCount}`;
   await page.evaluate(`window.${name} = (${predicate.toString()});`);
   return page.waitForFunction(([n, a]) => {
     const s = window.__remotehriLive?.snapshot;

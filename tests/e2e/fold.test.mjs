@@ -71,7 +71,7 @@ test("live trials' key lists and the video's Continue are above the fold at 1280
         // Its captions (the demo's robot.vtt) load as the showing, default track.
         const track = await page.waitForFunction(() => {
           const t = document.querySelector("video").textTracks[0];
-          return t && t.cues && t.cues.length > 0 ? { mode: t.mode, kind: t.kind, text: t.cues[0].text } : null;
+          return t?.cues && t.cues.length > 0 ? { mode: t.mode, kind: t.kind, text: t.cues[0].text } : null;
         });
         assert.deepEqual(await track.jsonValue(), { mode: "showing", kind: "captions", text: "[A square moves across the screen.]" });
       } else {

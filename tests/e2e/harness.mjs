@@ -43,7 +43,7 @@ export async function startServer(experiments, database, port) {
     } catch { /* not up yet */ }
     await new Promise((r) => setTimeout(r, 100));
   }
-  stop(child);
+  await stop(child);
   throw new Error(`server did not come up:\n${output}`);
 }
 

@@ -5,7 +5,7 @@
 import assert from "node:assert/strict";
 import { after, before, test } from "node:test";
 import { REPO, exportFiles, launchBrowser, sqliteUrl, startServer } from "./harness.mjs";
-import { live, running, painted, until, finish, hold, settled, stored, gridTrial, pointRobotTrial, driveTrial, armTrial, stepsOf, assertContiguous } from "./drivers.mjs";
+import { live, running, painted, until, hold, settled, stored, gridTrial, pointRobotTrial, driveTrial, armTrial, stepsOf, assertContiguous } from "./drivers.mjs";
 
 const LIVE = `${REPO}/tests/e2e/fixtures/live.json`;
 const SLUG = "live-e2e";

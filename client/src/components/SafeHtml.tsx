@@ -14,6 +14,7 @@ export function SafeHtml({ html, filesBase, className, testId }: SafeHtmlProps) 
   const clean = useMemo(() => sanitizeHtml(html, filesBase).replace(/<(\/?)h1\b/gi, "<$1h2"), [html, filesBase]);
   if (!clean.trim()) return null;
   return (
+    // biome-ignore lint/security/noDangerouslySetInnerHtml: `clean` has been through DOMPurify (lib/sanitize.ts) just above.
     <div className={className ? `rich-text ${className}` : "rich-text"} data-testid={testId} dangerouslySetInnerHTML={{ __html: clean }} />
   );
 }

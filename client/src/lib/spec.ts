@@ -2,7 +2,7 @@ import type { Question, QuestionsSpec, TrialSpec } from "../api/types";
 
 /** A label of the spec, or `fallback` when the researcher left it blank. */
 export function labelOr(label: string | undefined, fallback: string): string {
-  return label !== undefined && label.trim() ? label : fallback;
+  return label?.trim() ? label : fallback;
 }
 
 /** The label of a spec's continue button (`continueLabel`, "Continue" when blank). */

@@ -144,7 +144,6 @@ export function QuestionField({ question: q, domId, value, error, onChange, disa
               aria-invalid={invalid}
               aria-describedby={[describedBy, ends].filter(Boolean).join(" ")}
               aria-valuetext={untouched ? `${current}, not set yet` : String(current)}
-              aria-required={q.required || undefined}
               disabled={disabled}
               onChange={(e) => onChange(Number(e.target.value))}
               onClick={(e) => set(e.currentTarget)}

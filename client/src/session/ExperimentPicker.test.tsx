@@ -41,7 +41,11 @@ describe("ExperimentPicker", () => {
       { slug: "b", name: "Study B", version: "1", allow_anonymous: false },
     ];
     let starts = 0;
-    const api = { ...apiListing(list), startSession: () => ((starts += 1), Promise.reject(new Error("started"))) };
+    const api = { ...apiListing(list), startSession: () => {
+        starts += 1;
+        return Promise.reject(new Error("started"));
+      },
+    };
     for (const search of ["", "?PROLIFIC_PID=", "?STUDY_ID=s1"]) {
       render(<ExperimentPicker search={search} api={api} />);
       const page = await screen.findByTestId("invitation-needed");

@@ -120,5 +120,5 @@ interface InputGateProps {
 /** The study's trials, or first the notice that this device lacks the input they need. */
 export function InputGate({ slug, required, firstPage, children, detect }: InputGateProps) {
   const { show, goOn } = useInputNotice(slug, required, firstPage, detect);
-  return show ? <InputNotice required={required ?? []} onContinue={goOn} /> : <>{children}</>;
+  return show ? <InputNotice required={required ?? []} onContinue={goOn} /> : children;
 }

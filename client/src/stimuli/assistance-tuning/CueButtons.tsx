@@ -11,6 +11,7 @@ interface CueButtonsProps {
 /** One large button per allowed cue, each with its number key. */
 export function CueButtons({ cues, full, disabled, onCue }: CueButtonsProps) {
   return (
+    // biome-ignore lint/a11y/useSemanticElements: a <fieldset> would bring its own border, padding and min-width into the CSS grid; role="group" is the same semantics.
     <div className="tuning-cue-grid" role="group" aria-label="Ask for a change in assistance">
       {cues.map((cue, i) => (
         <button
@@ -27,6 +28,7 @@ export function CueButtons({ cues, full, disabled, onCue }: CueButtonsProps) {
             if (!full) onCue(cue);
           }}
         >
+          {/* biome-ignore lint/a11y/noAriaHiddenOnFocusable: a <kbd> is not focusable (the rule counts the button around it); the button names its key in aria-keyshortcuts */}
           <kbd className="tuning-cue-key" aria-hidden="true">
             {i + 1}
           </kbd>

@@ -101,6 +101,7 @@ describe("DeviceCheck", () => {
     frame(3);
     expect(screen.queryByTestId("device-check-settings")).toBeNull();
     fireEvent.click(continueButton());
-    expect((submit.mock.calls[0]?.[0] as Record<string, JsonValue>).settings).toEqual({});
+    const response = submit.mock.calls[0]?.[0] as Record<string, JsonValue> | undefined;
+    expect(response?.settings).toEqual({});
   });
 });

@@ -12,6 +12,7 @@ interface ChoiceButtonsProps {
 /** internal-model: one button per interface-level action, with the keys that also give it. */
 export function ChoiceButtons({ choices, labels, keys, waiting, onChoice }: ChoiceButtonsProps) {
   return (
+    // biome-ignore lint/a11y/useSemanticElements: a <fieldset> would bring its own border, padding and min-width into the layout; role="group" is the same semantics.
     <div className="calibration-choices" role="group" aria-label="Your answer">
       {choices.map((choice) => {
         const shortcut = keysOf(keys, choice);

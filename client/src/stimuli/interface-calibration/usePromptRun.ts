@@ -35,6 +35,7 @@ export function usePromptRun(order: readonly string[], timeLimitMs: number, opti
   }, [options.takeSamples]);
   const { phase, index } = state;
 
+  // biome-ignore lint/correctness/useExhaustiveDependencies: `index` is a trigger: each new prompt is timed from when it shows, even when the phase stays "prompt".
   useLayoutEffect(() => {
     if (phase === "prompt") shownAt.current = performance.now();
   }, [phase, index]);

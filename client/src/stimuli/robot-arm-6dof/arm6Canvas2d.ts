@@ -7,7 +7,7 @@ import type { ShownAssistance } from "../../live/assistance";
 import { ASSISTANCE_COLOUR, inferredGoalOpacity } from "../../live/assistanceLook";
 import { clear, COLOURS, label, modeColour, type Frame } from "../../live/renderer";
 import type { WorldView } from "../../live/view";
-import { add, axes, Camera, lerp3, normalise, scale, sub, type Quat, type Vec3 } from "./camera";
+import { add, axes, type Camera, lerp3, normalise, scale, sub, type Quat, type Vec3 } from "./camera";
 import {
   FINGER_RADIUS,
   fingerRoot,

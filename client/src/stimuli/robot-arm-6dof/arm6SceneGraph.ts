@@ -96,7 +96,8 @@ export class Arm6SceneGraph {
 
   constructor(private readonly world: Arm6Scene) {
     const owned = this.owned;
-    const shapes = (this.shapes = makeShapes(owned));
+    this.shapes = makeShapes(owned);
+    const shapes = this.shapes;
     this.scene.background = new Color(COLOURS.background);
     this.root.matrix.copy(SIM_TO_THREE);
     this.scene.add(this.root);
