@@ -231,7 +231,7 @@ def _pipeline_row(world_type: str, shared_control: dict[str, object]) -> Setup:
         from stimuli.shared_control.pipeline import SharedControl
         from stimuli.specs.arm6 import Arm6DofSpec
         from stimuli.specs.point_robot import PointRobotModesSpec
-        from stimuli.worlds.arm import Arm6Dof
+        from stimuli.worlds.arm_6dof import Arm6Dof
         from stimuli.worlds.base import Command
         from stimuli.worlds.point_robot import PointRobotModes
 

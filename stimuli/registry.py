@@ -111,13 +111,16 @@ REGISTRY: dict[str, StimulusEntry] = {
         "stimuli.worlds.diff_drive:ContinuousWorldDynamic.from_spec",
     ),
     "robot-arm": StimulusEntry(
-        f"{_ACTIVE}:RobotArmSpec", True, "robot-arm", "stimuli.worlds.arm:PlanarArm.from_spec"
+        f"{_ACTIVE}:RobotArmSpec",
+        True,
+        "robot-arm",
+        "stimuli.worlds.arm_planar:PlanarArm.from_spec",
     ),
     "robot-arm-6dof": StimulusEntry(
         "stimuli.specs.arm6:Arm6DofSpec",
         True,
         "robot-arm-6dof",
-        "stimuli.worlds.arm:Arm6Dof.from_spec",
+        "stimuli.worlds.arm_6dof:Arm6Dof.from_spec",
     ),
     "point-robot-modes": StimulusEntry(
         "stimuli.specs.point_robot:PointRobotModesSpec",

@@ -341,7 +341,7 @@ class RobotArmSpec(LiveSpec):
 
     @model_validator(mode="after")
     def _extras(self) -> RobotArmSpec:
-        # Extra keys the world reads (``stimuli.worlds.arm.PlanarArm.from_spec``).
+        # Extra keys the world reads (``stimuli.worlds.arm_planar.PlanarArm.from_spec``).
         extra = self.model_extra or {}
         problems = extra_problems(extra, {"winAngleThreshold": Bound(0.0, math.pi, open_low=True)})
         problems += [

@@ -17,7 +17,7 @@ from server.services.export import step_rows, trial_rows
 from server.simulate import BotBehaviour, SimulationError, plausible_prompted_trials, simulate
 from stimuli.specs.arm6 import Arm6DofSpec
 from stimuli.specs.point_robot import PointRobotModesSpec
-from stimuli.worlds.arm import Arm6Dof
+from stimuli.worlds.arm_6dof import Arm6Dof
 from tests.support import sqlite_url
 
 SLUG = "devices-sim"

@@ -32,7 +32,7 @@ print(json.dumps(sorted(sys.modules)))
 WORLDS = {
     "grid": {"stimuli.worlds.grid"},
     "pymunk": {"pymunk", "stimuli.worlds.diff_drive"},
-    "mujoco": {"mujoco", "stimuli.worlds.arm_mjcf", "stimuli.worlds.arm"},
+    "mujoco": {"mujoco", "stimuli.worlds.arm_mjcf", "stimuli.worlds.arm_common"},
 }
 # Never needed to serve: MuJoCo's OpenGL backends (nothing here renders) and Alembic when the
 # database is at the newest revision.

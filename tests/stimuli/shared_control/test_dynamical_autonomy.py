@@ -10,7 +10,7 @@ from pydantic import ValidationError
 
 from stimuli.registry import REGISTRY
 from stimuli.shared_control.pipeline import SharedControl
-from stimuli.worlds.arm import Arm6Dof
+from stimuli.worlds.arm_6dof import Arm6Dof
 from stimuli.worlds.base import Command
 
 GOALS = [[0.4, 0.15, 0.25], [0.45, -0.2, 0.2]]

@@ -12,7 +12,7 @@ import pytest
 from server.core.experiment_file import ExperimentFileError, parse_experiment
 from stimuli.specs import limits
 from stimuli.specs.point_robot import PointRobotModesSpec
-from stimuli.worlds.arm import CANVAS_PIXELS, METRES_PER_PIXEL, REMOTEHRI_TICKS_PER_SECOND
+from stimuli.worlds.arm_planar import CANVAS_PIXELS, METRES_PER_PIXEL, REMOTEHRI_TICKS_PER_SECOND
 from stimuli.worlds.diff_drive_params import METRES_PER_PX
 
 POINT_ROBOT: dict[str, Any] = {

@@ -16,13 +16,8 @@ from pydantic import ValidationError
 from stimuli.registry import REGISTRY
 from stimuli.specs.active import RobotArmSpec
 from stimuli.specs.arm6 import Arm6DofSpec
-from stimuli.worlds.arm import (
-    CONTACT_TOLERANCE,
-    INTEGRATION_STEP,
-    METRES_PER_PIXEL,
-    Arm6Dof,
-    PlanarArm,
-)
+from stimuli.worlds.arm_6dof import Arm6Dof
+from stimuli.worlds.arm_common import CONTACT_TOLERANCE, INTEGRATION_STEP
 from stimuli.worlds.arm_kinematics import (
     ARM6_CHAIN,
     dls_inverse_apply,
@@ -31,6 +26,7 @@ from stimuli.worlds.arm_kinematics import (
     quat_mul,
     resolve_rates,
 )
+from stimuli.worlds.arm_planar import METRES_PER_PIXEL, PlanarArm
 from stimuli.worlds.base import Command, StepResult
 
 DT = 1.0 / 60.0
@@ -682,7 +678,7 @@ def test_cost_per_tick() -> None:
 def test_a_step_integrates_at_most_a_second_of_fixed_steps_and_keeps_the_clock(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    from stimuli.worlds.arm import INTEGRATION_STEP, MAX_STEPS_PER_CALL
+    from stimuli.worlds.arm_common import INTEGRATION_STEP, MAX_STEPS_PER_CALL
 
     for world in (planar(), arm6()):
         steps = 0

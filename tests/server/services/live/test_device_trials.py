@@ -17,7 +17,7 @@ from server.core.experiment_file import ExperimentFileError, parse_experiment
 from server.services.live.protocol import Input
 from stimuli.specs.arm6 import Arm6DofSpec
 from stimuli.specs.input_device import MAX_AXES, MAX_BUTTONS
-from stimuli.worlds.arm import Arm6Dof
+from stimuli.worlds.arm_6dof import Arm6Dof
 from tests.server.services.live.live_fixtures import (
     LiveClient,
     stored_steps,
