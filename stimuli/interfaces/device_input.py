@@ -39,12 +39,12 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
 
+from stimuli.interfaces.command import Command
 from stimuli.interfaces.devices import HARD_PUFF, HARD_SIP, button
 from stimuli.interfaces.emulation import LABELS, PRESSED_KEYS
 from stimuli.interfaces.keyboard import normalise_key
 from stimuli.interfaces.mapping import NONE, CommandMapper
 from stimuli.interfaces.sip_and_puff import SipPuffClassifier, SipPuffThresholds
-from stimuli.worlds.base import Command
 
 JSON = dict[str, Any]
 #: The interface-level actions that are events (once per press or breath), not levels.

@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
-from stimuli.worlds.base import Command
+from stimuli.interfaces.command import Command
 
 # Held keys per axis name: (positive keys, negative keys).
 AXIS_KEYS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {

@@ -27,8 +27,8 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from stimuli.interfaces.command import Command
 from stimuli.interfaces.modes import ModeSet, ModeSwitching, is_mode_action
-from stimuli.worlds.base import Command
 
 MOVE_POS = "move_pos"
 MOVE_NEG = "move_neg"
