@@ -37,7 +37,7 @@ For active types, on the world the registry builds from the example:
 ``snapshot-keys``
     the snapshot's top-level keys are the same at every step (nested objects may be maps
     that grow, e.g. a grid's blocked moves counted by reason). Wire models of snapshots come later: ``snapshot_validator`` is their hook (called on
-    every snapshot; whatever it raises is a finding).
+    every snapshot; whatever it raises is a ``snapshot-keys`` finding).
 ``restore``
     a new world of the trial (reset), restored from a snapshot, has that snapshot (what a
     reconnect does).

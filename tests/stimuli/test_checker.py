@@ -32,6 +32,7 @@ from stimuli.checker import (
 from stimuli.registry import REGISTRY, StimulusEntry
 from stimuli.specs.base import TrialSpec
 from stimuli.worlds.base import JSON, Command, StepResult, World
+from stimuli.worlds.point_robot import PointRobotModes
 from tests.support import REPO, remotehri_files
 
 EXAMPLE_FILES = [
@@ -325,6 +326,38 @@ def test_the_checker_reports_an_example_the_published_schema_refuses() -> None:
         "schema: the example fails the published schema: no src",
         "schema: its dump fails the published schema: no src",
     ]
+
+
+class JitteryPointRobot(PointRobotModes):
+    """The real point robot with a hand tremor drawn from a generator nobody seeded."""
+
+    def step(self, command: Command, dt: float) -> StepResult:
+        result = super().step(command, dt)
+        self.x += 1e-6 * float(np.random.default_rng().normal())
+        return result
+
+
+def test_the_checker_reports_unseeded_randomness_in_a_real_world() -> None:
+    entry = REGISTRY["point-robot-modes"]
+    registry = {
+        "point-robot-modes": StimulusEntry(
+            entry.spec_model, True, entry.renderer, f"{__name__}:JitteryPointRobot.from_spec"
+        )
+    }
+    findings = check_type("point-robot-modes", example("point-robot-modes"), registry=registry)
+    assert contracts(findings) == {"determinism"}, findings
+    assert findings[0].message.startswith(
+        "two worlds from the same spec and seed 0 differ at tick 0 under"
+    )
+
+
+def test_a_snapshot_validator_refusing_a_snapshot_is_a_finding() -> None:
+    def no_x(snapshot: JSON) -> None:
+        if "x" in snapshot:
+            raise ValueError("x is not in the wire model")
+
+    [finding] = check_type("line", LINE, registry=_registry(), snapshot_validator=no_x)
+    assert str(finding) == "snapshot-keys: after reset: ValueError: x is not in the wire model"
 
 
 def test_require_type_raises_listing_every_broken_contract() -> None:
