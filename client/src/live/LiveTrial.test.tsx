@@ -300,6 +300,42 @@ describe("LiveTrial", () => {
     expect(FakeWebSocket.instances).toHaveLength(2);
   });
 
+  it("shows a failed trial's error as an alert, does not reconnect, and moves on when asked", async () => {
+    let reads = 0;
+    const { api } = fakeApi({ get: async () => (reads++ === 0 ? state(live) : state(next)) });
+    render(<SessionRunner slug="demo" search="" api={api} />);
+    const ws = await connected();
+    act(() => ws.receive(welcome));
+    act(() => {
+      ws.receive({ type: "error", code: "trial_failed", message: "tick 13 failed: RuntimeError: boom", path: null, trial: { index: 0, id: "t1", stimulus_type: "grid-world-modes" } });
+      ws.drop(1011);
+    });
+    const alert = screen.getByTestId("live-failed");
+    expect(alert.getAttribute("role")).toBe("alert");
+    expect(alert.textContent).toMatch(/problem on our side/);
+    expect(screen.getByTestId("live-failed-message").textContent).toBe("The server said (part 1, grid-world-modes, id t1): tick 13 failed: RuntimeError: boom");
+    await new Promise((resolve) => setTimeout(resolve, 400)); // longer than the first backoff
+    expect(FakeWebSocket.instances).toHaveLength(1);
+    expect(screen.getByTestId("live-trial").getAttribute("data-live-status")).toBe("failed");
+    fireEvent.click(screen.getByTestId("live-continue"));
+    await screen.findByText("Next");
+  });
+
+  it("offers to try again, not to continue, when the steps could not be stored", async () => {
+    const { api } = fakeApi({ get: async () => state(live) });
+    render(<SessionRunner slug="demo" search="" api={api} />);
+    const ws = await connected();
+    act(() => ws.receive(welcome));
+    act(() => {
+      ws.receive({ type: "error", code: "storage_failed", message: "the trial's steps could not be stored: OperationalError" });
+      ws.drop(1011);
+    });
+    expect(screen.getByTestId("live-failed").textContent).toMatch(/contact the researcher/);
+    expect(screen.queryByTestId("live-continue")).toBeNull();
+    fireEvent.click(screen.getByTestId("live-try-again"));
+    expect(FakeWebSocket.instances).toHaveLength(2);
+  });
+
   it("re-reads the session when the trial is not the current one any more", async () => {
     let reads = 0;
     const { api } = fakeApi({ get: async () => (reads++ === 0 ? state(live) : state(next)) });

@@ -321,7 +321,8 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
     else if (status.kind === "finished" && !done) sessionRef.current.refresh();
   }, [status, done]);
 
-  const running = done === null && status.kind !== "unauthorized" && status.kind !== "not_current" && status.kind !== "stopped";
+  const running =
+    done === null && status.kind !== "unauthorized" && status.kind !== "not_current" && status.kind !== "stopped" && status.kind !== "failed" && status.kind !== "gave_up";
 
   // --- the keyboard ---
   useEffect(() => {
@@ -550,7 +551,7 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
     <>
       <Header title={spec.title} instructions={spec.instructions} filesBase={filesBase} />
       <div className="live-trial" data-testid="live-trial" data-live-status={done ? "done" : status.kind} data-resumed={world?.resumed ? "true" : "false"}>
-        <StatusBanner status={status} serverError={serverError} onReconnect={() => socketRef.current?.reconnectNow()} />
+        <StatusBanner status={status} serverError={serverError} onReconnect={() => socketRef.current?.reconnectNow()} onContinue={() => sessionRef.current.refresh()} />
         {problem ? (
           <div className="banner banner-error" role="alert" data-testid="live-problem">
             <p className="banner-text">{problem}</p>
@@ -620,7 +621,10 @@ function ModeLabel({ mode }: { mode: ModeInfo | null }) {
 /** Close codes after which the server's last error message says why (a refused message, a flood). */
 const REFUSED = new Set([1009, 4400, 4429]);
 
-function StatusBanner({ status, serverError, onReconnect }: { status: LiveStatus; serverError: string | null; onReconnect: () => void }) {
+/** What a participant can do when the page cannot go on by itself. */
+const WHAT_TO_DO = "Reload the page to try again; if it keeps happening, contact the researcher and tell them what this message says.";
+
+function StatusBanner({ status, serverError, onReconnect, onContinue }: { status: LiveStatus; serverError: string | null; onReconnect: () => void; onContinue: () => void }) {
   const [now, setNow] = useState(() => Date.now());
   const retryAt = status.kind === "reconnecting" ? status.retryAt : null;
   useEffect(() => {
@@ -640,6 +644,52 @@ function StatusBanner({ status, serverError, onReconnect }: { status: LiveStatus
         </p>
         <button type="button" className="btn btn-secondary" onClick={onReconnect} disabled={retryAt === null}>
           Reconnect now
+        </button>
+      </div>
+    );
+  }
+  if (status.kind === "failed") {
+    // trial_failed: the server stored the trial as failed and the session moved on.
+    const movedOn = status.code === "trial_failed";
+    const trial = status.trial ? ` (part ${status.trial.index + 1}, ${status.trial.stimulus_type}, id ${status.trial.id})` : "";
+    return (
+      <div className="banner banner-error live-banner" role="alert" data-testid="live-failed" data-code={status.code}>
+        <p className="banner-text">
+          <strong>This part of the study stopped because of a problem on our side.</strong>{" "}
+          {movedOn ? "What you did so far is saved; you can go on with the next part." : WHAT_TO_DO}
+        </p>
+        <p className="banner-text live-server-error" data-testid="live-failed-message">
+          The server said{trial}: {status.message || status.code}
+        </p>
+        {movedOn ? (
+          <button type="button" className="btn btn-primary" data-testid="live-continue" onClick={onContinue}>
+            Continue
+          </button>
+        ) : (
+          <>
+            <button type="button" className="btn btn-secondary" data-testid="live-try-again" onClick={onReconnect}>
+              Try again
+            </button>{" "}
+            <button type="button" className="btn btn-secondary" onClick={() => window.location.reload()}>
+              Reload the page
+            </button>
+          </>
+        )}
+      </div>
+    );
+  }
+  if (status.kind === "gave_up") {
+    return (
+      <div className="banner banner-error live-banner" role="alert" data-testid="live-gave-up">
+        <p className="banner-text">
+          <strong>The connection to the robot could not be restored</strong> after {status.tries} tries. Check your internet connection. {WHAT_TO_DO}
+          {status.message ? <span className="live-server-error"> (The server said: {status.message})</span> : null}
+        </p>
+        <button type="button" className="btn btn-secondary" data-testid="live-try-again" onClick={onReconnect}>
+          Try again
+        </button>{" "}
+        <button type="button" className="btn btn-secondary" onClick={() => window.location.reload()}>
+          Reload the page
         </button>
       </div>
     );

@@ -48,7 +48,10 @@ export type SnapshotMessage = Assisted<Omit<WithJson<Schemas["Snapshot"], "snaps
 /** `state` is the SessionState that follows the stored result. */
 export type DoneMessage = WithJson<Schemas["Done"], "summary" | "state">;
 
-export type ErrorMessage = Optional<Schemas["Error"], "path">;
+/** The trial an `error` that ends it (close 1011) names: index, id, stimulus type. */
+export type FailedTrial = Schemas["FailedTrial"];
+
+export type ErrorMessage = Optional<Schemas["Error"], "path" | "trial">;
 
 export type PongMessage = Optional<Schemas["Pong"], "ticks">;
 
@@ -59,6 +62,8 @@ export const CloseCode = {
   NORMAL: 1000,
   GOING_AWAY: 1001,
   TOO_BIG: 1009,
+  /** The trial failed (`trial_failed`), its steps could not be stored (`storage_failed`) or the server's loop failed (`internal_error`); an `error` says which. */
+  INTERNAL_ERROR: 1011,
   BAD_REQUEST: 4400,
   UNAUTHORIZED: 4401,
   NOT_CURRENT: 4404,

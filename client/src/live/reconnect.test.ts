@@ -9,6 +9,11 @@ describe("closeOutcome", () => {
     expect(closeOutcome(4409, false)).toBe("replaced");
     for (const code of [1001, 1006, 1009, 1011, 1012, 4400, 4429]) expect(closeOutcome(code, false)).toBe("reconnect");
   });
+  it("stops on 1011 that an error explained (the trial failed), and only then", () => {
+    expect(closeOutcome(1011, false, true)).toBe("failed");
+    expect(closeOutcome(1011, false, false)).toBe("reconnect");
+    expect(closeOutcome(1006, false, true)).toBe("reconnect");
+  });
   it("is finished once done came, whatever the code", () => {
     expect(closeOutcome(1006, true)).toBe("finished");
   });

@@ -10,12 +10,17 @@ export type CloseOutcome =
   | "not_current"
   /** Another window (or tab) took the trial over. */
   | "replaced"
+  /** 1011 after an `error`: the trial (or the server's loop) failed; retrying would meet the same failure. */
+  | "failed"
   /** Anything else (network loss, server restart, a refused message): reconnect, the server resumes. */
   | "reconnect";
 
-export function closeOutcome(code: number, doneReceived: boolean): CloseOutcome {
+/** `errorReceived`: an `error` message came on this connection before the close. */
+export function closeOutcome(code: number, doneReceived: boolean, errorReceived = false): CloseOutcome {
   if (doneReceived) return "finished";
   switch (code) {
+    case CloseCode.INTERNAL_ERROR:
+      return errorReceived ? "failed" : "reconnect";
     case CloseCode.NORMAL:
       return "finished";
     case CloseCode.UNAUTHORIZED:
@@ -43,6 +48,18 @@ export function reconnectDelayMs(attempt: number, random: () => number = Math.ra
   const spread = 1 + jitter * (2 * random() - 1);
   return Math.round(base * spread);
 }
+
+/**
+ * Reconnect tries after abnormal closes before the page gives up and asks the participant to
+ * reload (or contact the researcher): with the backoff above, about 23 s of trying, which
+ * rides out a short network loss or a server restart, not a deterministic failure.
+ */
+export const MAX_RECONNECT_TRIES = 8;
+/**
+ * A connection counts as recovered (its tries start over) only once it has run this long after
+ * its `welcome`: a trial that is welcomed and then dropped every time still runs out of tries.
+ */
+export const STABLE_CONNECTION_MS = 5_000;
 
 /** After this long without a `welcome`, a connection attempt is given up and retried. */
 export const CONNECT_TIMEOUT_MS = 10_000;

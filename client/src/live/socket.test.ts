@@ -1,4 +1,5 @@
 import { describe, expect, it } from "vitest";
+import { MAX_RECONNECT_TRIES, STABLE_CONNECTION_MS } from "./reconnect";
 import { LiveSocket, type LiveStatus, type SocketLike } from "./socket";
 
 class FakeSocket implements SocketLike {
@@ -35,10 +36,12 @@ function setup() {
   const timers: { fn: () => void; ms: number; cleared: boolean }[] = [];
   const statuses: LiveStatus[] = [];
   const seen: string[] = [];
+  const clock = { now: 0 };
   const live = new LiveSocket({
     url: "ws://host/ws/sessions/s/trials/2",
     token: "tok",
     random: () => 0.5,
+    now: () => clock.now,
     createSocket: () => {
       const s = new FakeSocket();
       sockets.push(s);
@@ -66,7 +69,11 @@ function setup() {
     t.cleared = true;
     t.fn();
   };
-  return { live, sockets, timers, statuses, seen, runTimer };
+  const advance = (ms: number) => {
+    clock.now += ms;
+  };
+  const pending = () => timers.filter((t) => !t.cleared);
+  return { live, sockets, timers, statuses, seen, runTimer, advance, pending };
 }
 
 describe("LiveSocket", () => {
@@ -85,8 +92,8 @@ describe("LiveSocket", () => {
     expect(seen).toEqual(["welcome", "snapshot 1"]);
   });
 
-  it("reconnects with backoff after an unexpected close, and resets the backoff once welcomed", () => {
-    const { live, sockets, statuses, runTimer } = setup();
+  it("reconnects with backoff after an unexpected close, and resets the backoff once it ran a while", () => {
+    const { live, sockets, statuses, runTimer, advance } = setup();
     live.start();
     sockets[0]!.open();
     sockets[0]!.receive(WELCOME);
@@ -100,9 +107,51 @@ describe("LiveSocket", () => {
     sockets[2]!.open();
     sockets[2]!.receive({ ...WELCOME, resumed: true });
     expect(statuses.at(-1)).toEqual({ kind: "running" });
+    advance(STABLE_CONNECTION_MS);
     sockets[2]!.drop(1012);
     runTimer(250);
     expect(sockets).toHaveLength(4);
+  });
+
+  it("stops at once on 1011 after an error: the failed trial is shown, not retried", () => {
+    const { live, sockets, statuses, pending, seen } = setup();
+    live.start();
+    sockets[0]!.open();
+    sockets[0]!.receive(WELCOME);
+    const trial = { index: 2, id: "t3", stimulus_type: "grid-world-modes" };
+    sockets[0]!.receive({ type: "error", code: "trial_failed", message: "tick 13 failed: RuntimeError: boom", path: null, trial });
+    sockets[0]!.drop(1011);
+    expect(seen).toEqual(["welcome", "error trial_failed"]);
+    expect(statuses.at(-1)).toEqual({ kind: "failed", code: "trial_failed", message: "tick 13 failed: RuntimeError: boom", trial });
+    expect(pending()).toHaveLength(0);
+    expect(sockets).toHaveLength(1);
+    // The participant may still ask for one more try (e.g. after storage_failed).
+    live.reconnectNow();
+    expect(sockets).toHaveLength(2);
+  });
+
+  it("gives up after a bounded number of abnormal closes in a row, even when each is welcomed first", () => {
+    const { live, sockets, statuses, pending, advance } = setup();
+    live.start();
+    for (let i = 0; i <= MAX_RECONNECT_TRIES; i++) {
+      sockets[i]!.open();
+      sockets[i]!.receive(WELCOME); // welcomed, then dropped at once: a deterministic crash
+      advance(100);
+      sockets[i]!.drop(i % 2 ? 1006 : 1011); // 1011 without an error is a crash too
+      if (i < MAX_RECONNECT_TRIES) {
+        expect(statuses.at(-1)).toMatchObject({ kind: "reconnecting", attempt: i + 1 });
+        const timer = pending().at(-1)!;
+        timer.cleared = true;
+        timer.fn();
+      }
+    }
+    expect(sockets).toHaveLength(MAX_RECONNECT_TRIES + 1);
+    expect(statuses.at(-1)).toEqual({ kind: "gave_up", tries: MAX_RECONNECT_TRIES, code: MAX_RECONNECT_TRIES % 2 ? 1006 : 1011, message: "" });
+    expect(pending()).toHaveLength(0);
+    // "Try again" starts the tries over.
+    live.reconnectNow();
+    expect(sockets).toHaveLength(MAX_RECONNECT_TRIES + 2);
+    expect(statuses.at(-1)).toEqual({ kind: "connecting", attempt: 0 });
   });
 
   it("stops on the final close codes and keeps the server's reason", () => {

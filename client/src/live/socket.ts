@@ -1,9 +1,10 @@
-import { CONNECT_TIMEOUT_MS, closeOutcome, reconnectDelayMs } from "./reconnect";
+import { CONNECT_TIMEOUT_MS, MAX_RECONNECT_TRIES, STABLE_CONNECTION_MS, closeOutcome, reconnectDelayMs } from "./reconnect";
 import {
   parseServerMessage,
   type ClientMessage,
   type DoneMessage,
   type ErrorMessage,
+  type FailedTrial,
   type SnapshotMessage,
   type WelcomeMessage,
 } from "./protocol";
@@ -29,6 +30,10 @@ export type LiveStatus =
   | { kind: "replaced"; message: string }
   | { kind: "unauthorized"; message: string }
   | { kind: "not_current"; message: string }
+  /** Closed with 1011 after an `error`: the trial failed (`trial_failed`: the session has moved on), its steps could not be stored, or the server's loop failed. No retry. */
+  | { kind: "failed"; code: string; message: string; trial: FailedTrial | null }
+  /** `MAX_RECONNECT_TRIES` reconnects in a row came to nothing: the page stops trying (reload, or contact the researcher). */
+  | { kind: "gave_up"; tries: number; code: number; message: string }
   | { kind: "stopped" };
 
 export interface LiveSocketHandlers {
@@ -63,6 +68,8 @@ export class LiveSocket {
   private done = false;
   private stopped = false;
   private lastError: ErrorMessage | null = null;
+  /** When the running connection was welcomed (`now()`), null while there is none. */
+  private welcomedAt: number | null = null;
   private status: LiveStatus = { kind: "connecting", attempt: 0 };
   private readonly createSocket: (url: string) => SocketLike;
   private readonly now: () => number;
@@ -103,7 +110,7 @@ export class LiveSocket {
     }
   }
 
-  /** Reconnect now (the participant asked to, the network came back, or to take the trial back from another window). */
+  /** Reconnect now (the participant asked to, the network came back, or to take the trial back from another window); the tries start over. */
   reconnectNow(): void {
     if (this.stopped || this.done) return;
     if (this.status.kind === "running" || this.status.kind === "connecting") return;
@@ -145,6 +152,7 @@ export class LiveSocket {
   private connect(): void {
     if (this.stopped || this.done) return;
     this.lastError = null;
+    this.welcomedAt = null;
     this.setStatus({ kind: "connecting", attempt: this.attempt });
     let socket: SocketLike;
     try {
@@ -194,7 +202,7 @@ export class LiveSocket {
       case "welcome":
         if (this.connectTimer !== null) this.clearTimer(this.connectTimer);
         this.connectTimer = null;
-        this.attempt = 0;
+        this.welcomedAt = at;
         this.setStatus({ kind: "running" });
         this.options.handlers.onWelcome(message, at);
         break;
@@ -220,7 +228,10 @@ export class LiveSocket {
     if (this.connectTimer !== null) this.clearTimer(this.connectTimer);
     this.connectTimer = null;
     if (this.stopped) return;
-    const outcome = closeOutcome(code, this.done);
+    // A connection that ran a while has recovered: its tries start over.
+    if (this.welcomedAt !== null && this.now() - this.welcomedAt >= STABLE_CONNECTION_MS) this.attempt = 0;
+    this.welcomedAt = null;
+    const outcome = closeOutcome(code, this.done, this.lastError !== null);
     const message = this.lastError?.message ?? "";
     switch (outcome) {
       case "finished":
@@ -235,6 +246,10 @@ export class LiveSocket {
       case "not_current":
         this.setStatus({ kind: "not_current", message });
         return;
+      case "failed":
+        this.clear();
+        this.setStatus({ kind: "failed", code: this.lastError?.code ?? "", message, trial: this.lastError?.trial ?? null });
+        return;
       case "reconnect":
         this.scheduleReconnect(code);
         return;
@@ -243,6 +258,10 @@ export class LiveSocket {
 
   private scheduleReconnect(code: number): void {
     if (this.stopped || this.done) return;
+    if (this.attempt >= MAX_RECONNECT_TRIES) {
+      this.setStatus({ kind: "gave_up", tries: this.attempt, code, message: this.lastError?.message ?? "" });
+      return;
+    }
     const delay = reconnectDelayMs(this.attempt, this.random);
     this.attempt += 1;
     this.setStatus({ kind: "reconnecting", attempt: this.attempt, retryAt: Date.now() + delay, code });
