@@ -20,7 +20,7 @@
 
 const SRC = "^client/src/";
 const TEST = "(\\.test\\.tsx?$|^client/src/test/)";
-const STIMULUS_CONTRACT = "^client/src/stimuli/types\\.ts$";
+const STIMULUS_PROPS = "stimuli/types\\.ts$";
 
 /** A rule: modules of `folder` import only from `allowed` (folders of client/src, or exact module paths). */
 function layer(name, folder, allowed, comment) {
@@ -65,7 +65,7 @@ module.exports = {
     layer(
       "components-above-questions",
       "components/",
-      ["api/", "lib/", "questions/", "components/", "stimuli/types\\.ts$"],
+      ["api/", "lib/", "questions/", "components/", STIMULUS_PROPS],
       "components/ imports questions/, lib/, api/ (and the stimulus props' type).",
     ),
     layer(
@@ -77,7 +77,7 @@ module.exports = {
     layer(
       "live-below-stimuli",
       "live/",
-      ["api/", "lib/", "questions/", "components/", "input/", "live/", "stimuli/types\\.ts$", "stimuli/active/ActivePlaceholder\\.tsx$"],
+      ["api/", "lib/", "questions/", "components/", "input/", "live/", STIMULUS_PROPS, "stimuli/active/ActivePlaceholder\\.tsx$"],
       "live/ imports components/, input/ and below; of stimuli/ only the props' type and (for now) the active placeholder.",
     ),
     layer(
