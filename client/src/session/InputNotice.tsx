@@ -1,4 +1,4 @@
-import { useEffect, useState, type ReactNode } from "react";
+import { useLayoutEffect, useState, type ReactNode } from "react";
 
 const NAMES: Record<string, string> = {
   keyboard: "a keyboard",
@@ -16,14 +16,18 @@ export function deviceList(required: readonly string[]): string {
 
 type Media = (query: string) => boolean;
 
-const defaultMedia: Media = (query) => typeof window !== "undefined" && typeof window.matchMedia === "function" && window.matchMedia(query).matches;
+const defaultMedia: Media = (query) =>
+  typeof window !== "undefined" && typeof window.matchMedia === "function" && window.matchMedia(query).matches;
 
 /**
  * A touch-only device: no input device with a fine pointer or hover (a mouse, a trackpad,
  * a pen with hover), and a touch screen. A phone or a bare tablet; a laptop with a touch
  * screen has its trackpad. Keyboards cannot be detected: the notice lets the participant go on.
  */
-export function isTouchOnly(media: Media = defaultMedia, nav: Pick<Navigator, "maxTouchPoints"> | undefined = typeof navigator === "undefined" ? undefined : navigator): boolean {
+export function isTouchOnly(
+  media: Media = defaultMedia,
+  nav: Pick<Navigator, "maxTouchPoints"> | undefined = typeof navigator === "undefined" ? undefined : navigator,
+): boolean {
   if (media("(any-pointer: fine)") || media("(any-hover: hover)")) return false;
   return (nav?.maxTouchPoints ?? 0) > 0 || media("(any-pointer: coarse)");
 }
@@ -57,16 +61,26 @@ function dismissed(slug: string): boolean {
  * needs: it needs one (`required`), this is a touch-only device, no gamepad is connected
  * (when a gamepad would do), and the participant has not chosen to go on.
  */
-export function useInputNotice(slug: string, required: readonly string[] | undefined, firstPage: boolean, detect: () => boolean = isTouchOnly) {
+export function useInputNotice(
+  slug: string,
+  required: readonly string[] | undefined,
+  firstPage: boolean,
+  detect: () => boolean = isTouchOnly,
+) {
   const needs = required ?? [];
   const padWouldDo = needs.some((r) => GAMEPAD_KINDS.has(r));
-  const [show, setShow] = useState(() => firstPage && needs.length > 0 && !dismissed(slug) && detect() && !(padWouldDo && gamepadConnected()));
+  const [show, setShow] = useState(
+    () => firstPage && needs.length > 0 && !dismissed(slug) && detect() && !(padWouldDo && gamepadConnected()),
+  );
 
-  useEffect(() => {
+  // A layout effect: the listener is in place in the commit that shows the notice, so a pad
+  // connecting right after it appears is not missed (a passive effect may run later).
+  useLayoutEffect(() => {
     if (!show || !padWouldDo) return;
     // A gamepad (or an assistive device that presents as one) showing up answers the notice.
     const onPad = () => setShow(false);
     window.addEventListener("gamepadconnected", onPad);
+    if (gamepadConnected()) onPad();
     return () => window.removeEventListener("gamepadconnected", onPad);
   }, [show, padWouldDo]);
 
@@ -94,8 +108,8 @@ export function InputNotice({ required, onContinue }: InputNoticeProps) {
     <section className="input-notice" data-testid="input-notice" aria-labelledby="input-notice-title">
       <h1 id="input-notice-title">This study needs {devices}</h1>
       <p>
-        This device looks like a phone or a tablet with only a touch screen. The tasks of this study are done with {devices}, so you will not be able to finish it with touch
-        alone.
+        This device looks like a phone or a tablet with only a touch screen. The tasks of this study are done with {devices}, so you will
+        not be able to finish it with touch alone.
       </p>
       <p>Please open the study link on a computer{pad ? " or connect the device" : ""} before you begin.</p>
       {pad ? <p>If {devices} is already connected, press one of its buttons so that the browser can see it.</p> : null}
