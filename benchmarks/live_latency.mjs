@@ -23,19 +23,24 @@ const experiment = {
   experimentName: "Live latency benchmark",
   slug: "live-latency",
   resumePolicy: "resume",
-  blocks: [{
-    blockName: "bench",
-    trials: [{
-      stimulusType: "point-robot-modes",
-      fps: hz,
-      workspaceWidth: 4, workspaceHeight: 4,
-      start: { x: 2, y: 2, theta: 0 },
-      goals: [{ x: 3.8, y: 3.8, theta: 0 }],
-      positionThreshold: 0.05,
-      maxLinearSpeed: 0.2,
-      timeLimit: null,
-    }],
-  }],
+  blocks: [
+    {
+      blockName: "bench",
+      trials: [
+        {
+          stimulusType: "point-robot-modes",
+          fps: hz,
+          workspaceWidth: 4,
+          workspaceHeight: 4,
+          start: { x: 2, y: 2, theta: 0 },
+          goals: [{ x: 3.8, y: 3.8, theta: 0 }],
+          positionThreshold: 0.05,
+          maxLinearSpeed: 0.2,
+          timeLimit: null,
+        },
+      ],
+    },
+  ],
 };
 
 function percentile(sorted, q) {
@@ -58,15 +63,29 @@ let failed = false;
 try {
   const page = await browser.newPage({ viewport: { width: 1100, height: 800 } });
   await page.goto(`${server.url}/e/live-latency?PROLIFIC_PID=bench`);
-  await page.waitForFunction(() => document.querySelector('[data-testid="live-trial"]')?.getAttribute("data-live-status") === "running", null, { timeout: 20_000 });
+  await page.waitForFunction(
+    () => document.querySelector('[data-testid="live-trial"]')?.getAttribute("data-live-status") === "running",
+    null,
+    { timeout: 20_000 },
+  );
   await page.waitForTimeout(500);
-  await page.evaluate(() => { window.__remotehriLatency.length = 0; window.__remotehriLatencyFull.length = 0; });
-  const frames = await page.evaluate(() => new Promise((resolve) => {
-    let n = 0;
-    const start = performance.now();
-    const tick = () => { n += 1; if (performance.now() - start < 1000) requestAnimationFrame(tick); else resolve(n); };
-    requestAnimationFrame(tick);
-  }));
+  await page.evaluate(() => {
+    window.__remotehriLatency.length = 0;
+    window.__remotehriLatencyFull.length = 0;
+  });
+  const frames = await page.evaluate(
+    () =>
+      new Promise((resolve) => {
+        let n = 0;
+        const start = performance.now();
+        const tick = () => {
+          n += 1;
+          if (performance.now() - start < 1000) requestAnimationFrame(tick);
+          else resolve(n);
+        };
+        requestAnimationFrame(tick);
+      }),
+  );
   const end = Date.now() + seconds * 1000;
   let key = "ArrowRight";
   while (Date.now() < end) {
@@ -77,7 +96,9 @@ try {
   }
   await page.waitForTimeout(300);
   const { first, full } = await page.evaluate(() => ({ first: window.__remotehriLatency, full: window.__remotehriLatencyFull }));
-  console.log(`live input-to-render latency: point-robot-modes at ${hz} Hz, ${seconds} s of held keys, chromium ${browser.version()} headless, loopback; ${frames} animation frames/s`);
+  console.log(
+    `live input-to-render latency: point-robot-modes at ${hz} Hz, ${seconds} s of held keys, chromium ${browser.version()} headless, loopback; ${frames} animation frames/s`,
+  );
   console.log("");
   console.log("| latency (ms)                 |     n |     p50 |     p90 |     p99 |     max |");
   console.log("| ---------------------------- | ----: | ------: | ------: | ------: | ------: |");

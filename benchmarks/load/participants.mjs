@@ -146,38 +146,35 @@ class Browser {
     }
     return new Promise((resolve, reject) => {
       const startedAt = performance.now();
-      const request = http.request(
-        { host: this.host, port: this.port, method, path, headers, agent: this.agent },
-        (response) => {
-          const chunks = [];
-          response.on("data", (chunk) => chunks.push(chunk));
-          response.on("error", (error) => {
-            this.stats.error(endpoint, "transport", error.message);
-            reject(new Failure(`${method} ${path}: ${error.message}`));
-          });
-          response.on("end", () => {
-            const endedAt = performance.now();
-            const text = Buffer.concat(chunks).toString("utf8");
-            const status = response.statusCode;
-            if (status < 200 || status >= 300) {
-              this.stats.error(endpoint, String(status), text);
-              reject(new Failure(`${method} ${path}: HTTP ${status} ${text.slice(0, 300)}`));
-              return;
-            }
-            this.keepCookies(response.headers["set-cookie"]);
-            let parsed;
-            try {
-              parsed = JSON.parse(text);
-            } catch {
-              this.stats.error(endpoint, "not-json", text);
-              reject(new Failure(`${method} ${path}: the answer is not JSON`));
-              return;
-            }
-            this.stats.record(endpoint, startedAt, endedAt);
-            resolve(parsed);
-          });
-        },
-      );
+      const request = http.request({ host: this.host, port: this.port, method, path, headers, agent: this.agent }, (response) => {
+        const chunks = [];
+        response.on("data", (chunk) => chunks.push(chunk));
+        response.on("error", (error) => {
+          this.stats.error(endpoint, "transport", error.message);
+          reject(new Failure(`${method} ${path}: ${error.message}`));
+        });
+        response.on("end", () => {
+          const endedAt = performance.now();
+          const text = Buffer.concat(chunks).toString("utf8");
+          const status = response.statusCode;
+          if (status < 200 || status >= 300) {
+            this.stats.error(endpoint, String(status), text);
+            reject(new Failure(`${method} ${path}: HTTP ${status} ${text.slice(0, 300)}`));
+            return;
+          }
+          this.keepCookies(response.headers["set-cookie"]);
+          let parsed;
+          try {
+            parsed = JSON.parse(text);
+          } catch {
+            this.stats.error(endpoint, "not-json", text);
+            reject(new Failure(`${method} ${path}: the answer is not JSON`));
+            return;
+          }
+          this.stats.record(endpoint, startedAt, endedAt);
+          resolve(parsed);
+        });
+      });
       // A participant's first request opens its connection: how long the TCP handshake took
       // (the server's accept queue) is reported apart from the request's latency, which
       // includes it.
@@ -387,9 +384,7 @@ async function main() {
   const windowTimers = [];
   if (timed) {
     windowTimers.push(setTimeout(() => (cpuAtWindow = process.cpuUsage()), config.warmup_s * 1000));
-    windowTimers.push(
-      setTimeout(() => (cpuAtEnd = process.cpuUsage()), (config.warmup_s + config.seconds) * 1000),
-    );
+    windowTimers.push(setTimeout(() => (cpuAtEnd = process.cpuUsage()), (config.warmup_s + config.seconds) * 1000));
   } else {
     cpuAtWindow = process.cpuUsage();
   }

@@ -50,7 +50,13 @@ function parseCss(css: string, media: string | null = null): Rule[] {
 }
 
 const FILES: Record<string, string> = Object.fromEntries(
-  ["./styles.css", "./input/input.css", "./stimuli/assistance-tuning/tuning.css", "./stimuli/interface-calibration/calibration.css", "./stimuli/device-check/deviceCheck.css"].map((p) => [p, read(p)]),
+  [
+    "./styles.css",
+    "./input/input.css",
+    "./stimuli/assistance-tuning/tuning.css",
+    "./stimuli/interface-calibration/calibration.css",
+    "./stimuli/device-check/deviceCheck.css",
+  ].map((p) => [p, read(p)]),
 );
 // Rules in forced-colors mode use system colours the browser picks; they are not ours to check.
 const RULES = Object.values(FILES)
@@ -69,7 +75,10 @@ function declared(selector: string, prop: string): string | undefined {
 function resolve(value: string): string {
   let v = value.trim();
   for (let n = 0; n < 10 && v.includes("var("); n++) {
-    v = v.replace(/var\(\s*(--[\w-]+)\s*(?:,\s*([^()]*))?\)/g, (_m, name: string, fallback?: string) => TOKENS.get(name) ?? fallback ?? `<unset ${name}>`);
+    v = v.replace(
+      /var\(\s*(--[\w-]+)\s*(?:,\s*([^()]*))?\)/g,
+      (_m, name: string, fallback?: string) => TOKENS.get(name) ?? fallback ?? `<unset ${name}>`,
+    );
   }
   return v;
 }
@@ -97,7 +106,8 @@ function colour(...sources: string[]): Rgb | "transparent" {
     const [sel = "", prop = ""] = s.split("|");
     const v = declared(sel, prop);
     if (v === "inherit") continue;
-    if (v !== undefined) return parseColour(v.split(/\s+/).find((w) => w.startsWith("#") || w.startsWith("var(") || w.startsWith("rgb")) ?? v);
+    if (v !== undefined)
+      return parseColour(v.split(/\s+/).find((w) => w.startsWith("#") || w.startsWith("var(") || w.startsWith("rgb")) ?? v);
   }
   throw new Error(`none declared: ${sources.join(", ")}`);
 }
@@ -153,7 +163,11 @@ describe("colour contrast of the client's CSS", () => {
   });
 
   it("inactive keys look inactive by more than colour", () => {
-    const cue = [declared(".live-key.inactive", "font-style"), declared(".live-key.inactive", "text-decoration"), declared(".live-key.inactive kbd", "border-style")];
+    const cue = [
+      declared(".live-key.inactive", "font-style"),
+      declared(".live-key.inactive", "text-decoration"),
+      declared(".live-key.inactive kbd", "border-style"),
+    ];
     expect(cue.filter(Boolean).length).toBeGreaterThan(0);
     // And still lighter than the active ones.
     const panel = opaque(colour(".live-keys|background"), "the key legend");
@@ -207,9 +221,13 @@ describe("colour contrast of the client's CSS", () => {
     ["secondary button hovered", [".btn-secondary|color"], [".btn-secondary:hover:not(:disabled)|background"]],
     ["mode request hovered", [".btn.live-request|color"], [".btn.live-request:hover|background"]],
     ["mode request pressed", [".btn.live-request|color"], [".btn.live-request:active|background"]],
-    ["tuning cue hovered", [".btn.tuning-cue|color"], [".btn.tuning-cue:hover:not(:disabled):not([aria-disabled=\"true\"])|background"]],
-    ["tuning cue pressed", [".btn.tuning-cue|color"], [".btn.tuning-cue:active:not(:disabled):not([aria-disabled=\"true\"])|background"]],
-    ["calibration choice hovered", [".btn.calibration-choice|color"], ['.btn.calibration-choice:hover:not([aria-disabled="true"])|background']],
+    ["tuning cue hovered", [".btn.tuning-cue|color"], ['.btn.tuning-cue:hover:not(:disabled):not([aria-disabled="true"])|background']],
+    ["tuning cue pressed", [".btn.tuning-cue|color"], ['.btn.tuning-cue:active:not(:disabled):not([aria-disabled="true"])|background']],
+    [
+      "calibration choice hovered",
+      [".btn.calibration-choice|color"],
+      ['.btn.calibration-choice:hover:not([aria-disabled="true"])|background'],
+    ],
     ["keycaps", ["--text"], ["kbd|background"]],
   ];
   it.each(TEXT)("text contrast >= 4.5: %s", (_name, fg, bg) => {

@@ -16,14 +16,22 @@ const PROMPTS = Object.keys(KEY_OF);
 const TIMED_OUT = 2;
 let browser;
 
-before(async () => { browser = await launchBrowser(); });
-after(async () => { await browser?.close(); });
+before(async () => {
+  browser = await launchBrowser();
+});
+after(async () => {
+  await browser?.close();
+});
 
 async function trialOfType(page, index, type) {
-  await page.waitForFunction(([i, t]) => {
-    const trial = document.querySelector('[data-testid="trial"]');
-    return trial?.getAttribute("data-trial-index") === String(i) && trial.getAttribute("data-trial-type") === t;
-  }, [index, type], { timeout: 15_000 });
+  await page.waitForFunction(
+    ([i, t]) => {
+      const trial = document.querySelector('[data-testid="trial"]');
+      return trial?.getAttribute("data-trial-index") === String(i) && trial.getAttribute("data-trial-type") === t;
+    },
+    [index, type],
+    { timeout: 15_000 },
+  );
 }
 
 /** In the page, before any script: every keydown, to read after its dispatch whether its default (scrolling) was prevented. */
@@ -36,7 +44,13 @@ function watchKeys() {
 async function scrollByKey(page, key) {
   await page.evaluate(() => {
     window.__scrolled = null;
-    window.addEventListener("scrollend", () => { window.__scrolled = window.scrollY; }, { once: true });
+    window.addEventListener(
+      "scrollend",
+      () => {
+        window.__scrolled = window.scrollY;
+      },
+      { once: true },
+    );
   });
   await page.keyboard.press(key);
   const handle = await page.waitForFunction(() => window.__scrolled !== null && { y: window.__scrolled }, null, { timeout: 5_000 });
@@ -51,10 +65,14 @@ async function pressKept(page, key) {
 
 /** Waits for prompt `index` of the calibration and returns the action it asks for. */
 async function prompt(page, index, timeout = 5_000) {
-  const handle = await page.waitForFunction((i) => {
-    const shown = document.querySelector('[data-testid="calibration-prompt"]');
-    return shown?.getAttribute("data-index") === String(i) ? shown.getAttribute("data-prompt") : null;
-  }, index, { timeout });
+  const handle = await page.waitForFunction(
+    (i) => {
+      const shown = document.querySelector('[data-testid="calibration-prompt"]');
+      return shown?.getAttribute("data-index") === String(i) ? shown.getAttribute("data-prompt") : null;
+    },
+    index,
+    { timeout },
+  );
   return handle.jsonValue();
 }
 
@@ -63,9 +81,17 @@ async function calibrationTrial(page) {
   assert.match(await page.getByTestId("instructions").innerText(), /Produce each input with its key/);
   assert.match(await page.getByTestId("calibration-legend").innerText(), /soft puff\s+↑ or W/);
   // A tall page, so that a key that scrolled it would show; in the intro nothing stops one.
-  await page.evaluate(() => { document.body.style.minHeight = "400vh"; });
-  assert.ok(await scrollByKey(page, "PageDown") > 0, "PageDown scrolls the tall page in the intro");
-  assert.equal(await page.evaluate(() => { window.scrollTo({ top: 0, behavior: "instant" }); return window.scrollY; }), 0);
+  await page.evaluate(() => {
+    document.body.style.minHeight = "400vh";
+  });
+  assert.ok((await scrollByKey(page, "PageDown")) > 0, "PageDown scrolls the tall page in the intro");
+  assert.equal(
+    await page.evaluate(() => {
+      window.scrollTo({ top: 0, behavior: "instant" });
+      return window.scrollY;
+    }),
+    0,
+  );
   await page.getByTestId("calibration-start").focus();
   await page.keyboard.press("Enter"); // switch access: the Start button by keyboard
   const shown = [];
@@ -82,7 +108,9 @@ async function calibrationTrial(page) {
   }
   const done = page.getByTestId("calibration-done");
   await done.waitFor({ timeout: 5_000 });
-  await page.evaluate(() => { document.body.style.minHeight = ""; });
+  await page.evaluate(() => {
+    document.body.style.minHeight = "";
+  });
   await page.getByTestId("continue").and(page.locator(":enabled")).click();
   return shown;
 }
@@ -90,7 +118,11 @@ async function calibrationTrial(page) {
 async function tuningTrial(page) {
   await trialOfType(page, 1, "assistance-tuning");
   const canListen = await page.evaluate(() => "SpeechRecognition" in window || "webkitSpeechRecognition" in window);
-  assert.equal(await page.getByTestId("tuning-speech").count(), canListen ? 1 : 0, "speech is offered exactly where the browser can listen");
+  assert.equal(
+    await page.getByTestId("tuning-speech").count(),
+    canListen ? 1 : 0,
+    "speech is offered exactly where the browser can listen",
+  );
   const next = page.getByTestId("continue");
   assert.equal(await next.isDisabled(), true, "minCues 1: no way on without a cue");
   assert.match(await page.getByTestId("tuning-cue-little_more").innerText(), /3\s*A little more/);
@@ -129,14 +161,24 @@ test("a calibration answered by keys, a tuning by a click and a number key, then
     assert.deepEqual(errors, []);
 
     const trials = JSON.parse((await exportFiles(server.url, SLUG, "json"))["trials.json"]);
-    assert.deepEqual(trials.map((t) => t.trial_type), ["interface-calibration", "assistance-tuning", "point-robot-modes"]);
+    assert.deepEqual(
+      trials.map((t) => t.trial_type),
+      ["interface-calibration", "assistance-tuning", "point-robot-modes"],
+    );
 
     const calibration = trials[0].response.trials;
     // One attempt, no practice: the fixture asks for none.
-    assert.deepEqual(trials[0].response.attempts.map((a) => a.trials), [calibration]);
+    assert.deepEqual(
+      trials[0].response.attempts.map((a) => a.trials),
+      [calibration],
+    );
     assert.deepEqual(trials[0].response.training, []);
     assert.equal(calibration.length, PROMPTS.length, "one trial per prompt (blocks: 1)");
-    assert.deepEqual(calibration.map((t) => t.prompt), shown, "recorded in the order shown");
+    assert.deepEqual(
+      calibration.map((t) => t.prompt),
+      shown,
+      "recorded in the order shown",
+    );
     assert.deepEqual([...shown].sort(), [...PROMPTS].sort(), "every prompt once");
     calibration.forEach((t, i) => {
       if (i === TIMED_OUT) {

@@ -10,8 +10,12 @@ const FIXTURE = `${REPO}/tests/e2e/fixtures/assisted.json`;
 const SLUG = "assisted-e2e";
 let browser;
 
-before(async () => { browser = await launchBrowser(); });
-after(async () => { await browser?.close(); });
+before(async () => {
+  browser = await launchBrowser();
+});
+after(async () => {
+  await browser?.close();
+});
 
 /**
  * In the page: the most the alpha meter showed and every goal the panel named, as they
@@ -63,7 +67,9 @@ test("the assistance panel shows alpha and the inferred goal of a point robot an
     await finish(page, /Assisted point robot finished/);
 
     // The 6-DoF arm: towards the box (ArrowDown: -y). With a uniform belief the panel names the first goal, the mug.
-    await page.evaluate(() => { window.__assistanceSeen = { maxAlpha: -1, goals: [] }; });
+    await page.evaluate(() => {
+      window.__assistanceSeen = { maxAlpha: -1, goals: [] };
+    });
     await running(page, 1);
     await panel.waitFor();
     assert.match(await page.getByTestId("live-mode").innerText(), /Translation/);

@@ -11,8 +11,12 @@ import { REPO, launchBrowser, sqliteUrl, startServer } from "./harness.mjs";
 const DEMO = `${REPO}/experiments/demo/Experiment.json`;
 let browser;
 
-before(async () => { browser = await launchBrowser(); });
-after(async () => { await browser?.close(); });
+before(async () => {
+  browser = await launchBrowser();
+});
+after(async () => {
+  await browser?.close();
+});
 
 /** Records every `securitypolicyviolation` of the page, from its first script on. */
 function recordViolations() {
@@ -34,7 +38,13 @@ async function trialOf(page, notIndex) {
 async function finishMedia(page) {
   // Headless chromium has no speakers: jump each media element to its end so "ended" fires.
   await page.waitForFunction(() => [...document.querySelectorAll("audio, video")].every((m) => m.readyState >= 1));
-  await page.evaluate(() => { for (const m of document.querySelectorAll("audio, video")) { m.muted = true; m.currentTime = m.duration; void m.play().catch(() => {}); } });
+  await page.evaluate(() => {
+    for (const m of document.querySelectorAll("audio, video")) {
+      m.muted = true;
+      m.currentTime = m.duration;
+      void m.play().catch(() => {});
+    }
+  });
   await page.getByTestId("continue").and(page.locator(":enabled")).waitFor();
 }
 

@@ -8,14 +8,21 @@ import { REPO, exportFiles, launchBrowser, sqliteUrl, startServer } from "./harn
 const DEMO = `${REPO}/experiments/demo/Experiment.json`;
 let browser;
 
-before(async () => { browser = await launchBrowser(); });
-after(async () => { await browser?.close(); });
+before(async () => {
+  browser = await launchBrowser();
+});
+after(async () => {
+  await browser?.close();
+});
 
 async function currentTrial(page, notIndex) {
   const trial = page.getByTestId("trial");
   await trial.waitFor();
   if (notIndex !== undefined) {
-    await page.waitForFunction((i) => document.querySelector('[data-testid="trial"]')?.getAttribute("data-trial-index") !== String(i), notIndex);
+    await page.waitForFunction(
+      (i) => document.querySelector('[data-testid="trial"]')?.getAttribute("data-trial-index") !== String(i),
+      notIndex,
+    );
   }
   return { index: Number(await trial.getAttribute("data-trial-index")), type: await trial.getAttribute("data-trial-type") };
 }
@@ -23,7 +30,13 @@ async function currentTrial(page, notIndex) {
 async function finishMedia(page) {
   // Headless chromium has no speakers: jump each media element to its end so "ended" fires.
   await page.waitForFunction(() => [...document.querySelectorAll("audio, video")].every((m) => m.readyState >= 1));
-  await page.evaluate(() => { for (const m of document.querySelectorAll("audio, video")) { m.muted = true; m.currentTime = m.duration; void m.play().catch(() => {}); } });
+  await page.evaluate(() => {
+    for (const m of document.querySelectorAll("audio, video")) {
+      m.muted = true;
+      m.currentTime = m.duration;
+      void m.play().catch(() => {});
+    }
+  });
   await page.getByTestId("continue").and(page.locator(":enabled")).waitFor();
 }
 
@@ -101,8 +114,16 @@ async function answerTrial(page, { type, index }, spec) {
       await question(page, "hand").getByLabel("Left", { exact: true }).check();
       await question(page, "devices").getByLabel("Joystick", { exact: true }).check();
       await question(page, "devices").getByLabel("Sip-and-puff", { exact: true }).check();
-      for (const [row, point] of [["Robots are reliable.", 6], ["Robots are helpful.", 2]]) {
-        await question(page, "robot_trust").locator("tr").filter({ hasText: row }).locator("input[type=radio]").nth(point - 1).check();
+      for (const [row, point] of [
+        ["Robots are reliable.", 6],
+        ["Robots are helpful.", 2],
+      ]) {
+        await question(page, "robot_trust")
+          .locator("tr")
+          .filter({ hasText: row })
+          .locator("input[type=radio]")
+          .nth(point - 1)
+          .check();
       }
       await question(page, "difficulty").getByRole("slider").fill("3");
       break;
@@ -135,7 +156,10 @@ test("a participant completes the demo with a reload in the middle", async () =>
     for (;;) {
       const code = page.getByTestId("completion-code");
       const trialOrDone = await Promise.race([
-        page.getByTestId("trial").waitFor().then(() => "trial"),
+        page
+          .getByTestId("trial")
+          .waitFor()
+          .then(() => "trial"),
         code.waitFor().then(() => "done"),
       ]);
       if (trialOrDone === "done") break;
@@ -158,7 +182,10 @@ test("a participant completes the demo with a reload in the middle", async () =>
     }
     await page.getByTestId("completion-code").waitFor();
     assert.match(await page.getByTestId("completion-code").innerText(), /DEMO-2026/);
-    assert.deepEqual(seen.map((t) => t.index), [...Array(18).keys()]);
+    assert.deepEqual(
+      seen.map((t) => t.index),
+      [...Array(18).keys()],
+    );
     assert.ok(reloaded);
 
     const files = await exportFiles(server.url, "demo");
@@ -167,8 +194,14 @@ test("a participant completes the demo with a reload in the middle", async () =>
     assert.equal(sessions.length, 1);
     assert.equal(sessions[0].status, "completed");
     assert.equal(sessions[0].prolific_pid, "e2e-participant");
-    assert.deepEqual(trials.map((t) => t.trial_index), [...Array(18).keys()]);
-    assert.deepEqual(trials.map((t) => t.trial_type), seen.map((t) => t.type));
+    assert.deepEqual(
+      trials.map((t) => t.trial_index),
+      [...Array(18).keys()],
+    );
+    assert.deepEqual(
+      trials.map((t) => t.trial_type),
+      seen.map((t) => t.type),
+    );
     const by = (type, pred = () => true) => trials.filter((t) => t.trial_type === type && pred(t));
     assert.deepEqual(by("consent")[0].response, { agreed: true });
     assert.deepEqual(by("image")[0].response.answers, { robot_humanlike: 4 });
@@ -178,19 +211,38 @@ test("a participant completes the demo with a reload in the middle", async () =>
     const tlx = by("survey", (t) => "tlx_mental" in t.response.answers)[0].response.answers;
     assert.deepEqual(tlx, { tlx_mental: 70, tlx_physical: 50, tlx_temporal: 55, tlx_performance: 30, tlx_effort: 30, tlx_frustration: 30 });
     const about = by("survey", (t) => "age" in t.response.answers)[0].response.answers;
-    assert.deepEqual(about, { age: 41, hand: "Left", devices: ["Joystick", "Sip-and-puff"], robot_trust: { reliable: 6, helpful: 2 }, difficulty: 3 });
+    assert.deepEqual(about, {
+      age: 41,
+      hand: "Left",
+      devices: ["Joystick", "Sip-and-puff"],
+      robot_trust: { reliable: 6, helpful: 2 },
+      difficulty: 3,
+    });
     const post = by("post-experiment-questionnaire")[0].response.answers;
     assert.deepEqual(post, { td1: 5, td2: 5, iwr1: 5, iwr2: 5, iwr3: 5, iwr4: "Smooth." });
     for (const t of trials) assert.ok(t.rt > 0, `rt of trial ${t.trial_index}`);
     const robots = trials.filter((t) => t.success !== null && t.success !== undefined);
-    assert.deepEqual(robots.map((t) => [t.trial_type, t.success]), [
-      ["grid-world", true], ["point-robot-modes", true], ["continuous-world", true], ["continuous-world-dynamic", true],
-      ["robot-arm", true], ["robot-arm-6dof", true], ["point-robot-modes", true]]);
+    assert.deepEqual(
+      robots.map((t) => [t.trial_type, t.success]),
+      [
+        ["grid-world", true],
+        ["point-robot-modes", true],
+        ["continuous-world", true],
+        ["continuous-world-dynamic", true],
+        ["robot-arm", true],
+        ["robot-arm-6dof", true],
+        ["point-robot-modes", true],
+      ],
+    );
     assert.deepEqual(by("device-check")[0].response, { detected: false, gamepad: null, settings: {}, restOffset: [], samples: 0 });
     const steps = JSON.parse(files["steps.json"]);
     for (const t of robots) {
       const ticks = steps.filter((s) => s.trial_index === t.trial_index).map((s) => s.tick);
-      assert.deepEqual(ticks, [...Array(ticks.length).keys()].map((i) => i + 1), `contiguous ticks of ${t.trial_type}`);
+      assert.deepEqual(
+        ticks,
+        [...Array(ticks.length).keys()].map((i) => i + 1),
+        `contiguous ticks of ${t.trial_type}`,
+      );
     }
   } finally {
     await page.close();
@@ -214,10 +266,15 @@ test("a network failure shows a clear message, retries, and loses no answer", as
     await banner.waitFor();
     assert.match(await banner.innerText(), /answers are kept/i);
     server = await startServer([DEMO], database, server.port);
-    await page.waitForFunction(() => document.querySelector('[data-testid="trial"]')?.getAttribute("data-trial-index") === "2", null, { timeout: 30_000 });
+    await page.waitForFunction(() => document.querySelector('[data-testid="trial"]')?.getAttribute("data-trial-index") === "2", null, {
+      timeout: 30_000,
+    });
     await banner.waitFor({ state: "detached" });
     const trials = JSON.parse((await exportFiles(server.url, "demo"))["trials.json"]);
-    assert.deepEqual(trials.map((t) => t.trial_index), [0, 1]);
+    assert.deepEqual(
+      trials.map((t) => t.trial_index),
+      [0, 1],
+    );
   } finally {
     await page.close();
     await server.stop();

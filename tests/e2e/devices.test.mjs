@@ -14,8 +14,12 @@ const FIXTURE = `${REPO}/tests/e2e/fixtures/devices.json`;
 const SLUG = "devices-e2e";
 let browser;
 
-before(async () => { browser = await launchBrowser(); });
-after(async () => { await browser?.close(); });
+before(async () => {
+  browser = await launchBrowser();
+});
+after(async () => {
+  await browser?.close();
+});
 
 /**
  * In the page, before any script: one scripted pad that `window.__pad` describes. Like a
@@ -26,12 +30,20 @@ after(async () => { await browser?.close(); });
  */
 function gamepadShim() {
   const pad = {
-    connected: false, id: "Scripted pad (Vendor: 1234 Product: 5678)", axes: [0, 0, 0, 0], buttons: new Array(17).fill(false),
-    timestamp: 1 + performance.now(), reads: 0,
+    connected: false,
+    id: "Scripted pad (Vendor: 1234 Product: 5678)",
+    axes: [0, 0, 0, 0],
+    buttons: new Array(17).fill(false),
+    timestamp: 1 + performance.now(),
+    reads: 0,
   };
   window.__pad = pad;
   const snapshot = () => ({
-    id: pad.id, index: 0, connected: true, mapping: "standard", timestamp: pad.timestamp,
+    id: pad.id,
+    index: 0,
+    connected: true,
+    mapping: "standard",
+    timestamp: pad.timestamp,
     axes: [...pad.axes],
     buttons: pad.buttons.map((pressed) => ({ pressed, touched: pressed, value: pressed ? 1 : 0 })),
     vibrationActuator: null,
@@ -74,10 +86,14 @@ const pressure = (page, p, dt) => padRead(page, { axes: [0, p, 0, 0], ...(dt ===
  */
 async function padApplied(page, patch) {
   await padRead(page, patch);
-  const handle = await page.waitForFunction(() => {
-    const l = window.__remotehriLive;
-    return l && (l.done || l.ack >= l.sent) ? { tick: l.tick } : null;
-  }, null, { timeout: 10_000 });
+  const handle = await page.waitForFunction(
+    () => {
+      const l = window.__remotehriLive;
+      return l && (l.done || l.ack >= l.sent) ? { tick: l.tick } : null;
+    },
+    null,
+    { timeout: 10_000 },
+  );
   return (await handle.jsonValue()).tick;
 }
 
@@ -177,7 +193,8 @@ async function pressureTrial(page) {
     assert.ok(Date.now() < deadline, `the robot did not reach the mug: ${JSON.stringify(state.snapshot.pose)}`);
     const { pose, mode } = state.snapshot;
     const error = mode === 0 ? 0.4 - pose.x : mode === 1 ? 0.5 - pose.y : 0;
-    if (Math.hypot(0.4 - pose.x, 0.5 - pose.y) < 0.02) { // there: the goal ends the trial
+    if (Math.hypot(0.4 - pose.x, 0.5 - pose.y) < 0.02) {
+      // there: the goal ends the trial
       await hold(0);
       await stepped(page, state.tick);
       continue;
@@ -195,7 +212,9 @@ async function pressureTrial(page) {
     await breathe(page, 0.25);
     await breathe(page, 0);
     breaths += 1;
-    await page.waitForFunction((m) => window.__remotehriLive?.snapshot?.mode !== m || window.__remotehriLive?.done, mode, { timeout: 3000 });
+    await page.waitForFunction((m) => window.__remotehriLive?.snapshot?.mode !== m || window.__remotehriLive?.done, mode, {
+      timeout: 3000,
+    });
   }
   await setPad(page, { axes: [0, 0, 0, 0] });
   const done = page.getByTestId("live-done");
@@ -216,9 +235,10 @@ const MODE_OF_AXIS = { y: 0, z: 1 }; // mode 0 moves {x, y}, mode 1 {x, z}
  */
 async function joystickTrial(page) {
   await running(page, 4);
-  const goal = [0.40, 0.08, 0.33];
+  const goal = [0.4, 0.08, 0.33];
   const deadline = Date.now() + 30_000;
-  const stick = (x, y, button = null) => padApplied(page, { axes: [x, y, 0, 0], buttons: Array.from({ length: 17 }, (_, k) => k === button) });
+  const stick = (x, y, button = null) =>
+    padApplied(page, { axes: [x, y, 0, 0], buttons: Array.from({ length: 17 }, (_, k) => k === button) });
   await padLive(page);
   for (;;) {
     const state = await live(page);
@@ -242,7 +262,9 @@ async function joystickTrial(page) {
     const mode = state.snapshot.mode;
     await stick(0, 0, MODE_OF_AXIS[off]);
     await stick(0, 0);
-    await page.waitForFunction((m) => window.__remotehriLive?.snapshot?.mode !== m || window.__remotehriLive?.done, mode, { timeout: 3000 });
+    await page.waitForFunction((m) => window.__remotehriLive?.snapshot?.mode !== m || window.__remotehriLive?.done, mode, {
+      timeout: 3000,
+    });
   }
   await setPad(page, { axes: [0, 0, 0, 0], buttons: new Array(17).fill(false) });
   const done = page.getByTestId("live-done");
@@ -252,19 +274,32 @@ async function joystickTrial(page) {
 
 function csv(text) {
   const rows = [];
-  let row = [], field = "", quoted = false;
+  let row = [],
+    field = "",
+    quoted = false;
   for (let i = 0; i < text.length; i += 1) {
     const c = text[i];
     if (quoted) {
-      if (c === '"' && text[i + 1] === '"') { field += '"'; i += 1; }
-      else if (c === '"') quoted = false;
+      if (c === '"' && text[i + 1] === '"') {
+        field += '"';
+        i += 1;
+      } else if (c === '"') quoted = false;
       else field += c;
     } else if (c === '"') quoted = true;
-    else if (c === ",") { row.push(field); field = ""; }
-    else if (c === "\n") { row.push(field.replace(/\r$/, "")); rows.push(row); row = []; field = ""; }
-    else field += c;
+    else if (c === ",") {
+      row.push(field);
+      field = "";
+    } else if (c === "\n") {
+      row.push(field.replace(/\r$/, ""));
+      rows.push(row);
+      row = [];
+      field = "";
+    } else field += c;
   }
-  if (field || row.length) { row.push(field); rows.push(row); }
+  if (field || row.length) {
+    row.push(field);
+    rows.push(row);
+  }
   const [head, ...body] = rows;
   return body.map((r) => Object.fromEntries(head.map((h, i) => [h, r[i]])));
 }
@@ -292,13 +327,22 @@ test("a sip-and-puff and a joystick drive live trials through the Gamepad API", 
     assert.equal(response.settings.thresholds.puff.hard, 0.4);
 
     const json = (text) => (text ? JSON.parse(text) : null);
-    const steps = csv(files["steps.csv"]).map((s) => ({ ...s, input: json(s.input), events: json(s.events), command: json(s.command), assistance: json(s.assistance) }));
+    const steps = csv(files["steps.csv"]).map((s) => ({
+      ...s,
+      input: json(s.input),
+      events: json(s.events),
+      command: json(s.command),
+      assistance: json(s.assistance),
+    }));
     // The input-distortion test, answered with the pad: the soft actions swapped, each with its raw samples.
     const calibration = JSON.parse(csv(files["trials.csv"]).find((r) => r.trial_type === "interface-calibration").response);
     const answered = Object.fromEntries(calibration.trials.map((t) => [t.prompt, t.response]));
     assert.deepEqual(answered, { soft_puff: "soft_sip", soft_sip: "soft_puff", hard_puff: "hard_puff", hard_sip: "hard_sip" });
     assert.equal(calibration.attempts[0].accuracy, 0.5);
-    assert.ok(calibration.trials.every((t) => t.samples.some((v) => Math.abs(v - PRODUCED[t.prompt]) < 1e-9)), "the raw pressure of each answer is kept");
+    assert.ok(
+      calibration.trials.every((t) => t.samples.some((v) => Math.abs(v - PRODUCED[t.prompt]) < 1e-9)),
+      "the raw pressure of each answer is kept",
+    );
 
     // The corrective trial fitted p(phi_m | phi_i) from it (one answer per row, 0.5 pseudo-counts over 5 outcomes) ...
     const corrected = JSON.parse(csv(files["trials.csv"]).find((r) => r.trial_index === "2").response);
@@ -309,8 +353,13 @@ test("a sip-and-puff and a joystick drive live trials through the Gamepad API", 
     assert.ok(Math.abs(row[distortion.outcomes.indexOf("soft_sip")] - 1.5 / 3.5) < 1e-9, `fitted row: ${row}`);
     // The same, tidy: the prompts the fit used and the fitted cell.
     const prompts = csv(files["prompts.csv"]);
-    assert.deepEqual(prompts.map((r) => [r.phase, r.fitted]), new Array(4).fill(["test", "true"]));
-    const cell = csv(files["user_models.csv"]).find((r) => r.trial_index === "2" && r.model === "distortion" && r.condition === "soft_puff" && r.outcome === "soft_sip");
+    assert.deepEqual(
+      prompts.map((r) => [r.phase, r.fitted]),
+      new Array(4).fill(["test", "true"]),
+    );
+    const cell = csv(files["user_models.csv"]).find(
+      (r) => r.trial_index === "2" && r.model === "distortion" && r.condition === "soft_puff" && r.outcome === "soft_sip",
+    );
     assert.equal(cell.fitted, "true");
     assert.ok(Math.abs(Number(cell.p) - 1.5 / 3.5) < 1e-9);
     // ... and turned every sip into the puff this participant means: the robot went +x, to the mug.
@@ -326,11 +375,17 @@ test("a sip-and-puff and a joystick drive live trials through the Gamepad API", 
     const measured = sip.map((s) => s.input.measured);
     assert.equal(measured.filter((m) => m === "hard_puff").length, 1, "one breath, one hard puff");
     assert.ok(measured.includes("soft_puff"), "soft puffs moved the robot");
-    assert.ok(sip.some((s) => Array.isArray(s.input.axes) && s.input.axes[1] > 0.15), "the raw pressure is logged");
+    assert.ok(
+      sip.some((s) => Array.isArray(s.input.axes) && s.input.axes[1] > 0.15),
+      "the raw pressure is logged",
+    );
     assert.ok(sip.filter((s) => s.input.classified === "hard_puff").length >= 2, "the breath is classified hard while held");
     // 0.45 would be soft with the default thresholds: the device check's (hard from 0.4) applied.
     const switches = sip.flatMap((s) => s.events.filter((e) => e.kind === "mode_switch"));
-    assert.deepEqual(switches.map((e) => [e.action, e.from, e.to]), [["mode_next", 0, 1]]);
+    assert.deepEqual(
+      switches.map((e) => [e.action, e.from, e.to]),
+      [["mode_next", 0, 1]],
+    );
     assert.deepEqual([...new Set(sip.map((s) => s.mode))], ["0", "1"]);
 
     const arm = steps.filter((s) => s.trial_index === "4");
@@ -338,8 +393,14 @@ test("a sip-and-puff and a joystick drive live trials through the Gamepad API", 
     const presses = arm.filter((s) => s.input.measured.startsWith("button:"));
     const armSwitches = arm.flatMap((s) => s.events.filter((e) => e.kind === "mode_switch"));
     assert.equal(presses[0].input.measured, "button:1");
-    assert.deepEqual(armSwitches.map((e) => e.action), presses.map((s) => `mode:${s.input.measured.slice("button:".length)}`));
-    assert.ok(arm.some((s) => s.input.deflection?.some((v) => v !== 0)), "the stick deflected the hand");
+    assert.deepEqual(
+      armSwitches.map((e) => e.action),
+      presses.map((s) => `mode:${s.input.measured.slice("button:".length)}`),
+    );
+    assert.ok(
+      arm.some((s) => s.input.deflection?.some((v) => v !== 0)),
+      "the stick deflected the hand",
+    );
     assert.deepEqual([...new Set(arm.map((s) => s.mode))], ["0", "1"]);
   } finally {
     await page.close();

@@ -15,19 +15,27 @@ export const live = (page) => page.evaluate(() => window.__remotehriLive ?? null
  * (or the trial is done); returns the newest tick.
  */
 export async function stepped(page, tick, timeout = 10_000) {
-  const handle = await page.waitForFunction((t) => {
-    const l = window.__remotehriLive;
-    return l && (l.done || (l.tick > t && l.ack >= l.sent)) ? { tick: l.tick } : null;
-  }, tick, { timeout });
+  const handle = await page.waitForFunction(
+    (t) => {
+      const l = window.__remotehriLive;
+      return l && (l.done || (l.tick > t && l.ack >= l.sent)) ? { tick: l.tick } : null;
+    },
+    tick,
+    { timeout },
+  );
   return (await handle.jsonValue()).tick;
 }
 
 /** Waits until the server has stepped `ticks` ticks past tick `tick` (or the trial is done). */
 export function ticksAfter(page, tick, ticks, timeout = 10_000) {
-  return page.waitForFunction(([t, k]) => {
-    const l = window.__remotehriLive;
-    return l && (l.done || l.tick >= t + k);
-  }, [tick, ticks], { timeout });
+  return page.waitForFunction(
+    ([t, k]) => {
+      const l = window.__remotehriLive;
+      return l && (l.done || l.tick >= t + k);
+    },
+    [tick, ticks],
+    { timeout },
+  );
 }
 
 /** The server and experiment of the page (`<server>/e/<slug>...`), for the export. */
@@ -39,7 +47,13 @@ function experimentOf(page) {
 /** Waits until the server has stored the logged steps of trial `index` up to tick `tick` (it flushes them in batches). */
 export async function stored(page, index, tick, timeout = 10_000) {
   const { url, slug } = experimentOf(page);
-  await exportUntil(url, slug, "json", (files) => JSON.parse(files["steps.json"]).some((s) => s.trial_index === index && s.tick >= tick), timeout);
+  await exportUntil(
+    url,
+    slug,
+    "json",
+    (files) => JSON.parse(files["steps.json"]).some((s) => s.trial_index === index && s.tick >= tick),
+    timeout,
+  );
 }
 
 /** The share of the canvas's pixels that are not background white (the world was drawn), as an expression in the page. */
@@ -53,12 +67,20 @@ const INK = `(() => {
 
 /** Waits until trial `index` runs live (welcome received, canvas shown). */
 export async function running(page, index) {
-  await page.waitForFunction((i) => {
-    const trial = document.querySelector('[data-testid="trial"]');
-    const host = document.querySelector('[data-testid="live-trial"]');
-    return trial?.getAttribute("data-trial-index") === String(i) && host?.getAttribute("data-live-status") === "running"
-      && window.__remotehriLive?.trialIndex === i && window.__remotehriLive?.snapshot !== null;
-  }, index, { timeout: 15_000 });
+  await page.waitForFunction(
+    (i) => {
+      const trial = document.querySelector('[data-testid="trial"]');
+      const host = document.querySelector('[data-testid="live-trial"]');
+      return (
+        trial?.getAttribute("data-trial-index") === String(i) &&
+        host?.getAttribute("data-live-status") === "running" &&
+        window.__remotehriLive?.trialIndex === i &&
+        window.__remotehriLive?.snapshot !== null
+      );
+    },
+    index,
+    { timeout: 15_000 },
+  );
   await page.getByTestId("live-canvas").waitFor();
   await page.waitForFunction(() => document.querySelector('[data-testid="live-canvas"]')?.width > 0);
   // The draw loop paints on the next animation frames; the assertion below says how much if it never does.
@@ -81,10 +103,14 @@ export async function until(page, predicate, arg, timeout = 10_000) {
   untilCount += 1;
   const name = `__until${untilCount}`;
   await page.evaluate(`window.${name} = (${predicate.toString()});`);
-  return page.waitForFunction(([n, a]) => {
-    const s = window.__remotehriLive?.snapshot;
-    return s ? window[n](s, a) : false;
-  }, [name, arg], { timeout, polling: 10 });
+  return page.waitForFunction(
+    ([n, a]) => {
+      const s = window.__remotehriLive?.snapshot;
+      return s ? window[n](s, a) : false;
+    },
+    [name, arg],
+    { timeout, polling: 10 },
+  );
 }
 let untilCount = 0;
 
@@ -157,7 +183,10 @@ export async function pointRobotTrial(page, index = 1, post = /point robot finis
   assert.equal(resumed.resumed, true, "the server resumed the trial");
   assert.equal(await page.getByTestId("live-trial").getAttribute("data-resumed"), "true");
   for (const axis of ["x", "y", "theta"]) {
-    assert.ok(Math.abs(resumed.snapshot.pose[axis] - pose[axis]) < 1e-3, `${axis} after the reload: ${resumed.snapshot.pose[axis]} (before: ${pose[axis]})`);
+    assert.ok(
+      Math.abs(resumed.snapshot.pose[axis] - pose[axis]) < 1e-3,
+      `${axis} after the reload: ${resumed.snapshot.pose[axis]} (before: ${pose[axis]})`,
+    );
   }
   assert.equal(resumed.snapshot.mode, 0);
 
@@ -192,11 +221,20 @@ export async function armTrial(page, index = 3, post = /arm finished/) {
   await page.keyboard.press(" ");
   await until(page, (s) => s.mode === 1);
   // The snapshot's mode reaches the page's state before React has drawn its label: wait for it.
-  await page.getByTestId("live-mode").filter({ hasText: /Move hand/ }).waitFor({ timeout: 10_000 });
+  await page
+    .getByTestId("live-mode")
+    .filter({ hasText: /Move hand/ })
+    .waitFor({ timeout: 10_000 });
   const held = new Set();
   const set = async (key, on) => {
-    if (on && !held.has(key)) { held.add(key); await page.keyboard.down(key); }
-    if (!on && held.has(key)) { held.delete(key); await page.keyboard.up(key); }
+    if (on && !held.has(key)) {
+      held.add(key);
+      await page.keyboard.down(key);
+    }
+    if (!on && held.has(key)) {
+      held.delete(key);
+      await page.keyboard.up(key);
+    }
   };
   const deadline = Date.now() + 20_000;
   try {
@@ -225,11 +263,21 @@ export async function arm6Trial(page, index, post = /6-DoF arm finished/) {
   const { scene } = await live(page);
   assert.match(await page.getByTestId("live-mode").innerText(), /Translation/);
   const target = scene.goals[scene.target_goal ?? 0].position;
-  const keys = [["ArrowRight", "ArrowLeft"], ["ArrowUp", "ArrowDown"], ["r", "f"]]; // +/- x, y, z
+  const keys = [
+    ["ArrowRight", "ArrowLeft"],
+    ["ArrowUp", "ArrowDown"],
+    ["r", "f"],
+  ]; // +/- x, y, z
   const held = new Set();
   const set = async (key, on) => {
-    if (on && !held.has(key)) { held.add(key); await page.keyboard.down(key); }
-    if (!on && held.has(key)) { held.delete(key); await page.keyboard.up(key); }
+    if (on && !held.has(key)) {
+      held.add(key);
+      await page.keyboard.down(key);
+    }
+    if (!on && held.has(key)) {
+      held.delete(key);
+      await page.keyboard.up(key);
+    }
   };
   const deadline = Date.now() + 20_000;
   try {
@@ -260,7 +308,6 @@ export function assertContiguous(steps, index) {
   assert.equal(ticks[0], 1, `trial ${index} starts at tick 1`);
   ticks.forEach((tick, i) => assert.equal(tick, i + 1, `trial ${index}: tick ${i + 1} is logged once, in order`));
 }
-
 
 /** The point robot through a sip-and-puff's keyboard stand-ins: a held soft puff (↑) to the mug at +x; the panel names the device and its actions. */
 export async function sipAndPuffTrial(page, index, post = /sip-and-puff robot finished/) {

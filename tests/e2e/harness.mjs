@@ -27,12 +27,18 @@ export function sqliteUrl() {
 /** Start `remotehri serve` on loopback and wait until /api/health answers. */
 export async function startServer(experiments, database, port) {
   port ??= await freePort();
-  const child = spawn(join(REPO, ".venv", "bin", "remotehri"),
-    ["serve", ...experiments, "--port", String(port), "--database", database],
-    { cwd: REPO, env: { ...process.env, REMOTEHRI_ADMIN_TOKEN: ADMIN_TOKEN }, stdio: ["ignore", "pipe", "pipe"] });
+  const child = spawn(join(REPO, ".venv", "bin", "remotehri"), ["serve", ...experiments, "--port", String(port), "--database", database], {
+    cwd: REPO,
+    env: { ...process.env, REMOTEHRI_ADMIN_TOKEN: ADMIN_TOKEN },
+    stdio: ["ignore", "pipe", "pipe"],
+  });
   let output = "";
-  child.stdout.on("data", (d) => { output += d; });
-  child.stderr.on("data", (d) => { output += d; });
+  child.stdout.on("data", (d) => {
+    output += d;
+  });
+  child.stderr.on("data", (d) => {
+    output += d;
+  });
   const url = `http://127.0.0.1:${port}`;
   const deadline = Date.now() + 30_000;
   while (Date.now() < deadline) {
@@ -40,7 +46,9 @@ export async function startServer(experiments, database, port) {
     try {
       const reply = await fetch(`${url}/api/health`);
       if (reply.ok) return { url, port, child, output: () => output, stop: () => stop(child) };
-    } catch { /* not up yet */ }
+    } catch {
+      /* not up yet */
+    }
     await new Promise((r) => setTimeout(r, 100));
   }
   await stop(child);
@@ -59,16 +67,25 @@ function stop(child) {
 export async function launchBrowser() {
   return chromium.launch({
     executablePath: "/usr/bin/chromium",
-    args: ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-      "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-quic",
-      "--autoplay-policy=no-user-gesture-required"],
+    args: [
+      "--headless",
+      "--no-sandbox",
+      "--disable-gpu",
+      "--disable-background-networking",
+      "--disable-component-update",
+      "--disable-sync",
+      "--no-first-run",
+      "--disable-quic",
+      "--autoplay-policy=no-user-gesture-required",
+    ],
   });
 }
 
 /** Download an export (zip) and return its files as text, keyed by name. */
 export async function exportFiles(url, slug, format = "json") {
-  const reply = await fetch(`${url}/api/admin/experiments/${slug}/export?format=${format}`,
-    { headers: { Authorization: `Bearer ${ADMIN_TOKEN}` } });
+  const reply = await fetch(`${url}/api/admin/experiments/${slug}/export?format=${format}`, {
+    headers: { Authorization: `Bearer ${ADMIN_TOKEN}` },
+  });
   if (!reply.ok) throw new Error(`export failed: ${reply.status} ${await reply.text()}`);
   return unzip(Buffer.from(await reply.arrayBuffer()));
 }

@@ -5,14 +5,32 @@
 import assert from "node:assert/strict";
 import { after, before, test } from "node:test";
 import { REPO, exportFiles, launchBrowser, sqliteUrl, startServer } from "./harness.mjs";
-import { live, running, painted, until, hold, settled, stored, gridTrial, pointRobotTrial, driveTrial, armTrial, stepsOf, assertContiguous } from "./drivers.mjs";
+import {
+  live,
+  running,
+  painted,
+  until,
+  hold,
+  settled,
+  stored,
+  gridTrial,
+  pointRobotTrial,
+  driveTrial,
+  armTrial,
+  stepsOf,
+  assertContiguous,
+} from "./drivers.mjs";
 
 const LIVE = `${REPO}/tests/e2e/fixtures/live.json`;
 const SLUG = "live-e2e";
 let browser;
 
-before(async () => { browser = await launchBrowser(); });
-after(async () => { await browser?.close(); });
+before(async () => {
+  browser = await launchBrowser();
+});
+after(async () => {
+  await browser?.close();
+});
 
 test("a participant completes four live trials with scripted keys and a reload that resumes", async () => {
   const server = await startServer([LIVE], sqliteUrl());
@@ -34,23 +52,42 @@ test("a participant completes four live trials with scripted keys and a reload t
     const files = await exportFiles(server.url, SLUG, "json");
     const trials = JSON.parse(files["trials.json"]);
     const steps = JSON.parse(files["steps.json"]);
-    assert.deepEqual(trials.map((t) => t.trial_type), ["grid-world", "point-robot-modes", "continuous-world", "robot-arm"]);
+    assert.deepEqual(
+      trials.map((t) => t.trial_type),
+      ["grid-world", "point-robot-modes", "continuous-world", "robot-arm"],
+    );
     for (const t of trials) assert.equal(t.response.success, true, `trial ${t.trial_index} succeeded`);
     for (const index of [0, 1, 2, 3]) assertContiguous(steps, index);
 
     const inputs = (index) => stepsOf(steps, index).map((s) => s.input);
     const anyHeld = (index, key) => inputs(index).some((i) => i.keys.includes(key));
     // Grid moves are presses; the other worlds are driven by held keys.
-    assert.equal(inputs(0).flatMap((i) => i.pressed).filter((k) => k === "ArrowRight").length, 3);
+    assert.equal(
+      inputs(0)
+        .flatMap((i) => i.pressed)
+        .filter((k) => k === "ArrowRight").length,
+      3,
+    );
     assert.ok(anyHeld(1, "ArrowRight") && anyHeld(1, "ArrowUp"), "the point robot's steps hold ArrowRight, then ArrowUp");
     assert.ok(anyHeld(2, "ArrowUp"), "the drive's steps hold ArrowUp");
     assert.ok(anyHeld(3, "ArrowRight"), "the arm's steps hold ArrowRight");
     // The held keys moved the robots: commands along the axes the keys are bound to.
-    assert.ok(stepsOf(steps, 1).some((s) => s.command.velocity[0] === 1), "ArrowRight commanded +x");
-    assert.ok(stepsOf(steps, 2).some((s) => s.command.velocity[0] === 1), "ArrowUp commanded +linear");
+    assert.ok(
+      stepsOf(steps, 1).some((s) => s.command.velocity[0] === 1),
+      "ArrowRight commanded +x",
+    );
+    assert.ok(
+      stepsOf(steps, 2).some((s) => s.command.velocity[0] === 1),
+      "ArrowUp commanded +linear",
+    );
     // The point robot switched mode once (Space), after the reload.
-    const switches = stepsOf(steps, 1).flatMap((s) => s.events).filter((e) => e.kind === "mode_switch");
-    assert.deepEqual(switches.map((e) => [e.from, e.to]), [[0, 1]]);
+    const switches = stepsOf(steps, 1)
+      .flatMap((s) => s.events)
+      .filter((e) => e.kind === "mode_switch");
+    assert.deepEqual(
+      switches.map((e) => [e.from, e.to]),
+      [[0, 1]],
+    );
     const last = stepsOf(steps, 1).at(-1);
     assert.ok(last.events.some((e) => e.kind === "goal"));
     assert.equal(last.snapshot.success, true);
@@ -132,7 +169,11 @@ test("the 6-DoF arm is drawn in 3-D and its hand follows the keys of each mode",
       if (!kind || window.__arm6Painters.at(-1)?.kind === kind) return;
       const entry = { kind, ink: null };
       window.__arm6Painters.push(entry);
-      requestAnimationFrame(() => requestAnimationFrame(() => { entry.ink = ink(canvas); }));
+      requestAnimationFrame(() =>
+        requestAnimationFrame(() => {
+          entry.ink = ink(canvas);
+        }),
+      );
     }).observe(document, { subtree: true, childList: true, attributes: true, attributeFilter: ["data-renderer"] });
   });
   try {
@@ -149,7 +190,10 @@ test("the 6-DoF arm is drawn in 3-D and its hand follows the keys of each mode",
     const start = (await live(page)).snapshot.hand;
     await hold(page, "ArrowRight", (s, x0) => s.hand.position[0] > x0 + 0.03, start.position[0]);
     const moved = await settled(page, (s) => s.snapshot.hand); // where the hand stopped after the key-up
-    assert.ok(Math.abs(moved.position[1] - start.position[1]) < 0.01 && Math.abs(moved.position[2] - start.position[2]) < 0.01, "ArrowRight moved the hand along x only");
+    assert.ok(
+      Math.abs(moved.position[1] - start.position[1]) < 0.01 && Math.abs(moved.position[2] - start.position[2]) < 0.01,
+      "ArrowRight moved the hand along x only",
+    );
     await page.keyboard.press("1"); // mode:1, direct switching
     await mode.filter({ hasText: "Rotation" }).waitFor();
     assert.match(await page.getByTestId("live-keys").innerText(), /counter-clockwise \(seen from above\)/);
@@ -159,7 +203,7 @@ test("the 6-DoF arm is drawn in 3-D and its hand follows the keys of each mode",
     // Software WebGL too slow for the frame rate hands back to the 2-D drawing once, early on.
     const last = await page.getByTestId("live-canvas").getAttribute("data-renderer");
     assert.ok(last === "webgl" || last === "canvas2d", `painted with ${last}`);
-    assert.ok(await painted(page) > 0.02, "the world is drawn at the end");
+    assert.ok((await painted(page)) > 0.02, "the world is drawn at the end");
   } finally {
     await page.close();
     await server.stop();

@@ -12,8 +12,12 @@ import { ADMIN_TOKEN, REPO, launchBrowser, sqliteUrl, startServer } from "./harn
 const DEMO = `${REPO}/experiments/demo/Experiment.json`;
 let browser;
 
-before(async () => { browser = await launchBrowser(); });
-after(async () => { await browser?.close(); });
+before(async () => {
+  browser = await launchBrowser();
+});
+after(async () => {
+  await browser?.close();
+});
 
 async function sessions(server, slug) {
   const reply = await fetch(`${server.url}/api/admin/experiments/${slug}/sessions`, {
@@ -45,11 +49,14 @@ test("the demo starts at / without a participant id", async () => {
 test("an experiment without allowAnonymous starts nothing at / without a participant id", async () => {
   const folder = mkdtempSync(join(tmpdir(), "remotehri-e2e-root-"));
   const file = join(folder, "Experiment.json");
-  writeFileSync(file, JSON.stringify({
-    experimentName: "Invited only",
-    slug: "invited",
-    blocks: [{ trials: [{ stimulusType: "text-display", text: "<p>Hello</p>" }] }],
-  }));
+  writeFileSync(
+    file,
+    JSON.stringify({
+      experimentName: "Invited only",
+      slug: "invited",
+      blocks: [{ trials: [{ stimulusType: "text-display", text: "<p>Hello</p>" }] }],
+    }),
+  );
   const server = await startServer([file], sqliteUrl());
   const page = await browser.newPage();
   try {

@@ -12,8 +12,12 @@ const HUMAN_BLUE = [0x0b, 0x4f, 0xb3];
 const AUTONOMY_RED = [0xc8, 0x1e, 0x1e];
 let browser;
 
-before(async () => { browser = await launchBrowser(); });
-after(async () => { await browser?.close(); });
+before(async () => {
+  browser = await launchBrowser();
+});
+after(async () => {
+  await browser?.close();
+});
 
 /**
  * In the page: every line the turn shows, as it changes, and on every animation frame the
@@ -81,21 +85,47 @@ test("the mode request button switches the arm to the disambiguating mode, and t
     assert.equal(await page.getByTestId("live-mode-request").count(), 0, "no mode request in this trial");
     const start = (await live(page)).snapshot.pose.x;
     await hold(page, "ArrowRight", (s, x0) => s.pose.x > x0 + 0.02, start); // until the robot has moved a little
-    await page.waitForFunction(() => {
-      const { texts } = window.__turnsSeen;
-      return texts.length >= 2 && texts.at(-2) === "Robot's turn" && texts.at(-1) === "Your turn";
-    }, null, { timeout: 15_000 });
+    await page.waitForFunction(
+      () => {
+        const { texts } = window.__turnsSeen;
+        return texts.length >= 2 && texts.at(-2) === "Robot's turn" && texts.at(-1) === "Your turn";
+      },
+      null,
+      { timeout: 15_000 },
+    );
     const { texts, pixels } = await page.evaluate(() => window.__turnsSeen);
-    assert.ok(inOrder(texts, [/^Your turn$/, /^Robot's turn in 1\s+s$/, /^Robot's turn$/, /^Your turn$/]), `the panel said: ${texts.join(" | ")}`);
+    assert.ok(
+      inOrder(texts, [/^Your turn$/, /^Robot's turn in 1\s+s$/, /^Robot's turn$/, /^Your turn$/]),
+      `the panel said: ${texts.join(" | ")}`,
+    );
 
     const of = (turn) => pixels.filter((p) => p.turn === turn).map((p) => p.rgb);
-    assert.ok(of("human").length > 0 && of("human").every((rgb) => near(rgb, HUMAN_BLUE)), `blue in the participant's turn: ${JSON.stringify(of("human"))}`);
-    assert.ok(of("autonomy").length > 0 && of("autonomy").every((rgb) => near(rgb, AUTONOMY_RED)), `red in the robot's: ${JSON.stringify(of("autonomy"))}`);
+    assert.ok(
+      of("human").length > 0 && of("human").every((rgb) => near(rgb, HUMAN_BLUE)),
+      `blue in the participant's turn: ${JSON.stringify(of("human"))}`,
+    );
+    assert.ok(
+      of("autonomy").length > 0 && of("autonomy").every((rgb) => near(rgb, AUTONOMY_RED)),
+      `red in the robot's: ${JSON.stringify(of("autonomy"))}`,
+    );
     const countdown = of("countdown");
-    assert.ok(countdown.some((rgb) => rgb[0] > HUMAN_BLUE[0] + 3 && rgb[0] < AUTONOMY_RED[0] - 3), `between blue and red in the countdown: ${JSON.stringify(countdown)}`);
+    assert.ok(
+      countdown.some((rgb) => rgb[0] > HUMAN_BLUE[0] + 3 && rgb[0] < AUTONOMY_RED[0] - 3),
+      `between blue and red in the countdown: ${JSON.stringify(countdown)}`,
+    );
     const reds = countdown.map((rgb) => rgb[0]);
-    assert.deepEqual(reds, [...reds].sort((a, b) => a - b), "the countdown goes towards red");
-    assert.ok(inOrder(pixels.map((p) => p.turn), [/^human$/, /^countdown$/, /^autonomy$/, /^human$/]), "the boundary follows the turn");
+    assert.deepEqual(
+      reds,
+      [...reds].sort((a, b) => a - b),
+      "the countdown goes towards red",
+    );
+    assert.ok(
+      inOrder(
+        pixels.map((p) => p.turn),
+        [/^human$/, /^countdown$/, /^autonomy$/, /^human$/],
+      ),
+      "the boundary follows the turn",
+    );
     assert.equal((await live(page)).turn, "human");
     assert.deepEqual(errors, []);
 

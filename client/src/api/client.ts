@@ -1,12 +1,5 @@
 import { ApiError, NetworkError, normaliseErrorBody } from "./errors";
-import type {
-  Credentials,
-  ExperimentSummary,
-  ResultRequest,
-  SessionState,
-  StartSessionRequest,
-  StartSessionResponse,
-} from "./types";
+import type { Credentials, ExperimentSummary, ResultRequest, SessionState, StartSessionRequest, StartSessionResponse } from "./types";
 
 export type FetchLike = (input: string, init?: RequestInit) => Promise<Response>;
 
@@ -77,10 +70,8 @@ export interface Api {
 export function createApi(fetchImpl: FetchLike = (input, init) => fetch(input, init)): Api {
   return {
     listExperiments: () => request<ExperimentSummary[]>(fetchImpl, "GET", "/api/experiments"),
-    startSession: (slug, body) =>
-      request<StartSessionResponse>(fetchImpl, "POST", `/api/experiments/${enc(slug)}/sessions`, { body }),
-    getSession: (creds) =>
-      request<SessionState>(fetchImpl, "GET", `/api/sessions/${enc(creds.session_id)}`, { token: creds.token }),
+    startSession: (slug, body) => request<StartSessionResponse>(fetchImpl, "POST", `/api/experiments/${enc(slug)}/sessions`, { body }),
+    getSession: (creds) => request<SessionState>(fetchImpl, "GET", `/api/sessions/${enc(creds.session_id)}`, { token: creds.token }),
     postResult: (creds, body) =>
       request<SessionState>(fetchImpl, "POST", `/api/sessions/${enc(creds.session_id)}/results`, {
         body,

@@ -4,9 +4,17 @@ import { ApiError, isRetryable, NetworkError, normaliseErrorBody } from "./error
 describe("normaliseErrorBody", () => {
   it("reads the contract's error body", () => {
     const d = normaliseErrorBody(422, {
-      detail: { code: "invalid_response", message: "Some answers are missing.", errors: [{ path: "response.answers.q3", message: "required" }] },
+      detail: {
+        code: "invalid_response",
+        message: "Some answers are missing.",
+        errors: [{ path: "response.answers.q3", message: "required" }],
+      },
     });
-    expect(d).toEqual({ code: "invalid_response", message: "Some answers are missing.", errors: [{ path: "response.answers.q3", message: "required" }] });
+    expect(d).toEqual({
+      code: "invalid_response",
+      message: "Some answers are missing.",
+      errors: [{ path: "response.answers.q3", message: "required" }],
+    });
   });
   it("understands FastAPI's own bodies", () => {
     expect(normaliseErrorBody(404, { detail: "Not Found" })).toEqual({ code: "not_found", message: "Not Found", errors: [] });

@@ -26,7 +26,10 @@ const IGNORED_KEYS = new Set([
 ]);
 
 /** True for key presses that mean "continue" in an `anyKey` trial. */
-export function isContinueKey(event: Pick<KeyboardEvent, "key" | "repeat" | "ctrlKey" | "metaKey" | "altKey" | "defaultPrevented">, target: EventTarget | null): boolean {
+export function isContinueKey(
+  event: Pick<KeyboardEvent, "key" | "repeat" | "ctrlKey" | "metaKey" | "altKey" | "defaultPrevented">,
+  target: EventTarget | null,
+): boolean {
   if (event.repeat || event.defaultPrevented || event.ctrlKey || event.metaKey || event.altKey) return false;
   if (IGNORED_KEYS.has(event.key) || event.key.startsWith("Audio") || event.key.startsWith("Media")) return false;
   if (target instanceof HTMLElement) {

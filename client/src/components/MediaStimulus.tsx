@@ -67,22 +67,31 @@ export function MediaStimulus({ spec, filesBase, submit, busy, rejection }: Stim
           mode={questions.length > 0 ? "button" : spec.continueWith}
           label={continueLabel(spec)}
           disabled={busy || blocked || form.unmoved.length > 0}
-          hint={blocked ? `Please ${kind === "video" ? "watch the video" : "listen to the recording"} to the end to continue.` : unmovedHint(form.unmoved)}
+          hint={
+            blocked
+              ? `Please ${kind === "video" ? "watch the video" : "listen to the recording"} to the end to continue.`
+              : unmovedHint(form.unmoved)
+          }
           onContinue={onContinue}
         />
       }
     >
       {failed || !url ? (
         <div className="error-box" role="alert" data-testid="media-error">
-          <p className="error-title">
-            The {noun} could not be loaded.
-          </p>
+          <p className="error-title">The {noun} could not be loaded.</p>
           <p>You can continue with the study.</p>
         </div>
       ) : kind === "video" ? (
         <video ref={setRef} className="stimulus-video" playsInline {...common}>
           {captions ? (
-            <track kind="captions" src={captions} srcLang={spec.captionsLanguage} label={spec.captionsLabel} default data-testid="video-captions" />
+            <track
+              kind="captions"
+              src={captions}
+              srcLang={spec.captionsLanguage}
+              label={spec.captionsLabel}
+              default
+              data-testid="video-captions"
+            />
           ) : null}
           Your browser cannot play this video.
         </video>

@@ -20,8 +20,18 @@ const pressure: GamepadPressure = {
   invert: false,
   thresholds: { ...DEFAULT_THRESHOLDS, sip: { soft: 0.08, softLimit: 0.3, hard: 0.5 } },
 };
-const stick: GamepadJoystick = { device: "gamepad-joystick", axes: [0, 1], invert: [false, true], deadZone: 0.15, modeButtons: { mode_next: 0, mode_prev: 1 } };
-const head: SwitchButtons = { device: "buttons", interface: "head-array", map: { "button:0": "left", "button:1": "right", "button:2": "back" } };
+const stick: GamepadJoystick = {
+  device: "gamepad-joystick",
+  axes: [0, 1],
+  invert: [false, true],
+  deadZone: 0.15,
+  modeButtons: { mode_next: 0, mode_prev: 1 },
+};
+const head: SwitchButtons = {
+  device: "buttons",
+  interface: "head-array",
+  map: { "button:0": "left", "button:1": "right", "button:2": "back" },
+};
 
 const signal = () => screen.getByTestId("device-signal");
 
@@ -93,7 +103,9 @@ describe("DeviceSignal of a joystick", () => {
 
   it("says centred within the dead zone, and lights the pressed mode button", () => {
     render(<DeviceSignal spec={stick} state={connected([0.06, 0.08], buttonsDown(4, 1))} />);
-    expect(signal().getAttribute("aria-label")).toBe("Stick x +0.06, y \u22120.08: centred (within the dead zone); button 2 (previous mode) pressed");
+    expect(signal().getAttribute("aria-label")).toBe(
+      "Stick x +0.06, y \u22120.08: centred (within the dead zone); button 2 (previous mode) pressed",
+    );
     expect(signal().getAttribute("data-classified")).toBe("button:1");
     const pills = signal().querySelectorAll("li");
     expect([...pills].map((li) => [li.textContent, li.getAttribute("data-lit")])).toEqual([

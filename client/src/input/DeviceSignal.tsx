@@ -62,7 +62,16 @@ function Zones({ bands, side }: { bands: Thresholds["puff"]; side: 1 | -1 }) {
       {edges.map(([zone, from, to]) => {
         const a = barX(side * from);
         const b = barX(side * Math.min(1, to));
-        return <rect key={zone} className={`device-signal-zone device-signal-zone-${zone}`} x={Math.min(a, b)} y={4} width={Math.abs(b - a)} height={24} />;
+        return (
+          <rect
+            key={zone}
+            className={`device-signal-zone device-signal-zone-${zone}`}
+            x={Math.min(a, b)}
+            y={4}
+            width={Math.abs(b - a)}
+            height={24}
+          />
+        );
       })}
     </>
   );
@@ -97,7 +106,15 @@ function pressureFrame(spec: GamepadPressure, pad: PadSnapshot, classified: stri
         <Edge name="sip-release" at={-t.release} className="device-signal-release" />
         <Edge name="puff-release" at={t.release} className="device-signal-release" />
         <line className="device-signal-centre" x1={100} x2={100} y1={0} y2={32} />
-        <rect className="device-signal-marker" data-testid="device-signal-marker" data-value={p} x={barX(p) - 2} y={0} width={4} height={32} />
+        <rect
+          className="device-signal-marker"
+          data-testid="device-signal-marker"
+          data-value={p}
+          x={barX(p) - 2}
+          y={0}
+          width={4}
+          height={32}
+        />
       </svg>
       <div className="device-signal-ends" aria-hidden="true">
         <span>{"\u25c0 Sip"}</span>
@@ -161,7 +178,15 @@ function joystickFrame(spec: GamepadJoystick, pad: PadSnapshot, classified: stri
             <Edge name="twist-dead-zone-neg" at={-dz} />
             <Edge name="twist-dead-zone-pos" at={dz} />
             <line className="device-signal-centre" x1={100} x2={100} y1={0} y2={32} />
-            <rect className="device-signal-marker" data-testid="device-signal-twist" data-value={twist} x={barX(twist) - 2} y={0} width={4} height={32} />
+            <rect
+              className="device-signal-marker"
+              data-testid="device-signal-twist"
+              data-value={twist}
+              x={barX(twist) - 2}
+              y={0}
+              width={4}
+              height={32}
+            />
           </svg>
         )}
       </div>
@@ -199,14 +224,27 @@ export function DeviceSignal({ spec, state, classified }: DeviceSignalProps) {
     const action = given ?? NONE;
     const label = `Keyboard device: ${actionLabel(action)}`;
     return (
-      <div className="device-signal" data-testid="device-signal" data-state={state.kind} data-classified={action} role="img" aria-label={label}>
+      <div
+        className="device-signal"
+        data-testid="device-signal"
+        data-state={state.kind}
+        data-classified={action}
+        role="img"
+        aria-label={label}
+      >
         <p className="device-signal-action">{label}</p>
       </div>
     );
   }
   if (state.kind !== "connected") {
     return (
-      <div className="device-signal device-signal-off" data-testid="device-signal" data-state={state.kind} data-classified={given ?? NONE} role="status">
+      <div
+        className="device-signal device-signal-off"
+        data-testid="device-signal"
+        data-state={state.kind}
+        data-classified={given ?? NONE}
+        role="status"
+      >
         <p className="device-signal-status">{STATUS_TEXT[state.kind]}</p>
       </div>
     );
@@ -218,7 +256,14 @@ export function DeviceSignal({ spec, state, classified }: DeviceSignalProps) {
         ? joystickFrame(spec, state.pad, given)
         : buttonsFrame(spec, state.pad, given);
   return (
-    <div className={`device-signal device-signal-${spec.device}`} data-testid="device-signal" data-state={state.kind} data-classified={frame.classified} role="img" aria-label={frame.label}>
+    <div
+      className={`device-signal device-signal-${spec.device}`}
+      data-testid="device-signal"
+      data-state={state.kind}
+      data-classified={frame.classified}
+      role="img"
+      aria-label={frame.label}
+    >
       {frame.body}
     </div>
   );

@@ -37,9 +37,7 @@ export const PRESSED_KEYS: Readonly<Record<InterfaceName, Readonly<Record<string
 };
 
 /** The actions that are events, once per press or breath (`device_input.EVENT_ACTIONS`). */
-export const EVENT_ACTIONS: ReadonlySet<string> = new Set(
-  Object.values(PRESSED_KEYS).flatMap((table) => Object.values(table)),
-);
+export const EVENT_ACTIONS: ReadonlySet<string> = new Set(Object.values(PRESSED_KEYS).flatMap((table) => Object.values(table)));
 
 /** Key -> action of the interface's keyboard emulation (`emulation.emulation_keys`). */
 export function emulationKeys(name: InterfaceName): Record<string, string> {

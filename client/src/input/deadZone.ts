@@ -51,10 +51,7 @@ export function defaultInvert(n: number): boolean[] {
  * where `invert`, then the radial dead zone on the first two and, separately, on the twist.
  * `null` axes (no sample) read as the centre.
  */
-export function stickDeflection(
-  axes: readonly number[] | null,
-  spec: StickSpec,
-): number[] {
+export function stickDeflection(axes: readonly number[] | null, spec: StickSpec): number[] {
   if (axes === null) return spec.axes.map(() => 0);
   const invert = spec.invert ?? defaultInvert(spec.axes.length);
   const values = spec.axes.map((index, i) => {

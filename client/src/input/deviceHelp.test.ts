@@ -76,7 +76,10 @@ describe("deviceHelpRows for switches", () => {
       { control: "Button 2 (index 1)", text: `Soft puff: ${PLUS}` },
       { control: "Button 5 (index 4)", text: "Hard puff: next mode" },
     ]);
-    expect(deviceHelpRows(sip, 2, "bidirectional-cyclic").at(-1)).toEqual({ control: "Button 10 (index 9)", text: "Hard sip: previous mode" });
+    expect(deviceHelpRows(sip, 2, "bidirectional-cyclic").at(-1)).toEqual({
+      control: "Button 10 (index 9)",
+      text: "Hard sip: previous mode",
+    });
   });
 });
 
@@ -97,7 +100,11 @@ describe("deviceHelpRows for a keyboard device", () => {
       { control: "\u2192 / D", text: `Right switch: ${MINUS}` },
       { control: "Space / B", text: "Back switch: next mode" },
     ]);
-    const custom: KeyboardDevice = { device: "keys", interface: "sip-and-puff", keys: { j: "soft_puff", k: "soft_sip", Enter: "hard_puff", x: "hard_sip" } };
+    const custom: KeyboardDevice = {
+      device: "keys",
+      interface: "sip-and-puff",
+      keys: { j: "soft_puff", k: "soft_sip", Enter: "hard_puff", x: "hard_sip" },
+    };
     expect(deviceHelpRows(custom, 2, "unidirectional-cyclic")).toEqual([
       { control: "J", text: `Soft puff: ${PLUS}` },
       { control: "K", text: `Soft sip: ${MINUS}` },

@@ -132,7 +132,14 @@ describe("snapshotOf", () => {
 });
 
 describe("sameInput", () => {
-  const snap = (axes: number[], buttons: boolean[]): PadSnapshot => ({ index: 0, id: "A", mapping: "standard", axes, buttons, timestamp: 0 });
+  const snap = (axes: number[], buttons: boolean[]): PadSnapshot => ({
+    index: 0,
+    id: "A",
+    mapping: "standard",
+    axes,
+    buttons,
+    timestamp: 0,
+  });
 
   it("compares axes within epsilon and buttons exactly", () => {
     expect(sameInput(null, null)).toBe(true);

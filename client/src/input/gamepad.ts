@@ -136,8 +136,7 @@ export function sameInput(a: PadSnapshot | null, b: PadSnapshot | null, epsilon 
   if (a === null || b === null) return a === b;
   if (a.axes.length !== b.axes.length || a.buttons.length !== b.buttons.length) return false;
   return (
-    a.axes.every((v, i) => Math.abs(v - (b.axes[i] ?? Number.NaN)) <= epsilon) &&
-    a.buttons.every((pressed, i) => pressed === b.buttons[i])
+    a.axes.every((v, i) => Math.abs(v - (b.axes[i] ?? Number.NaN)) <= epsilon) && a.buttons.every((pressed, i) => pressed === b.buttons[i])
   );
 }
 

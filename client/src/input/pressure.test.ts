@@ -84,11 +84,31 @@ describe("BreathReader (= Breath.update)", () => {
     const ps = [0, 0.2, 0.5, 0.7, 0.8, 0.5, 0.2, 0.06, 0.7, 0.02, 0.7];
     const out = ps.map((p) => reader.update(p));
     expect(out.map((r) => r.classified)).toEqual([
-      "none", "soft_puff", "soft_puff", "hard_puff", "hard_puff", "hard_puff", "soft_puff", "none", "hard_puff", "none", "hard_puff",
+      "none",
+      "soft_puff",
+      "soft_puff",
+      "hard_puff",
+      "hard_puff",
+      "hard_puff",
+      "soft_puff",
+      "none",
+      "hard_puff",
+      "none",
+      "hard_puff",
     ]);
     expect(out.map((r) => r.measured)).toEqual([
       // 0.06 is above release (0.05): the breath goes on, so the next 0.7 is not a new hard puff.
-      "none", "soft_puff", "soft_puff", "hard_puff", "none", "none", "none", "none", "none", "none", "hard_puff",
+      "none",
+      "soft_puff",
+      "soft_puff",
+      "hard_puff",
+      "none",
+      "none",
+      "none",
+      "none",
+      "none",
+      "none",
+      "hard_puff",
     ]);
   });
 
@@ -126,13 +146,31 @@ function outcomes(breath: BreathOutcome, samples: [number, number][]): [number, 
 
 describe("BreathOutcome", () => {
   it("gives exactly one hard puff for a rise through soft to hard, on its first hard sample", () => {
-    const samples: [number, number][] = [[0, 0], [16, 0.2], [32, 0.3], [48, 0.45], [64, 0.65], [80, 0.8], [96, 0.5], [112, 0.2], [128, 0.03], [144, 0]];
+    const samples: [number, number][] = [
+      [0, 0],
+      [16, 0.2],
+      [32, 0.3],
+      [48, 0.45],
+      [64, 0.65],
+      [80, 0.8],
+      [96, 0.5],
+      [112, 0.2],
+      [128, 0.03],
+      [144, 0],
+    ];
     expect(outcomes(new BreathOutcome(), samples)).toEqual([[64, "hard_puff"]]);
   });
 
   it("gives a soft action when a breath that stayed soft long enough ends", () => {
     // Soft from t = 10 to the release at t = 160: 150 ms >= 120 ms.
-    const samples: [number, number][] = [[0, 0], [10, 0.2], [50, 0.3], [100, 0.25], [150, 0.15], [160, 0.01]];
+    const samples: [number, number][] = [
+      [0, 0],
+      [10, 0.2],
+      [50, 0.3],
+      [100, 0.25],
+      [150, 0.15],
+      [160, 0.01],
+    ];
     expect(outcomes(new BreathOutcome(), samples)).toEqual([[160, "soft_puff"]]);
     const sip: [number, number][] = samples.map(([t, p]) => [t, -p]);
     expect(outcomes(new BreathOutcome(), sip)).toEqual([[160, "soft_sip"]]);
@@ -140,33 +178,90 @@ describe("BreathOutcome", () => {
 
   it("ignores a soft breath shorter than minSoftMs (each sample lasting until the next)", () => {
     const breath = new BreathOutcome();
-    expect(outcomes(breath, [[0, 0.2], [60, 0.2], [119, 0]])).toEqual([]);
-    expect(outcomes(breath, [[200, 0.2], [260, 0.2], [320, 0]])).toEqual([[320, "soft_puff"]]); // exactly 120 ms
-    expect(outcomes(new BreathOutcome(DEFAULT_THRESHOLDS, { minSoftMs: 50 }), [[0, 0.2], [60, 0]])).toEqual([[60, "soft_puff"]]);
+    expect(
+      outcomes(breath, [
+        [0, 0.2],
+        [60, 0.2],
+        [119, 0],
+      ]),
+    ).toEqual([]);
+    expect(
+      outcomes(breath, [
+        [200, 0.2],
+        [260, 0.2],
+        [320, 0],
+      ]),
+    ).toEqual([[320, "soft_puff"]]); // exactly 120 ms
+    expect(
+      outcomes(new BreathOutcome(DEFAULT_THRESHOLDS, { minSoftMs: 50 }), [
+        [0, 0.2],
+        [60, 0],
+      ]),
+    ).toEqual([[60, "soft_puff"]]);
   });
 
   it("does not count time above release but below the soft band", () => {
     // Soft only from 0 to 50; 0.07 is neutral (< 0.1) yet the breath lasts (>= 0.05).
-    expect(outcomes(new BreathOutcome(), [[0, 0.2], [50, 0.07], [300, 0.07], [310, 0]])).toEqual([]);
-    expect(outcomes(new BreathOutcome(), [[0, 0.07], [500, 0.07], [510, 0]])).toEqual([]);
+    expect(
+      outcomes(new BreathOutcome(), [
+        [0, 0.2],
+        [50, 0.07],
+        [300, 0.07],
+        [310, 0],
+      ]),
+    ).toEqual([]);
+    expect(
+      outcomes(new BreathOutcome(), [
+        [0, 0.07],
+        [500, 0.07],
+        [510, 0],
+      ]),
+    ).toEqual([]);
   });
 
   it("gives nothing while a breath goes on, however long it is soft", () => {
     const breath = new BreathOutcome();
-    expect(outcomes(breath, [[0, 0.2], [1000, 0.2], [2000, 0.3]])).toEqual([]);
+    expect(
+      outcomes(breath, [
+        [0, 0.2],
+        [1000, 0.2],
+        [2000, 0.3],
+      ]),
+    ).toEqual([]);
     expect(breath.update(0.7, 2100)).toBe("hard_puff"); // it still became hard: no soft puff
     expect(breath.update(0, 2200)).toBeNull();
   });
 
   it("gives one hard action per breath: nothing more until the pressure falls below release", () => {
-    const samples: [number, number][] = [[0, 0.7], [20, 0.3], [40, 0.7], [60, 0.06], [80, -0.7], [100, 0.02], [120, -0.7]];
-    expect(outcomes(new BreathOutcome(), samples)).toEqual([[0, "hard_puff"], [120, "hard_sip"]]);
+    const samples: [number, number][] = [
+      [0, 0.7],
+      [20, 0.3],
+      [40, 0.7],
+      [60, 0.06],
+      [80, -0.7],
+      [100, 0.02],
+      [120, -0.7],
+    ];
+    expect(outcomes(new BreathOutcome(), samples)).toEqual([
+      [0, "hard_puff"],
+      [120, "hard_sip"],
+    ]);
   });
 
   it("reads the hard band with hysteresis and the spec's thresholds", () => {
     // -0.55 is hard for the asymmetric sip (hard 0.5), soft for the defaults.
-    expect(outcomes(new BreathOutcome(ASYMMETRIC), [[0, -0.55], [200, 0]])).toEqual([[0, "hard_sip"]]);
-    expect(outcomes(new BreathOutcome(), [[0, -0.55], [200, 0]])).toEqual([[200, "soft_sip"]]);
+    expect(
+      outcomes(new BreathOutcome(ASYMMETRIC), [
+        [0, -0.55],
+        [200, 0],
+      ]),
+    ).toEqual([[0, "hard_sip"]]);
+    expect(
+      outcomes(new BreathOutcome(), [
+        [0, -0.55],
+        [200, 0],
+      ]),
+    ).toEqual([[200, "soft_sip"]]);
   });
 
   it("forgets the breath on reset", () => {

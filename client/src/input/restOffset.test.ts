@@ -47,7 +47,11 @@ describe("RestOffset", () => {
   });
 
   it("keeps offset 0 on an index already pushed during the capture, and says so", () => {
-    const rest = captured([[0.05, 0.1], [0.05, 0.4], [0.05, 0.1]]);
+    const rest = captured([
+      [0.05, 0.1],
+      [0.05, 0.4],
+      [0.05, 0.1],
+    ]);
     expect(rest.pushed()).toEqual([false, true]);
     const [a = 0, b] = rest.offsets();
     expect(a).toBeCloseTo(0.05, 12);

@@ -2,7 +2,14 @@ import { describe, expect, it } from "vitest";
 import type { PadSnapshot } from "./gamepad";
 import { SampleClock } from "./sampleClock";
 
-const pad = (p: number, timestamp: number, buttons: boolean[] = []): PadSnapshot => ({ index: 0, id: "A", mapping: "standard", axes: [0, p], buttons, timestamp });
+const pad = (p: number, timestamp: number, buttons: boolean[] = []): PadSnapshot => ({
+  index: 0,
+  id: "A",
+  mapping: "standard",
+  axes: [0, p],
+  buttons,
+  timestamp,
+});
 
 describe("SampleClock", () => {
   it("times a change by the pad's timestamp, however late it is polled, and a steady hold by its start", () => {

@@ -67,7 +67,13 @@ describe("SwitchActionReader on a pressure sensor", () => {
   it("shows the band with hysteresis as the level", () => {
     const reader = new SwitchActionReader(pressure());
     expect([0.3, 0.5, 0.7, 0.5, 0.3, 0.5, 0].map((p) => reader.level(pad([0, p])))).toEqual([
-      "soft_puff", "soft_puff", "hard_puff", "hard_puff", "soft_puff", "soft_puff", "none",
+      "soft_puff",
+      "soft_puff",
+      "hard_puff",
+      "hard_puff",
+      "soft_puff",
+      "soft_puff",
+      "none",
     ]);
     expect(reader.level(null)).toBe("none");
     expect(reader.level(null, ["w"])).toBe("soft_puff");

@@ -50,9 +50,7 @@ function isRecord(value: unknown): value is Record<string, unknown> {
 export function parseCredentials(value: unknown): Credentials | null {
   if (!isRecord(value)) return null;
   const { session_id, token } = value;
-  return typeof session_id === "string" && session_id && typeof token === "string" && token
-    ? { session_id, token }
-    : null;
+  return typeof session_id === "string" && session_id && typeof token === "string" && token ? { session_id, token } : null;
 }
 
 export function parsePending(value: unknown): PendingResult | null {
@@ -80,7 +78,9 @@ export function loadStartKey(slug: string): string {
   if (typeof stored === "string" && /^[A-Za-z0-9_-]{16,128}$/.test(stored)) return stored;
   const bytes = new Uint8Array(24);
   crypto.getRandomValues(bytes);
-  const key = btoa(String.fromCharCode(...bytes)).replaceAll("+", "-").replaceAll("/", "_");
+  const key = btoa(String.fromCharCode(...bytes))
+    .replaceAll("+", "-")
+    .replaceAll("/", "_");
   writeJson(startKeyKey(slug), key);
   return key;
 }

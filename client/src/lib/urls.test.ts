@@ -9,7 +9,14 @@ describe("resolveMediaUrl", () => {
     expect(resolveMediaUrl("a b.png", "/files/demo")).toBe("/files/demo/a b.png");
   });
   it("leaves absolute, root-relative and data addresses alone", () => {
-    for (const src of ["https://example.org/v.mp4", "//cdn.example.org/x.png", "/static/x.png", "data:image/png;base64,AAAA", "blob:abc", "#top"]) {
+    for (const src of [
+      "https://example.org/v.mp4",
+      "//cdn.example.org/x.png",
+      "/static/x.png",
+      "data:image/png;base64,AAAA",
+      "blob:abc",
+      "#top",
+    ]) {
       expect(resolveMediaUrl(src, base)).toBe(src);
     }
   });
@@ -27,7 +34,9 @@ describe("queryParams", () => {
 
 describe("safeRedirect", () => {
   it("follows only http(s)", () => {
-    expect(safeRedirect("https://app.prolific.com/submissions/complete?cc=X", "http://localhost")).toBe("https://app.prolific.com/submissions/complete?cc=X");
+    expect(safeRedirect("https://app.prolific.com/submissions/complete?cc=X", "http://localhost")).toBe(
+      "https://app.prolific.com/submissions/complete?cc=X",
+    );
     expect(safeRedirect("javascript:alert(1)", "http://localhost")).toBeNull();
     expect(safeRedirect(null, "http://localhost")).toBeNull();
     expect(safeRedirect("/done", "http://localhost:8011")).toBe("http://localhost:8011/done");

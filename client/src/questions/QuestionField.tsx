@@ -45,10 +45,26 @@ function range(n: number): number[] {
   return Array.from({ length: n }, (_, i) => i + 1);
 }
 
-function Group({ q, domId, error, children, className }: { q: Question; domId: string; error: string | undefined; children: ReactNode; className?: string }) {
+function Group({
+  q,
+  domId,
+  error,
+  children,
+  className,
+}: {
+  q: Question;
+  domId: string;
+  error: string | undefined;
+  children: ReactNode;
+  className?: string;
+}) {
   const errId = `${domId}-error`;
   return (
-    <fieldset className={className ? `question-group ${className}` : "question-group"} aria-describedby={error ? errId : undefined} aria-invalid={error ? true : undefined}>
+    <fieldset
+      className={className ? `question-group ${className}` : "question-group"}
+      aria-describedby={error ? errId : undefined}
+      aria-invalid={error ? true : undefined}
+    >
       <legend className="question-text">
         {q.text}
         <RequiredMark required={q.required} />

@@ -44,7 +44,9 @@ export function MissingAnswersNotice({ count }: { count: number }) {
   if (count === 0) return null;
   return (
     <p className="form-notice" role="alert" data-testid="form-errors">
-      {count === 1 ? "One question still needs an answer — see the message above." : `${count} questions still need an answer — see the messages above.`}
+      {count === 1
+        ? "One question still needs an answer — see the message above."
+        : `${count} questions still need an answer — see the messages above.`}
     </p>
   );
 }

@@ -74,7 +74,15 @@ describe("validation", () => {
   });
 
   it("wants every row of a required matrix, any rows of an optional one", () => {
-    const m = q({ id: "m", type: "likert-matrix", points: 5, items: [{ id: "r1", text: "1" }, { id: "r2", text: "2" }] });
+    const m = q({
+      id: "m",
+      type: "likert-matrix",
+      points: 5,
+      items: [
+        { id: "r1", text: "1" },
+        { id: "r2", text: "2" },
+      ],
+    });
     expect(validateQuestion(m, {})).toMatch(/every row/);
     expect(validateQuestion(m, { r1: 3 })).toMatch(/every row/);
     expect(validateQuestion(m, { r1: 3, r2: 5 })).toBeNull();
@@ -84,7 +92,11 @@ describe("validation", () => {
   });
 
   it("reports the first invalid question in order", () => {
-    const qs = [q({ id: "a", type: "text", required: false }), q({ id: "b", type: "text" }), q({ id: "c", type: "single", options: ["x"] })];
+    const qs = [
+      q({ id: "a", type: "text", required: false }),
+      q({ id: "b", type: "text" }),
+      q({ id: "c", type: "single", options: ["x"] }),
+    ];
     const errors = validateAnswers(qs, initialDrafts(qs));
     expect(Object.keys(errors).sort()).toEqual(["b", "c"]);
     expect(firstInvalid(qs, errors)).toBe("b");
@@ -106,7 +118,14 @@ describe("answer shaping", () => {
       q({ id: "s", type: "slider", min: 0, max: 10, initial: 5 }),
       q({ id: "m", type: "multiple", options: ["a", "b", "c"] }),
       q({ id: "l", type: "likert" }),
-      q({ id: "g", type: "likert-matrix", items: [{ id: "r1", text: "" }, { id: "r2", text: "" }] }),
+      q({
+        id: "g",
+        type: "likert-matrix",
+        items: [
+          { id: "r1", text: "" },
+          { id: "r2", text: "" },
+        ],
+      }),
       q({ id: "opt", type: "textarea", required: false }),
       q({ id: "optm", type: "multiple", options: ["a"], required: false }),
     ];

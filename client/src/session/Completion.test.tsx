@@ -13,7 +13,9 @@ describe("Completion", () => {
   it("shows the code and redirects after 3 s, with a link to go now", () => {
     vi.useFakeTimers();
     const navigate = vi.fn();
-    const done = state(null, { completion: { code: "ABC123", redirect_url: "https://example.org/done?cc=ABC123", message: "<p>Thanks!</p>" } });
+    const done = state(null, {
+      completion: { code: "ABC123", redirect_url: "https://example.org/done?cc=ABC123", message: "<p>Thanks!</p>" },
+    });
     render(<Completion state={done} navigate={navigate} />);
     expect(screen.getByTestId("completion-code").textContent).toBe("ABC123");
     expect(screen.getByTestId("completion-message").textContent).toBe("Thanks!");
@@ -27,7 +29,12 @@ describe("Completion", () => {
   it("does not redirect without a redirect_url, nor to a non-http address", () => {
     vi.useFakeTimers();
     const navigate = vi.fn();
-    render(<Completion state={state(null, { completion: { code: null, redirect_url: "javascript:alert(1)", message: "Bye" } })} navigate={navigate} />);
+    render(
+      <Completion
+        state={state(null, { completion: { code: null, redirect_url: "javascript:alert(1)", message: "Bye" } })}
+        navigate={navigate}
+      />,
+    );
     act(() => void vi.advanceTimersByTime(5000));
     expect(navigate).not.toHaveBeenCalled();
     expect(screen.queryByTestId("completion-code")).toBeNull();

@@ -18,7 +18,12 @@ afterEach(() => {
 describe("ExperimentPicker", () => {
   it("runs the only experiment, keeping the query string", async () => {
     window.history.replaceState(null, "", "/?PROLIFIC_PID=p1");
-    render(<ExperimentPicker search="?PROLIFIC_PID=p1" api={apiListing([{ slug: "demo", name: "Demo", version: "1", allow_anonymous: false }])} />);
+    render(
+      <ExperimentPicker
+        search="?PROLIFIC_PID=p1"
+        api={apiListing([{ slug: "demo", name: "Demo", version: "1", allow_anonymous: false }])}
+      />,
+    );
     await waitFor(() => expect(window.location.pathname).toBe("/e/demo"));
     expect(window.location.search).toBe("?PROLIFIC_PID=p1");
   });
@@ -41,7 +46,9 @@ describe("ExperimentPicker", () => {
       { slug: "b", name: "Study B", version: "1", allow_anonymous: false },
     ];
     let starts = 0;
-    const api = { ...apiListing(list), startSession: () => {
+    const api = {
+      ...apiListing(list),
+      startSession: () => {
         starts += 1;
         return Promise.reject(new Error("started"));
       },

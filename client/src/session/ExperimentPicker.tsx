@@ -77,8 +77,8 @@ export function ExperimentPicker({ search, api = defaultApi }: { search: string;
       <section data-testid="invitation-needed">
         <h1>Please open the link from your study invitation</h1>
         <p>
-          This page does not start a study by itself. To take part, open the link you were given in your study
-          invitation (for example on Prolific or Mechanical Turk, or in the invitation email).
+          This page does not start a study by itself. To take part, open the link you were given in your study invitation (for example on
+          Prolific or Mechanical Turk, or in the invitation email).
         </p>
       </section>
     );

@@ -9,7 +9,14 @@ import { SessionRunner } from "./SessionRunner";
 const first = trial(0, makeSpec("text-display", { text: "<p>Welcome</p>" }));
 const later = trial(4, makeSpec("text-display", { text: "<p>Welcome back</p>" }));
 const needs = (required_input: string[], t = first) =>
-  state(t, { experiment: { slug: "demo", name: "Demo study", files_base: "/files/demo/", required_input: required_input as ("keyboard" | "gamepad")[] } });
+  state(t, {
+    experiment: {
+      slug: "demo",
+      name: "Demo study",
+      files_base: "/files/demo/",
+      required_input: required_input as ("keyboard" | "gamepad")[],
+    },
+  });
 
 beforeEach(() => sessionStorage.clear());
 afterEach(cleanup);

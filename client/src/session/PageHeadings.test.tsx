@@ -44,25 +44,53 @@ async function showTrial(t: Trial) {
 }
 
 const TRIALS: [string, Trial, string | RegExp][] = [
-  ["a survey with a title", trial(0, makeSpec("survey", { title: "About you", questions: [makeQuestion({ id: "mood", type: "single", text: "Mood", options: ["good", "bad"] })] })), "About you"],
+  [
+    "a survey with a title",
+    trial(
+      0,
+      makeSpec("survey", {
+        title: "About you",
+        questions: [makeQuestion({ id: "mood", type: "single", text: "Mood", options: ["good", "bad"] })],
+      }),
+    ),
+    "About you",
+  ],
   ["a text page without a title", trial(0, makeSpec("text-display", { text: "<p>Read this.</p>" })), "Demo study"],
-  ["a text page whose own HTML has an h1", trial(0, makeSpec("text-display", { title: "Welcome", text: "<h1>Researcher heading</h1><p>Hi</p>" })), "Welcome"],
+  [
+    "a text page whose own HTML has an h1",
+    trial(0, makeSpec("text-display", { title: "Welcome", text: "<h1>Researcher heading</h1><p>Hi</p>" })),
+    "Welcome",
+  ],
   ["a text page with a blank title", trial(0, makeSpec("text-display", { title: "  ", text: "<p>Hi</p>" })), "Demo study"],
   ["the consent page", trial(0, makeSpec("consent", { title: "Consent", text: "<p>Do you agree?</p>" })), "Consent"],
   ["the consent page without a title", trial(0, makeSpec("consent", { text: "<p>Do you agree?</p>" })), "Demo study"],
   ["an image", trial(0, makeSpec("image", { src: "a.png", alt: "A robot" })), "Demo study"],
-  ["an assistance tuning", trial(0, makeSpec("assistance-tuning", { title: "Tune the help", cues: [...ALL_CUES], speech: false })), "Tune the help"],
+  [
+    "an assistance tuning",
+    trial(0, makeSpec("assistance-tuning", { title: "Tune the help", cues: [...ALL_CUES], speech: false })),
+    "Tune the help",
+  ],
   [
     "a live trial",
-    trial(0, makeSpec("grid-world-modes", { title: "Modes", width: 4, height: 3, goalLocationX: 3, goalLocationY: 0, humanAgent: { x: 0, y: 0 } }), { active: true }),
+    trial(
+      0,
+      makeSpec("grid-world-modes", { title: "Modes", width: 4, height: 3, goalLocationX: 3, goalLocationY: 0, humanAgent: { x: 0, y: 0 } }),
+      { active: true },
+    ),
     "Modes",
   ],
   [
     "a live trial without a title",
-    trial(0, makeSpec("grid-world-modes", { width: 4, height: 3, goalLocationX: 3, goalLocationY: 0, humanAgent: { x: 0, y: 0 } }), { active: true }),
+    trial(0, makeSpec("grid-world-modes", { width: 4, height: 3, goalLocationX: 3, goalLocationY: 0, humanAgent: { x: 0, y: 0 } }), {
+      active: true,
+    }),
     "Demo study",
   ],
-  ["a stimulus this build does not know", trial(0, { ...makeSpec("text-display", { text: "" }), stimulusType: "from-the-future" } as unknown as Trial["spec"]), "Demo study"],
+  [
+    "a stimulus this build does not know",
+    trial(0, { ...makeSpec("text-display", { text: "" }), stimulusType: "from-the-future" } as unknown as Trial["spec"]),
+    "Demo study",
+  ],
 ];
 
 describe("one h1 on every participant page", () => {
@@ -84,7 +112,9 @@ describe("one h1 on every participant page", () => {
   });
 
   it("a thank-you message with its own h1", async () => {
-    const { api } = fakeApi({ get: async () => state(null, { completion: { code: null, redirect_url: null, message: "<h1>Cheers</h1>" } }) });
+    const { api } = fakeApi({
+      get: async () => state(null, { completion: { code: null, redirect_url: null, message: "<h1>Cheers</h1>" } }),
+    });
     render(<SessionRunner slug="demo" search="?PROLIFIC_PID=p" api={api} />);
     await screen.findByTestId("completion");
     await expectOneH1("Thank you!");

@@ -165,7 +165,11 @@ export function SessionRunner({ slug, search, api = defaultApi, detectTouchOnly 
               });
             },
             unauthorized: (message: string) => {
-              if (alive.current) setPhase({ kind: "stopped", stop: { code: "unauthorized", title: "Your session could not be verified", message, errors: [], canReload: true } });
+              if (alive.current)
+                setPhase({
+                  kind: "stopped",
+                  stop: { code: "unauthorized", title: "Your session could not be verified", message, errors: [], canReload: true },
+                });
             },
           }
         : null,
@@ -210,7 +214,9 @@ export function SessionRunner({ slug, search, api = defaultApi, detectTouchOnly 
                 trial={trial}
                 filesBase={state.experiment.files_base}
                 busy={busy}
-                rejection={rejection && rejection.trialIndex === trial.trial_index ? { message: rejection.message, errors: rejection.errors } : null}
+                rejection={
+                  rejection && rejection.trialIndex === trial.trial_index ? { message: rejection.message, errors: rejection.errors } : null
+                }
                 onSubmit={submit}
               />
             </LiveSessionContext.Provider>

@@ -6,7 +6,7 @@ import { fakeApi, state, trial } from "../test/fakeApi";
 import { makeSpec } from "../test/specs";
 import { startOrResume, stopFromError } from "./flow";
 
-const direct = <T,>(fn: () => Promise<T>) => fn();
+const direct = <T>(fn: () => Promise<T>) => fn();
 const survey = trial(1, makeSpec("survey", {}));
 
 beforeEach(() => localStorage.clear());
@@ -44,7 +44,13 @@ describe("startOrResume", () => {
   });
 
   it("re-sends a pending result of the same session before anything else", async () => {
-    const body = { trial_index: 0, trial_id: "t0", response: {}, rt_ms: 12, client: { user_agent: "x", viewport: [1, 1] as [number, number] } };
+    const body = {
+      trial_index: 0,
+      trial_id: "t0",
+      response: {},
+      rt_ms: 12,
+      client: { user_agent: "x", viewport: [1, 1] as [number, number] },
+    };
     savePending("demo", { session_id: "s1", body });
     const { api, calls } = fakeApi({ post: async () => state(survey) });
     const started = await startOrResume(api, "demo", "", direct);
@@ -55,17 +61,37 @@ describe("startOrResume", () => {
   });
 
   it("drops a pending result the server refused and reports it on that trial", async () => {
-    const body = { trial_index: 1, trial_id: "t1", response: {}, rt_ms: 1, client: { user_agent: "x", viewport: [1, 1] as [number, number] } };
+    const body = {
+      trial_index: 1,
+      trial_id: "t1",
+      response: {},
+      rt_ms: 1,
+      client: { user_agent: "x", viewport: [1, 1] as [number, number] },
+    };
     savePending("demo", { session_id: "s1", body });
-    const refused = new ApiError(422, { code: "invalid_response", message: "Missing answers", errors: [{ path: "response.answers.q1", message: "required" }] });
+    const refused = new ApiError(422, {
+      code: "invalid_response",
+      message: "Missing answers",
+      errors: [{ path: "response.answers.q1", message: "required" }],
+    });
     const { api } = fakeApi({ post: async () => Promise.reject(refused), get: async () => state(survey) });
     const started = await startOrResume(api, "demo", "", direct);
     expect(loadPending("demo")).toBeNull();
-    expect(started.rejection).toEqual({ trialIndex: 1, message: "Missing answers", errors: [{ path: "response.answers.q1", message: "required" }] });
+    expect(started.rejection).toEqual({
+      trialIndex: 1,
+      message: "Missing answers",
+      errors: [{ path: "response.answers.q1", message: "required" }],
+    });
   });
 
   it("keeps a pending result when the server did not answer", async () => {
-    const body = { trial_index: 1, trial_id: "t1", response: {}, rt_ms: 1, client: { user_agent: "x", viewport: [1, 1] as [number, number] } };
+    const body = {
+      trial_index: 1,
+      trial_id: "t1",
+      response: {},
+      rt_ms: 1,
+      client: { user_agent: "x", viewport: [1, 1] as [number, number] },
+    };
     savePending("demo", { session_id: "s1", body });
     const down = new ApiError(503, { code: "server_error", message: "down", errors: [] });
     const { api } = fakeApi({ post: async () => Promise.reject(down) });
@@ -74,7 +100,10 @@ describe("startOrResume", () => {
   });
 
   it("discards a pending result of another session", async () => {
-    savePending("demo", { session_id: "old", body: { trial_index: 0, trial_id: "t", response: {}, rt_ms: 1, client: { user_agent: "", viewport: [0, 0] } } });
+    savePending("demo", {
+      session_id: "old",
+      body: { trial_index: 0, trial_id: "t", response: {}, rt_ms: 1, client: { user_agent: "", viewport: [0, 0] } },
+    });
     const { api, calls } = fakeApi({ get: async () => state(survey) });
     await startOrResume(api, "demo", "", direct);
     expect(calls.post).toEqual([]);

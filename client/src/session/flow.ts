@@ -1,15 +1,7 @@
 import type { Api } from "../api/client";
 import { ApiError, NetworkError } from "../api/errors";
 import type { Credentials, ErrorItem, SessionState } from "../api/types";
-import {
-  clearCredentials,
-  clearPending,
-  clearStartKey,
-  loadCredentials,
-  loadPending,
-  loadStartKey,
-  saveCredentials,
-} from "../lib/storage";
+import { clearCredentials, clearPending, clearStartKey, loadCredentials, loadPending, loadStartKey, saveCredentials } from "../lib/storage";
 import { queryParams } from "../lib/urls";
 import type { Stop } from "./StopMessage";
 
@@ -39,9 +31,7 @@ export async function startOrResume(api: Api, slug: string, search: string, with
     let creds: Credentials;
     try {
       const startKey = loadStartKey(slug);
-      const started = await withRetry(() =>
-        api.startSession(slug, { url_params: urlParams, resume: stored, start_key: startKey }),
-      );
+      const started = await withRetry(() => api.startSession(slug, { url_params: urlParams, resume: stored, start_key: startKey }));
       creds = { session_id: started.session_id, token: started.token };
     } catch (error) {
       // Credentials the server no longer knows: forget them and start afresh, once.

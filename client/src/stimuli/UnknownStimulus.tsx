@@ -8,7 +8,9 @@ export function UnknownStimulus({ trial, spec, filesBase, submit, busy }: Stimul
     <Content
       spec={spec}
       filesBase={filesBase}
-      continuation={<Continuation mode="button" label="Skip this part and continue" disabled={busy} onContinue={() => submit({ skipped: true })} />}
+      continuation={
+        <Continuation mode="button" label="Skip this part and continue" disabled={busy} onContinue={() => submit({ skipped: true })} />
+      }
     >
       <div className="notice-box" data-testid="unknown-stimulus">
         <p>This part of the study (“{spec.stimulusType || trial.trial_type}”) cannot be shown in this version of the page.</p>

@@ -33,7 +33,7 @@ export const registry: Readonly<Registry> = {
 };
 
 export function isStimulusType(type: string): type is StimulusType {
-  return  Object.hasOwn(registry, type);
+  return Object.hasOwn(registry, type);
 }
 
 /** The component of `type`, typed to take that type's spec. */

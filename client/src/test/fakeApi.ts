@@ -2,7 +2,15 @@ import type { Api } from "../api/client";
 import type { Credentials, ResultRequest, SessionState, StartSessionRequest, Trial } from "../api/types";
 
 export function trial(index: number, spec: Trial["spec"], over: Partial<Trial> = {}): Trial {
-  return { trial_index: index, trial_id: `blocks[0].trials[${index}]`, trial_type: spec.stimulusType, block_name: null, active: false, spec, ...over };
+  return {
+    trial_index: index,
+    trial_id: `blocks[0].trials[${index}]`,
+    trial_type: spec.stimulusType,
+    block_name: null,
+    active: false,
+    spec,
+    ...over,
+  };
 }
 
 export function state(t: Trial | null, over: Partial<SessionState> = {}): SessionState {

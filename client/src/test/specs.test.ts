@@ -70,9 +70,22 @@ describe("spec fixtures follow the server's OpenAPI document", () => {
 
   it("build specs as served: given keys over the defaults, no null keys, fresh lists", () => {
     const a = makeSpec("survey", { title: "About you" });
-    expect(a).toEqual({ stimulusType: "survey", title: "About you", continueWith: "button", continueLabel: "Continue", submitLabel: "Submit", questions: [] });
+    expect(a).toEqual({
+      stimulusType: "survey",
+      title: "About you",
+      continueWith: "button",
+      continueLabel: "Continue",
+      submitLabel: "Submit",
+      questions: [],
+    });
     expect(makeSpec("survey", {}).questions).not.toBe(a.questions);
     expect(makeSpec("video", { src: "a.mp4", mustComplete: false })).toMatchObject({ src: "a.mp4", mustComplete: false, autoplay: false });
-    expect(makeQuestion({ id: "q1", type: "likert", points: 7 })).toEqual({ id: "q1", type: "likert", text: "", required: true, points: 7 });
+    expect(makeQuestion({ id: "q1", type: "likert", points: 7 })).toEqual({
+      id: "q1",
+      type: "likert",
+      text: "",
+      required: true,
+      points: 7,
+    });
   });
 });

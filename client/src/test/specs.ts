@@ -104,7 +104,11 @@ const BUILDERS: { [K in StimulusType]: (keys: SpecKeys<K>) => SpecOf<K> } = {
   audio: (keys) => ({ ...defaults("audio"), ...keys, stimulusType: "audio" }),
   video: (keys) => ({ ...defaults("video"), ...keys, stimulusType: "video" }),
   survey: (keys) => ({ ...defaults("survey"), ...keys, stimulusType: "survey" }),
-  "post-experiment-questionnaire": (keys) => ({ ...defaults("post-experiment-questionnaire"), ...keys, stimulusType: "post-experiment-questionnaire" }),
+  "post-experiment-questionnaire": (keys) => ({
+    ...defaults("post-experiment-questionnaire"),
+    ...keys,
+    stimulusType: "post-experiment-questionnaire",
+  }),
   "assistance-tuning": (keys) => ({ ...defaults("assistance-tuning"), ...keys, stimulusType: "assistance-tuning" }),
   "interface-calibration": (keys) => ({ ...defaults("interface-calibration"), ...keys, stimulusType: "interface-calibration" }),
   "device-check": (keys) => ({ ...defaults("device-check"), ...keys, stimulusType: "device-check" }),

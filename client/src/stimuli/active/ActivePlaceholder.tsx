@@ -11,15 +11,16 @@ export function ActivePlaceholder({ trial, spec, filesBase, submit, busy }: Stim
     <Content
       spec={spec}
       filesBase={filesBase}
-      continuation={<Continuation mode="button" label="Skip this part and continue" disabled={busy} onContinue={() => submit({ skipped: true })} />}
+      continuation={
+        <Continuation mode="button" label="Skip this part and continue" disabled={busy} onContinue={() => submit({ skipped: true })} />
+      }
     >
       <div className="notice-box" data-testid="active-placeholder">
         <p>
           <strong>Live simulation for this stimulus is not available yet in this build.</strong>
         </p>
         <p>
-          This part of the study (“{trial.trial_type}”) would show a live robot simulation. You can skip it and continue with the
-          study.
+          This part of the study (“{trial.trial_type}”) would show a live robot simulation. You can skip it and continue with the study.
         </p>
       </div>
     </Content>

@@ -15,7 +15,9 @@ afterEach(() => {
 function renderTuning(keys: Partial<SpecKeys<"assistance-tuning">> = {}, busy = false) {
   const spec = makeSpec("assistance-tuning", { cues: [...ALL_CUES], speech: false, ...keys });
   const submit = vi.fn<(response: JsonValue) => void>();
-  const view = render(<AssistanceTuning trial={trial(0, spec)} spec={spec} filesBase="/files/demo/" submit={submit} busy={busy} rejection={null} />);
+  const view = render(
+    <AssistanceTuning trial={trial(0, spec)} spec={spec} filesBase="/files/demo/" submit={submit} busy={busy} rejection={null} />,
+  );
   return { submit, view };
 }
 
@@ -25,7 +27,7 @@ const continueButton = () => screen.getByTestId("continue") as HTMLButtonElement
 
 describe("AssistanceTuning", () => {
   it("shows the researcher's text (sanitised) and one button per allowed cue with its number key", () => {
-    renderTuning({ text: '<p>Too much help?</p><script>alert(1)</script>', cues: ["more", "little_less"] });
+    renderTuning({ text: "<p>Too much help?</p><script>alert(1)</script>", cues: ["more", "little_less"] });
     expect(screen.getByTestId("tuning-text").innerHTML).toBe("<p>Too much help?</p>");
     expect(button("more").textContent).toBe("1More");
     expect(button("little_less").textContent).toBe("2A little less");
@@ -42,7 +44,11 @@ describe("AssistanceTuning", () => {
     fireEvent.keyDown(window, { key: "9" });
     expect(given()).toEqual(["more", "little_less", "less"]);
     expect(screen.getByTestId("tuning-count").textContent).toBe("(3)");
-    expect(within(screen.getByTestId("tuning-cues")).getAllByRole("listitem").map((li) => li.textContent)).toEqual(["More", "A little less", "Less"]);
+    expect(
+      within(screen.getByTestId("tuning-cues"))
+        .getAllByRole("listitem")
+        .map((li) => li.textContent),
+    ).toEqual(["More", "A little less", "Less"]);
 
     fireEvent.click(screen.getByTestId("tuning-undo"));
     expect(given()).toEqual(["more", "little_less"]);
@@ -136,7 +142,10 @@ class FakeRecognition {
     this.aborted = true;
   }
   hear(...alternatives: string[]) {
-    const result = Object.assign(alternatives.map((transcript) => ({ transcript })), { isFinal: true });
+    const result = Object.assign(
+      alternatives.map((transcript) => ({ transcript })),
+      { isFinal: true },
+    );
     act(() => this.onresult?.({ resultIndex: 0, results: [result] }));
   }
 }

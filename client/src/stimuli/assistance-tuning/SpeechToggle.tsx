@@ -24,7 +24,9 @@ export function SpeechToggle({ speech, heard, disabled }: SpeechToggleProps) {
       </button>
       <p className="tuning-speech-status" aria-live="polite" data-testid="tuning-speech-status">
         {problem ??
-          (listening ? "Listening: say “more”, “less”, “a little more” or “a little less”." : "Or say what you want after pressing “Say it”.")}
+          (listening
+            ? "Listening: say “more”, “less”, “a little more” or “a little less”."
+            : "Or say what you want after pressing “Say it”.")}
         {listening && heard ? <span className="tuning-speech-heard"> Heard: “{heard}”.</span> : null}
       </p>
     </div>

@@ -17,10 +17,22 @@ export function Consent({ spec, filesBase, submit, busy }: StimulusProps<Consent
       filesBase={filesBase}
       continuation={
         <div className="continuation-row consent-buttons">
-          <button type="button" className="btn btn-secondary" data-testid="consent-decline" disabled={busy} onClick={() => submit({ agreed: false })}>
+          <button
+            type="button"
+            className="btn btn-secondary"
+            data-testid="consent-decline"
+            disabled={busy}
+            onClick={() => submit({ agreed: false })}
+          >
             {decline}
           </button>
-          <button type="button" className="btn btn-primary" data-testid="consent-agree" disabled={busy} onClick={() => submit({ agreed: true })}>
+          <button
+            type="button"
+            className="btn btn-primary"
+            data-testid="consent-agree"
+            disabled={busy}
+            onClick={() => submit({ agreed: true })}
+          >
             {agree}
           </button>
         </div>

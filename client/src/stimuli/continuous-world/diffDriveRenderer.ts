@@ -5,19 +5,7 @@
  * corner, robot headings `a` in degrees clockwise on screen (forward is (cos a, -sin a)).
  */
 import { lerp, lerpDegrees } from "../../live/interpolate";
-import {
-  arr,
-  arrow,
-  bool,
-  clear,
-  COLOURS,
-  isRecord,
-  num,
-  obj,
-  optNum,
-  type LegendItem,
-  type WorldRenderer,
-} from "../../live/renderer";
+import { arr, arrow, bool, clear, COLOURS, isRecord, num, obj, optNum, type LegendItem, type WorldRenderer } from "../../live/renderer";
 import type { JsonObject, WorldEvent } from "../../live/protocol";
 import type { WorldBounds } from "../../live/view";
 
@@ -113,7 +101,13 @@ function lerpRobot(a: DriveRobot | null, b: DriveRobot | null, alpha: number): D
 }
 
 /** A robot: a rounded box turned to its heading, with a nose showing forward. */
-function drawRobot(ctx: CanvasRenderingContext2D, r: DriveRobot, size: { width: number; height: number }, colour: string, unit: number): void {
+function drawRobot(
+  ctx: CanvasRenderingContext2D,
+  r: DriveRobot,
+  size: { width: number; height: number },
+  colour: string,
+  unit: number,
+): void {
   ctx.save();
   ctx.translate(r.x, r.y);
   ctx.rotate(-r.angle * RAD); // clockwise degrees -> the y-up frame's counter-clockwise radians
@@ -227,19 +221,26 @@ export const diffDriveRenderer: WorldRenderer<DriveScene, DriveSnap> = {
     const items: LegendItem[] = [];
     if (scene.agents.human) items.push({ colour: COLOURS.human, shape: "square", text: "your robot (the white nose points forward)" });
     if (scene.agents.autonomous) items.push({ colour: COLOURS.agent, shape: "square", text: "the other (autonomous) robot" });
-    items.push({ colour: COLOURS.goal, shape: "ring", text: scene.goal.angle !== null ? "goal (the arrow: the heading to end in)" : "goal" });
+    items.push({
+      colour: COLOURS.goal,
+      shape: "ring",
+      text: scene.goal.angle !== null ? "goal (the arrow: the heading to end in)" : "goal",
+    });
     if (scene.obstacles.some((o) => !o.moving)) items.push({ colour: COLOURS.obstacle, shape: "square", text: "obstacle" });
     if (scene.obstacles.some((o) => o.moving)) items.push({ colour: COLOURS.movingObstacle, shape: "square", text: "moving obstacle" });
     return items;
   },
 
   describe(scene, snap) {
-    const where = (r: DriveRobot) => `${Math.round((100 * r.x) / scene.width)}% from the left, ${Math.round((100 * r.y) / scene.height)}% up`;
+    const where = (r: DriveRobot) =>
+      `${Math.round((100 * r.x) / scene.width)}% from the left, ${Math.round((100 * r.y) / scene.height)}% up`;
     const parts: string[] = [];
     if (snap.human) parts.push(`Your robot: ${where(snap.human)}.`);
     if (snap.autonomous) parts.push(`The other robot: ${where(snap.autonomous)}.`);
     const g = scene.goal;
-    parts.push(`Goal: ${Math.round((100 * (g.x + g.width / 2)) / scene.width)}% from the left, ${Math.round((100 * (g.y + g.height / 2)) / scene.height)}% up.`);
+    parts.push(
+      `Goal: ${Math.round((100 * (g.x + g.width / 2)) / scene.width)}% from the left, ${Math.round((100 * (g.y + g.height / 2)) / scene.height)}% up.`,
+    );
     return parts.join(" ");
   },
 };

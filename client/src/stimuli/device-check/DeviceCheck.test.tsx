@@ -9,7 +9,14 @@ import { makeSpec } from "../../test/specs";
 import { DeviceCheck } from "./DeviceCheck";
 
 const THRESHOLDS = { puff: { soft: 0.1, softLimit: 0.4, hard: 0.6 }, sip: { soft: 0.1, softLimit: 0.4, hard: 0.6 }, release: 0.05 };
-const PRESSURE = { device: "gamepad-pressure", axis: 1, invert: false, thresholds: THRESHOLDS, useDeviceCheck: true, showSignal: false } as const;
+const PRESSURE = {
+  device: "gamepad-pressure",
+  axis: 1,
+  invert: false,
+  thresholds: THRESHOLDS,
+  useDeviceCheck: true,
+  showSignal: false,
+} as const;
 
 let pads: FakePads;
 let frames: ReturnType<typeof manualFrames>;
@@ -29,7 +36,14 @@ afterEach(() => {
 
 function setup(keys: Partial<Parameters<typeof makeSpec<"device-check">>[1]> = {}) {
   const spec = makeSpec("device-check", { input: PRESSURE, ...keys });
-  const trial = { trial_index: 0, trial_id: "blocks[0].trials[0]", trial_type: "device-check", block_name: null, active: false, spec } as Trial;
+  const trial = {
+    trial_index: 0,
+    trial_id: "blocks[0].trials[0]",
+    trial_type: "device-check",
+    block_name: null,
+    active: false,
+    spec,
+  } as Trial;
   const submit = vi.fn<(response: JsonValue) => void>();
   render(<DeviceCheck trial={trial} spec={spec} filesBase="/files/x/" submit={submit} busy={false} rejection={null} />);
   const frame = (n = 1) => {

@@ -57,7 +57,10 @@ export function DeviceCheck({ spec, filesBase, submit, busy, rejection }: Stimul
       samples.current += 1;
       if (detected.current === null || detected.current.id !== pad.id) {
         detected.current = pad;
-        rest.current = new RestOffset(pad.axes.map((_, i) => i), REST_FRAMES);
+        rest.current = new RestOffset(
+          pad.axes.map((_, i) => i),
+          REST_FRAMES,
+        );
       }
       const offset = rest.current;
       offset?.settle(pad.axes);
@@ -69,7 +72,8 @@ export function DeviceCheck({ spec, filesBase, submit, busy, rejection }: Stimul
           band = classifyPressure(p, shown.thresholds, prev.band);
           if (p > peaks.puff || -p > peaks.sip) peaks = { puff: Math.max(peaks.puff, p), sip: Math.max(peaks.sip, -p) };
         }
-        if (prev.state.kind === "connected" && sameInput(prev.corrected, corrected) && peaks === prev.peaks && band === prev.band) return prev;
+        if (prev.state.kind === "connected" && sameInput(prev.corrected, corrected) && peaks === prev.peaks && band === prev.band)
+          return prev;
         return { state, corrected, peaks, band };
       });
     },
@@ -89,7 +93,10 @@ export function DeviceCheck({ spec, filesBase, submit, busy, rejection }: Stimul
   // The trials' modes are not known here: chapter 4's three one-dimensional modes, switched cyclically.
   // A joystick's mode buttons depend on the trial: only the stick is described.
   const rows = useMemo(
-    () => deviceHelpRows(input, 3, "bidirectional-cyclic").filter((row) => input.device !== "gamepad-joystick" || row.control === "Stick" || row.control === "Twist"),
+    () =>
+      deviceHelpRows(input, 3, "bidirectional-cyclic").filter(
+        (row) => input.device !== "gamepad-joystick" || row.control === "Stick" || row.control === "Twist",
+      ),
     [input],
   );
 
@@ -97,7 +104,9 @@ export function DeviceCheck({ spec, filesBase, submit, busy, rejection }: Stimul
     const pad = detected.current;
     submit({
       detected: pad !== null,
-      gamepad: pad ? { id: pad.id.slice(0, 200), mapping: pad.mapping.slice(0, 32), axes: pad.axes.length, buttons: pad.buttons.length } : null,
+      gamepad: pad
+        ? { id: pad.id.slice(0, 200), mapping: pad.mapping.slice(0, 32), axes: pad.axes.length, buttons: pad.buttons.length }
+        : null,
       settings: pad || !gamepad ? responseSettings(settings, spec.adjustable) : {},
       restOffset: rest.current?.ready ? rest.current.offsets() : [],
       samples: samples.current,
@@ -106,9 +115,20 @@ export function DeviceCheck({ spec, filesBase, submit, busy, rejection }: Stimul
 
   let form: ReactNode = null;
   if (spec.adjustable && settings.device === "gamepad-pressure") {
-    form = <PressureSettings settings={settings} onChange={setSettings} problems={problems} axisCount={axisCount} peaks={seen.peaks} onReset={() => setSettings(initialSettings(input))} />;
+    form = (
+      <PressureSettings
+        settings={settings}
+        onChange={setSettings}
+        problems={problems}
+        axisCount={axisCount}
+        peaks={seen.peaks}
+        onReset={() => setSettings(initialSettings(input))}
+      />
+    );
   } else if (spec.adjustable && settings.device === "gamepad-joystick") {
-    form = <StickSettings settings={settings} onChange={setSettings} problems={problems} onReset={() => setSettings(initialSettings(input))} />;
+    form = (
+      <StickSettings settings={settings} onChange={setSettings} problems={problems} onReset={() => setSettings(initialSettings(input))} />
+    );
   }
 
   const label = found || !gamepad || spec.requireDevice ? continueLabel(spec) : "Continue with the keyboard";
@@ -151,7 +171,9 @@ export function DeviceCheck({ spec, filesBase, submit, busy, rejection }: Stimul
             </ul>
           </section>
         ) : null}
-        {!found && gamepad && spec.requireDevice ? <p className="device-check-hint">Continue becomes available once your device is found.</p> : null}
+        {!found && gamepad && spec.requireDevice ? (
+          <p className="device-check-hint">Continue becomes available once your device is found.</p>
+        ) : null}
       </div>
     </Content>
   );

@@ -6,7 +6,25 @@ import type { SettingProblem, Settings } from "./settings";
 type PressureSettingsValue = Extract<Settings, { device: "gamepad-pressure" }>;
 type StickSettingsValue = Extract<Settings, { device: "gamepad-joystick" }>;
 
-function NumberField({ id, label, value, min, max, step = 0.01, problem, onChange }: { id: string; label: string; value: number; min: number; max: number; step?: number; problem: SettingProblem | undefined; onChange: (v: number) => void }) {
+function NumberField({
+  id,
+  label,
+  value,
+  min,
+  max,
+  step = 0.01,
+  problem,
+  onChange,
+}: {
+  id: string;
+  label: string;
+  value: number;
+  min: number;
+  max: number;
+  step?: number;
+  problem: SettingProblem | undefined;
+  onChange: (v: number) => void;
+}) {
   const errorId = `${id}-error`;
   return (
     <label className="device-check-field">
@@ -82,12 +100,29 @@ export function PressureSettings({
         <div key={side} className="device-check-row">
           <span className="device-check-side">{side === "puff" ? "Puff" : "Sip"}</span>
           {EDGES.map(([edge, label]) => (
-            <NumberField key={edge} id={`threshold-${side}-${edge}`} label={label} value={t[side][edge]} min={0.01} max={1} problem={problemOf(problems, `threshold-${side}-${edge}`)} onChange={(v) => set(side, edge, v)} />
+            <NumberField
+              key={edge}
+              id={`threshold-${side}-${edge}`}
+              label={label}
+              value={t[side][edge]}
+              min={0.01}
+              max={1}
+              problem={problemOf(problems, `threshold-${side}-${edge}`)}
+              onChange={(v) => set(side, edge, v)}
+            />
           ))}
         </div>
       ))}
       <div className="device-check-row">
-        <NumberField id="threshold-release" label="A breath ends below" value={t.release} min={0.01} max={1} problem={problemOf(problems, "threshold-release")} onChange={(v) => onChange({ ...settings, thresholds: { ...t, release: v } })} />
+        <NumberField
+          id="threshold-release"
+          label="A breath ends below"
+          value={t.release}
+          min={0.01}
+          max={1}
+          problem={problemOf(problems, "threshold-release")}
+          onChange={(v) => onChange({ ...settings, thresholds: { ...t, release: v } })}
+        />
         <NumberField
           id="pressure-axis"
           label="Gamepad axis"
@@ -99,7 +134,12 @@ export function PressureSettings({
           onChange={(v) => onChange({ ...settings, axis: Number.isInteger(v) && v >= 0 ? v : settings.axis })}
         />
         <label className="device-check-field device-check-check">
-          <input type="checkbox" data-testid="pressure-invert" checked={settings.invert} onChange={(event) => onChange({ ...settings, invert: event.currentTarget.checked })} />
+          <input
+            type="checkbox"
+            data-testid="pressure-invert"
+            checked={settings.invert}
+            onChange={(event) => onChange({ ...settings, invert: event.currentTarget.checked })}
+          />
           <span>Puffs read negative (invert)</span>
         </label>
       </div>
@@ -107,11 +147,31 @@ export function PressureSettings({
   );
 }
 
-export function StickSettings({ settings, onChange, problems, onReset }: { settings: StickSettingsValue; onChange: (s: Settings) => void; problems: readonly SettingProblem[]; onReset: () => void }) {
+export function StickSettings({
+  settings,
+  onChange,
+  problems,
+  onReset,
+}: {
+  settings: StickSettingsValue;
+  onChange: (s: Settings) => void;
+  problems: readonly SettingProblem[];
+  onReset: () => void;
+}) {
   return (
     <Fieldset legend="Joystick" onReset={onReset}>
-      <p className="device-check-peaks">Leave the stick at rest: the dot should stay inside the circle. Widen the dead zone if it does not.</p>
-      <NumberField id="dead-zone" label="Dead zone (fraction of full deflection)" value={settings.deadZone} min={0} max={0.95} problem={problemOf(problems, "dead-zone")} onChange={(v) => onChange({ ...settings, deadZone: v })} />
+      <p className="device-check-peaks">
+        Leave the stick at rest: the dot should stay inside the circle. Widen the dead zone if it does not.
+      </p>
+      <NumberField
+        id="dead-zone"
+        label="Dead zone (fraction of full deflection)"
+        value={settings.deadZone}
+        min={0}
+        max={0.95}
+        problem={problemOf(problems, "dead-zone")}
+        onChange={(v) => onChange({ ...settings, deadZone: v })}
+      />
     </Fieldset>
   );
 }

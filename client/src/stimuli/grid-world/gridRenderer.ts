@@ -167,7 +167,14 @@ export const gridRenderer: WorldRenderer<GridScene, GridSnap> = {
       ctx.fillStyle = COLOURS.goal;
       ctx.lineWidth = 0.07;
       const a = g.angle * RAD;
-      arrow(ctx, g.x + 0.5 - 0.3 * Math.cos(a), g.y + 0.5 - 0.3 * Math.sin(a), g.x + 0.5 + 0.34 * Math.cos(a), g.y + 0.5 + 0.34 * Math.sin(a), 0.2);
+      arrow(
+        ctx,
+        g.x + 0.5 - 0.3 * Math.cos(a),
+        g.y + 0.5 - 0.3 * Math.sin(a),
+        g.x + 0.5 + 0.34 * Math.cos(a),
+        g.y + 0.5 + 0.34 * Math.sin(a),
+        0.2,
+      );
     }
 
     // Static obstacles.
@@ -299,17 +306,24 @@ export const gridRenderer: WorldRenderer<GridScene, GridSnap> = {
 
   legend(scene): LegendItem[] {
     const items: LegendItem[] = [];
-    if (scene.hasHuman) items.push({ colour: scene.modes.length > 1 ? modeColour(0) : COLOURS.human, shape: "circle", text: scene.modes.length > 1 ? "your robot (its colour: the control mode)" : "your robot" });
+    if (scene.hasHuman)
+      items.push({
+        colour: scene.modes.length > 1 ? modeColour(0) : COLOURS.human,
+        shape: "circle",
+        text: scene.modes.length > 1 ? "your robot (its colour: the control mode)" : "your robot",
+      });
     if (scene.hasAgent) items.push({ colour: COLOURS.agent, shape: "diamond", text: "the other (autonomous) robot" });
     items.push({ colour: COLOURS.goal, shape: "ring", text: scene.se2 ? "goal (the arrow: the heading to reach)" : "goal" });
     if (scene.obstacles.length) items.push({ colour: COLOURS.obstacle, shape: "square", text: "obstacle" });
-    if (scene.moving.length) items.push({ colour: COLOURS.movingObstacle, shape: "square", text: "moving obstacle (the arrow: where it moves)" });
+    if (scene.moving.length)
+      items.push({ colour: COLOURS.movingObstacle, shape: "square", text: "moving obstacle (the arrow: where it moves)" });
     return items;
   },
 
   describe(scene, snap) {
     const parts = [`A grid of ${scene.width} by ${scene.height} cells.`];
-    const cell = (p: GridPose) => `column ${p.x + 1}, row ${p.y + 1}${p.angle !== null && scene.se2 ? `, facing ${Math.round(p.angle)} degrees` : ""}`;
+    const cell = (p: GridPose) =>
+      `column ${p.x + 1}, row ${p.y + 1}${p.angle !== null && scene.se2 ? `, facing ${Math.round(p.angle)} degrees` : ""}`;
     if (snap.human) parts.push(`Your robot: ${cell(snap.human)}.`);
     if (snap.agent) parts.push(`The other robot: ${cell(snap.agent)}.`);
     parts.push(`Goal: ${cell(scene.goal)}.`);

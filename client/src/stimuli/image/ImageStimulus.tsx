@@ -45,11 +45,15 @@ export function ImageStimulus({ spec, filesBase, submit, busy, rejection }: Stim
       filesBase={filesBase}
       notice={<MissingAnswersNotice count={Object.keys(form.errors).length} />}
       continuation={
-        autoContinue ? null : <Continuation mode={spec.continueWith} label={continueLabel(spec)}
+        autoContinue ? null : (
+          <Continuation
+            mode={spec.continueWith}
+            label={continueLabel(spec)}
             disabled={busy || form.unmoved.length > 0}
             hint={unmovedHint(form.unmoved)}
             onContinue={onContinue}
           />
+        )
       }
     >
       {timed && expired ? null : (

@@ -24,7 +24,8 @@ describe("ActionGlyph", () => {
 
   it("draws the mode step from the active mode to the next or the previous one", () => {
     render(<ActionGlyph action="mode_next" label="switch to the next mode" />);
-    const active = () => [...screen.getByTestId("calibration-glyph").querySelectorAll("rect")].findIndex((r) => r.classList.contains("active"));
+    const active = () =>
+      [...screen.getByTestId("calibration-glyph").querySelectorAll("rect")].findIndex((r) => r.classList.contains("active"));
     expect(active()).toBe(0);
     expect(tip()).toBe(60); // onto mode 2
     cleanup();

@@ -33,7 +33,15 @@ function Modes({ step }: { step: 1 | -1 }) {
   return (
     <>
       {xs.map((x, i) => (
-        <rect className={i === from ? "calibration-glyph-mode active" : "calibration-glyph-mode"} x={x - 14} y={22} width={28} height={24} rx={4} key={x} />
+        <rect
+          className={i === from ? "calibration-glyph-mode active" : "calibration-glyph-mode"}
+          x={x - 14}
+          y={22}
+          width={28}
+          height={24}
+          rx={4}
+          key={x}
+        />
       ))}
       <path className={`${ARROW} calibration-glyph-curve`} d={bend} />
       <polygon className={ARROW} points={`${b},20 ${b - step * 9},10 ${b + step * 2},9`} />
@@ -53,7 +61,14 @@ export function ActionGlyph({ action, label, size = "large" }: { action: string;
   const glyph = GLYPHS[action];
   if (!glyph) return null;
   return (
-    <svg className={`calibration-glyph calibration-glyph-${size}`} viewBox="0 0 120 60" role="img" aria-label={label} data-testid="calibration-glyph" data-glyph={action}>
+    <svg
+      className={`calibration-glyph calibration-glyph-${size}`}
+      viewBox="0 0 120 60"
+      role="img"
+      aria-label={label}
+      data-testid="calibration-glyph"
+      data-glyph={action}
+    >
       {glyph()}
     </svg>
   );

@@ -55,7 +55,14 @@ export function CalibrationRun({ spec, order, runId, progress, feedback, answers
   const last = state.trials.at(-1);
   const said = state.phase === "feedback" && feedback !== undefined && last !== undefined ? feedback(last) : null;
   return (
-    <div ref={stageRef} tabIndex={-1} className="calibration-stage" data-testid="calibration-stage" data-phase={state.phase} data-mode={feedback ? "training" : "test"}>
+    <div
+      ref={stageRef}
+      tabIndex={-1}
+      className="calibration-stage"
+      data-testid="calibration-stage"
+      data-phase={state.phase}
+      data-mode={feedback ? "training" : "test"}
+    >
       <p className="calibration-progress" data-testid="calibration-progress">
         {progress(Math.min(state.index, Math.max(0, order.length - 1)))}
       </p>
@@ -77,7 +84,9 @@ export function CalibrationRun({ spec, order, runId, progress, feedback, answers
       </div>
       <div className="calibration-countdown-slot">{showing ? <Countdown key={state.index} seconds={spec.timeLimit} /> : null}</div>
       {signal}
-      {internal ? <ChoiceButtons choices={spec.choices} labels={spec.labels} keys={spec.keys} waiting={!showing} onChoice={answer} /> : null}
+      {internal ? (
+        <ChoiceButtons choices={spec.choices} labels={spec.labels} keys={spec.keys} waiting={!showing} onChoice={answer} />
+      ) : null}
     </div>
   );
 }

@@ -47,7 +47,9 @@ export function ContinuePage({ kind, title, buttonLabel, token, answers, keys, c
         {children}
       </div>
       <p className="calibration-page-hint">
-        {answers !== null ? "Continue when you are ready: the button, any input of your device, or one of its keys." : "Continue when you are ready: the button, or one of the device's keys."}
+        {answers !== null
+          ? "Continue when you are ready: the button, any input of your device, or one of its keys."
+          : "Continue when you are ready: the button, or one of the device's keys."}
       </p>
       <button
         ref={buttonRef}

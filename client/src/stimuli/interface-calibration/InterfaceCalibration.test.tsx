@@ -23,7 +23,16 @@ const LABELS = {
   mode_next: "switch to the next mode",
   mode_prev: "switch to the previous mode",
 };
-const KEYS = { ArrowUp: "soft_puff", w: "soft_puff", ArrowDown: "soft_sip", s: "soft_sip", " ": "hard_puff", PageUp: "hard_puff", n: "hard_sip", PageDown: "hard_sip" };
+const KEYS = {
+  ArrowUp: "soft_puff",
+  w: "soft_puff",
+  ArrowDown: "soft_sip",
+  s: "soft_sip",
+  " ": "hard_puff",
+  PageUp: "hard_puff",
+  n: "hard_sip",
+  PageDown: "hard_sip",
+};
 const CHOICES = ["soft_puff", "soft_sip", "hard_puff", "hard_sip"];
 const TASK_PROMPTS = ["move_pos", "move_neg", "mode_next", "mode_prev"];
 /** f of a sip-and-puff under bidirectional cyclic switching, as served in `truth`. */
@@ -50,7 +59,15 @@ function renderCalibration(protocol: Protocol, keys: Partial<SpecKeys<"interface
   });
   const submit = vi.fn<(response: JsonValue) => void>();
   const view = render(
-    <InterfaceCalibration trial={trial(0, spec)} spec={spec} filesBase="/files/demo/" submit={submit} busy={false} rejection={null} {...(tracker ? { tracker } : {})} />,
+    <InterfaceCalibration
+      trial={trial(0, spec)}
+      spec={spec}
+      filesBase="/files/demo/"
+      submit={submit}
+      busy={false}
+      rejection={null}
+      {...(tracker ? { tracker } : {})}
+    />,
   );
   return { submit, view, spec };
 }
@@ -162,7 +179,16 @@ describe("InterfaceCalibration: internal-model", () => {
     expect(trials).toHaveLength(2 * TASK_PROMPTS.length);
     expect(trials.map((t) => t.prompt)).toEqual(shown);
     expectPermutationPerBlock(trials, TASK_PROMPTS);
-    expect(trials.map((t) => t.response)).toEqual(["soft_sip", "hard_sip", null, "hard_puff", "soft_puff", "soft_puff", "soft_puff", "soft_puff"]);
+    expect(trials.map((t) => t.response)).toEqual([
+      "soft_sip",
+      "hard_sip",
+      null,
+      "hard_puff",
+      "soft_puff",
+      "soft_puff",
+      "soft_puff",
+      "soft_puff",
+    ]);
     expect(trials.slice(0, 4).map((t) => t.rt_ms)).toEqual([700, 250, null, 0]);
   });
 
@@ -243,7 +269,11 @@ const wrongFor = (a: string) => CHOICES.find((phi) => phi !== TRUTH[a]) ?? "";
 
 describe("InterfaceCalibration: attempts, training and refreshers (internal model)", () => {
   it("repeats training and test below the criterion, then posts every attempt and the practice trials", () => {
-    const { submit } = renderCalibration("internal-model", { trainingPrompts: 2, refresher: true, proficiency: { accuracy: 0.75, maxAttempts: 2 } });
+    const { submit } = renderCalibration("internal-model", {
+      trainingPrompts: 2,
+      refresher: true,
+      proficiency: { accuracy: 0.75, maxAttempts: 2 },
+    });
     expect(screen.getByTestId("calibration-intro").textContent).toMatch(
       /First you see which input does what, then you practise with 2 prompts.*The test: 8 prompts, 2 seconds each in 2 parts with a short break between them, without feedback\. If fewer than 75% of your test answers are right, you practise and take the test again \(at most 2 times in all\)\./,
     );
@@ -269,7 +299,12 @@ describe("InterfaceCalibration: attempts, training and refreshers (internal mode
       // The mapping f first: a table, its button focused, which waits before it continues.
       const mapping = screen.getByTestId("calibration-mapping");
       const rows = Array.from(screen.getByTestId("calibration-truth").querySelectorAll("tbody tr")).map((r) => r.textContent);
-      expect(rows).toEqual(["move in the positive directionsoft puff↑ or W", "move in the negative directionsoft sip↓ or S", "switch to the next modehard puffSpace or Page Up", "switch to the previous modehard sipN or Page Down"]);
+      expect(rows).toEqual([
+        "move in the positive directionsoft puff↑ or W",
+        "move in the negative directionsoft sip↓ or S",
+        "switch to the next modehard puffSpace or Page Up",
+        "switch to the previous modehard sipN or Page Down",
+      ]);
       expect(mapping.getAttribute("aria-labelledby")).toBeTruthy();
       const start = screen.getByTestId("calibration-mapping-continue");
       expect(document.activeElement).toBe(start);
@@ -287,7 +322,9 @@ describe("InterfaceCalibration: attempts, training and refreshers (internal mode
       expect(document.activeElement).toBe(screen.getByTestId("calibration-stage"));
       const first = prompt();
       answer(training, TRUTH[first] ?? "", 300);
-      expect(feedbackText()).toBe(`Right: ${LABELS[TRUTH[first] as keyof typeof LABELS]} is how to ${LABELS[first as keyof typeof LABELS]}.`);
+      expect(feedbackText()).toBe(
+        `Right: ${LABELS[TRUTH[first] as keyof typeof LABELS]} is how to ${LABELS[first as keyof typeof LABELS]}.`,
+      );
       expect(screen.getByTestId("calibration-feedback").closest("[aria-live]")).not.toBeNull();
       expect(screen.getByTestId("calibration-feedback").getAttribute("data-correct")).toBe("true");
       expect(choice("soft_puff").getAttribute("aria-disabled")).toBe("true");
@@ -362,7 +399,15 @@ describe("InterfaceCalibration: attempts, training and refreshers (internal mode
 });
 
 /** A sip-and-puff on a gamepad axis, as served (thresholds and keyboard stand-ins filled in). */
-const PRESSURE_INPUT = { device: "gamepad-pressure" as const, axis: 0, invert: false, thresholds: DEFAULT_THRESHOLDS, keys: KEYS, useDeviceCheck: true, showSignal: false };
+const PRESSURE_INPUT = {
+  device: "gamepad-pressure" as const,
+  axis: 0,
+  invert: false,
+  thresholds: DEFAULT_THRESHOLDS,
+  keys: KEYS,
+  useDeviceCheck: true,
+  showSignal: false,
+};
 
 describe("InterfaceCalibration: a pressure device (input distortion)", () => {
   it("reads whole breaths from the pad, shows the signal in training only, and keeps the samples", () => {
@@ -374,7 +419,12 @@ describe("InterfaceCalibration: a pressure device (input distortion)", () => {
 
     // The intro: the device's breaths beside the keys; the pad is woken by a hard breath.
     const rows = Array.from(screen.getByTestId("calibration-legend").querySelectorAll("tbody tr")).map((r) => r.textContent);
-    expect(rows).toEqual(["soft puffblow gently↑ or W", "soft sipsuck gently↓ or S", "hard puffblow hardSpace or Page Up", "hard sipsuck hardN or Page Down"]);
+    expect(rows).toEqual([
+      "soft puffblow gently↑ or W",
+      "soft sipsuck gently↓ or S",
+      "hard puffblow hardSpace or Page Up",
+      "hard sipsuck hardN or Page Down",
+    ]);
     expect(status().getAttribute("data-state")).toBe("waiting");
     pads.connect({ axes: [0.9, 0, 0, 0] });
     advance(50);
@@ -392,7 +442,11 @@ describe("InterfaceCalibration: a pressure device (input distortion)", () => {
     breath(0.7);
     advance(40);
     expect(shownPrompt()).toBeNull();
-    expect(feedbackText()).toBe(practised === "hard_puff" ? "We measured: hard puff. Right!" : `We measured: hard puff. You were asked for ${LABELS[practised as keyof typeof LABELS]}.`);
+    expect(feedbackText()).toBe(
+      practised === "hard_puff"
+        ? "We measured: hard puff. Right!"
+        : `We measured: hard puff. You were asked for ${LABELS[practised as keyof typeof LABELS]}.`,
+    );
     expect(screen.getByTestId("device-signal").getAttribute("data-classified")).toBe("hard_puff");
     breath(0);
     advance(FEEDBACK_MS);
@@ -471,7 +525,16 @@ describe("InterfaceCalibration: a pressure device (input distortion)", () => {
     const posted = response(submit);
     const trials = posted.trials as PromptedTrial[];
     expect(trials.map((t) => t.prompt)).toEqual(shown);
-    expect(trials.map((t) => t.response)).toEqual(["hard_puff", "soft_sip", "hard_sip", null, "soft_puff", "soft_puff", "soft_puff", "soft_puff"]);
+    expect(trials.map((t) => t.response)).toEqual([
+      "hard_puff",
+      "soft_sip",
+      "hard_sip",
+      null,
+      "soft_puff",
+      "soft_puff",
+      "soft_puff",
+      "soft_puff",
+    ]);
     expect(trials.slice(4).map((t) => t.rt_ms)).toEqual([32 + 100, 100, 100, 100]); // the first was shown during the release
     expect(trials.slice(0, 3).every((t) => typeof t.rt_ms === "number" && t.rt_ms > 0)).toBe(true);
     const right = trials.filter((t) => t.response === t.prompt).length;
@@ -507,7 +570,14 @@ describe("InterfaceCalibration: switches as gamepad buttons (internal model, hea
       {
         device: "head-array",
         modeSwitching: "unidirectional-cyclic",
-        input: { device: "buttons", interface: "head-array", map: { "button:0": "left", "button:1": "right", "button:2": "back" }, keys: HEAD_KEYS, useDeviceCheck: true, showSignal: false },
+        input: {
+          device: "buttons",
+          interface: "head-array",
+          map: { "button:0": "left", "button:1": "right", "button:2": "back" },
+          keys: HEAD_KEYS,
+          useDeviceCheck: true,
+          showSignal: false,
+        },
         keys: HEAD_KEYS,
         labels: { ...LABELS, left: "left switch", right: "right switch", back: "back switch" },
         choices: ["left", "right", "back"],
@@ -533,7 +603,11 @@ describe("InterfaceCalibration: switches as gamepad buttons (internal model, hea
 
     // The mapping page, with the buttons; a press before it is armed does nothing, one after continues.
     const rows = Array.from(screen.getByTestId("calibration-truth").querySelectorAll("tbody tr")).map((r) => r.textContent);
-    expect(rows).toEqual(["move in the positive directionleft switchbutton 1← or A", "move in the negative directionright switchbutton 2→ or D", "switch to the next modeback switchbutton 3Space or B"]);
+    expect(rows).toEqual([
+      "move in the positive directionleft switchbutton 1← or A",
+      "move in the negative directionright switchbutton 2→ or D",
+      "switch to the next modeback switchbutton 3Space or B",
+    ]);
     tap(2);
     expect(screen.queryByTestId("calibration-mapping")).not.toBeNull();
     hold(1); // pressed and let go while the page waits: no press counts after it

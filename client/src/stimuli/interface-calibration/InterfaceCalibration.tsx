@@ -86,7 +86,13 @@ export function InterfaceCalibration({ spec, filesBase, submit, busy, tracker }:
       view = <CalibrationIntro spec={spec} pad={device.answers ? device.pad : undefined} />;
       continuation = (
         <div className="continuation-row">
-          <button type="button" className="btn btn-primary calibration-start" data-testid="calibration-start" disabled={busy} onClick={start}>
+          <button
+            type="button"
+            className="btn btn-primary calibration-start"
+            data-testid="calibration-start"
+            disabled={busy}
+            onClick={start}
+          >
             Start
           </button>
         </div>
@@ -94,7 +100,13 @@ export function InterfaceCalibration({ spec, filesBase, submit, busy, tracker }:
       break;
     case "mapping":
       view = (
-        <ContinuePage key={step} kind="mapping" title={`How your ${deviceName(spec)} controls the robot`} buttonLabel="Start practice" {...page}>
+        <ContinuePage
+          key={step}
+          kind="mapping"
+          title={`How your ${deviceName(spec)} controls the robot`}
+          buttonLabel="Start practice"
+          {...page}
+        >
           <p>Remember which input does what; the practice prompts come next, each with feedback.</p>
           {mapping}
         </ContinuePage>
@@ -136,7 +148,13 @@ export function InterfaceCalibration({ spec, filesBase, submit, busy, tracker }:
     }
     case "refresher":
       view = (
-        <ContinuePage key={step} kind="refresher" title={`Part ${stage.segment} of ${spec.blocks} done: a short break`} buttonLabel="Continue" {...page}>
+        <ContinuePage
+          key={step}
+          kind="refresher"
+          title={`Part ${stage.segment} of ${spec.blocks} done: a short break`}
+          buttonLabel="Continue"
+          {...page}
+        >
           {distortion ? (
             <>
               <p>The inputs of your {deviceName(spec)}, and how to produce them:</p>
@@ -157,8 +175,9 @@ export function InterfaceCalibration({ spec, filesBase, submit, busy, tracker }:
       view = (
         <ContinuePage key={step} kind="retry" title="Not quite there yet" buttonLabel="Practise again" {...page}>
           <p data-testid="calibration-retry-score">
-            You answered {right} of {last?.trials.length ?? 0} test prompts right ({percent(last?.accuracy ?? 0)}); {percent(criterionOf(spec) ?? 0)} are needed.
-            You will practise and take the test again (attempt {attempt + 2} of {maxAttempts(spec)}).
+            You answered {right} of {last?.trials.length ?? 0} test prompts right ({percent(last?.accuracy ?? 0)});{" "}
+            {percent(criterionOf(spec) ?? 0)} are needed. You will practise and take the test again (attempt {attempt + 2} of{" "}
+            {maxAttempts(spec)}).
           </p>
         </ContinuePage>
       );

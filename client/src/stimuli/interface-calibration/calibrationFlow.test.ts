@@ -1,5 +1,14 @@
 import { describe, expect, it } from "vitest";
-import { flowReducer, planAttempt, responseOf, startFlow, testProgress, type AttemptPlan, type FlowConfig, type FlowState } from "./calibrationFlow";
+import {
+  flowReducer,
+  planAttempt,
+  responseOf,
+  startFlow,
+  testProgress,
+  type AttemptPlan,
+  type FlowConfig,
+  type FlowState,
+} from "./calibrationFlow";
 import { feedbackOf } from "./feedback";
 import type { PromptedTrial } from "./promptRun";
 import { accuracy, correctAnswer, isCorrect } from "./scoring";
@@ -9,9 +18,19 @@ const INTERNAL: FlowConfig = { protocol: "internal-model", truth: TRUTH, criteri
 const DISTORTION: FlowConfig = { protocol: "input-distortion", truth: TRUTH, criterion: null, maxAttempts: 1 };
 
 /** A plan with one practice prompt and two test blocks of both prompts. */
-const PLAN: AttemptPlan = { training: ["move_pos"], segments: [["move_pos", "move_neg"], ["move_neg", "move_pos"]] };
+const PLAN: AttemptPlan = {
+  training: ["move_pos"],
+  segments: [
+    ["move_pos", "move_neg"],
+    ["move_neg", "move_pos"],
+  ],
+};
 
-const t = (prompt: string, response: string | null, rt: number | null = response === null ? null : 100): PromptedTrial => ({ prompt, response, rt_ms: rt });
+const t = (prompt: string, response: string | null, rt: number | null = response === null ? null : 100): PromptedTrial => ({
+  prompt,
+  response,
+  rt_ms: rt,
+});
 const right = (prompt: string) => t(prompt, TRUTH[prompt as keyof typeof TRUTH]);
 const wrong = (prompt: string) => t(prompt, "hard_puff");
 
@@ -65,7 +84,14 @@ describe("the flow", () => {
 
     s = go(s, cont);
     expect(s).toMatchObject({ attempt: 1, stage: { kind: "mapping" }, current: [] });
-    s = go(s, cont, done([right("move_pos")]), done([right("move_pos"), right("move_neg")]), cont, done([right("move_neg"), wrong("move_pos")]));
+    s = go(
+      s,
+      cont,
+      done([right("move_pos")]),
+      done([right("move_pos"), right("move_neg")]),
+      cont,
+      done([right("move_neg"), wrong("move_pos")]),
+    );
     expect(s.stage).toEqual({ kind: "done" }); // 3 of 4 = 0.75 reaches it
 
     expect(responseOf(s)).toEqual({
@@ -139,13 +165,22 @@ describe("scoring and feedback", () => {
   });
 
   it("says right or not, and which input does the task", () => {
-    expect(feedbackOf(INTERNAL, labels, t("move_pos", "soft_puff"))).toEqual({ correct: true, text: "Right: soft puff is how to move forward." });
-    expect(feedbackOf(INTERNAL, labels, t("move_pos", "soft_sip"))).toEqual({ correct: false, text: "Not quite: to move forward, use soft puff (not soft sip)." });
+    expect(feedbackOf(INTERNAL, labels, t("move_pos", "soft_puff"))).toEqual({
+      correct: true,
+      text: "Right: soft puff is how to move forward.",
+    });
+    expect(feedbackOf(INTERNAL, labels, t("move_pos", "soft_sip"))).toEqual({
+      correct: false,
+      text: "Not quite: to move forward, use soft puff (not soft sip).",
+    });
     expect(feedbackOf(INTERNAL, labels, t("move_pos", null)).text).toBe("Time is up. To move forward, use soft puff.");
   });
 
   it("says what was measured", () => {
-    expect(feedbackOf(DISTORTION, labels, t("soft_puff", "hard_puff"))).toEqual({ correct: false, text: "We measured: hard puff. You were asked for soft puff." });
+    expect(feedbackOf(DISTORTION, labels, t("soft_puff", "hard_puff"))).toEqual({
+      correct: false,
+      text: "We measured: hard puff. You were asked for soft puff.",
+    });
     expect(feedbackOf(DISTORTION, labels, t("soft_puff", "soft_puff"))).toEqual({ correct: true, text: "We measured: soft puff. Right!" });
     expect(feedbackOf(DISTORTION, labels, t("soft_sip", null)).text).toBe("Nothing measured in time. You were asked for soft sip.");
   });

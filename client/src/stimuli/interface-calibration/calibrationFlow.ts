@@ -108,7 +108,11 @@ function to(state: FlowState, stage: Stage, change: Partial<FlowState> = {}): Fl
 function beginAttempt(state: FlowState, attempt: number): FlowState {
   const plan = state.plans[attempt] ?? { training: [], segments: [[]] };
   const stage: Stage =
-    plan.training.length === 0 ? { kind: "test", segment: 0 } : state.config.protocol === "internal-model" ? { kind: "mapping" } : { kind: "training" };
+    plan.training.length === 0
+      ? { kind: "test", segment: 0 }
+      : state.config.protocol === "internal-model"
+        ? { kind: "mapping" }
+        : { kind: "training" };
   return to(state, stage, { attempt, current: [] });
 }
 

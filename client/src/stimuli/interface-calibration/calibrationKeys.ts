@@ -1,7 +1,18 @@
 import { keyName } from "../../live/keyHelp";
 
 /** Keys whose browser default scrolls the page; prevented while prompting. Tab stays (switch access). */
-const SCROLL_KEYS: ReadonlySet<string> = new Set([" ", "Spacebar", "ArrowUp", "ArrowDown", "ArrowLeft", "ArrowRight", "PageUp", "PageDown", "Home", "End"]);
+const SCROLL_KEYS: ReadonlySet<string> = new Set([
+  " ",
+  "Spacebar",
+  "ArrowUp",
+  "ArrowDown",
+  "ArrowLeft",
+  "ArrowRight",
+  "PageUp",
+  "PageDown",
+  "Home",
+  "End",
+]);
 
 export function isScrollKey(key: string): boolean {
   return SCROLL_KEYS.has(key);

@@ -6,10 +6,24 @@ import type { GamepadPressure, SwitchButtons } from "../../input/spec";
 import { DeviceAnswers, MAX_SAMPLES } from "./deviceAnswers";
 import { howTo } from "./deviceHow";
 
-const PRESSURE: GamepadPressure = { device: "gamepad-pressure", axis: 0, invert: false, thresholds: DEFAULT_THRESHOLDS, useDeviceCheck: true };
-const HEAD: SwitchButtons = { device: "buttons", interface: "head-array", map: { "button:0": "left", "button:1": "right", "button:2": "back" }, useDeviceCheck: true };
+const PRESSURE: GamepadPressure = {
+  device: "gamepad-pressure",
+  axis: 0,
+  invert: false,
+  thresholds: DEFAULT_THRESHOLDS,
+  useDeviceCheck: true,
+};
+const HEAD: SwitchButtons = {
+  device: "buttons",
+  interface: "head-array",
+  map: { "button:0": "left", "button:1": "right", "button:2": "back" },
+  useDeviceCheck: true,
+};
 
-const pad = (axes: number[], buttons: boolean[] = []): PadState => ({ kind: "connected", pad: { index: 0, id: "A", mapping: "", axes, buttons, timestamp: 0 } });
+const pad = (axes: number[], buttons: boolean[] = []): PadState => ({
+  kind: "connected",
+  pad: { index: 0, id: "A", mapping: "", axes, buttons, timestamp: 0 },
+});
 
 /** Feeds pressures 16 ms apart from `t0`; returns what counted per poll. */
 function breathe(answers: DeviceAnswers, ps: readonly number[], t0 = 0): (string | null)[] {
@@ -40,7 +54,10 @@ describe("DeviceAnswers: pressure", () => {
 
   it("measures a soft breath by the pad's timestamps, whenever the page polls it", () => {
     const { answers, heard } = opened();
-    const at = (p: number, timestamp: number): PadState => ({ kind: "connected", pad: { index: 0, id: "A", mapping: "", axes: [p], buttons: [], timestamp } });
+    const at = (p: number, timestamp: number): PadState => ({
+      kind: "connected",
+      pad: { index: 0, id: "A", mapping: "", axes: [p], buttons: [], timestamp },
+    });
     expect(answers.poll(at(-0.2, 1000), 1100)).toBeNull(); // seen 100 ms after it began
     expect(answers.poll(at(-0.2, 1000), 1117)).toBeNull();
     expect(answers.poll(at(0, 1150), 1160)).toBe("soft_sip"); // 150 ms in the band by the pad's clock
@@ -93,7 +110,11 @@ describe("DeviceAnswers: pressure", () => {
     answers.open("p:0", () => undefined);
     breathe(answers, [0, -0.25, -0.5], 100);
     expect(answers.takeSamples()).toEqual([0, -0.25, -0.5]); // as reported, not inverted
-    breathe(answers, Array.from({ length: MAX_SAMPLES }, (_, i) => i / 10_000), 200);
+    breathe(
+      answers,
+      Array.from({ length: MAX_SAMPLES }, (_, i) => i / 10_000),
+      200,
+    );
     const samples = answers.takeSamples() ?? [];
     expect(samples).toHaveLength(MAX_SAMPLES);
     expect(samples[0]).toBe(0);

@@ -42,7 +42,10 @@ export function usePromptRun(order: readonly string[], timeLimitMs: number, opti
 
   useEffect(() => {
     if (phase === "prompt") {
-      const timer = setTimeout(() => dispatch({ type: "answer", index, response: null, rtMs: null, samples: take.current?.() }), timeLimitMs);
+      const timer = setTimeout(
+        () => dispatch({ type: "answer", index, response: null, rtMs: null, samples: take.current?.() }),
+        timeLimitMs,
+      );
       return () => clearTimeout(timer);
     }
     if (phase === "blank" || phase === "feedback") {

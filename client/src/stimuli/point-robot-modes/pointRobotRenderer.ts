@@ -71,13 +71,17 @@ function target(value: unknown): Target | null {
 
 export function parsePointScene(json: JsonObject): PointScene {
   const ws = obj(json, "workspace");
-  const goals = arr(json, "goals").map(target).filter((t): t is Target => t !== null);
+  const goals = arr(json, "goals")
+    .map(target)
+    .filter((t): t is Target => t !== null);
   if (!ws || goals.length === 0) throw new Error("the point-robot scene has no workspace or no goal");
   return {
     width: num(ws, "width"),
     height: num(ws, "height"),
     goals,
-    turns: arr(json, "turn_locations").map(target).filter((t): t is Target => t !== null),
+    turns: arr(json, "turn_locations")
+      .map(target)
+      .filter((t): t is Target => t !== null),
     positionThreshold: num(json, "position_threshold"),
     angleThreshold: num(json, "angle_threshold", Math.PI),
     timeLimit: optNum(json, "time_limit"),
@@ -164,7 +168,15 @@ function drawInferredGoal(ctx: CanvasRenderingContext2D, scene: PointScene, assi
 }
 
 /** Arrows on the robot for the axes the active mode moves. */
-function drawModeAxes(ctx: CanvasRenderingContext2D, x: number, y: number, theta: number, axes: readonly string[], size: number, colour: string): void {
+function drawModeAxes(
+  ctx: CanvasRenderingContext2D,
+  x: number,
+  y: number,
+  theta: number,
+  axes: readonly string[],
+  size: number,
+  colour: string,
+): void {
   ctx.strokeStyle = colour;
   ctx.fillStyle = colour;
   ctx.lineWidth = size * 0.1;
@@ -219,8 +231,16 @@ export const pointRobotRenderer: WorldRenderer<PointScene, PointSnap> = {
     scene.turns.forEach((t, i) => {
       const visited = i < next.waypointsVisited;
       const isNext = i === next.waypointsVisited;
-      drawTarget(ctx, scene, t, visited ? COLOURS.waypointDone : COLOURS.waypoint, visited ? "rgba(154, 163, 173, 0.2)" : isNext ? "rgba(176, 124, 0, 0.28)" : "rgba(176, 124, 0, 0.12)");
-      label(ctx, view, visited ? "✓" : String(i + 1), t.x, t.y + scene.positionThreshold + u * 0.035, u * 0.035, { colour: visited ? COLOURS.waypointDone : COLOURS.waypoint });
+      drawTarget(
+        ctx,
+        scene,
+        t,
+        visited ? COLOURS.waypointDone : COLOURS.waypoint,
+        visited ? "rgba(154, 163, 173, 0.2)" : isNext ? "rgba(176, 124, 0, 0.28)" : "rgba(176, 124, 0, 0.12)",
+      );
+      label(ctx, view, visited ? "✓" : String(i + 1), t.x, t.y + scene.positionThreshold + u * 0.035, u * 0.035, {
+        colour: visited ? COLOURS.waypointDone : COLOURS.waypoint,
+      });
     });
     // Under the goals, so their names stay readable over it.
     if (assistance) drawInferredGoal(ctx, scene, assistance);
@@ -303,7 +323,11 @@ export const pointRobotRenderer: WorldRenderer<PointScene, PointSnap> = {
   legend(scene): LegendItem[] {
     const items: LegendItem[] = [
       { colour: modeColour(0), shape: "triangle", text: "the robot (its colour: the control mode; the arrows: what the mode moves)" },
-      { colour: COLOURS.goal, shape: "ring", text: scene.goals.some((g) => g.theta !== null) ? "goal (the arrow and wedge: the headings that count)" : "goal" },
+      {
+        colour: COLOURS.goal,
+        shape: "ring",
+        text: scene.goals.some((g) => g.theta !== null) ? "goal (the arrow and wedge: the headings that count)" : "goal",
+      },
     ];
     if (scene.turns.length) items.push({ colour: COLOURS.waypoint, shape: "ring", text: "turn locations, to visit in their order" });
     return items;

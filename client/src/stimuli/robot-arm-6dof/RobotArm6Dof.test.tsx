@@ -13,8 +13,19 @@ import type { Arm6Scene, Arm6Snap } from "./arm6Scene";
 import { createWebGLPainter } from "./arm6WebGL";
 
 const sample = (worlds as unknown as Record<string, { scene: JsonObject; snapshots: JsonObject[] }>)["robot-arm-6dof"]!;
-const mug = { name: "mug", position: [0.42, 0.18, 0.12], orientation: [Math.SQRT1_2, 0, Math.SQRT1_2, 0], shape: "cylinder" as const, size: [0.08, 0.08, 0.12], color: "green" };
-const live = trial(0, makeSpec("robot-arm-6dof", { title: "Reach the mug", goals: [mug], workspace: { min: [-0.6, -0.6, 0.03], max: [0.6, 0.6, 0.9] } }), { active: true });
+const mug = {
+  name: "mug",
+  position: [0.42, 0.18, 0.12],
+  orientation: [Math.SQRT1_2, 0, Math.SQRT1_2, 0],
+  shape: "cylinder" as const,
+  size: [0.08, 0.08, 0.12],
+  color: "green",
+};
+const live = trial(
+  0,
+  makeSpec("robot-arm-6dof", { title: "Reach the mug", goals: [mug], workspace: { min: [-0.6, -0.6, 0.03], max: [0.6, 0.6, 0.9] } }),
+  { active: true },
+);
 const welcome = {
   type: "welcome",
   trial_index: 0,
@@ -23,7 +34,11 @@ const welcome = {
   resumed: false,
   scene: sample.scene,
   snapshot: sample.snapshots[0],
-  control: { axes: ["x", "y", "z", "roll", "pitch", "yaw"], actions: ["mode:0", "mode:1"], keys: { ArrowRight: "+x", "1": "mode:0", "2": "mode:1" } },
+  control: {
+    axes: ["x", "y", "z", "roll", "pitch", "yaw"],
+    actions: ["mode:0", "mode:1"],
+    keys: { ArrowRight: "+x", "1": "mode:0", "2": "mode:1" },
+  },
 };
 
 /** What jsdom gives without the canvas package: no WebGL; here a 2-D context that records its calls. */

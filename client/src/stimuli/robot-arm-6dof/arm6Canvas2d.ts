@@ -129,16 +129,62 @@ function goalItems(ctx: CanvasRenderingContext2D, cam: Camera, g: Goal6): Item[]
     });
   };
   if (g.shape === "box") {
-    const x0 = cx - sx / 2, x1 = cx + sx / 2, y0 = cy - sy / 2, y1 = cy + sy / 2, z0 = cz - sz / 2, z1 = cz + sz / 2;
-    face([[x0, y0, z1], [x1, y0, z1], [x1, y1, z1], [x0, y1, z1]], [0, 0, 1]);
-    face([[x0, y0, z0], [x1, y0, z0], [x1, y0, z1], [x0, y0, z1]], [0, -1, 0]);
-    face([[x0, y1, z0], [x1, y1, z0], [x1, y1, z1], [x0, y1, z1]], [0, 1, 0]);
-    face([[x0, y0, z0], [x0, y1, z0], [x0, y1, z1], [x0, y0, z1]], [-1, 0, 0]);
-    face([[x1, y0, z0], [x1, y1, z0], [x1, y1, z1], [x1, y0, z1]], [1, 0, 0]);
+    const x0 = cx - sx / 2,
+      x1 = cx + sx / 2,
+      y0 = cy - sy / 2,
+      y1 = cy + sy / 2,
+      z0 = cz - sz / 2,
+      z1 = cz + sz / 2;
+    face(
+      [
+        [x0, y0, z1],
+        [x1, y0, z1],
+        [x1, y1, z1],
+        [x0, y1, z1],
+      ],
+      [0, 0, 1],
+    );
+    face(
+      [
+        [x0, y0, z0],
+        [x1, y0, z0],
+        [x1, y0, z1],
+        [x0, y0, z1],
+      ],
+      [0, -1, 0],
+    );
+    face(
+      [
+        [x0, y1, z0],
+        [x1, y1, z0],
+        [x1, y1, z1],
+        [x0, y1, z1],
+      ],
+      [0, 1, 0],
+    );
+    face(
+      [
+        [x0, y0, z0],
+        [x0, y1, z0],
+        [x0, y1, z1],
+        [x0, y0, z1],
+      ],
+      [-1, 0, 0],
+    );
+    face(
+      [
+        [x1, y0, z0],
+        [x1, y1, z0],
+        [x1, y1, z1],
+        [x1, y0, z1],
+      ],
+      [1, 0, 0],
+    );
   } else if (g.shape === "cylinder") {
     const n = 20;
     const r = sx / 2;
-    const ring = (z: number) => Array.from({ length: n }, (_, i) => [cx + r * Math.cos((2 * Math.PI * i) / n), cy + r * Math.sin((2 * Math.PI * i) / n), z] as Vec3);
+    const ring = (z: number) =>
+      Array.from({ length: n }, (_, i) => [cx + r * Math.cos((2 * Math.PI * i) / n), cy + r * Math.sin((2 * Math.PI * i) / n), z] as Vec3);
     const bottom = ring(cz - sz / 2);
     const top = ring(cz + sz / 2);
     for (let i = 0; i < n; i += 1) {
@@ -313,7 +359,12 @@ export function drawTopView(ctx: CanvasRenderingContext2D, view: WorldView, scen
 
 function drawTable(ctx: CanvasRenderingContext2D, cam: Camera, scene: Arm6Scene): void {
   const { min, max } = scene.workspace;
-  polygon(ctx, cam, [[min[0], min[1], 0], [max[0], min[1], 0], [max[0], max[1], 0], [min[0], max[1], 0]]);
+  polygon(ctx, cam, [
+    [min[0], min[1], 0],
+    [max[0], min[1], 0],
+    [max[0], max[1], 0],
+    [min[0], max[1], 0],
+  ]);
   ctx.fillStyle = TABLE_COLOUR;
   ctx.fill();
   ctx.strokeStyle = GRID_COLOUR;
@@ -371,7 +422,10 @@ function drawShadows(ctx: CanvasRenderingContext2D, cam: Camera, scene: Arm6Scen
   ctx.fill();
 }
 
-export function drawArm6Canvas2d(ctx: CanvasRenderingContext2D, { scene, prev, next, alpha, view, assistance }: Frame<Arm6Scene, Arm6Snap>): void {
+export function drawArm6Canvas2d(
+  ctx: CanvasRenderingContext2D,
+  { scene, prev, next, alpha, view, assistance }: Frame<Arm6Scene, Arm6Snap>,
+): void {
   clear(ctx, view);
   const cam = scene.camera;
   const pose = lerpPose(prev, next, alpha);
@@ -388,14 +442,20 @@ export function drawArm6Canvas2d(ctx: CanvasRenderingContext2D, { scene, prev, n
   }
   if (assistance) items.push(...haloItems(ctx, cam, scene, assistance));
   const ped = scene.pedestal;
-  items.push({ depth: cam.project([0, 0, ped.height / 2]).depth, draw: () => segment(ctx, cam, [0, 0, 0], [0, 0, ped.height], ped.radius, PEDESTAL_COLOUR, "#1d2229") });
+  items.push({
+    depth: cam.project([0, 0, ped.height / 2]).depth,
+    draw: () => segment(ctx, cam, [0, 0, 0], [0, 0, ped.height], ped.radius, PEDESTAL_COLOUR, "#1d2229"),
+  });
   const handZ = axes(pose.orientation)[2];
   for (let i = 1; i + 1 < chain.length; i += 1) {
     const a = chain[i] as Vec3;
     const b = chain[i + 1] as Vec3;
     const link = scene.links[i - 1] ?? { radius: 0.03, color: "#8a96a0" };
     const last = i === chain.length - 2;
-    items.push({ depth: cam.project(lerp3(a, b, 0.5)).depth, draw: () => segment(ctx, cam, a, last ? sub(b, scale(handZ, WRIST_SETBACK)) : b, link.radius, link.color, "rgba(0, 0, 0, 0.55)") });
+    items.push({
+      depth: cam.project(lerp3(a, b, 0.5)).depth,
+      draw: () => segment(ctx, cam, a, last ? sub(b, scale(handZ, WRIST_SETBACK)) : b, link.radius, link.color, "rgba(0, 0, 0, 0.55)"),
+    });
     items.push({ depth: cam.project(a).depth - 0.002, draw: () => ball(ctx, cam, a, link.radius * 1.05, link.color) });
   }
   items.push(...handItems(ctx, cam, pose.hand, pose.orientation, next.inContact ? COLOURS.contact : HAND_COLOUR));

@@ -93,7 +93,14 @@ export function makeShapes(owned: Owned): Shapes {
 export function solid(owned: Owned, colour: string, options: { opacity?: number; roughness?: number } = {}): MeshStandardMaterial {
   const opacity = options.opacity ?? 1;
   return owned.material(
-    new MeshStandardMaterial({ color: new Color(colour), roughness: options.roughness ?? 0.55, metalness: 0.05, transparent: opacity < 1, opacity, depthWrite: opacity >= 1 }),
+    new MeshStandardMaterial({
+      color: new Color(colour),
+      roughness: options.roughness ?? 0.55,
+      metalness: 0.05,
+      transparent: opacity < 1,
+      opacity,
+      depthWrite: opacity >= 1,
+    }),
   );
 }
 
@@ -101,7 +108,15 @@ export function solid(owned: Owned, colour: string, options: { opacity?: number;
 export function flat(owned: Owned, colour: string, options: { opacity?: number; onTop?: boolean } = {}): MeshBasicMaterial {
   const opacity = options.opacity ?? 1;
   const onTop = options.onTop ?? false;
-  return owned.material(new MeshBasicMaterial({ color: new Color(colour), transparent: opacity < 1 || onTop, opacity, depthWrite: opacity >= 1 && !onTop, depthTest: !onTop }));
+  return owned.material(
+    new MeshBasicMaterial({
+      color: new Color(colour),
+      transparent: opacity < 1 || onTop,
+      opacity,
+      depthWrite: opacity >= 1 && !onTop,
+      depthTest: !onTop,
+    }),
+  );
 }
 
 /** Takes `object` out of three.js's automatic matrix updates: its matrix is set from the simulation's poses. */
@@ -209,7 +224,13 @@ export function gridGeometry(min: Vec3, max: Vec3, step: number, width: number, 
   for (const y of gridLines(min[1], max[1], step)) strip(min[0], y - w, max[0], y + w);
   const geometry = new BufferGeometry();
   geometry.setAttribute("position", new Float32BufferAttribute(positions, 3));
-  geometry.setAttribute("normal", new Float32BufferAttribute(positions.map((_, i) => (i % 3 === 2 ? 1 : 0)), 3));
+  geometry.setAttribute(
+    "normal",
+    new Float32BufferAttribute(
+      positions.map((_, i) => (i % 3 === 2 ? 1 : 0)),
+      3,
+    ),
+  );
   geometry.setIndex(indices);
   return geometry;
 }

@@ -92,7 +92,11 @@ export const arm6Renderer: WorldRenderer<Arm6Scene, Arm6Snap> = {
     const items: LegendItem[] = [
       { colour: HAND_COLOUR, shape: "square", text: "the robot's hand (its fingers)" },
       { colour: COLOURS.goal, shape: "ring", text: "pale green fingers: where and how the hand must be to take an object" },
-      { colour: TRIAD_COLOURS[0], shape: "triangle", text: "red, green and blue arrows: how the hand is turned; turn it until they match the arrows at the object" },
+      {
+        colour: TRIAD_COLOURS[0],
+        shape: "triangle",
+        text: "red, green and blue arrows: how the hand is turned; turn it until they match the arrows at the object",
+      },
     ];
     if (scene.goals.length) items.push({ colour: scene.goals[0]?.color ?? "green", shape: "square", text: "objects on the table" });
     return items;

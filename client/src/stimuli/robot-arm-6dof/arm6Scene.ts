@@ -55,12 +55,14 @@ export interface Arm6Pose {
 }
 
 function vec3(value: unknown): Vec3 {
-  if (Array.isArray(value) && value.length >= 3 && value.slice(0, 3).every((v) => typeof v === "number")) return [value[0], value[1], value[2]];
+  if (Array.isArray(value) && value.length >= 3 && value.slice(0, 3).every((v) => typeof v === "number"))
+    return [value[0], value[1], value[2]];
   throw new Error("expected a 3-vector");
 }
 
 function quat(value: unknown): Quat {
-  if (Array.isArray(value) && value.length >= 4 && value.slice(0, 4).every((v) => typeof v === "number")) return [value[0], value[1], value[2], value[3]];
+  if (Array.isArray(value) && value.length >= 4 && value.slice(0, 4).every((v) => typeof v === "number"))
+    return [value[0], value[1], value[2], value[3]];
   throw new Error("expected a quaternion");
 }
 
@@ -103,7 +105,9 @@ export function parseArm6Snap(json: JsonObject): Arm6Snap {
     hand: { position: vec3(hand.position), orientation: quat(hand.orientation) },
     mode: num(json, "mode", 0),
     modeAxes: strings(arr(json, "mode_axes")),
-    errors: arr(json, "goal_errors").map((e) => (Array.isArray(e) && typeof e[0] === "number" && typeof e[1] === "number" ? [e[0], e[1]] : [Infinity, Infinity])),
+    errors: arr(json, "goal_errors").map((e) =>
+      Array.isArray(e) && typeof e[0] === "number" && typeof e[1] === "number" ? [e[0], e[1]] : [Infinity, Infinity],
+    ),
     inContact: bool(json, "in_contact"),
     time: num(json, "time", 0),
   };

@@ -42,7 +42,13 @@ describe("the 6-DoF scene graph", () => {
     graph.update(pose, first);
     const far = balls();
     expect(far).toHaveLength(2);
-    graph.update(pose, { ...first, errors: [[0.01, 0.5], [0.3, 1]] });
+    graph.update(pose, {
+      ...first,
+      errors: [
+        [0.01, 0.5],
+        [0.3, 1],
+      ],
+    });
     const near = balls();
     expect(near[0]).toBeGreaterThan(far[0] as number);
     expect(near[1]).toBe(far[1]);

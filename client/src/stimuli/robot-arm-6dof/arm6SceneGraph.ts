@@ -264,9 +264,15 @@ export class Arm6SceneGraph {
     const table = manual(new Mesh(this.shapes.box, solid(owned, TABLE_COLOUR, { roughness: 0.95 })));
     // A slab whose top is the table top (z = 0).
     const thickness = 0.02;
-    uprightMatrix([(min[0] + max[0]) / 2, (min[1] + max[1]) / 2, -thickness / 2], [max[0] - min[0], max[1] - min[1], thickness], table.matrix);
+    uprightMatrix(
+      [(min[0] + max[0]) / 2, (min[1] + max[1]) / 2, -thickness / 2],
+      [max[0] - min[0], max[1] - min[1], thickness],
+      table.matrix,
+    );
     table.receiveShadow = true;
-    const grid = manual(new Mesh(owned.geometry(gridGeometry(min, max, GRID_STEP, 0.0025)), solid(owned, GRID_COLOUR, { roughness: 0.95 })));
+    const grid = manual(
+      new Mesh(owned.geometry(gridGeometry(min, max, GRID_STEP, 0.0025)), solid(owned, GRID_COLOUR, { roughness: 0.95 })),
+    );
     grid.receiveShadow = true;
     this.root.add(table, grid);
   }

@@ -16,7 +16,11 @@ describe("the WebGL camera", () => {
   it("puts every point where the 2-D drawing puts it, at any canvas size", () => {
     const bounds = workspaceImageBounds(scene.camera, scene.workspace);
     const points: Vec3[] = [scene.camera.target, [0, 0, 0], [0.6, -0.6, 0], [-0.6, 0.6, 0.9], [0.42, 0.18, 0.12]];
-    for (const [width, maxHeight] of [[1100, 2000], [320, 900], [1600, 300]] as const) {
+    for (const [width, maxHeight] of [
+      [1100, 2000],
+      [320, 900],
+      [1600, 300],
+    ] as const) {
       const size = canvasSize(bounds, width, maxHeight);
       const view = new WorldView(bounds, size, 2);
       const camera = viewCamera(scene);

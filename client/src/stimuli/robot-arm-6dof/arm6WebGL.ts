@@ -23,7 +23,14 @@ const FAR_PER_DISTANCE = 4;
 /** A WebGL 2 context on `canvas`, or null where there is none (no GPU and no software fallback, jsdom). */
 export function webgl2Context(canvas: HTMLCanvasElement): WebGL2RenderingContext | null {
   try {
-    return canvas.getContext("webgl2", { antialias: true, alpha: false, depth: true, stencil: false, preserveDrawingBuffer: false, powerPreference: "default" });
+    return canvas.getContext("webgl2", {
+      antialias: true,
+      alpha: false,
+      depth: true,
+      stencil: false,
+      preserveDrawingBuffer: false,
+      powerPreference: "default",
+    });
   } catch {
     return null;
   }

@@ -110,6 +110,10 @@ export class Camera {
 export function orbitCamera(target: Vec3, distance: number, azimuthDeg: number, elevationDeg: number): Camera {
   const az = (azimuthDeg * Math.PI) / 180;
   const el = (elevationDeg * Math.PI) / 180;
-  const eye: Vec3 = [target[0] - distance * Math.sin(az) * Math.cos(el), target[1] - distance * Math.cos(az) * Math.cos(el), target[2] + distance * Math.sin(el)];
+  const eye: Vec3 = [
+    target[0] - distance * Math.sin(az) * Math.cos(el),
+    target[1] - distance * Math.cos(az) * Math.cos(el),
+    target[2] + distance * Math.sin(el),
+  ];
   return new Camera(eye, target);
 }

@@ -55,7 +55,14 @@ describe("the 6-DoF view's framing", () => {
   it("puts the canvas's edges on the near plane, letterboxing included", () => {
     const bounds = { x0: -1, y0: -0.5, width: 2, height: 1, yUp: true };
     // The canvas has the bounds' aspect ratio: its edges are the bounds' edges, times `near`.
-    expect(frustumFor(new WorldView(bounds, { width: 400, height: 200 }), 0.1, 10)).toEqual({ left: -0.1, right: 0.1, top: 0.05, bottom: -0.05, near: 0.1, far: 10 });
+    expect(frustumFor(new WorldView(bounds, { width: 400, height: 200 }), 0.1, 10)).toEqual({
+      left: -0.1,
+      right: 0.1,
+      top: 0.05,
+      bottom: -0.05,
+      near: 0.1,
+      far: 10,
+    });
     // A square canvas: scale 200 px per unit, 100 px of room above and below -> y from -1 to 1.
     const square = frustumFor(new WorldView(bounds, { width: 400, height: 400 }, 2), 0.1, 10);
     expect(square.left).toBeCloseTo(-0.1, 12);

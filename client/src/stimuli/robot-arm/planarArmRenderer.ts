@@ -60,7 +60,10 @@ export function parseArmScene(json: JsonObject): ArmScene {
     links: arr(json, "links").map((l) => ({ color: str(l, "color", "gray"), width: num(l, "width", 0.05) })),
     hand: { size: num(hand, "size"), color: str(hand, "color", "pink"), chamfer: num(hand, "chamfer", 0) },
     goal: { x: num(goal, "x"), y: num(goal, "y"), theta: num(goal, "theta", 0), size: num(goal, "size") },
-    modes: arr(json, "modes").map((m) => ({ name: str(m, "name"), axes: arr(m, "axes").filter((a): a is string => typeof a === "string") })),
+    modes: arr(json, "modes").map((m) => ({
+      name: str(m, "name"),
+      axes: arr(m, "axes").filter((a): a is string => typeof a === "string"),
+    })),
     modeActions: arr(json, "mode_actions").filter((a): a is string => typeof a === "string"),
     timeLimit: optNum(json, "time_limit"),
   };
@@ -175,7 +178,10 @@ export const planarArmRenderer: WorldRenderer<ArmScene, ArmSnap> = {
         ctx.arc(x, y, r, 0.3, 2 * Math.PI - 0.3);
         ctx.stroke();
         arrow(ctx, x + r * Math.cos(-0.3 - 0.05), y + r * Math.sin(-0.3 - 0.05), x + r * Math.cos(-0.3), y + r * Math.sin(-0.3), u * 0.02);
-        label(ctx, view, i === scene.links.length ? "wrist" : `joint ${i + 1}`, x + r * 1.2, y + r * 1.2, u * 0.028, { colour, align: "left" });
+        label(ctx, view, i === scene.links.length ? "wrist" : `joint ${i + 1}`, x + r * 1.2, y + r * 1.2, u * 0.028, {
+          colour,
+          align: "left",
+        });
       }
     });
     if (!jointMode) {
@@ -237,7 +243,8 @@ export const planarArmRenderer: WorldRenderer<ArmScene, ArmSnap> = {
   },
 
   progress(scene, snap) {
-    if (scene.modes[snap.mode]?.name === "joint") return `Selected: ${snap.joint === scene.links.length ? "the wrist" : `joint ${snap.joint + 1} of ${scene.links.length}`}.`;
+    if (scene.modes[snap.mode]?.name === "joint")
+      return `Selected: ${snap.joint === scene.links.length ? "the wrist" : `joint ${snap.joint + 1} of ${scene.links.length}`}.`;
     return null;
   },
 

@@ -23,7 +23,15 @@ export function Survey({ spec, filesBase, submit, busy, rejection }: StimulusPro
       spec={spec}
       filesBase={filesBase}
       notice={<MissingAnswersNotice count={Object.keys(form.errors).length} />}
-      continuation={<Continuation mode={questions.length > 0 ? "button" : spec.continueWith} label={label} disabled={busy || form.unmoved.length > 0} hint={unmovedHint(form.unmoved)} onContinue={onContinue} />}
+      continuation={
+        <Continuation
+          mode={questions.length > 0 ? "button" : spec.continueWith}
+          label={label}
+          disabled={busy || form.unmoved.length > 0}
+          hint={unmovedHint(form.unmoved)}
+          onContinue={onContinue}
+        />
+      }
     >
       <QuestionList questions={questions} form={form} disabled={busy} />
     </Content>

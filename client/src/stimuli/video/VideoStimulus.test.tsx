@@ -9,12 +9,16 @@ import { VideoStimulus } from "./VideoStimulus";
 afterEach(cleanup);
 
 function renderVideo(spec: VideoSpec) {
-  render(<VideoStimulus trial={trial(0, spec)} spec={spec} filesBase="/files/demo/" submit={() => undefined} busy={false} rejection={null} />);
+  render(
+    <VideoStimulus trial={trial(0, spec)} spec={spec} filesBase="/files/demo/" submit={() => undefined} busy={false} rejection={null} />,
+  );
 }
 
 describe("the video's captions", () => {
   it("shows `captions` as the default captions track, resolved against the experiment's folder", () => {
-    renderVideo(makeSpec("video", { src: "media/robot.webm", captions: "./media/robot.vtt", captionsLanguage: "de", captionsLabel: "Deutsch" }));
+    renderVideo(
+      makeSpec("video", { src: "media/robot.webm", captions: "./media/robot.vtt", captionsLanguage: "de", captionsLabel: "Deutsch" }),
+    );
     const track = screen.getByTestId("video-captions") as HTMLTrackElement;
     expect(track.parentElement).toBe(screen.getByTestId("stimulus-video"));
     expect(track.getAttribute("kind")).toBe("captions");
