@@ -14,7 +14,7 @@
 //   ({...answer, clockTime, latency, answer}) whose reply is the next stimulus, until "Done";
 //   then GET /endExperiment.
 // - "native": this server's participant API as `remotehri simulate` drives it
-//   (server/simulate.py): POST /api/experiments/{slug}/sessions, GET /api/sessions/{id}, then
+//   (server/simulate/bots.py): POST /api/experiments/{slug}/sessions, GET /api/sessions/{id}, then
 //   per trial POST /api/sessions/{id}/results (the response from `answers[trial_id]`) and GET
 //   /api/sessions/{id}, until the session is no longer active.
 //

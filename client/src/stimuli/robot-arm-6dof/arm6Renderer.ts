@@ -1,5 +1,5 @@
 /**
- * `robot-arm-6dof` (stimuli/worlds/arm.py, `Arm6Dof`): a 6-joint arm on a table reaching for
+ * `robot-arm-6dof` (stimuli/worlds/arm_6dof.py, `Arm6Dof`): a 6-joint arm on a table reaching for
  * goal objects, in 3-D. The camera looks from in front of the robot's right side: x (forward
  * for the robot) is to the right on screen, y (the robot's left) away from the viewer, z up.
  * The picture is three.js (WebGL), loaded on demand so that trials without this arm do not

@@ -1,5 +1,5 @@
 /**
- * `robot-arm-6dof` (stimuli/worlds/arm.py, `Arm6Dof`): the server's scene and snapshot JSON
+ * `robot-arm-6dof` (stimuli/worlds/arm_6dof.py, `Arm6Dof`): the server's scene and snapshot JSON
  * read into the renderer's types, and the pose drawn between two snapshots. Frame of the
  * JSON: metres, z up, x forward (towards the objects), y left, base on the table at the
  * origin; quaternions [w, x, y, z].

@@ -1,5 +1,5 @@
 /**
- * `robot-arm` (stimuli/worlds/arm.py, `PlanarArm`): RemoteHRI's planar N-link arm with a
+ * `robot-arm` (stimuli/worlds/arm_planar.py, `PlanarArm`): RemoteHRI's planar N-link arm with a
  * square hand, in metres (x right, y up from the canvas's bottom-left corner; angles
  * counter-clockwise, 0 upright). Two modes: `joint` (turn the selected joint) and `hand`
  * (move the hand in x and y).
