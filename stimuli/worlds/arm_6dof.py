@@ -8,6 +8,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from stimuli.geometry import quat_angle, quat_error
 from stimuli.interfaces.modes import (
     NoSuchModeError,
     mode_actions,
@@ -32,8 +33,6 @@ from stimuli.worlds.arm_kinematics import (
     ARM6_PEDESTAL,
     Matrix,
     Vector,
-    quat_angle,
-    quat_error,
     resolve_rates,
 )
 from stimuli.worlds.arm_mjcf import KinematicChain, arm6_xml

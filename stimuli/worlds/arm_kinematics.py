@@ -1,5 +1,5 @@
-"""Kinematics shared by the arm worlds: damped least squares, joint-limit clamping, quaternions,
-and the 6-joint chain of ``robot-arm-6dof``.
+"""Kinematics shared by the arm worlds: damped least squares, joint-limit clamping, and the
+6-joint chain of ``robot-arm-6dof`` (quaternions and angle wrapping: ``stimuli.geometry``).
 
 numpy only (no mujoco). The chain's numbers are data in ``stimuli.specs.arm6_chain`` (a spec
 imports no world).
@@ -132,68 +132,3 @@ def resolve_rates(
     peak = float(np.max(np.abs(qdot))) if n else 0.0
     scale = 1.0 if peak <= max_rate else max_rate / peak
     return RateSolution(qdot * scale, tuple(sorted(at_limit)), scale, damping)
-
-
-# -- quaternions (w, x, y, z), MuJoCo's convention ---------------------------------------------
-
-
-def quat_normalise(q: Vector) -> Vector:
-    norm = float(np.linalg.norm(q))
-    if norm < 1e-12:
-        raise ValueError("a zero quaternion has no orientation")
-    out: Vector = q / norm
-    return out
-
-
-def quat_mul(a: Vector, b: Vector) -> Vector:
-    """The Hamilton product ``a b`` (rotate by ``b``, then by ``a``)."""
-    aw, ax, ay, az = a
-    bw, bx, by, bz = b
-    return np.array(
-        [
-            aw * bw - ax * bx - ay * by - az * bz,
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-        ]
-    )
-
-
-def quat_conj(q: Vector) -> Vector:
-    return np.array([q[0], -q[1], -q[2], -q[3]])
-
-
-def quat_from_axis_angle(axis: Vector, angle: float) -> Vector:
-    axis = np.asarray(axis, dtype=float)
-    norm = float(np.linalg.norm(axis))
-    if norm < 1e-12:
-        return np.array([1.0, 0.0, 0.0, 0.0])
-    half = 0.5 * angle
-    return np.concatenate(([math.cos(half)], math.sin(half) * axis / norm))
-
-
-def quat_error(target: Vector, current: Vector) -> Vector:
-    """The rotation vector (axis * angle, world frame, |angle| <= pi) that takes ``current``
-    onto ``target``: the orientation part of the "quaternion difference" of Sec. 5.5,
-    footnote 4. A proportional angular velocity along it turns the hand towards ``target``."""
-    delta = quat_mul(target, quat_conj(current))
-    if delta[0] < 0:  # q and -q are the same rotation: take the short way round
-        delta = -delta
-    vec = delta[1:]
-    sin_half = float(np.linalg.norm(vec))
-    if sin_half < 1e-12:
-        return np.zeros(3)
-    angle = 2.0 * math.atan2(sin_half, float(delta[0]))
-    out: Vector = vec / sin_half * angle
-    return out
-
-
-def quat_angle(a: Vector, b: Vector) -> float:
-    """The angle in [0, pi] of the rotation between orientations ``a`` and ``b``."""
-    return float(np.linalg.norm(quat_error(a, b)))
-
-
-def wrap_angle(angle: float) -> float:
-    """``angle`` wrapped to (-pi, pi]."""
-    wrapped = math.remainder(angle, 2.0 * math.pi)
-    return math.pi if wrapped <= -math.pi else wrapped

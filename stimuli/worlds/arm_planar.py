@@ -8,6 +8,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from stimuli.geometry import wrap_pi
 from stimuli.interfaces.modes import (
     MODE_NEXT,
     MODE_PREV,
@@ -30,7 +31,6 @@ from stimuli.worlds.arm_kinematics import (
     Matrix,
     Vector,
     resolve_rates,
-    wrap_angle,
 )
 from stimuli.worlds.arm_mjcf import KinematicChain, planar_arm_xml
 from stimuli.worlds.base import JSON, Command, StepResult, World
@@ -182,7 +182,7 @@ class PlanarArm(World):
         else:
             gx, gy = goal.x * mpp, self.side - goal.y * mpp
         # matter.js angles turn clockwise on the y-down screen: counter-clockwise is -theta.
-        self.goal = (gx, gy, wrap_angle(-goal.theta))
+        self.goal = (gx, gy, wrap_pi(-goal.theta))
         self.win_distance = WIN_DISTANCE_PERCENT / 100 * self.side
         self.reset()
 
@@ -245,7 +245,7 @@ class PlanarArm(World):
     def hand_pose(self) -> tuple[float, float, float]:
         """The hand centre (m) and angle (rad, counter-clockwise from upright)."""
         p = self.chain.site_position()
-        return float(p[0]), float(p[1]), wrap_angle(float(np.sum(self.chain.q)))
+        return float(p[0]), float(p[1]), wrap_pi(float(np.sum(self.chain.q)))
 
     def pins(self) -> Matrix:
         """Pin positions (m): the base, the pins between links, the wrist."""
@@ -315,7 +315,7 @@ class PlanarArm(World):
 
     def _angle_error(self) -> float:
         """The hand's angle to the goal square's, modulo the squares' quarter turn."""
-        diff = wrap_angle(self.hand_pose[2] - self.goal[2])
+        diff = wrap_pi(self.hand_pose[2] - self.goal[2])
         quarter = math.pi / 2
         return abs(math.remainder(diff, quarter))
 
@@ -420,7 +420,7 @@ class PlanarArm(World):
             if self.hold_hand_angle:
                 phi = float(np.sum(self.q))
                 jacobian = np.vstack((jac[0:2], PLANAR_ANGLE_WEIGHT * jac[5:6]))
-                turn = PLANAR_ANGLE_GAIN * wrap_angle(self.held_angle - phi)
+                turn = PLANAR_ANGLE_GAIN * wrap_pi(self.held_angle - phi)
                 xdot = np.array([cx, cy, PLANAR_ANGLE_WEIGHT * turn])
             else:
                 jacobian, xdot = jac[0:2], np.array([cx, cy])

@@ -146,6 +146,7 @@ from typing import Any, ClassVar
 import numpy as np
 import pymunk
 
+from stimuli.geometry import wrap_pi_floor
 from stimuli.specs.active import ContinuousWorldDynamicSpec, ContinuousWorldSpec
 from stimuli.specs.base import TrialSpec
 from stimuli.worlds.base import JSON, Command, StepResult, World
@@ -157,7 +158,6 @@ from stimuli.worlds.diff_drive_geometry import (
     box_overlaps_rect,
     point_segment_distance,
     segment_rect_distance,
-    wrap_angle,
     wrap_degrees,
 )
 from stimuli.worlds.diff_drive_params import (
@@ -780,7 +780,7 @@ class ContinuousWorld(World):
             )
         if not inside or self._goal_theta is None:
             return inside
-        return abs(wrap_angle(body.angle - self._goal_theta)) <= self._goal_tolerance
+        return abs(wrap_pi_floor(body.angle - self._goal_theta)) <= self._goal_tolerance
 
     # -- moving obstacles --------------------------------------------------------------------
 
@@ -870,7 +870,9 @@ class ContinuousWorld(World):
                 pose, live.plan_m, state.waypoint, self._follower
             )
             if arrived and self._goal_theta is not None:
-                w_des = turn_rate_towards(wrap_angle(self._goal_theta - body.angle), self._follower)
+                w_des = turn_rate_towards(
+                    wrap_pi_floor(self._goal_theta - body.angle), self._follower
+                )
         if not self.dynamic:
             u_lin = v_des / r.max_speed if r.max_speed > 0 else 0.0
             u_ang = w_des / r.max_turn if r.max_turn > 0 else 0.0

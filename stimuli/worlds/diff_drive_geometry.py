@@ -133,11 +133,6 @@ def segment_rect_distance(a: Point, b: Point, rect: Rect) -> float:
     )
 
 
-def wrap_angle(angle: float) -> float:
-    """``angle`` wrapped into [-pi, pi)."""
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
-
-
 def wrap_degrees(angle: float) -> float:
     """``angle`` (degrees) wrapped into (-180, 180]."""
     wrapped = math.fmod(angle, 360.0)

@@ -35,7 +35,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from stimuli.worlds.diff_drive_geometry import Point, Rect, wrap_angle
+from stimuli.geometry import wrap_pi_floor
+from stimuli.worlds.diff_drive_geometry import Point, Rect
 
 Cell = tuple[int, int]  # (column i along x, row j along y)
 Blocked = NDArray[np.bool_]  # shape (ny, nx): True where the robot centre may not be
@@ -413,14 +414,14 @@ def follow_path(
     else:
         tx, ty = bx, by
     distance = math.hypot(tx - x, ty - y)
-    alpha = wrap_angle(math.atan2(ty - y, tx - x) - theta)
+    alpha = wrap_pi_floor(math.atan2(ty - y, tx - x) - theta)
     if abs(alpha) > p.turn_in_place or distance < 1e-9:
         return 0.0, turn_rate_towards(alpha, p), index, False
     # Speed: full, unless the robot must stop at the end or turn in place at the next corner.
     stop_here = index == last
     if not stop_here:
         cx, cy = path[index + 1]
-        turn = wrap_angle(math.atan2(cy - by, cx - bx) - math.atan2(by - ay, bx - ax))
+        turn = wrap_pi_floor(math.atan2(cy - by, cx - bx) - math.atan2(by - ay, bx - ax))
         stop_here = abs(turn) > p.turn_in_place
     v = p.max_speed
     if stop_here:

@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple
 
 import numpy as np
 
+from stimuli.geometry import wrap_pi
 from stimuli.interfaces.modes import MODE_NEXT, MODE_PREV, mode_actions, mode_target
 from stimuli.shared_control.task import TaskView
 from stimuli.worlds.base import JSON, Command, StepResult, World
@@ -47,16 +48,9 @@ TWO_PI = 2.0 * math.pi
 TIME_EPS = 1e-9
 
 
-def wrap_angle(angle: float) -> float:
-    """``angle`` wrapped to (-pi, pi] (so -pi becomes pi)."""
-    # IEEE remainder is exact and lands in [-pi, pi]; only -pi needs moving.
-    wrapped = math.remainder(angle, TWO_PI)
-    return math.pi if wrapped <= -math.pi else wrapped
-
-
 def angle_error(a: float, b: float) -> float:
     """The unsigned angle between headings ``a`` and ``b``, in [0, pi]."""
-    return abs(wrap_angle(a - b))
+    return abs(wrap_pi(a - b))
 
 
 @dataclass(frozen=True)
@@ -139,7 +133,7 @@ def cell_centre(cell: tuple[int, int, int], grid: Grid) -> tuple[float, float, f
     return (
         (ix + 0.5) * grid.cell_width,
         (iy + 0.5) * grid.cell_height,
-        wrap_angle(itheta * grid.theta_bin),
+        wrap_pi(itheta * grid.theta_bin),
     )
 
 
@@ -260,7 +254,7 @@ class PointRobotModes(World):
         self.rng = np.random.default_rng(seed)
         spec = self.spec
         if spec.start is not None:
-            self.x, self.y, self.theta = spec.start.x, spec.start.y, wrap_angle(spec.start.theta)
+            self.x, self.y, self.theta = spec.start.x, spec.start.y, wrap_pi(spec.start.theta)
         else:
             self.x, self.y, self.theta = self._random_start()
         if spec.initialMode is not None:
@@ -288,7 +282,7 @@ class PointRobotModes(World):
             x = float(self.rng.uniform(0.0, spec.workspaceWidth))
             y = float(self.rng.uniform(0.0, spec.workspaceHeight))
             if all(math.hypot(x - g.x, y - g.y) > spec.positionThreshold for g in spec.goals):
-                return x, y, wrap_angle(float(self.rng.uniform(-math.pi, math.pi)))
+                return x, y, wrap_pi(float(self.rng.uniform(-math.pi, math.pi)))
         raise ValueError("the goals' thresholds leave no room for a random start pose")
 
     # -- dynamics ----------------------------------------------------------------------------
@@ -313,7 +307,7 @@ class PointRobotModes(World):
         self.path_length += math.hypot(cx - self.x, cy - self.y)
         self.rotation += abs(delta[2])
         self.x, self.y = cx, cy
-        self.theta = wrap_angle(self.theta + delta[2])
+        self.theta = wrap_pi(self.theta + delta[2])
         clipped = [axis for axis, a, b in (("x", x, cx), ("y", y, cy)) if a != b]
         if clipped:
             events.append({"kind": "boundary", "axes": clipped, "x": cx, "y": cy})
@@ -398,8 +392,7 @@ class PointRobotModes(World):
         return {
             "workspace": {"width": spec.workspaceWidth, "height": spec.workspaceHeight},
             "goals": [
-                {"x": g.x, "y": g.y, "theta": wrap_angle(g.theta), "name": g.name}
-                for g in spec.goals
+                {"x": g.x, "y": g.y, "theta": wrap_pi(g.theta), "name": g.name} for g in spec.goals
             ],
             "target_goal": spec.targetGoal,
             "position_threshold": spec.positionThreshold,
@@ -418,7 +411,7 @@ class PointRobotModes(World):
                 {
                     "x": t.x,
                     "y": t.y,
-                    "theta": None if t.theta is None else wrap_angle(t.theta),
+                    "theta": None if t.theta is None else wrap_pi(t.theta),
                     "name": t.name,
                 }
                 for t in spec.turnLocations

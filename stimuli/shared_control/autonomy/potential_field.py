@@ -12,7 +12,7 @@ orientation space it is the quaternion difference (footnote 4), which we take as
 vector (axis * angle, world frame, shortest arc: q and -q are the same orientation) of
 q_g q_r^*, the rotation that takes the current orientation q_r onto q_g -- an angular
 velocity along it turns the hand towards q_g. Quaternions are [w, x, y, z] (scalar first),
-MuJoCo's convention as in ``stimuli.worlds.arm_kinematics`` and the ``robot-arm-6dof`` spec;
+MuJoCo's convention as in ``stimuli.geometry`` and the ``robot-arm-6dof`` spec;
 angular velocities are about the world axes, as that world's (roll, pitch, yaw) command. A
 6-D twist is [v_x, v_y, v_z, omega_x, omega_y, omega_z], that world's ``control_axes`` order.
 
@@ -49,6 +49,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from stimuli.geometry import rotation_vectors_against
+
 FloatArray = npt.NDArray[np.float64]
 JSON = dict[str, Any]
 
@@ -66,32 +68,13 @@ def _unit_quats(q: npt.ArrayLike, name: str) -> FloatArray:
     return out
 
 
-# a @ (c[_INDEX] * _SIGN) is the Hamilton product a c^* for every row quaternion a.
-_INDEX = np.array([[0, 1, 2, 3], [1, 0, 3, 2], [2, 3, 0, 1], [3, 2, 1, 0]])
-_SIGN = np.array([[1, -1, -1, -1], [1, 1, 1, -1], [1, -1, 1, 1], [1, 1, -1, 1]], dtype=float)
-
-
-def _difference(targets: FloatArray, current: FloatArray) -> FloatArray:
-    """Rotation vectors (n, 3) of targets q_t (n, 4) times current^*, the short way round."""
-    if current.shape != (4,):
-        raise ValueError(f"current must be one quaternion, got shape {current.shape}")
-    deltas = targets @ (current[_INDEX] * _SIGN)
-    w, v = deltas[:, 0], deltas[:, 1:]
-    sin_half = np.sqrt(np.einsum("ij,ij->i", v, v))
-    # q and -q are one rotation: |w| takes the short way round, copysign flips the axis with
-    # it. angle / sin(angle / 2) -> 2 as the angle -> 0; below _TINY the vector is ~0 anyway.
-    scale = 2.0 * np.arctan2(sin_half, np.abs(w)) / np.maximum(sin_half, _TINY)
-    out: FloatArray = v * np.copysign(scale, w)[:, None]
-    return out
-
-
 def quat_difference(targets: npt.ArrayLike, current: npt.ArrayLike) -> FloatArray:
     """The quaternion difference of footnote 4 as rotation vectors: for each target q_t
     (rows of ``targets``, shape (n, 4) or (4,)), the axis * angle (world frame, angle in
     [0, pi]) of q_t q_c^*, the shortest rotation taking ``current`` q_c onto q_t. Same as
-    ``stimuli.worlds.arm_kinematics.quat_error(q_t, q_c)``, for many targets at once."""
+    ``stimuli.geometry.quat_error(q_t, q_c)``, for many targets at once."""
     t = _unit_quats(targets, "targets")
-    rot = _difference(np.atleast_2d(t), _unit_quats(current, "current"))
+    rot = rotation_vectors_against(np.atleast_2d(t), _unit_quats(current, "current"))
     result: FloatArray = rot if t.ndim == 2 else rot[0]
     return result
 
@@ -182,7 +165,7 @@ class PotentialField:
             apart = np.abs(q @ q.T) < math.cos(0.5 * self.min_angle)
             cached = self._remember(key, (q, apart.astype(float)))
         q, others = cached
-        to_goals = _difference(q, _unit_quats(q_r, "q_r"))
+        to_goals = rotation_vectors_against(q, _unit_quats(q_r, "q_r"))
         return _field(to_goals, others, self.mu_angular, self.min_angle, self.max_angular_speed)
 
     def _remember(

@@ -71,6 +71,7 @@ from typing import Any, Literal, Protocol, runtime_checkable
 import numpy as np
 import numpy.typing as npt
 
+from stimuli.geometry import quat_multiply, rotation_vectors
 from stimuli.interfaces.devices import ROBOTS, mode_table
 from stimuli.shared_control.autonomy.potential_field import PotentialField
 from stimuli.shared_control.inference.base import FloatArray
@@ -140,34 +141,6 @@ def simplex_rows(v: FloatArray, simplex: Simplex = "projection") -> FloatArray:
         theta = excess[np.arange(len(rows)), kept - 1] / kept  # kept >= 1 always
         projected = np.maximum(rows - theta[:, None], 0.0)
         result[slow] = projected / projected.sum(axis=-1, keepdims=True)
-    return result
-
-
-def quat_multiply(a: FloatArray, b: FloatArray) -> FloatArray:
-    """The Hamilton product a (x) b of quaternions [w, x, y, z], broadcast over leading axes."""
-    aw, ax, ay, az = np.moveaxis(a, -1, 0)
-    bw, bx, by, bz = np.moveaxis(b, -1, 0)
-    return np.stack(
-        (
-            aw * bw - ax * bx - ay * by - az * bz,
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-        ),
-        axis=-1,
-    )
-
-
-def rotation_vectors(targets: FloatArray, current: FloatArray) -> FloatArray:
-    """The quaternion difference of footnote 4 (``potential_field.quat_difference``) for a
-    batch: axis * angle of q_t (x) q_c^* for unit ``targets`` (n, 4) and unit ``current``
-    (..., 4); shape (..., n, 3), the short way round."""
-    conj = current * np.array([1.0, -1.0, -1.0, -1.0])
-    deltas = quat_multiply(targets, conj[..., None, :])
-    w, v = deltas[..., 0], deltas[..., 1:]
-    sin_half = np.sqrt(np.einsum("...i,...i->...", v, v))
-    scale = 2.0 * np.arctan2(sin_half, np.abs(w)) / np.maximum(sin_half, _TINY)
-    result: FloatArray = v * np.copysign(scale, w)[..., None]
     return result
 
 

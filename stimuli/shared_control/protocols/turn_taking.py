@@ -129,6 +129,7 @@ from typing import TYPE_CHECKING, Any, Literal, get_args
 import numpy as np
 import numpy.typing as npt
 
+from stimuli.geometry import wrap_pi
 from stimuli.interfaces.devices import default_mapping
 from stimuli.interfaces.mapping import CONTROL_ACTIONS, NONE, ControlMapping
 from stimuli.interfaces.user_models import UserModel
@@ -144,7 +145,7 @@ from stimuli.shared_control.disambiguation.information import (
 from stimuli.shared_control.inference.interface_aware import entropy
 from stimuli.shared_control.inference.interface_bayes import InterfaceBayes, interface_likelihoods
 from stimuli.worlds.base import Command
-from stimuli.worlds.point_robot import PointRobotModes, cell_centre, pose_to_cell, wrap_angle
+from stimuli.worlds.point_robot import PointRobotModes, cell_centre, pose_to_cell
 
 if TYPE_CHECKING:
     from stimuli.shared_control.interface_layer import InterfaceAssist
@@ -423,9 +424,7 @@ class TurnTaking:
         self.mapping = mapping
         self._phi: dict[str, str] = dict(mapping.pairs)
         spec = world.spec
-        self.goal_poses: tuple[Pose, ...] = tuple(
-            (g.x, g.y, wrap_angle(g.theta)) for g in spec.goals
-        )
+        self.goal_poses: tuple[Pose, ...] = tuple((g.x, g.y, wrap_pi(g.theta)) for g in spec.goals)
         self.limits: Pose = world.speed_limits
         grid = world.grid
         self.cell: Pose = (grid.cell_width, grid.cell_height, grid.theta_bin)
@@ -695,7 +694,7 @@ class TurnTaking:
         planned = (
             start[0] + beta * (goal[0] - start[0]),
             start[1] + beta * (goal[1] - start[1]),
-            start[2] + beta * wrap_angle(goal[2] - start[2]),
+            start[2] + beta * wrap_pi(goal[2] - start[2]),
         )
         return self._move_plan("goal", start, planned, mode, h, tied, goal, self.kappa, beta)
 
@@ -709,12 +708,12 @@ class TurnTaking:
         centre = cell_centre((ix, iy, itheta), self.world.grid)
         here = pose_to_cell(start, self.world.grid)
         if self.parameters.centre == "all":
-            planned = (centre[0], centre[1], start[2] + wrap_angle(centre[2] - start[2]))
+            planned = (centre[0], centre[1], start[2] + wrap_pi(centre[2] - start[2]))
         else:
             planned = (
                 centre[0] if ix != here.ix else start[0],
                 centre[1] if iy != here.iy else start[1],
-                start[2] + wrap_angle(centre[2] - start[2]) if itheta != here.itheta else start[2],
+                start[2] + wrap_pi(centre[2] - start[2]) if itheta != here.itheta else start[2],
             )
         target, kept = self._stop_short(start, planned)
         return NudgePlan(
@@ -752,7 +751,7 @@ class TurnTaking:
         error = (
             (goal[0] - start[0]) / self.cell[0],
             (goal[1] - start[1]) / self.cell[1],
-            wrap_angle(goal[2] - start[2]) / self.cell[2],
+            wrap_pi(goal[2] - start[2]) / self.cell[2],
         )
         direction = [e if r > 0 else 0.0 for e, r in zip(error, radius, strict=True)]
         length = math.sqrt(sum(d * d for d in direction))
@@ -853,7 +852,7 @@ class TurnTaking:
         return (
             abs(tx - x) <= tol[0]
             and abs(ty - y) <= tol[1]
-            and abs(wrap_angle(ttheta - theta)) <= tol[2]
+            and abs(wrap_pi(ttheta - theta)) <= tol[2]
         )
 
     # -- geometry ------------------------------------------------------------------------------
@@ -865,7 +864,7 @@ class TurnTaking:
         limits = self.limits
         vx = gain * (target[0] - pose[0]) / limits[0]
         vy = gain * (target[1] - pose[1]) / limits[1]
-        vt = gain * wrap_angle(target[2] - pose[2]) / limits[2]
+        vt = gain * wrap_pi(target[2] - pose[2]) / limits[2]
         top = max(abs(vx), abs(vy), abs(vt))
         if top > 1.0:
             return (vx / top, vy / top, vt / top)
@@ -887,7 +886,7 @@ class TurnTaking:
 
     @staticmethod
     def _error(a: Pose, b: Pose) -> Pose:
-        return (b[0] - a[0], b[1] - a[1], wrap_angle(b[2] - a[2]))
+        return (b[0] - a[0], b[1] - a[1], wrap_pi(b[2] - a[2]))
 
     def _stop_short(self, start: Pose, planned: Pose) -> tuple[Pose, float]:
         """``planned`` moved back along the straight path from ``start`` to (1 - goal_margin)
@@ -921,7 +920,7 @@ class TurnTaking:
 
     @staticmethod
     def _wrapped(pose: Pose) -> Pose:
-        return (pose[0], pose[1], wrap_angle(pose[2]))
+        return (pose[0], pose[1], wrap_pi(pose[2]))
 
     # -- records -------------------------------------------------------------------------------
 
@@ -1021,7 +1020,7 @@ def _entry(start: Pose, delta: Pose, goal: Pose, radius: float, angle: float) ->
             return None
         root = math.sqrt(disc)
         position = ((-b - root) / (2.0 * a), (-b + root) / (2.0 * a))
-    e0 = wrap_angle(start[2] - goal[2])
+    e0 = wrap_pi(start[2] - goal[2])
     best: float | None = None
     for k in (-1, 0, 1):
         e = e0 + 2.0 * math.pi * k

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 from pydantic import ValidationError
 
+from stimuli.geometry import quat_error, quat_from_axis_angle, quat_mul
 from stimuli.registry import REGISTRY
 from stimuli.specs.active import RobotArmSpec
 from stimuli.specs.arm6 import Arm6DofSpec
@@ -21,9 +22,6 @@ from stimuli.worlds.arm_common import CONTACT_TOLERANCE, INTEGRATION_STEP
 from stimuli.worlds.arm_kinematics import (
     ARM6_CHAIN,
     dls_inverse_apply,
-    quat_error,
-    quat_from_axis_angle,
-    quat_mul,
     resolve_rates,
 )
 from stimuli.worlds.arm_planar import METRES_PER_PIXEL, PlanarArm

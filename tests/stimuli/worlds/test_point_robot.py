@@ -13,6 +13,7 @@ from typing import Any
 import pytest
 from pydantic import ValidationError
 
+from stimuli.geometry import wrap_pi
 from stimuli.specs.point_robot import PointRobotModesSpec
 from stimuli.worlds.base import STOP, Command
 from stimuli.worlds.point_robot import (
@@ -21,7 +22,6 @@ from stimuli.worlds.point_robot import (
     angle_error,
     cell_centre,
     pose_to_cell,
-    wrap_angle,
 )
 
 DT = 0.05
@@ -136,11 +136,11 @@ def test_an_empty_command_stops_and_a_malformed_one_is_refused() -> None:
 
 
 def test_angles_wrap_to_minus_pi_exclusive_pi_inclusive() -> None:
-    assert wrap_angle(math.pi) == math.pi
-    assert wrap_angle(-math.pi) == math.pi
-    assert wrap_angle(3 * math.pi) == pytest.approx(math.pi)
-    assert wrap_angle(-3 * math.pi / 2) == pytest.approx(math.pi / 2)
-    assert wrap_angle(7.0) == pytest.approx(7.0 - 2 * math.pi)
+    assert wrap_pi(math.pi) == math.pi
+    assert wrap_pi(-math.pi) == math.pi
+    assert wrap_pi(3 * math.pi) == pytest.approx(math.pi)
+    assert wrap_pi(-3 * math.pi / 2) == pytest.approx(math.pi / 2)
+    assert wrap_pi(7.0) == pytest.approx(7.0 - 2 * math.pi)
     assert angle_error(math.pi - 0.1, -math.pi + 0.1) == pytest.approx(0.2)
     w = world(initialMode=2, start={"x": 0.5, "y": 0.5, "theta": 3.0}, maxAngularSpeed=1.0)
     w.step(move((0.0, 0.0, 1.0)), 0.5)  # 3.5 rad is past pi
@@ -293,7 +293,7 @@ def drive_to(w: PointRobotModes, target: tuple[float | None, ...]) -> list[str]:
         while k not in w.mode_axes[w.mode] and not w.done:
             kinds += [e["kind"] for e in w.step(Command(actions=("mode_next",)), DT).events]
         for _ in range(2000):
-            error = goal - w.pose[k] if k < 2 else wrap_angle(goal - w.theta)
+            error = goal - w.pose[k] if k < 2 else wrap_pi(goal - w.theta)
             if abs(error) < 1e-9 or w.done:
                 break
             v = [0.0, 0.0, 0.0]

@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
+from stimuli.geometry import quat_error, quat_from_axis_angle, quat_mul
 from stimuli.shared_control.autonomy.potential_field import PotentialField, quat_difference
-from stimuli.worlds.arm_kinematics import quat_error, quat_from_axis_angle, quat_mul
 
 #: No cap, tiny floors: the literal field of Sec. 5.5.
 LITERAL = PotentialField(

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from stimuli.geometry import quat_from_axis_angle, quat_mul
 from stimuli.registry import REGISTRY
 from stimuli.shared_control.autonomy.potential_field import PotentialField
 from stimuli.shared_control.disambiguation.heuristic import (
@@ -44,7 +45,6 @@ from stimuli.shared_control.inference.dynamic_field import (
     project_to_simplex,
 )
 from stimuli.shared_control.inference.memory_based import MemoryBased
-from stimuli.worlds.arm_kinematics import quat_from_axis_angle, quat_mul
 
 REPO = Path(__file__).resolve().parents[4]
 ARM_SPEEDS = np.array([0.2, 0.2, 0.2, 0.6, 0.6, 0.6])

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from stimuli.geometry import wrap_pi
 from stimuli.interfaces.devices import HARD_PUFF, SOFT_PUFF
 from stimuli.interfaces.mapping import NONE
 from stimuli.shared_control.interface_layer import InterfaceAssist
@@ -26,7 +27,7 @@ from stimuli.shared_control.protocols.turn_taking import (
 )
 from stimuli.specs.shared_control import InterfaceSpec
 from stimuli.worlds.base import Command
-from stimuli.worlds.point_robot import PointRobotModes, pose_to_cell, wrap_angle
+from stimuli.worlds.point_robot import PointRobotModes, pose_to_cell
 
 DT = 0.05
 # Goals A and B both lie to the right of the start (+x is uninformative between them), C up.
@@ -178,7 +179,7 @@ def test_the_autonomy_turn_ends_on_arrival_in_s_star() -> None:
     x, y, theta = world.pose
     assert abs(x - plan.target[0]) <= machine.tolerance[0]
     assert abs(y - plan.target[1]) <= machine.tolerance[1]
-    assert abs(wrap_angle(theta - plan.target[2])) <= machine.tolerance[2]
+    assert abs(wrap_pi(theta - plan.target[2])) <= machine.tolerance[2]
     # Mode switches on the first tick, as the paradigm's shortest path; all axes move.
     assert start.command.actions == machine.mdp.switching.path(plan.start_mode, plan.mode)
     assert all(not s.command.actions for s in steps[i + 1 : j])
@@ -394,7 +395,7 @@ def scripted_human(goal: int, push_s: float) -> Human:
         errors = (
             target[0] - world.x,
             target[1] - world.y,
-            wrap_angle(target[2] - world.theta),
+            wrap_pi(target[2] - world.theta),
         )
         axis = next(iter(world.mode_axes[world.mode]))
         if abs(errors[axis]) > tolerances[axis]:
