@@ -59,7 +59,13 @@ describe("the assistance panel", () => {
     expect(note.getAttribute("aria-live")).toBe("polite");
     expect(note.textContent).toBe("\u00a0");
     act(() => {
-      feed.push({ belief: [0.5, 0.5], inferredGoal: 0, alpha: 0, interface: { phiM: "soft_sip", phiOut: "soft_puff", reason: "corrected" }, turn: null });
+      feed.push({
+        belief: [0.5, 0.5],
+        inferredGoal: 0,
+        alpha: 0,
+        interface: { phiM: "soft_sip", phiOut: "soft_puff", reason: "corrected" },
+        turn: null,
+      });
       frames.run();
     });
     expect(note.textContent).toBe("Corrected: soft sip \u2192 soft puff");

@@ -22,23 +22,24 @@ export function AssistanceView({ display }: { display: AssistanceDisplay }) {
       </h2>
       {turn ? <TurnLine turn={turn} /> : null}
       {blends ? (
-      <div className="live-assistance-alpha">
-        <div
-          className="live-assistance-track"
-          role="meter"
-          aria-label="How much the robot steers"
-          aria-valuemin={0}
-          aria-valuemax={100}
-          aria-valuenow={alphaPercent}
-          aria-valuetext={alphaText}
-          data-testid="live-assistance-alpha"
-        >
-          <div className="live-assistance-fill" style={{ width: `${alphaPercent}%`, background: ASSISTANCE_COLOUR }} />
+        <div className="live-assistance-alpha">
+          {/* biome-ignore lint/a11y/useSemanticElements: a <meter> draws the browser's own bar, which cannot show the track's goal colours; role="meter" is the same semantics. */}
+          <div
+            className="live-assistance-track"
+            role="meter"
+            aria-label="How much the robot steers"
+            aria-valuemin={0}
+            aria-valuemax={100}
+            aria-valuenow={alphaPercent}
+            aria-valuetext={alphaText}
+            data-testid="live-assistance-alpha"
+          >
+            <div className="live-assistance-fill" style={{ width: `${alphaPercent}%`, background: ASSISTANCE_COLOUR }} />
+          </div>
+          <span className="live-assistance-value" aria-hidden="true">
+            {alphaText}
+          </span>
         </div>
-        <span className="live-assistance-value" aria-hidden="true">
-          {alphaText}
-        </span>
-      </div>
       ) : null}
       <p className="live-assistance-goal" data-testid="live-assistance-goal" data-goal-index={goal?.index ?? ""}>
         <span className="live-swatch ring" style={{ color: ASSISTANCE_COLOUR }} aria-hidden="true" />

@@ -36,7 +36,17 @@ const scene = {
   num_modes: 2,
   modes: [["x"], ["y"]],
 };
-const snap = (x: number, mode: number) => ({ time: 0, human: { x, y: 0 }, agent: null, moving_obstacles: [], mode, started: true, paused: false, done: false, success: false });
+const snap = (x: number, mode: number) => ({
+  time: 0,
+  human: { x, y: 0 },
+  agent: null,
+  moving_obstacles: [],
+  mode,
+  started: true,
+  paused: false,
+  done: false,
+  success: false,
+});
 const welcome = {
   type: "welcome",
   trial_index: 0,
@@ -45,7 +55,11 @@ const welcome = {
   resumed: false,
   scene,
   snapshot: snap(0, 1),
-  control: { axes: [], actions: ["up", "down", "left", "right", "mode_next", "mode:1", "mode:2"], keys: { ArrowRight: "right", d: "right", ArrowUp: "up", " ": "mode_next", "1": "mode:1", "2": "mode:2" } },
+  control: {
+    axes: [],
+    actions: ["up", "down", "left", "right", "mode_next", "mode:1", "mode:2"],
+    keys: { ArrowRight: "right", d: "right", ArrowUp: "up", " ": "mode_next", "1": "mode:1", "2": "mode:2" },
+  },
 };
 
 let restore: () => void;
@@ -66,7 +80,8 @@ function recordingContext(canvas: HTMLCanvasElement) {
   const ctx = new Proxy(fields, {
     get(target, prop) {
       if (prop in target) return target[prop];
-      if (prop === "fillRect") return (x: number, y: number, w: number, h: number) => fills.push({ x, y, w, h, colour: String(target.fillStyle) });
+      if (prop === "fillRect")
+        return (x: number, y: number, w: number, h: number) => fills.push({ x, y, w, h, colour: String(target.fillStyle) });
       if (prop === "measureText") return () => ({ width: 0 });
       return () => undefined;
     },
@@ -95,12 +110,23 @@ function recordCanvases() {
 
 const pointWorld = () => (worlds as unknown as Record<string, { scene: JsonObject; snapshots: JsonObject[] }>)["point-robot-modes"]!;
 const pointTrial = () =>
-  trial(0, makeSpec("point-robot-modes", {
+  trial(
+    0,
+    makeSpec("point-robot-modes", {
       title: "Assisted",
-      goals: [{ x: 0.5, y: 0.7, theta: 0, name: "mug" }, { x: 0.8, y: 0.2, theta: 0 }],
-      modes: [{ name: "Horizontal", axes: ["x"] }, { name: "Vertical", axes: ["y"] }, { name: "Rotational", axes: ["theta"] }],
+      goals: [
+        { x: 0.5, y: 0.7, theta: 0, name: "mug" },
+        { x: 0.8, y: 0.2, theta: 0 },
+      ],
+      modes: [
+        { name: "Horizontal", axes: ["x"] },
+        { name: "Vertical", axes: ["y"] },
+        { name: "Rotational", axes: ["theta"] },
+      ],
       discretisation: { nx: 10, ny: 10, ntheta: 8 },
-    }), { active: true });
+    }),
+    { active: true },
+  );
 
 async function connected() {
   await waitFor(() => expect(FakeWebSocket.instances).toHaveLength(1));
@@ -134,7 +160,9 @@ describe("LiveTrial", () => {
     expect(window.__remotehriLive).toMatchObject({ sent: 2, ack: -1 });
 
     // The mode switch shows at once, and the keys of the other mode are greyed.
-    act(() => ws.receive({ type: "snapshot", tick: 1, t: 1 / 60, ack: 2, snapshot: snap(1, 2), events: [{ kind: "mode_switch", from: 1, to: 2 }] }));
+    act(() =>
+      ws.receive({ type: "snapshot", tick: 1, t: 1 / 60, ack: 2, snapshot: snap(1, 2), events: [{ kind: "mode_switch", from: 1, to: 2 }] }),
+    );
     expect(screen.getByTestId("live-mode").textContent).toMatch(/up \/ down/);
     expect(screen.getByTestId("live-mode").getAttribute("data-mode-index")).toBe("1");
     expect(document.querySelector('[data-meaning="right"]')?.className).toMatch(/inactive/);
@@ -166,18 +194,45 @@ describe("LiveTrial", () => {
 
   it("shows the robot's assistance in a shared-control trial, and exposes it to the browser tests", async () => {
     const world = (worlds as unknown as Record<string, { scene: JsonObject; snapshots: JsonObject[] }>)["point-robot-modes"]!;
-    const assisted = trial(0, makeSpec("point-robot-modes", {
+    const assisted = trial(
+      0,
+      makeSpec("point-robot-modes", {
         title: "Assisted",
-        goals: [{ x: 0.5, y: 0.7, theta: 0, name: "mug" }, { x: 0.8, y: 0.2, theta: 0 }],
-        modes: [{ name: "Horizontal", axes: ["x"] }, { name: "Vertical", axes: ["y"] }, { name: "Rotational", axes: ["theta"] }],
+        goals: [
+          { x: 0.5, y: 0.7, theta: 0, name: "mug" },
+          { x: 0.8, y: 0.2, theta: 0 },
+        ],
+        modes: [
+          { name: "Horizontal", axes: ["x"] },
+          { name: "Vertical", axes: ["y"] },
+          { name: "Rotational", axes: ["theta"] },
+        ],
         discretisation: { nx: 10, ny: 10, ntheta: 8 },
-      }), { active: true });
-    const config = { inference: { type: "dynamic-field", tau: 2 }, autonomy: { type: "potential-field" }, arbitration: { type: "probability", rho: { rho1: 0.6, rho2: 0.7, rho3: 0.7 } } };
+      }),
+      { active: true },
+    );
+    const config = {
+      inference: { type: "dynamic-field", tau: 2 },
+      autonomy: { type: "potential-field" },
+      arbitration: { type: "probability", rho: { rho1: 0.6, rho2: 0.7, rho3: 0.7 } },
+    };
     const { api } = fakeApi({ get: async () => state(assisted) });
     render(<SessionRunner slug="demo" search="" api={api} />);
     const ws = await connected();
     const control = { axes: ["x", "y", "theta"], actions: ["mode_next"], keys: { ArrowRight: "+x", " ": "mode_next" } };
-    act(() => ws.receive({ type: "welcome", trial_index: 0, tick_hz: 60, tick: 0, resumed: false, scene: world.scene, snapshot: world.snapshots[0], control, assistance: config }));
+    act(() =>
+      ws.receive({
+        type: "welcome",
+        trial_index: 0,
+        tick_hz: 60,
+        tick: 0,
+        resumed: false,
+        scene: world.scene,
+        snapshot: world.snapshots[0],
+        control,
+        assistance: config,
+      }),
+    );
     const panel = screen.getByTestId("live-assistance");
     expect(panel.textContent).toMatch(/Robot assistance/);
     expect(window.__remotehriLive?.assistanceConfig).toEqual(config);
@@ -197,8 +252,30 @@ describe("LiveTrial", () => {
     const ws = await connected();
     const world = pointWorld();
     const control = { axes: ["x", "y", "theta"], actions: ["mode_next"], keys: { ArrowRight: "+x", " ": "mode_next" } };
-    act(() => ws.receive({ type: "welcome", trial_index: 0, tick_hz: 60, tick: 0, resumed: false, scene: world.scene, snapshot: world.snapshots[0], control, assistance: { inference: { type: "dynamic-field" } } }));
-    act(() => ws.receive({ type: "snapshot", tick: 1, t: 1 / 60, ack: 1, snapshot: world.snapshots[1], events: [], assistance: { belief: [0.5, 0.5], inferred_goal: 0, alpha: 0 } }));
+    act(() =>
+      ws.receive({
+        type: "welcome",
+        trial_index: 0,
+        tick_hz: 60,
+        tick: 0,
+        resumed: false,
+        scene: world.scene,
+        snapshot: world.snapshots[0],
+        control,
+        assistance: { inference: { type: "dynamic-field" } },
+      }),
+    );
+    act(() =>
+      ws.receive({
+        type: "snapshot",
+        tick: 1,
+        t: 1 / 60,
+        ack: 1,
+        snapshot: world.snapshots[1],
+        events: [],
+        assistance: { belief: [0.5, 0.5], inferred_goal: 0, alpha: 0 },
+      }),
+    );
     await waitFor(() => expect(canvases.fills().length).toBeGreaterThan(0)); // the world is drawn
     expect(canvases.framed(HUMAN_TURN_COLOUR)).toBe(false);
     expect(screen.getByTestId("live-canvas").parentElement?.hasAttribute("data-turn")).toBe(false);
@@ -214,7 +291,19 @@ describe("LiveTrial", () => {
     const ws = await connected();
     const world = pointWorld();
     const control = { axes: ["x", "y", "theta"], actions: ["mode_next"], keys: { ArrowRight: "+x", " ": "mode_next" } };
-    act(() => ws.receive({ type: "welcome", trial_index: 0, tick_hz: 60, tick: 0, resumed: false, scene: world.scene, snapshot: world.snapshots[0], control, assistance: { kind: "turn-taking", parameters: {} } }));
+    act(() =>
+      ws.receive({
+        type: "welcome",
+        trial_index: 0,
+        tick_hz: 60,
+        tick: 0,
+        resumed: false,
+        scene: world.scene,
+        snapshot: world.snapshots[0],
+        control,
+        assistance: { kind: "turn-taking", parameters: {} },
+      }),
+    );
     const host = screen.getByTestId("live-canvas").parentElement as HTMLElement;
     const text = await screen.findByTestId("live-turn-text"); // on the next animation frame
     expect(text.textContent).toBe("Your turn");
@@ -223,7 +312,17 @@ describe("LiveTrial", () => {
     expect(host.getAttribute("data-turn")).toBe("human");
 
     const frame = (tick: number, turn: string, left: number | null, progress: number | null) =>
-      act(() => ws.receive({ type: "snapshot", tick, t: tick / 60, ack: 1, snapshot: world.snapshots[1], events: [], assistance: { belief: [0.5, 0.5], inferred_goal: 0, alpha: 0, turn, countdown_left: left, countdown_progress: progress } }));
+      act(() =>
+        ws.receive({
+          type: "snapshot",
+          tick,
+          t: tick / 60,
+          ack: 1,
+          snapshot: world.snapshots[1],
+          events: [],
+          assistance: { belief: [0.5, 0.5], inferred_goal: 0, alpha: 0, turn, countdown_left: left, countdown_progress: progress },
+        }),
+      );
     frame(1, "countdown", 2.5, 0.25);
     expect(window.__remotehriLive?.turn).toBe("countdown");
     await waitFor(() => expect(text.textContent).toBe("Robot's turn in 3\u00a0s"));
@@ -242,8 +341,24 @@ describe("LiveTrial", () => {
     render(<SessionRunner slug="demo" search="" api={api} />);
     const ws = await connected();
     const world = pointWorld();
-    const control = { axes: ["x", "y", "theta"], actions: ["mode_next"], keys: { ArrowRight: "+x", " ": "mode_next", Enter: "disambiguate" } };
-    act(() => ws.receive({ type: "welcome", trial_index: 0, tick_hz: 60, tick: 0, resumed: false, scene: world.scene, snapshot: world.snapshots[0], control, assistance: { inference: { type: "dynamic-field" } } }));
+    const control = {
+      axes: ["x", "y", "theta"],
+      actions: ["mode_next"],
+      keys: { ArrowRight: "+x", " ": "mode_next", Enter: "disambiguate" },
+    };
+    act(() =>
+      ws.receive({
+        type: "welcome",
+        trial_index: 0,
+        tick_hz: 60,
+        tick: 0,
+        resumed: false,
+        scene: world.scene,
+        snapshot: world.snapshots[0],
+        control,
+        assistance: { inference: { type: "dynamic-field" } },
+      }),
+    );
     const button = screen.getByRole("button", { name: /Help me choose a mode/ });
     expect(button.getAttribute("aria-keyshortcuts")).toBe("Enter");
     const help = document.querySelector('[data-meaning="disambiguate"]') as HTMLElement;
@@ -253,7 +368,10 @@ describe("LiveTrial", () => {
     expect(document.querySelector('[data-meaning="mode_next"]')).not.toBeNull();
     await waitFor(() => expect(ws.inputs()).toHaveLength(1));
 
-    const shape = (m: { keys: string[]; events: { key: string; down: boolean }[] }) => ({ keys: m.keys, events: m.events.map((e) => ({ key: e.key, down: e.down })) });
+    const shape = (m: { keys: string[]; events: { key: string; down: boolean }[] }) => ({
+      keys: m.keys,
+      events: m.events.map((e) => ({ key: e.key, down: e.down })),
+    });
     fireEvent.click(button);
     const clicked = ws.inputs().slice(1).map(shape);
     expect(clicked).toEqual([
@@ -307,13 +425,21 @@ describe("LiveTrial", () => {
     const ws = await connected();
     act(() => ws.receive(welcome));
     act(() => {
-      ws.receive({ type: "error", code: "trial_failed", message: "tick 13 failed: RuntimeError: boom", path: null, trial: { index: 0, id: "t1", stimulus_type: "grid-world-modes" } });
+      ws.receive({
+        type: "error",
+        code: "trial_failed",
+        message: "tick 13 failed: RuntimeError: boom",
+        path: null,
+        trial: { index: 0, id: "t1", stimulus_type: "grid-world-modes" },
+      });
       ws.drop(1011);
     });
     const alert = screen.getByTestId("live-failed");
     expect(alert.getAttribute("role")).toBe("alert");
     expect(alert.textContent).toMatch(/problem on our side/);
-    expect(screen.getByTestId("live-failed-message").textContent).toBe("The server said (part 1, grid-world-modes, id t1): tick 13 failed: RuntimeError: boom");
+    expect(screen.getByTestId("live-failed-message").textContent).toBe(
+      "The server said (part 1, grid-world-modes, id t1): tick 13 failed: RuntimeError: boom",
+    );
     await new Promise((resolve) => setTimeout(resolve, 400)); // longer than the first backoff
     expect(FakeWebSocket.instances).toHaveLength(1);
     expect(screen.getByTestId("live-trial").getAttribute("data-live-status")).toBe("failed");

@@ -86,6 +86,7 @@ function inputOf(spec: TrialSpec): InputSpec | null {
 
 /** A live (websocket-driven) stimulus component for one world renderer. */
 export function liveStimulus<Scene, Snap>(renderer: WorldRenderer<Scene, Snap>): (props: StimulusProps<TrialSpec>) => ReactElement {
+  // biome-ignore lint/correctness/noComponentHookFactories: called once per renderer when the registry loads (a stable component per stimulus type), never during a render.
   function LiveStimulus(props: StimulusProps): ReactElement {
     const session = useLiveSession();
     // Without a session (a component test, a preview) there is nothing to connect to.
@@ -167,7 +168,7 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
   /** Sends the current input (held keys and transitions) if the connection is up. */
   const sendInput = useCallback(() => {
     const socket = socketRef.current;
-    if (!socket || !socket.isOpen) {
+    if (!socket?.isOpen) {
       keys.dropPending();
       return;
     }
@@ -205,6 +206,7 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
   );
 
   // --- the connection ---
+  // biome-ignore lint/correctness/useExhaustiveDependencies: one connection per mounted trial (the TrialView is keyed by trial index); what it reads changes with the trial, which remounts.
   useEffect(() => {
     const target = url ?? liveTrialUrl(window.location, session.creds.session_id, trial.trial_index);
     const socket = new LiveSocket({
@@ -255,7 +257,19 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
           const next = computeHud(renderer, scene, snap);
           hudRef.current = next;
           setHud(next);
-          debug({ status: "running", resumed: message.resumed, tick: message.tick, t, ack: -1, scene: message.scene, snapshot: message.snapshot, events: [], assistance: null, assistanceConfig, turn: assistance.turn()?.turn ?? null });
+          debug({
+            status: "running",
+            resumed: message.resumed,
+            tick: message.tick,
+            t,
+            ack: -1,
+            scene: message.scene,
+            snapshot: message.snapshot,
+            events: [],
+            assistance: null,
+            assistanceConfig,
+            turn: assistance.turn()?.turn ?? null,
+          });
           // The server starts from "nothing held": tell it what is held now.
           lastSentAt.current = null;
           queueMicrotask(() => {
@@ -282,7 +296,15 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
           if (message.events.length) showEvents(message.events, state.scene);
           const shown = parseShownAssistance(message.assistance);
           if (shown) assistance.push(shown);
-          debug({ tick: message.tick, t: message.t, ack: message.ack, snapshot: message.snapshot, events: message.events, assistance: message.assistance ?? null, turn: assistance.turn()?.turn ?? null });
+          debug({
+            tick: message.tick,
+            t: message.t,
+            ack: message.ack,
+            snapshot: message.snapshot,
+            events: message.events,
+            assistance: message.assistance ?? null,
+            turn: assistance.turn()?.turn ?? null,
+          });
         },
         onDone(message) {
           keys.releaseAll(performance.now());
@@ -291,7 +313,8 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
           debug({ done: true, success: message.success, status: "finished" });
         },
         onError(message) {
-          if (message.code === "bad_message") console.warn("live trial: the server refused a message:", message.message, message.path ?? "");
+          if (message.code === "bad_message")
+            console.warn("live trial: the server refused a message:", message.message, message.path ?? "");
           setServerError(message.message);
         },
         onStatus(next) {
@@ -310,8 +333,6 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
       socketRef.current = null;
       assistance.stop();
     };
-    // One connection per mounted trial (the TrialView is keyed by trial index).
-    // eslint-disable-next-line react-hooks/exhaustive-deps
   }, []);
 
   // What the session does next when the connection ends without a `done`.
@@ -322,7 +343,12 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
   }, [status, done]);
 
   const running =
-    done === null && status.kind !== "unauthorized" && status.kind !== "not_current" && status.kind !== "stopped" && status.kind !== "failed" && status.kind !== "gave_up";
+    done === null &&
+    status.kind !== "unauthorized" &&
+    status.kind !== "not_current" &&
+    status.kind !== "stopped" &&
+    status.kind !== "failed" &&
+    status.kind !== "gave_up";
 
   // --- the keyboard ---
   useEffect(() => {
@@ -432,7 +458,14 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
         window.dispatchEvent(new Event("resize"));
       }
       try {
-        const picture = { scene: state.scene, prev: sample.prev.snapshot, next: sample.next.snapshot, alpha: sample.alpha, view, assistance: assistance.latest() };
+        const picture = {
+          scene: state.scene,
+          prev: sample.prev.snapshot,
+          next: sample.next.snapshot,
+          alpha: sample.alpha,
+          view,
+          assistance: assistance.latest(),
+        };
         if (painter && !painter.paint(picture)) {
           painter.dispose();
           painter = null;
@@ -509,7 +542,15 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
   ) : (
     <>
       <ModeLabel mode={hud.mode} />
-      {feed && world ? <DevicePanel feed={feed} spec={feed.spec} modeCount={world.modeCount} paradigm={world.paradigm} showSignal={device?.showSignal === true} /> : null}
+      {feed && world ? (
+        <DevicePanel
+          feed={feed}
+          spec={feed.spec}
+          modeCount={world.modeCount}
+          paradigm={world.paradigm}
+          showSignal={device?.showSignal === true}
+        />
+      ) : null}
       {requestKey !== null ? <ModeRequestButton requestKey={requestKey} onPress={pressOnScreen} /> : null}
       {hud.timeLeft !== null ? (
         <p className="live-time" data-testid="live-time">
@@ -550,8 +591,18 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
   return (
     <>
       <Header title={spec.title} instructions={spec.instructions} filesBase={filesBase} />
-      <div className="live-trial" data-testid="live-trial" data-live-status={done ? "done" : status.kind} data-resumed={world?.resumed ? "true" : "false"}>
-        <StatusBanner status={status} serverError={serverError} onReconnect={() => socketRef.current?.reconnectNow()} onContinue={() => sessionRef.current.refresh()} />
+      <div
+        className="live-trial"
+        data-testid="live-trial"
+        data-live-status={done ? "done" : status.kind}
+        data-resumed={world?.resumed ? "true" : "false"}
+      >
+        <StatusBanner
+          status={status}
+          serverError={serverError}
+          onReconnect={() => socketRef.current?.reconnectNow()}
+          onContinue={() => sessionRef.current.refresh()}
+        />
         {problem ? (
           <div className="banner banner-error" role="alert" data-testid="live-problem">
             <p className="banner-text">{problem}</p>
@@ -566,7 +617,15 @@ export function LiveTrial<Scene, Snap>({ trial, spec, filesBase, session, render
                   Connecting to the robot…
                 </p>
               )}
-              <canvas ref={canvasRef} className="live-canvas" data-testid="live-canvas" data-renderer={paintedWith} role="img" aria-label="The robot world" hidden={!world} />
+              <canvas
+                ref={canvasRef}
+                className="live-canvas"
+                data-testid="live-canvas"
+                data-renderer={paintedWith}
+                role="img"
+                aria-label="The robot world"
+                hidden={!world}
+              />
             </div>
             <p className="live-note" data-testid="live-note" aria-live="polite">
               {note ?? "\u00a0"}
@@ -624,7 +683,17 @@ const REFUSED = new Set([1009, 4400, 4429]);
 /** What a participant can do when the page cannot go on by itself. */
 const WHAT_TO_DO = "Reload the page to try again; if it keeps happening, contact the researcher and tell them what this message says.";
 
-function StatusBanner({ status, serverError, onReconnect, onContinue }: { status: LiveStatus; serverError: string | null; onReconnect: () => void; onContinue: () => void }) {
+function StatusBanner({
+  status,
+  serverError,
+  onReconnect,
+  onContinue,
+}: {
+  status: LiveStatus;
+  serverError: string | null;
+  onReconnect: () => void;
+  onContinue: () => void;
+}) {
   const [now, setNow] = useState(() => Date.now());
   const retryAt = status.kind === "reconnecting" ? status.retryAt : null;
   useEffect(() => {
@@ -640,7 +709,9 @@ function StatusBanner({ status, serverError, onReconnect, onContinue }: { status
         <p className="banner-text">
           <strong>Connection to the robot lost — reconnecting…</strong> The robot waits where it is; you continue where you left off.{" "}
           <span>{retryAt === null || seconds === 0 ? "Trying now." : `Next try in ${seconds} s.`}</span>
-          {serverError && status.kind === "reconnecting" && REFUSED.has(status.code) ? <span className="live-server-error"> (The server said: {serverError})</span> : null}
+          {serverError && status.kind === "reconnecting" && REFUSED.has(status.code) ? (
+            <span className="live-server-error"> (The server said: {serverError})</span>
+          ) : null}
         </p>
         <button type="button" className="btn btn-secondary" onClick={onReconnect} disabled={retryAt === null}>
           Reconnect now
@@ -682,7 +753,8 @@ function StatusBanner({ status, serverError, onReconnect, onContinue }: { status
     return (
       <div className="banner banner-error live-banner" role="alert" data-testid="live-gave-up">
         <p className="banner-text">
-          <strong>The connection to the robot could not be restored</strong> after {status.tries} tries. Check your internet connection. {WHAT_TO_DO}
+          <strong>The connection to the robot could not be restored</strong> after {status.tries} tries. Check your internet connection.{" "}
+          {WHAT_TO_DO}
           {status.message ? <span className="live-server-error"> (The server said: {status.message})</span> : null}
         </p>
         <button type="button" className="btn btn-secondary" data-testid="live-try-again" onClick={onReconnect}>
@@ -698,7 +770,8 @@ function StatusBanner({ status, serverError, onReconnect, onContinue }: { status
     return (
       <div className="banner banner-error live-banner" role="alert" data-testid="live-replaced">
         <p className="banner-text">
-          <strong>This part of the study is open in another window or tab.</strong> Continue there, or close the other window and take it back here.
+          <strong>This part of the study is open in another window or tab.</strong> Continue there, or close the other window and take it
+          back here.
         </p>
         <button type="button" className="btn btn-secondary" data-testid="live-take-over" onClick={onReconnect}>
           Continue here

@@ -11,6 +11,7 @@ export function ModeRequestButton({ requestKey, onPress }: { requestKey: string;
       onClick={() => onPress(requestKey)}
     >
       <span>Help me choose a mode</span>
+      {/* biome-ignore lint/a11y/noAriaHiddenOnFocusable: a <kbd> is not focusable (the rule counts the button around it); the button names its key in aria-keyshortcuts */}
       <kbd aria-hidden="true">{keyName(requestKey)}</kbd>
     </button>
   );

@@ -4,19 +4,47 @@ import { inferredGoalOpacity } from "./assistanceLook";
 
 describe("a snapshot's assistance", () => {
   it("reads belief, inferred goal, alpha and the interface layer's outcome", () => {
-    const shown = parseShownAssistance({ belief: [0.7, 0.3], inferred_goal: 0, alpha: 0.42, interface: { phi_m: "soft_sip", phi_out: "soft_puff", reason: "corrected" } });
-    expect(shown).toEqual({ belief: [0.7, 0.3], inferredGoal: 0, alpha: 0.42, interface: { phiM: "soft_sip", phiOut: "soft_puff", reason: "corrected" }, turn: null });
+    const shown = parseShownAssistance({
+      belief: [0.7, 0.3],
+      inferred_goal: 0,
+      alpha: 0.42,
+      interface: { phi_m: "soft_sip", phi_out: "soft_puff", reason: "corrected" },
+    });
+    expect(shown).toEqual({
+      belief: [0.7, 0.3],
+      inferredGoal: 0,
+      alpha: 0.42,
+      interface: { phiM: "soft_sip", phiOut: "soft_puff", reason: "corrected" },
+      turn: null,
+    });
     expect(parseShownAssistance({ belief: [1], inferred_goal: 0, alpha: 0.7 })?.interface).toBeNull();
   });
 
   it("reads chapter 6's turn and countdown", () => {
-    const shown = parseShownAssistance({ belief: [0.5, 0.5], inferred_goal: 0, alpha: 0, turn: "countdown", countdown_left: 1.2, countdown_progress: 0.4 });
+    const shown = parseShownAssistance({
+      belief: [0.5, 0.5],
+      inferred_goal: 0,
+      alpha: 0,
+      turn: "countdown",
+      countdown_left: 1.2,
+      countdown_progress: 0.4,
+    });
     expect(shown?.turn).toEqual({ turn: "countdown", countdownLeft: 1.2, countdownProgress: 0.4 });
-    expect(parseShownAssistance({ belief: [1], inferred_goal: 0, alpha: 0, turn: "autonomy", countdown_left: null, countdown_progress: null })?.turn).toEqual({ turn: "autonomy", countdownLeft: null, countdownProgress: 1 });
+    expect(
+      parseShownAssistance({ belief: [1], inferred_goal: 0, alpha: 0, turn: "autonomy", countdown_left: null, countdown_progress: null })
+        ?.turn,
+    ).toEqual({ turn: "autonomy", countdownLeft: null, countdownProgress: 1 });
   });
 
   it("is absent without shared control, and when it cannot be shown", () => {
-    for (const json of [undefined, null, {}, { belief: [0.5, 0.5], inferred_goal: 2, alpha: 0 }, { belief: [0.5, "x"], inferred_goal: 0, alpha: 0 }, { belief: [1], inferred_goal: 0.5, alpha: 0 }]) {
+    for (const json of [
+      undefined,
+      null,
+      {},
+      { belief: [0.5, 0.5], inferred_goal: 2, alpha: 0 },
+      { belief: [0.5, "x"], inferred_goal: 0, alpha: 0 },
+      { belief: [1], inferred_goal: 0.5, alpha: 0 },
+    ]) {
       expect(parseShownAssistance(json)).toBeNull();
     }
   });

@@ -6,7 +6,13 @@ import { FLASH_MS } from "./flash";
 import { HUMAN_TURN } from "./turn";
 import { HUMAN_TURN_COLOUR } from "./turnLook";
 
-const CONTEXT = { goalNames: ["mug", null], keys: { ArrowUp: "soft puff", ArrowDown: "soft sip", n: "hard sip" }, hasInterface: true, blends: true, takesTurns: false };
+const CONTEXT = {
+  goalNames: ["mug", null],
+  keys: { ArrowUp: "soft puff", ArrowDown: "soft sip", n: "hard sip" },
+  hasInterface: true,
+  blends: true,
+  takesTurns: false,
+};
 const frame = (alpha: number, belief: number[], reason?: string): ShownAssistance => ({
   belief,
   inferredGoal: belief.indexOf(Math.max(...belief)),
@@ -36,7 +42,14 @@ describe("the assistance feed", () => {
     expect(frames.pending).toBe(1); // three messages, one frame
     expect(feed.latest()?.alpha).toBe(0.3);
     frames.run();
-    expect(feed.current()).toEqual({ alphaPercent: 30, goal: { index: 0, name: "mug", percent: 80 }, note: null, hasInterface: true, blends: true, turn: null });
+    expect(feed.current()).toEqual({
+      alphaPercent: 30,
+      goal: { index: 0, name: "mug", percent: 80 },
+      note: null,
+      hasInterface: true,
+      blends: true,
+      turn: null,
+    });
     const calls = listener.mock.calls.length;
 
     const before = feed.current();

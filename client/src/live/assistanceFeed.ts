@@ -72,7 +72,9 @@ function sameTurn(a: TurnDisplay | null, b: TurnDisplay | null): boolean {
 export function assistanceDisplay(frame: ShownAssistance | null, context: AssistanceContext, note: string | null): AssistanceDisplay {
   return {
     alphaPercent: frame ? percent(frame.alpha) : 0,
-    goal: frame ? { index: frame.inferredGoal, name: goalName(context.goalNames, frame.inferredGoal), percent: percent(inferredProbability(frame)) } : null,
+    goal: frame
+      ? { index: frame.inferredGoal, name: goalName(context.goalNames, frame.inferredGoal), percent: percent(inferredProbability(frame)) }
+      : null,
     note,
     hasInterface: context.hasInterface,
     blends: context.blends,
@@ -87,7 +89,12 @@ export function sameDisplay(a: AssistanceDisplay, b: AssistanceDisplay): boolean
     a.hasInterface === b.hasInterface &&
     a.blends === b.blends &&
     sameTurn(a.turn, b.turn) &&
-    (a.goal === b.goal || (a.goal !== null && b.goal !== null && a.goal.index === b.goal.index && a.goal.name === b.goal.name && a.goal.percent === b.goal.percent))
+    (a.goal === b.goal ||
+      (a.goal !== null &&
+        b.goal !== null &&
+        a.goal.index === b.goal.index &&
+        a.goal.name === b.goal.name &&
+        a.goal.percent === b.goal.percent))
   );
 }
 

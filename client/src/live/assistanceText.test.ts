@@ -6,7 +6,13 @@ const HEAD_ARRAY = { ArrowLeft: "left switch", ArrowRight: "right switch", " ": 
 
 describe("the assistance panel's words", () => {
   it("names a goal by the scene's name, else by its number", () => {
-    const names = goalNames({ goals: [{ x: 0, y: 0, name: "mug" }, { x: 1, y: 0, name: null }, { x: 2, y: 0 }] });
+    const names = goalNames({
+      goals: [
+        { x: 0, y: 0, name: "mug" },
+        { x: 1, y: 0, name: null },
+        { x: 2, y: 0 },
+      ],
+    });
     expect(names).toEqual(["mug", null, null]);
     expect([0, 1, 2].map((k) => goalName(names, k))).toEqual(["mug", "goal 2", "goal 3"]);
     expect(goalName([], 4)).toBe("goal 5");
@@ -26,10 +32,15 @@ describe("the assistance panel's words", () => {
   });
 
   it("notes a corrected or a blocked action, and nothing else", () => {
-    expect(interventionNote({ phiM: "soft_sip", phiOut: "soft_puff", reason: "corrected" }, SIP_AND_PUFF)).toBe("Corrected: soft sip \u2192 soft puff");
+    expect(interventionNote({ phiM: "soft_sip", phiOut: "soft_puff", reason: "corrected" }, SIP_AND_PUFF)).toBe(
+      "Corrected: soft sip \u2192 soft puff",
+    );
     expect(interventionNote({ phiM: "hard_sip", phiOut: "none", reason: "filtered" }, SIP_AND_PUFF)).toBe("Blocked: hard sip");
-    expect(interventionNote({ phiM: "right", phiOut: "left", reason: "corrected" }, HEAD_ARRAY)).toBe("Corrected: right switch \u2192 left switch");
-    for (const reason of ["agrees", "uncertain", "unassisted"]) expect(interventionNote({ phiM: "soft_sip", phiOut: "soft_sip", reason }, SIP_AND_PUFF)).toBeNull();
+    expect(interventionNote({ phiM: "right", phiOut: "left", reason: "corrected" }, HEAD_ARRAY)).toBe(
+      "Corrected: right switch \u2192 left switch",
+    );
+    for (const reason of ["agrees", "uncertain", "unassisted"])
+      expect(interventionNote({ phiM: "soft_sip", phiOut: "soft_sip", reason }, SIP_AND_PUFF)).toBeNull();
     expect(interventionNote(null, SIP_AND_PUFF)).toBeNull();
   });
 });

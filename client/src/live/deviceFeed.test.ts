@@ -6,7 +6,13 @@ import { DEFAULT_THRESHOLDS } from "../input/pressure";
 import { DeviceFeed, REST_FRAMES, analogAxes, readButtons, readsGamepad } from "./deviceFeed";
 
 const PRESSURE: GamepadPressure = { device: "gamepad-pressure", axis: 1, invert: false, thresholds: DEFAULT_THRESHOLDS };
-const STICK: GamepadJoystick = { device: "gamepad-joystick", axes: [0, 1], invert: [false, true], deadZone: 0.15, modeButtons: { "mode:0": 0, "mode:1": 3 } };
+const STICK: GamepadJoystick = {
+  device: "gamepad-joystick",
+  axes: [0, 1],
+  invert: [false, true],
+  deadZone: 0.15,
+  modeButtons: { "mode:0": 0, "mode:1": 3 },
+};
 
 function rig(spec: GamepadPressure | GamepadJoystick) {
   const pads = fakePads();

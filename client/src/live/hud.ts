@@ -28,7 +28,12 @@ export function sameHud(a: Hud, b: Hud): boolean {
   return (
     a.progress === b.progress &&
     a.timeLeft === b.timeLeft &&
-    (a.mode === b.mode || (a.mode !== null && b.mode !== null && a.mode.index === b.mode.index && a.mode.label === b.mode.label && a.mode.count === b.mode.count)) &&
+    (a.mode === b.mode ||
+      (a.mode !== null &&
+        b.mode !== null &&
+        a.mode.index === b.mode.index &&
+        a.mode.label === b.mode.label &&
+        a.mode.count === b.mode.count)) &&
     (a.active === b.active || (a.active !== null && b.active !== null && a.active.join("\u0000") === b.active.join("\u0000")))
   );
 }

@@ -107,7 +107,7 @@ export class SnapshotBuffer<S> {
 }
 
 export function clamp01(x: number): number {
-  return x < 0 ? 0 : x > 1 ? 1 : x;
+  return Math.min(Math.max(x, 0), 1);
 }
 
 export function lerp(a: number, b: number, alpha: number): number {

@@ -87,7 +87,8 @@ describe("KeyState", () => {
 
 describe("browser defaults", () => {
   it("prevents scrolling and focus keys, but not browser shortcuts", () => {
-    for (const key of ["ArrowUp", "ArrowDown", "ArrowLeft", "ArrowRight", " ", "PageUp", "PageDown", "Tab"]) expect(shouldPreventDefault(ev(key))).toBe(true);
+    for (const key of ["ArrowUp", "ArrowDown", "ArrowLeft", "ArrowRight", " ", "PageUp", "PageDown", "Tab"])
+      expect(shouldPreventDefault(ev(key))).toBe(true);
     expect(shouldPreventDefault(ev("w"))).toBe(false);
     expect(shouldPreventDefault(ev("Tab", { altKey: true }))).toBe(false);
     expect(shouldPreventDefault(ev("ArrowLeft", { metaKey: true }))).toBe(false);

@@ -29,7 +29,16 @@ class FakeSocket implements SocketLike {
   }
 }
 
-const WELCOME = { type: "welcome", trial_index: 2, tick_hz: 60, tick: 0, resumed: false, scene: {}, snapshot: {}, control: { axes: [], actions: [], keys: {} } };
+const WELCOME = {
+  type: "welcome",
+  trial_index: 2,
+  tick_hz: 60,
+  tick: 0,
+  resumed: false,
+  scene: {},
+  snapshot: {},
+  control: { axes: [], actions: [], keys: {} },
+};
 
 function setup() {
   const sockets: FakeSocket[] = [];
@@ -146,7 +155,12 @@ describe("LiveSocket", () => {
       }
     }
     expect(sockets).toHaveLength(MAX_RECONNECT_TRIES + 1);
-    expect(statuses.at(-1)).toEqual({ kind: "gave_up", tries: MAX_RECONNECT_TRIES, code: MAX_RECONNECT_TRIES % 2 ? 1006 : 1011, message: "" });
+    expect(statuses.at(-1)).toEqual({
+      kind: "gave_up",
+      tries: MAX_RECONNECT_TRIES,
+      code: MAX_RECONNECT_TRIES % 2 ? 1006 : 1011,
+      message: "",
+    });
     expect(pending()).toHaveLength(0);
     // "Try again" starts the tries over.
     live.reconnectNow();

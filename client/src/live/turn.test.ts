@@ -1,7 +1,11 @@
 import { describe, expect, it } from "vitest";
 import { countdownSeconds, HUMAN_TURN, parseTurn, takesTurns, turnText, type TurnState } from "./turn";
 
-const countdown = (left: number | null, progress = 0.5): TurnState => ({ turn: "countdown", countdownLeft: left, countdownProgress: progress });
+const countdown = (left: number | null, progress = 0.5): TurnState => ({
+  turn: "countdown",
+  countdownLeft: left,
+  countdownProgress: progress,
+});
 
 describe("the turn", () => {
   it("is read from a snapshot's assistance, and absent without turn taking", () => {

@@ -42,7 +42,11 @@ export function parseTurn(assistance: Record<string, unknown>): TurnState | null
   if (turn === "human") return HUMAN_TURN;
   if (turn === "autonomy") return { turn, countdownLeft: null, countdownProgress: 1 };
   const countdownLeft = finiteOrNull(left);
-  return { turn, countdownLeft: countdownLeft === null ? null : Math.max(0, countdownLeft), countdownProgress: clamp01(finiteOrNull(progress) ?? 0) };
+  return {
+    turn,
+    countdownLeft: countdownLeft === null ? null : Math.max(0, countdownLeft),
+    countdownProgress: clamp01(finiteOrNull(progress) ?? 0),
+  };
 }
 
 /** Whole seconds left of the countdown, rounded up as countdowns are (never 0 while it runs); null outside it. */

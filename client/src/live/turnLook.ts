@@ -21,7 +21,13 @@ export function mixColour(from: string, to: string, t: number): string {
   const a = channels(from);
   const b = channels(to);
   const share = clamp01(t);
-  return `#${a.map((c, i) => Math.round(lerp(c, b[i] as number, share)).toString(16).padStart(2, "0")).join("")}`;
+  return `#${a
+    .map((c, i) =>
+      Math.round(lerp(c, b[i] as number, share))
+        .toString(16)
+        .padStart(2, "0"),
+    )
+    .join("")}`;
 }
 
 /** The boundary's colour in a turn state. */
