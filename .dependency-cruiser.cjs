@@ -10,13 +10,10 @@
 //                          api/                the server's types and client: the bottom
 //
 // Tests (*.test.ts, *.test.tsx) and test/ (their fakes and fixtures) may import anything; nothing
-// else may import them. No import cycles, type-only imports included (live/: see no-circular-live).
+// else may import them. No import cycles, type-only imports included.
 //
-// Exceptions that hold today, each one module named below (moving them needs a change in live/):
-// - stimuli/types.ts, the props every stimulus gets (types only, from api/), is imported by
-//   components/MediaStimulus.tsx and live/LiveTrial.tsx: a contract, not a stimulus.
-// - live/LiveTrial.tsx shows stimuli/active/ActivePlaceholder.tsx. TODO(issue 14): move it to components/.
-// - input/deviceHelp.ts names keys with live/keyHelp.ts's keyName. TODO(issue 14): move keyName to input/.
+// One exception, a module named below: stimuli/types.ts, the props every stimulus gets (types
+// only, from api/), is imported by components/ and live/LiveTrial.tsx: a contract, not a stimulus.
 
 const SRC = "^client/src/";
 const TEST = "(\\.test\\.tsx?$|^client/src/test/)";
@@ -40,17 +37,8 @@ module.exports = {
       name: "no-circular",
       comment: "An import cycle: break it by moving the shared part one layer down.",
       severity: "error",
-      from: { path: SRC, pathNot: "^client/src/live/" },
+      from: { path: SRC },
       to: { circular: true },
-    },
-    {
-      // TODO(issue 14): live/renderer.ts takes a type from live/assistance.ts, which takes isRecord from
-      // live/renderer.ts; once isRecord lives elsewhere (lib/), drop this rule and the pathNot above.
-      name: "no-circular-live",
-      comment: "An import cycle in live/ (one through a type-only import is tolerated there for now).",
-      severity: "error",
-      from: { path: "^client/src/live/" },
-      to: { circular: true, viaOnly: { dependencyTypesNot: ["type-only"] } },
     },
     {
       name: "no-test-imports",
@@ -68,17 +56,12 @@ module.exports = {
       ["api/", "lib/", "questions/", "components/", STIMULUS_PROPS],
       "components/ imports questions/, lib/, api/ (and the stimulus props' type).",
     ),
-    layer(
-      "input-above-lib",
-      "input/",
-      ["api/", "lib/", "input/", "live/keyHelp\\.ts$"],
-      "input/ imports lib/ and api/ (and, for now, live/keyHelp.ts's keyName).",
-    ),
+    layer("input-above-lib", "input/", ["api/", "lib/", "input/"], "input/ imports lib/ and api/."),
     layer(
       "live-below-stimuli",
       "live/",
-      ["api/", "lib/", "questions/", "components/", "input/", "live/", STIMULUS_PROPS, "stimuli/active/ActivePlaceholder\\.tsx$"],
-      "live/ imports components/, input/ and below; of stimuli/ only the props' type and (for now) the active placeholder.",
+      ["api/", "lib/", "questions/", "components/", "input/", "live/", STIMULUS_PROPS],
+      "live/ imports components/, input/ and below; of stimuli/ only the props' type.",
     ),
     layer(
       "stimuli-below-session",

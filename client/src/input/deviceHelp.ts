@@ -4,7 +4,7 @@
  * device (`device_input.py`) and the true mapping f (`devices.default_mapping`).
  */
 
-import { keyName } from "../live/keyHelp";
+import { keyName } from "./keyNames";
 import { actionLabel, buttonIndex } from "./actions";
 import { defaultMapping, taskText } from "./mapping";
 import { modeActionText } from "./modes";

@@ -1,4 +1,4 @@
-import { keyName } from "./keyHelp";
+import { keyName } from "../input/keyNames";
 
 /** The on-screen button that presses the request key (chapter 5), for a pointer, a touch or a switch. */
 export function ModeRequestButton({ requestKey, onPress }: { requestKey: string; onPress: (key: string) => void }) {

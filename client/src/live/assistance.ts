@@ -6,7 +6,7 @@
  * whose turn it is.
  */
 import { clamp01 } from "./interpolate";
-import { isRecord } from "./renderer";
+import { isRecord } from "../lib/records";
 import { parseTurn, type TurnState } from "./turn";
 
 /** What Algorithm 2 made of this tick's measured action phi_m (`reason`: agrees, corrected, filtered, ...). */

@@ -1,5 +1,6 @@
 import { describe, expect, it } from "vitest";
-import { describeMeaning, keyHelpRows, keyName } from "./keyHelp";
+import { keyName } from "../input/keyNames";
+import { describeMeaning, keyHelpRows } from "./keyHelp";
 
 describe("key help", () => {
   it("names keys as printed on keyboards", () => {

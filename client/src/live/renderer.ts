@@ -1,6 +1,7 @@
 import type { ShownAssistance } from "./assistance";
 import type { JsonObject, WorldEvent } from "./protocol";
 import type { WorldBounds, WorldView } from "./view";
+import { isRecord } from "../lib/records";
 
 /** What a renderer draws in one animation frame: the two snapshots around the render time. */
 export interface Frame<Scene, Snap> {
@@ -79,10 +80,6 @@ export interface WorldRenderer<Scene = unknown, Snap = unknown> {
 }
 
 // --- reading the server's JSON ---
-
-export function isRecord(value: unknown): value is Record<string, unknown> {
-  return typeof value === "object" && value !== null && !Array.isArray(value);
-}
 
 export function num(obj: unknown, key: string, fallback?: number): number {
   const v = isRecord(obj) ? obj[key] : undefined;

@@ -4,7 +4,7 @@
  * whose turn it is and, before the robot takes over, how long until it does.
  */
 import { clamp01 } from "./interpolate";
-import { isRecord } from "./renderer";
+import { isRecord } from "../lib/records";
 
 /** `countdown`: the participant has been idle and the robot takes over when it runs out. */
 export type Turn = "human" | "countdown" | "autonomy";

@@ -1,6 +1,6 @@
 import type { SpecOf, StimulusType, Trial, TrialSpec } from "../api/types";
 import { activeStimuli } from "./active";
-import { ActivePlaceholder } from "./active/ActivePlaceholder";
+import { ActivePlaceholder } from "../components/ActivePlaceholder";
 import { AssistanceTuning } from "./assistance-tuning/AssistanceTuning";
 import { AudioStimulus } from "./audio/AudioStimulus";
 import { Consent } from "./consent/Consent";

@@ -8,7 +8,7 @@ import { PointRobotModes } from "../point-robot-modes/PointRobotModes";
 import { RobotArm } from "../robot-arm/RobotArm";
 import { RobotArm6Dof } from "../robot-arm-6dof/RobotArm6Dof";
 import type { StimulusComponent } from "../types";
-import { ActivePlaceholder } from "./ActivePlaceholder";
+import { ActivePlaceholder } from "../../components/ActivePlaceholder";
 
 /** The active (live, websocket-driven) stimulus types. */
 export const ACTIVE_TYPES = [

@@ -5,7 +5,8 @@
  * corner, robot headings `a` in degrees clockwise on screen (forward is (cos a, -sin a)).
  */
 import { lerp, lerpDegrees } from "../../live/interpolate";
-import { arr, arrow, bool, clear, COLOURS, isRecord, num, obj, optNum, type LegendItem, type WorldRenderer } from "../../live/renderer";
+import { isRecord } from "../../lib/records";
+import { arr, arrow, bool, clear, COLOURS, num, obj, optNum, type LegendItem, type WorldRenderer } from "../../live/renderer";
 import type { JsonObject, WorldEvent } from "../../live/protocol";
 import type { WorldBounds } from "../../live/view";
 

@@ -10,7 +10,6 @@ import {
   bool,
   clear,
   COLOURS,
-  isRecord,
   modeColour,
   num,
   obj,
@@ -21,6 +20,7 @@ import {
   type ModeInfo,
   type WorldRenderer,
 } from "../../live/renderer";
+import { isRecord } from "../../lib/records";
 import type { JsonObject, WorldEvent } from "../../live/protocol";
 import type { WorldBounds } from "../../live/view";
 

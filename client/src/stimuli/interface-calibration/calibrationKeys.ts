@@ -1,4 +1,4 @@
-import { keyName } from "../../live/keyHelp";
+import { keyName } from "../../input/keyNames";
 
 /** Keys whose browser default scrolls the page; prevented while prompting. Tab stays (switch access). */
 const SCROLL_KEYS: ReadonlySet<string> = new Set([

@@ -15,7 +15,6 @@ import {
   bool,
   clear,
   COLOURS,
-  isRecord,
   label,
   modeColour,
   num,
@@ -27,6 +26,7 @@ import {
   type ModeInfo,
   type WorldRenderer,
 } from "../../live/renderer";
+import { isRecord } from "../../lib/records";
 import type { JsonObject, WorldEvent } from "../../live/protocol";
 import type { WorldBounds } from "../../live/view";
 

@@ -5,7 +5,8 @@
  * origin; quaternions [w, x, y, z].
  */
 import { clamp01 } from "../../live/interpolate";
-import { arr, bool, isRecord, num, obj, optNum, str } from "../../live/renderer";
+import { isRecord } from "../../lib/records";
+import { arr, bool, num, obj, optNum, str } from "../../live/renderer";
 import type { JsonObject } from "../../live/protocol";
 import { lerp3Into, nlerp, type Camera, type Quat, type Vec3 } from "./camera";
 import { workspaceCamera, type Workspace } from "./framing";

@@ -1,6 +1,6 @@
-import { Content } from "../../components/Content";
-import { Continuation } from "../../components/Continuation";
-import type { StimulusProps } from "../types";
+import type { StimulusProps } from "../stimuli/types";
+import { Content } from "./Content";
+import { Continuation } from "./Continuation";
 
 /**
  * Stand-in for the active (robot) stimuli until the live websocket renderer exists.
