@@ -7,8 +7,7 @@ an example spec of each type, so a new type is checked as soon as it is register
 test fails until it has an example). The contracts, by ``Finding.contract``:
 
 ``registry``
-    the type is registered, its spec model's ``stimulusType`` accepts it, and it has a world
-    exactly when it is active.
+    the type is registered and its spec model's ``stimulusType`` accepts it.
 ``spec``
     the example validates.
 ``round-trip``
@@ -72,9 +71,10 @@ from typing import Any
 from pydantic import ValidationError
 
 from stimuli.interfaces.keyboard import KeyMap
-from stimuli.registry import REGISTRY, StimulusEntry
+from stimuli.registry import REGISTRY
 from stimuli.specs.base import TrialSpec
 from stimuli.specs.limits import tick_rate, time_limit
+from stimuli.types.plugin import StimulusPlugin
 from stimuli.worlds.base import JSON, Command, StepResult, World, offered_actions
 
 #: A live bot's policy: (local world, scene, snapshot) -> (held meanings, pressed meanings).
@@ -123,7 +123,7 @@ def check_type(
     stimulus_type: str,
     example_spec_json: Mapping[str, Any],
     *,
-    registry: Mapping[str, StimulusEntry] = REGISTRY,
+    registry: Mapping[str, StimulusPlugin] = REGISTRY,
     published_schema: Mapping[str, Any] | None = None,
     schema_validator: Callable[[Any], Iterable[str]] | None = None,
     renderers: Collection[str] | None = None,
@@ -146,10 +146,6 @@ def check_type(
         except _Broken as broken:
             findings.append(broken.finding)
 
-    if entry.active != (entry.world_factory is not None):
-        findings.append(
-            Finding("registry", f"active={entry.active} but world_factory={entry.world_factory}")
-        )
     example = {**example_spec_json}
     if example.get("stimulusType", stimulus_type) != stimulus_type:
         findings.append(
@@ -222,7 +218,7 @@ def _dump(spec: TrialSpec, served: bool = False) -> dict[str, Any]:
     return spec.model_dump(mode="json", exclude_none=served)
 
 
-def _round_trip(entry: StimulusEntry, spec: TrialSpec) -> None:
+def _round_trip(entry: StimulusPlugin, spec: TrialSpec) -> None:
     for served in (False, True):
         how = "model_dump(mode='json'" + (", exclude_none=True)" if served else ")")
         dumped = _dump(spec, served)
@@ -258,7 +254,7 @@ def _differences(first: TrialSpec, second: TrialSpec) -> str:
     )
 
 
-def _published(stimulus_type: str, entry: StimulusEntry, schema: Mapping[str, Any]) -> None:
+def _published(stimulus_type: str, entry: StimulusPlugin, schema: Mapping[str, Any]) -> None:
     defs = schema.get("$defs", {})
     name = entry.spec.__name__
     trial = defs.get(name)
@@ -272,7 +268,7 @@ def _published(stimulus_type: str, entry: StimulusEntry, schema: Mapping[str, An
         raise _Broken("schema", f"$defs.Trial.oneOf does not list #/$defs/{name}")
 
 
-def _build(entry: StimulusEntry, spec: TrialSpec, findings: list[Finding]) -> World | None:
+def _build(entry: StimulusPlugin, spec: TrialSpec, findings: list[Finding]) -> World | None:
     factory = entry.world
     assert factory is not None
     try:
@@ -286,7 +282,7 @@ def _build(entry: StimulusEntry, spec: TrialSpec, findings: list[Finding]) -> Wo
     return world
 
 
-def _fresh(entry: StimulusEntry, spec: TrialSpec, seed: int) -> World:
+def _fresh(entry: StimulusPlugin, spec: TrialSpec, seed: int) -> World:
     factory = entry.world
     assert factory is not None
     world = factory(spec)
@@ -407,7 +403,7 @@ def _sequence(world: World, seed: int, n: int) -> list[Command]:
     return commands[:n]
 
 
-def _determinism(entry: StimulusEntry, spec: TrialSpec, dt: float, seed: int) -> None:
+def _determinism(entry: StimulusPlugin, spec: TrialSpec, dt: float, seed: int) -> None:
     worlds = (_fresh(entry, spec, seed), _fresh(entry, spec, seed))
     texts = [_json(w.snapshot(), "the first snapshot", "reset") for w in worlds]
     if texts[0] != texts[1]:
@@ -443,7 +439,7 @@ def _after_done(world: World, result: StepResult, dt: float) -> None:
         )
 
 
-def _end(entry: StimulusEntry, spec: TrialSpec, dt: float, seed: int) -> None:
+def _end(entry: StimulusPlugin, spec: TrialSpec, dt: float, seed: int) -> None:
     """Without a bot: the seeded command sequence, and a step after done if it ends there."""
     world = _fresh(entry, spec, seed)
     for command in _sequence(world, seed, DETERMINISM_STEPS):
@@ -454,7 +450,7 @@ def _end(entry: StimulusEntry, spec: TrialSpec, dt: float, seed: int) -> None:
 
 
 def _drive(
-    entry: StimulusEntry, spec: TrialSpec, world: World, dt: float, seed: int, policy: Policy
+    entry: StimulusPlugin, spec: TrialSpec, world: World, dt: float, seed: int, policy: Policy
 ) -> StepResult | None:
     """Drive ``world`` with ``policy`` until done or the time limit; the last step's result."""
     local = _fresh(entry, spec, seed)
@@ -489,7 +485,7 @@ def _drive(
     return result
 
 
-def _bot(entry: StimulusEntry, spec: TrialSpec, dt: float, seed: int, policy: Policy) -> None:
+def _bot(entry: StimulusPlugin, spec: TrialSpec, dt: float, seed: int, policy: Policy) -> None:
     world = _fresh(entry, spec, seed)
     try:
         result = _drive(entry, spec, world, dt, seed, policy)

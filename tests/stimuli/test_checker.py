@@ -29,8 +29,9 @@ from stimuli.checker import (
     client_renderer_names,
     require_type,
 )
-from stimuli.registry import REGISTRY, StimulusEntry
+from stimuli.registry import REGISTRY
 from stimuli.specs.base import TrialSpec
+from stimuli.types.plugin import StimulusPlugin
 from stimuli.worlds.base import JSON, Command, StepResult, World
 from stimuli.worlds.point_robot import PointRobotModes
 from tests.support import REPO, remotehri_files
@@ -253,8 +254,8 @@ class DroppingSpec(LineSpec):
         return dumped
 
 
-def _registry(world: str = "LineWorld", spec: str = "LineSpec") -> dict[str, StimulusEntry]:
-    return {"line": StimulusEntry(f"{__name__}:{spec}", True, "line", f"{__name__}:{world}")}
+def _registry(world: str = "LineWorld", spec: str = "LineSpec") -> dict[str, StimulusPlugin]:
+    return {"line": StimulusPlugin(f"{__name__}:{spec}", "line", f"{__name__}:{world}")}
 
 
 LINE = {"stimulusType": "line", "goal": 0.5}
@@ -340,8 +341,8 @@ class JitteryPointRobot(PointRobotModes):
 def test_the_checker_reports_unseeded_randomness_in_a_real_world() -> None:
     entry = REGISTRY["point-robot-modes"]
     registry = {
-        "point-robot-modes": StimulusEntry(
-            entry.spec_model, True, entry.renderer, f"{__name__}:JitteryPointRobot.from_spec"
+        "point-robot-modes": StimulusPlugin(
+            entry.spec_model, entry.renderer, f"{__name__}:JitteryPointRobot.from_spec"
         )
     }
     findings = check_type("point-robot-modes", example("point-robot-modes"), registry=registry)

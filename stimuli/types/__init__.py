@@ -1,0 +1,1 @@
+"""One package per ``stimulusType``, each defining its ``PLUGIN`` (``stimuli.types.plugin``)."""

@@ -1,0 +1,8 @@
+"""The ``assistance-tuning`` stimulus type."""
+
+from stimuli.types.plugin import StimulusPlugin
+
+PLUGIN = StimulusPlugin(
+    spec_model="stimuli.specs.tuning:AssistanceTuningSpec",
+    renderer="assistance-tuning",
+)

@@ -1,0 +1,8 @@
+"""The ``consent`` stimulus type."""
+
+from stimuli.types.plugin import StimulusPlugin
+
+PLUGIN = StimulusPlugin(
+    spec_model="stimuli.specs.passive:ConsentSpec",
+    renderer="consent",
+)

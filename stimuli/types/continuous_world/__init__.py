@@ -1,0 +1,9 @@
+"""The ``continuous-world`` stimulus type."""
+
+from stimuli.types.plugin import StimulusPlugin
+
+PLUGIN = StimulusPlugin(
+    spec_model="stimuli.specs.active:ContinuousWorldSpec",
+    renderer="continuous-world",
+    world_factory="stimuli.worlds.diff_drive:ContinuousWorld.from_spec",
+)

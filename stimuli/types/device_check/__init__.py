@@ -1,0 +1,8 @@
+"""The ``device-check`` stimulus type."""
+
+from stimuli.types.plugin import StimulusPlugin
+
+PLUGIN = StimulusPlugin(
+    spec_model="stimuli.specs.device_check:DeviceCheckSpec",
+    renderer="device-check",
+)

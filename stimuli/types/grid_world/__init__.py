@@ -1,0 +1,9 @@
+"""The ``grid-world`` stimulus type."""
+
+from stimuli.types.plugin import StimulusPlugin
+
+PLUGIN = StimulusPlugin(
+    spec_model="stimuli.specs.active:GridWorldSpec",
+    renderer="grid-world",
+    world_factory="stimuli.worlds.grid:GridWorld.from_spec",
+)

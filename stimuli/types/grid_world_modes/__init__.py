@@ -1,0 +1,9 @@
+"""The ``grid-world-modes`` stimulus type."""
+
+from stimuli.types.plugin import StimulusPlugin
+
+PLUGIN = StimulusPlugin(
+    spec_model="stimuli.specs.active:GridWorldModesSpec",
+    renderer="grid-world-modes",
+    world_factory="stimuli.worlds.grid:GridWorldModes.from_spec",
+)

@@ -1,0 +1,9 @@
+"""The ``grid-world-se2-modes`` stimulus type."""
+
+from stimuli.types.plugin import StimulusPlugin
+
+PLUGIN = StimulusPlugin(
+    spec_model="stimuli.specs.active:GridWorldSE2ModesSpec",
+    renderer="grid-world-se2-modes",
+    world_factory="stimuli.worlds.grid:GridWorldSE2Modes.from_spec",
+)

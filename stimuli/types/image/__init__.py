@@ -1,0 +1,8 @@
+"""The ``image`` stimulus type."""
+
+from stimuli.types.plugin import StimulusPlugin
+
+PLUGIN = StimulusPlugin(
+    spec_model="stimuli.specs.passive:ImageSpec",
+    renderer="image",
+)

@@ -1,0 +1,8 @@
+"""The ``interface-calibration`` stimulus type."""
+
+from stimuli.types.plugin import StimulusPlugin
+
+PLUGIN = StimulusPlugin(
+    spec_model="stimuli.specs.calibration:InterfaceCalibrationSpec",
+    renderer="interface-calibration",
+)

@@ -1,0 +1,62 @@
+"""What a stimulus type tells the platform about itself: its plugin.
+
+Each ``stimuli/types/<type>/`` package defines one ``PLUGIN`` (its ``__init__``), naming every
+part of the type by import string, so that importing a plugin imports nothing but this module:
+the spec model, the world (MuJoCo, pymunk) and the rest are imported on first use, and a
+process pays only for the types its experiments use. The registry (``stimuli.registry``) lists
+the plugins, one line per ``stimulusType``; the server knows types only through them.
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from stimuli.specs.base import TrialSpec
+    from stimuli.worlds.base import World
+
+
+@functools.cache
+def load(target: str) -> Any:
+    """``"package.module:Name.attribute"`` -> that object (imported on first use)."""
+    module, _, attributes = target.partition(":")
+    found: Any = importlib.import_module(module)
+    for name in attributes.split("."):
+        found = getattr(found, name)
+    return found
+
+
+@dataclass(frozen=True)
+class StimulusPlugin:
+    """One stimulus type, its parts named by import string.
+
+    ``spec_model``: the trial's pydantic model (data only). ``renderer``: the client component
+    or world renderer that shows it (``client/src/stimuli/<type>/``). ``world_factory``: for
+    live (active) types, what builds the world from the spec; the server then runs the trial
+    over the websocket.
+    """
+
+    spec_model: str
+    renderer: str
+    world_factory: str | None = None
+
+    @property
+    def active(self) -> bool:
+        """Whether the trial runs live on the server (it has a world)."""
+        return self.world_factory is not None
+
+    @property
+    def spec(self) -> type[TrialSpec]:
+        model: type[TrialSpec] = load(self.spec_model)
+        return model
+
+    @property
+    def world(self) -> Callable[[Any], World] | None:
+        if self.world_factory is None:
+            return None
+        factory: Callable[[Any], World] = load(self.world_factory)
+        return factory

@@ -1,0 +1,9 @@
+"""The ``point-robot-modes`` stimulus type."""
+
+from stimuli.types.plugin import StimulusPlugin
+
+PLUGIN = StimulusPlugin(
+    spec_model="stimuli.specs.point_robot:PointRobotModesSpec",
+    renderer="point-robot-modes",
+    world_factory="stimuli.worlds.point_robot:PointRobotModes.from_spec",
+)

@@ -1,0 +1,8 @@
+"""The ``text-display`` stimulus type."""
+
+from stimuli.types.plugin import StimulusPlugin
+
+PLUGIN = StimulusPlugin(
+    spec_model="stimuli.specs.passive:TextDisplaySpec",
+    renderer="text-display",
+)
