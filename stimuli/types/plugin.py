@@ -37,12 +37,18 @@ class StimulusPlugin:
     ``spec_model``: the trial's pydantic model (data only). ``renderer``: the client component
     or world renderer that shows it (``client/src/stimuli/<type>/``). ``world_factory``: for
     live (active) types, what builds the world from the spec; the server then runs the trial
-    over the websocket.
+    over the websocket. ``wire``: the module of its wire models (``Scene``, ``Snapshot``),
+    published in OpenAPI. ``bot``: how a bot takes the trial (a live policy or a plausible
+    answer). ``session``: how earlier results of the session adjust the trial (device
+    settings, fitted user models, tuned theta).
     """
 
     spec_model: str
     renderer: str
     world_factory: str | None = None
+    wire: str | None = None
+    bot: str | None = None
+    session: str | None = None
 
     @property
     def active(self) -> bool:
