@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from stimuli.specs.base import TrialSpec
+    from stimuli.types.wire import WireModel
     from stimuli.worlds.base import World
 
 
@@ -66,3 +67,19 @@ class StimulusPlugin:
             return None
         factory: Callable[[Any], World] = load(self.world_factory)
         return factory
+
+    @property
+    def scene_model(self) -> type[WireModel] | None:
+        """The model of what the world's ``scene()`` sends (``wire``'s ``Scene``)."""
+        if self.wire is None:
+            return None
+        model: type[WireModel] = load(f"{self.wire}:Scene")
+        return model
+
+    @property
+    def snapshot_model(self) -> type[WireModel] | None:
+        """The model of what the world's ``snapshot()`` sends (``wire``'s ``Snapshot``)."""
+        if self.wire is None:
+            return None
+        model: type[WireModel] = load(f"{self.wire}:Snapshot")
+        return model

@@ -34,6 +34,7 @@ from stimuli.specs.base import TrialSpec
 from stimuli.types.plugin import StimulusPlugin
 from stimuli.worlds.base import JSON, Command, StepResult, World
 from stimuli.worlds.point_robot import PointRobotModes
+from tests.stimuli.test_wire import wire_validator
 from tests.support import REPO, remotehri_files
 
 EXAMPLE_FILES = [
@@ -123,6 +124,7 @@ def test_every_registered_type_keeps_its_contracts(stimulus_type: str) -> None:
         schema_validator=schema_problems,
         renderers=renderers(),
         policy=policy,
+        snapshot_validator=wire_validator(stimulus_type),
     )
     assert findings == [], "\n".join(
         [f"{stimulus_type} ({examples()[stimulus_type][0]}):", *map(str, findings)]

@@ -6,4 +6,5 @@ PLUGIN = StimulusPlugin(
     spec_model="stimuli.specs.active:ContinuousWorldSpec",
     renderer="continuous-world",
     world_factory="stimuli.worlds.diff_drive:ContinuousWorld.from_spec",
+    wire="stimuli.types.continuous_world.wire",
 )

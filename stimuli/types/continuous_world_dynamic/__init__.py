@@ -6,4 +6,5 @@ PLUGIN = StimulusPlugin(
     spec_model="stimuli.specs.active:ContinuousWorldDynamicSpec",
     renderer="continuous-world-dynamic",
     world_factory="stimuli.worlds.diff_drive:ContinuousWorldDynamic.from_spec",
+    wire="stimuli.types.continuous_world_dynamic.wire",
 )

@@ -6,4 +6,5 @@ PLUGIN = StimulusPlugin(
     spec_model="stimuli.specs.active:GridWorldSpec",
     renderer="grid-world",
     world_factory="stimuli.worlds.grid:GridWorld.from_spec",
+    wire="stimuli.types.grid_world.wire",
 )

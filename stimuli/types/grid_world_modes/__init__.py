@@ -6,4 +6,5 @@ PLUGIN = StimulusPlugin(
     spec_model="stimuli.specs.active:GridWorldModesSpec",
     renderer="grid-world-modes",
     world_factory="stimuli.worlds.grid:GridWorldModes.from_spec",
+    wire="stimuli.types.grid_world_modes.wire",
 )

@@ -6,4 +6,5 @@ PLUGIN = StimulusPlugin(
     spec_model="stimuli.specs.active:GridWorldSE2ModesSpec",
     renderer="grid-world-se2-modes",
     world_factory="stimuli.worlds.grid:GridWorldSE2Modes.from_spec",
+    wire="stimuli.types.grid_world_se2_modes.wire",
 )

@@ -6,4 +6,5 @@ PLUGIN = StimulusPlugin(
     spec_model="stimuli.specs.active:RobotArmSpec",
     renderer="robot-arm",
     world_factory="stimuli.worlds.arm_planar:PlanarArm.from_spec",
+    wire="stimuli.types.robot_arm.wire",
 )

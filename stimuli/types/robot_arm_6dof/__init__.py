@@ -6,4 +6,5 @@ PLUGIN = StimulusPlugin(
     spec_model="stimuli.specs.arm6:Arm6DofSpec",
     renderer="robot-arm-6dof",
     world_factory="stimuli.worlds.arm_6dof:Arm6Dof.from_spec",
+    wire="stimuli.types.robot_arm_6dof.wire",
 )
