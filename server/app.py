@@ -121,6 +121,7 @@ def _publish_spec_schemas(app: FastAPI) -> None:
             for nested in message.pop("$defs", {}).values():
                 components[nested["title"]] = nested
             components[model.__name__] = message
+        _publish_wire_schemas(components)
         components["TrialView"]["properties"]["spec"] = {
             "oneOf": [{"$ref": ref} for ref in mapping.values()],
             "discriminator": {"propertyName": "stimulusType", "mapping": mapping},
@@ -130,6 +131,27 @@ def _publish_spec_schemas(app: FastAPI) -> None:
         return schema
 
     app.openapi = openapi  # type: ignore[method-assign]
+
+
+def _publish_wire_schemas(components: dict[str, Any]) -> None:
+    """Each live type's ``Scene`` and ``Snapshot`` (``stimuli/types/<type>/wire.py``): what
+    ``welcome.scene``, ``welcome.snapshot`` and ``snapshot.snapshot`` carry for that type.
+
+    The messages keep them as plain objects (the type is the trial's, not the message's); the
+    components let the client generate their TypeScript types. A name is published once;
+    two different schemas of one name are a bug of the wire modules.
+    """
+    for entry in REGISTRY.values():
+        for model in (entry.scene_model, entry.snapshot_model):
+            if model is None:
+                continue
+            schema = model.model_json_schema(
+                ref_template="#/components/schemas/{model}", mode="serialization"
+            )
+            for nested in (*schema.pop("$defs", {}).values(), schema):
+                known = components.setdefault(nested["title"], nested)
+                if known != nested:
+                    raise ValueError(f"two wire schemas are named {nested['title']!r}")
 
 
 def _omit_null_defaults(schema: dict[str, Any]) -> dict[str, Any]:

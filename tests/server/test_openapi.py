@@ -29,3 +29,16 @@ def test_trial_specs_are_typed_as_a_union_of_every_stimulus_type() -> None:
     assert set(spec["discriminator"]["mapping"]) == set(REGISTRY)
     survey = document["components"]["schemas"]["SurveySpec"]
     assert "title" not in survey["required"] and "submitLabel" in survey["required"]
+
+
+def test_every_live_type_publishes_its_scene_and_snapshot() -> None:
+    from stimuli.registry import REGISTRY
+
+    schemas = json.loads((REPO / "client" / "openapi.json").read_text())["components"]["schemas"]
+    for kind, entry in REGISTRY.items():
+        for model in (entry.scene_model, entry.snapshot_model):
+            if entry.active:
+                assert model is not None, kind
+                assert schemas[model.__name__]["additionalProperties"] is False, kind
+    grid = schemas["GridWorldSE2ModesSnapshot"]
+    assert {"human", "mode", "rotations"} <= set(grid["required"])

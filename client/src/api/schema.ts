@@ -551,6 +551,83 @@ export interface components {
         } & {
             [key: string]: unknown;
         };
+        /** Arm6GoalObject */
+        Arm6GoalObject: {
+            /** Color */
+            color: string;
+            /** Name */
+            name: string | null;
+            /** Orientation */
+            orientation: [
+                number,
+                number,
+                number,
+                number
+            ];
+            /** Position */
+            position: [
+                number,
+                number,
+                number
+            ];
+            /**
+             * Shape
+             * @enum {string}
+             */
+            shape: "box" | "cylinder" | "sphere";
+            /** Size */
+            size: [
+                number,
+                number,
+                number
+            ];
+        };
+        /** Arm6Hand */
+        Arm6Hand: {
+            /** Orientation */
+            orientation: [
+                number,
+                number,
+                number,
+                number
+            ];
+            /** Position */
+            position: [
+                number,
+                number,
+                number
+            ];
+        };
+        /** Arm6Link */
+        Arm6Link: {
+            /** Axis */
+            axis: [
+                number,
+                number,
+                number
+            ];
+            /** Color */
+            color: string;
+            /** Length */
+            length: number;
+            /** Limits */
+            limits: [
+                number,
+                number
+            ];
+            /** Name */
+            name: string;
+            /** Offset */
+            offset: [
+                number,
+                number,
+                number
+            ];
+            /** Parent */
+            parent: string | null;
+            /** Radius */
+            radius: number;
+        };
         /**
          * Arm6Mode
          * @description One control mode: an ordered subset of K. A bare list (``["x", "y"]``) is accepted.
@@ -562,6 +639,68 @@ export interface components {
             name?: string;
         } & {
             [key: string]: unknown;
+        };
+        /** Arm6Pedestal */
+        Arm6Pedestal: {
+            /** Height */
+            height: number;
+            /** Radius */
+            radius: number;
+        };
+        /** Arm6SpeedLimits */
+        Arm6SpeedLimits: {
+            /** Pitch */
+            pitch: number;
+            /** Roll */
+            roll: number;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+            /** Yaw */
+            yaw: number;
+            /** Z */
+            z: number;
+        };
+        /** Arm6Table */
+        Arm6Table: {
+            /** Z */
+            z: number;
+        };
+        /** Arm6Workspace */
+        Arm6Workspace: {
+            /** Max */
+            max: [
+                number,
+                number,
+                number
+            ];
+            /** Min */
+            min: [
+                number,
+                number,
+                number
+            ];
+        };
+        /** ArmCanvas */
+        ArmCanvas: {
+            /** Height */
+            height: number;
+            /** Pixels */
+            pixels: number;
+            /** Width */
+            width: number;
+        };
+        /** ArmFreeArea */
+        ArmFreeArea: {
+            /** Xmax */
+            xmax: number;
+            /** Xmin */
+            xmin: number;
+            /** Ymax */
+            ymax: number;
+            /** Ymin */
+            ymin: number;
         };
         /**
          * ArmGoal
@@ -586,6 +725,37 @@ export interface components {
         } & {
             [key: string]: unknown;
         };
+        /** ArmGoalPose */
+        ArmGoalPose: {
+            /** Size */
+            size: number;
+            /** Theta */
+            theta: number;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        };
+        /** ArmHand */
+        ArmHand: {
+            /** Chamfer */
+            chamfer: number;
+            /** Color */
+            color: string;
+            /** Offset */
+            offset: number;
+            /** Size */
+            size: number;
+        };
+        /** ArmHandPose */
+        ArmHandPose: {
+            /** Theta */
+            theta: number;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        };
         /**
          * ArmLink
          * @description One link of the planar arm.
@@ -600,6 +770,17 @@ export interface components {
             length?: number;
         } & {
             [key: string]: unknown;
+        };
+        /** ArmRect */
+        ArmRect: {
+            /** Height */
+            height: number;
+            /** Width */
+            width: number;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
         };
         /**
          * AssistanceTuningSpec
@@ -835,6 +1016,36 @@ export interface components {
         } & {
             [key: string]: unknown;
         };
+        /** ContinuousWorldDynamicScene */
+        ContinuousWorldDynamicScene: {
+            /** Actions */
+            actions: string[];
+            agents: components["schemas"]["DriveDynamicAgents"];
+            /** Control Axes */
+            control_axes: string[];
+            /** Fps */
+            fps: number;
+            frame: components["schemas"]["DriveFrame"];
+            goal: components["schemas"]["DriveGoal"];
+            /** Grid Cell */
+            grid_cell: number;
+            /** Height */
+            height: number;
+            /**
+             * Kind
+             * @constant
+             */
+            kind: "continuous-world-dynamic";
+            /** Metres Per Px */
+            metres_per_px: number;
+            /** Obstacles */
+            obstacles: components["schemas"]["DriveObstacle"][];
+            /** Substep S */
+            substep_s: number;
+            units: components["schemas"]["DriveUnits"];
+            /** Width */
+            width: number;
+        };
         /**
          * ContinuousWorldDynamicSpec
          * @description ``continuous-world-dynamic``: accelerations, friction (``linearMu``, ``rotationMu``), limits.
@@ -903,6 +1114,61 @@ export interface components {
             worldWidth: number;
         } & {
             [key: string]: unknown;
+        };
+        /** ContinuousWorldScene */
+        ContinuousWorldScene: {
+            /** Actions */
+            actions: string[];
+            agents: components["schemas"]["DriveAgents"];
+            /** Control Axes */
+            control_axes: string[];
+            /** Fps */
+            fps: number;
+            frame: components["schemas"]["DriveFrame"];
+            goal: components["schemas"]["DriveGoal"];
+            /** Grid Cell */
+            grid_cell: number;
+            /** Height */
+            height: number;
+            /**
+             * Kind
+             * @constant
+             */
+            kind: "continuous-world";
+            /** Metres Per Px */
+            metres_per_px: number;
+            /** Obstacles */
+            obstacles: components["schemas"]["DriveObstacle"][];
+            /** Substep S */
+            substep_s: number;
+            units: components["schemas"]["DriveUnits"];
+            /** Width */
+            width: number;
+        };
+        /** ContinuousWorldSnapshot */
+        ContinuousWorldSnapshot: {
+            /** @default null */
+            autonomous: components["schemas"]["DriveAutonomousRobot"] | null;
+            /** Collisions */
+            collisions: number;
+            /** Collisions By */
+            collisions_by: {
+                [key: string]: number;
+            };
+            /** Contact */
+            contact: boolean;
+            /** Done */
+            done: boolean;
+            /** @default null */
+            human: components["schemas"]["DriveRobot"] | null;
+            /** Obstacles */
+            obstacles: components["schemas"]["DriveMover"][];
+            /** Started */
+            started: boolean;
+            /** Success */
+            success: boolean;
+            /** T */
+            t: number;
         };
         /**
          * ContinuousWorldSpec
@@ -1152,6 +1418,211 @@ export interface components {
              * @constant
              */
             v: 1;
+        };
+        /**
+         * DriveAgent
+         * @description A robot's box and rates, in spec units (for display; the world uses SI).
+         */
+        DriveAgent: {
+            /** Height */
+            height: number;
+            /** Max Speed */
+            max_speed: number;
+            /** Max Turn */
+            max_turn: number;
+            /** Width */
+            width: number;
+        };
+        /** DriveAgents */
+        DriveAgents: {
+            /** @default null */
+            autonomous: components["schemas"]["DriveAgent"] | null;
+            /** @default null */
+            human: components["schemas"]["DriveAgent"] | null;
+        };
+        /** DriveAutonomousRobot */
+        DriveAutonomousRobot: {
+            /** Angle */
+            angle: number;
+            /** At Goal */
+            at_goal: boolean;
+            /** Collisions */
+            collisions: number;
+            /** Contact */
+            contact: boolean;
+            /**
+             * Contacts
+             * @description Body in contact -> since when (s).
+             */
+            contacts: {
+                [key: string]: number;
+            };
+            /** Goal T */
+            goal_t: number | null;
+            /** Path Length */
+            path_length: number;
+            /** Plan */
+            plan: [
+                number,
+                number
+            ][] | null;
+            /** Replan At */
+            replan_at: number;
+            /** V */
+            v: number;
+            /** Vx */
+            vx: number;
+            /** Vy */
+            vy: number;
+            /** W */
+            w: number;
+            /** Waypoint */
+            waypoint: number;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        };
+        /** DriveDynamicAgent */
+        DriveDynamicAgent: {
+            /** Acceleration */
+            acceleration: number;
+            /** Friction */
+            friction: number;
+            /** Height */
+            height: number;
+            /** Max Speed */
+            max_speed: number;
+            /** Max Turn */
+            max_turn: number;
+            /** Turn Acceleration */
+            turn_acceleration: number;
+            /** Turn Friction */
+            turn_friction: number;
+            /** Width */
+            width: number;
+        };
+        /** DriveDynamicAgents */
+        DriveDynamicAgents: {
+            /** @default null */
+            autonomous: components["schemas"]["DriveDynamicAgent"] | null;
+            /** @default null */
+            human: components["schemas"]["DriveDynamicAgent"] | null;
+        };
+        /** DriveFrame */
+        DriveFrame: {
+            /** Angle */
+            angle: string;
+            /** Rect Origin */
+            rect_origin: string;
+            /** X Axis */
+            x_axis: string;
+            /** Y Axis */
+            y_axis: string;
+        };
+        /** DriveGoal */
+        DriveGoal: {
+            /**
+             * Angle
+             * @description The heading the goal needs (None: any).
+             */
+            angle: number | null;
+            /** Angle Tolerance */
+            angle_tolerance: number;
+            /**
+             * Criterion
+             * @enum {string}
+             */
+            criterion: "inside" | "centre" | "overlap";
+            /** Height */
+            height: number;
+            /** Width */
+            width: number;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        };
+        /**
+         * DriveMover
+         * @description A moving obstacle: its index in the scene's obstacles, minimum corner and velocity.
+         */
+        DriveMover: {
+            /** Index */
+            index: number;
+            /** Vx */
+            vx: number;
+            /** Vy */
+            vy: number;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        };
+        /** DriveObstacle */
+        DriveObstacle: {
+            /** Height */
+            height: number;
+            /** Moving */
+            moving: boolean;
+            /** Width */
+            width: number;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        };
+        /** DriveRobot */
+        DriveRobot: {
+            /** Angle */
+            angle: number;
+            /** At Goal */
+            at_goal: boolean;
+            /** Collisions */
+            collisions: number;
+            /** Contact */
+            contact: boolean;
+            /**
+             * Contacts
+             * @description Body in contact -> since when (s).
+             */
+            contacts: {
+                [key: string]: number;
+            };
+            /** Goal T */
+            goal_t: number | null;
+            /** Path Length */
+            path_length: number;
+            /** V */
+            v: number;
+            /** Vx */
+            vx: number;
+            /** Vy */
+            vy: number;
+            /** W */
+            w: number;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        };
+        /** DriveUnits */
+        DriveUnits: {
+            /**
+             * Angle
+             * @constant
+             */
+            angle: "deg";
+            /**
+             * Length
+             * @constant
+             */
+            length: "px";
+            /**
+             * Time
+             * @constant
+             */
+            time: "s";
         };
         /**
          * Error
@@ -1444,6 +1915,94 @@ export interface components {
         } & {
             [key: string]: unknown;
         };
+        /** GridWorldModesScene */
+        GridWorldModesScene: {
+            /** Cell Size M */
+            cell_size_m: number;
+            goal: components["schemas"]["GridWorldPose"];
+            /** Gridlines */
+            gridlines: boolean;
+            /** Has Agent */
+            has_agent: boolean;
+            /** Has Human */
+            has_human: boolean;
+            /** Height */
+            height: number;
+            /**
+             * Modes
+             * @description The dimensions each mode moves, in order.
+             */
+            modes: string[][];
+            /** Moving Obstacles */
+            moving_obstacles: components["schemas"]["GridWorldMover"][];
+            /** Num Modes */
+            num_modes: number;
+            /**
+             * Obstacles
+             * @description The static obstacles' cells.
+             */
+            obstacles: [
+                number,
+                number
+            ][];
+            /** Stimulus Type */
+            stimulus_type: string;
+            /**
+             * Tick S
+             * @description Seconds per world tick (moving obstacles, the agent).
+             */
+            tick_s: number;
+            /** Width */
+            width: number;
+        };
+        /** GridWorldModesSnapshot */
+        GridWorldModesSnapshot: {
+            agent: components["schemas"]["GridWorldPose"] | null;
+            /** Agent Moves */
+            agent_moves: number;
+            /** Agent Waits */
+            agent_waits: number;
+            /**
+             * Blocked
+             * @description Refused moves, counted by reason.
+             */
+            blocked: {
+                [key: string]: number;
+            };
+            /** Clock */
+            clock: number;
+            /** Done */
+            done: boolean;
+            /** Done Time */
+            done_time: number | null;
+            human: components["schemas"]["GridWorldPose"] | null;
+            /**
+             * Mode
+             * @description 1-based.
+             */
+            mode: number;
+            /** Mode Switches */
+            mode_switches: number;
+            /** Moves */
+            moves: number;
+            /** Moving Obstacles */
+            moving_obstacles: [
+                number,
+                number
+            ][];
+            /** Path Length Cells */
+            path_length_cells: number;
+            /** Paused */
+            paused: boolean;
+            /** Started */
+            started: boolean;
+            /** Success */
+            success: boolean;
+            /** Ticks */
+            ticks: number;
+            /** Time */
+            time: number;
+        };
         /**
          * GridWorldModesSpec
          * @description ``grid-world-modes``: movement restricted to the current control mode (``numModes`` modes).
@@ -1510,6 +2069,121 @@ export interface components {
             width: number;
         } & {
             [key: string]: unknown;
+        };
+        /**
+         * GridWorldMover
+         * @description A moving obstacle's displacement per world tick (cells).
+         */
+        GridWorldMover: {
+            /** Dx */
+            dx: number;
+            /** Dy */
+            dy: number;
+        };
+        /** GridWorldPose */
+        GridWorldPose: {
+            /**
+             * Angle
+             * @description Heading in degrees (grid-world-se2-modes only).
+             * @default null
+             */
+            angle: number | null;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        };
+        /** GridWorldSE2ModesScene */
+        GridWorldSE2ModesScene: {
+            /** Cell Size M */
+            cell_size_m: number;
+            goal: components["schemas"]["GridWorldPose"];
+            /** Gridlines */
+            gridlines: boolean;
+            /** Has Agent */
+            has_agent: boolean;
+            /** Has Human */
+            has_human: boolean;
+            /** Heading Step Deg */
+            heading_step_deg: number;
+            /** Height */
+            height: number;
+            /**
+             * Modes
+             * @description The dimensions each mode moves, in order.
+             */
+            modes: string[][];
+            /** Moving Obstacles */
+            moving_obstacles: components["schemas"]["GridWorldMover"][];
+            /** Num Modes */
+            num_modes: number;
+            /**
+             * Obstacles
+             * @description The static obstacles' cells.
+             */
+            obstacles: [
+                number,
+                number
+            ][];
+            /** Stimulus Type */
+            stimulus_type: string;
+            /**
+             * Tick S
+             * @description Seconds per world tick (moving obstacles, the agent).
+             */
+            tick_s: number;
+            /** Width */
+            width: number;
+        };
+        /** GridWorldSE2ModesSnapshot */
+        GridWorldSE2ModesSnapshot: {
+            agent: components["schemas"]["GridWorldPose"] | null;
+            /** Agent Moves */
+            agent_moves: number;
+            /** Agent Waits */
+            agent_waits: number;
+            /**
+             * Blocked
+             * @description Refused moves, counted by reason.
+             */
+            blocked: {
+                [key: string]: number;
+            };
+            /** Clock */
+            clock: number;
+            /** Done */
+            done: boolean;
+            /** Done Time */
+            done_time: number | null;
+            human: components["schemas"]["GridWorldPose"] | null;
+            /**
+             * Mode
+             * @description 1-based.
+             */
+            mode: number;
+            /** Mode Switches */
+            mode_switches: number;
+            /** Moves */
+            moves: number;
+            /** Moving Obstacles */
+            moving_obstacles: [
+                number,
+                number
+            ][];
+            /** Path Length Cells */
+            path_length_cells: number;
+            /** Paused */
+            paused: boolean;
+            /** Rotations */
+            rotations: number;
+            /** Started */
+            started: boolean;
+            /** Success */
+            success: boolean;
+            /** Ticks */
+            ticks: number;
+            /** Time */
+            time: number;
         };
         /**
          * GridWorldSE2ModesSpec
@@ -1582,6 +2256,80 @@ export interface components {
             width: number;
         } & {
             [key: string]: unknown;
+        };
+        /** GridWorldScene */
+        GridWorldScene: {
+            /** Cell Size M */
+            cell_size_m: number;
+            goal: components["schemas"]["GridWorldPose"];
+            /** Gridlines */
+            gridlines: boolean;
+            /** Has Agent */
+            has_agent: boolean;
+            /** Has Human */
+            has_human: boolean;
+            /** Height */
+            height: number;
+            /** Moving Obstacles */
+            moving_obstacles: components["schemas"]["GridWorldMover"][];
+            /**
+             * Obstacles
+             * @description The static obstacles' cells.
+             */
+            obstacles: [
+                number,
+                number
+            ][];
+            /** Stimulus Type */
+            stimulus_type: string;
+            /**
+             * Tick S
+             * @description Seconds per world tick (moving obstacles, the agent).
+             */
+            tick_s: number;
+            /** Width */
+            width: number;
+        };
+        /** GridWorldSnapshot */
+        GridWorldSnapshot: {
+            agent: components["schemas"]["GridWorldPose"] | null;
+            /** Agent Moves */
+            agent_moves: number;
+            /** Agent Waits */
+            agent_waits: number;
+            /**
+             * Blocked
+             * @description Refused moves, counted by reason.
+             */
+            blocked: {
+                [key: string]: number;
+            };
+            /** Clock */
+            clock: number;
+            /** Done */
+            done: boolean;
+            /** Done Time */
+            done_time: number | null;
+            human: components["schemas"]["GridWorldPose"] | null;
+            /** Moves */
+            moves: number;
+            /** Moving Obstacles */
+            moving_obstacles: [
+                number,
+                number
+            ][];
+            /** Path Length Cells */
+            path_length_cells: number;
+            /** Paused */
+            paused: boolean;
+            /** Started */
+            started: boolean;
+            /** Success */
+            success: boolean;
+            /** Ticks */
+            ticks: number;
+            /** Time */
+            time: number;
         };
         /**
          * GridWorldSpec
@@ -1998,6 +2746,31 @@ export interface components {
              */
             v: 1;
         };
+        /** PlanarArmLink */
+        PlanarArmLink: {
+            /** Color */
+            color: string;
+            /** Length */
+            length: number;
+            /** Radius */
+            radius: number;
+            /**
+             * Spacing
+             * @description From this joint to the next one.
+             */
+            spacing: number;
+            /** Width */
+            width: number;
+        };
+        /** PlanarArmSpeedLimits */
+        PlanarArmSpeedLimits: {
+            /** Joint */
+            joint: number;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        };
         /**
          * PointGoal
          * @description A goal pose (position and orientation, Sec. 6.7.3); ``name`` labels it in data and UI.
@@ -2016,6 +2789,116 @@ export interface components {
             y: number;
         } & {
             [key: string]: unknown;
+        };
+        /** PointRobotDiscretisation */
+        PointRobotDiscretisation: {
+            /** Cell Height */
+            cell_height: number;
+            /** Cell Width */
+            cell_width: number;
+            /** N Modes */
+            n_modes: number;
+            /** Ntheta */
+            ntheta: number;
+            /** Nx */
+            nx: number;
+            /** Ny */
+            ny: number;
+            /** Order */
+            order: string[];
+            /** Shape */
+            shape: [
+                number,
+                number,
+                number,
+                number
+            ];
+            /** Source */
+            source: string;
+            /** Theta Bin */
+            theta_bin: number;
+            /** Theta Centres */
+            theta_centres: number[];
+        };
+        /** PointRobotGoal */
+        PointRobotGoal: {
+            /** Name */
+            name: string | null;
+            /** Theta */
+            theta: number;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        };
+        /** PointRobotModesScene */
+        PointRobotModesScene: {
+            /** Angle Threshold */
+            angle_threshold: number;
+            /** Control Axes */
+            control_axes: string[];
+            discretisation: components["schemas"]["PointRobotDiscretisation"];
+            /** Goals */
+            goals: components["schemas"]["PointRobotGoal"][];
+            /** Mode Actions */
+            mode_actions: string[];
+            /** Mode Switching */
+            mode_switching: string;
+            /** Modes */
+            modes: components["schemas"]["WorldMode"][];
+            /** Position Threshold */
+            position_threshold: number;
+            speed_limits: components["schemas"]["PointRobotSpeedLimits"];
+            /** Target Goal */
+            target_goal: number | null;
+            /** Time Limit */
+            time_limit: number | null;
+            /** Turn Locations */
+            turn_locations: components["schemas"]["PointRobotTurnLocation"][];
+            workspace: components["schemas"]["PointRobotWorkspace"];
+        };
+        /** PointRobotModesSnapshot */
+        PointRobotModesSnapshot: {
+            /** Boundary Ticks */
+            boundary_ticks: number;
+            /** Collisions */
+            collisions: number;
+            /**
+             * Discrete
+             * @description (ix, iy, itheta, mode).
+             */
+            discrete: [
+                number,
+                number,
+                number,
+                number
+            ];
+            /** Done */
+            done: boolean;
+            /**
+             * Goal
+             * @description The goal reached (index), once one is.
+             */
+            goal: number | null;
+            /** In Contact */
+            in_contact: boolean;
+            /** Mode */
+            mode: number;
+            /** Mode Switches */
+            mode_switches: number;
+            /** Path Length */
+            path_length: number;
+            pose: components["schemas"]["PointRobotPose"];
+            /** Rotation */
+            rotation: number;
+            /** Steps */
+            steps: number;
+            /** Success */
+            success: boolean;
+            /** Time */
+            time: number;
+            /** Waypoints Visited */
+            waypoints_visited: number;
         };
         /**
          * PointRobotModesSpec
@@ -2126,6 +3009,42 @@ export interface components {
             workspaceWidth: number;
         } & {
             [key: string]: unknown;
+        };
+        /** PointRobotPose */
+        PointRobotPose: {
+            /** Theta */
+            theta: number;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        };
+        /** PointRobotSpeedLimits */
+        PointRobotSpeedLimits: {
+            /** Theta */
+            theta: number;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        };
+        /** PointRobotTurnLocation */
+        PointRobotTurnLocation: {
+            /** Name */
+            name: string | null;
+            /** Theta */
+            theta: number | null;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        };
+        /** PointRobotWorkspace */
+        PointRobotWorkspace: {
+            /** Height */
+            height: number;
+            /** Width */
+            width: number;
         };
         /** Pong */
         Pong: {
@@ -2357,6 +3276,221 @@ export interface components {
             trial_id: string;
             /** Trial Index */
             trial_index: number;
+        };
+        /** RobotArm6DofScene */
+        RobotArm6DofScene: {
+            /** Control Axes */
+            control_axes: string[];
+            /** Ee Offset */
+            ee_offset: [
+                number,
+                number,
+                number
+            ];
+            /** Frame */
+            frame: string;
+            /** Goals */
+            goals: components["schemas"]["Arm6GoalObject"][];
+            /** Home */
+            home: number[];
+            /** Interface */
+            interface: string;
+            /** Links */
+            links: components["schemas"]["Arm6Link"][];
+            /** Max Joint Speed */
+            max_joint_speed: number;
+            /** Mode Actions */
+            mode_actions: string[];
+            /** Mode Switching */
+            mode_switching: string;
+            /** Modes */
+            modes: components["schemas"]["WorldMode"][];
+            /** Orientation Threshold */
+            orientation_threshold: number;
+            pedestal: components["schemas"]["Arm6Pedestal"];
+            /** Position Threshold */
+            position_threshold: number;
+            /** Restrict To Mode */
+            restrict_to_mode: boolean;
+            /** Robot */
+            robot: string;
+            speed_limits: components["schemas"]["Arm6SpeedLimits"];
+            table: components["schemas"]["Arm6Table"];
+            /** Target Goal */
+            target_goal: number | null;
+            /** Time Limit */
+            time_limit: number | null;
+            /** Units */
+            units: string;
+            workspace: components["schemas"]["Arm6Workspace"];
+        };
+        /** RobotArm6DofSnapshot */
+        RobotArm6DofSnapshot: {
+            /** Blocked Ticks */
+            blocked_ticks: number;
+            /** Collisions */
+            collisions: number;
+            /** Done */
+            done: boolean;
+            /**
+             * Frames
+             * @description Each link's frame: position then quaternion, from the base.
+             */
+            frames: [
+                number,
+                number,
+                number,
+                number,
+                number,
+                number,
+                number
+            ][];
+            /**
+             * Goal
+             * @description The goal reached (index), once one is.
+             */
+            goal: number | null;
+            /**
+             * Goal Errors
+             * @description Per goal: position error (m) and orientation error (rad).
+             */
+            goal_errors: [
+                number,
+                number
+            ][];
+            hand: components["schemas"]["Arm6Hand"];
+            /** In Contact */
+            in_contact: boolean;
+            /** Mode */
+            mode: number;
+            /** Mode Axes */
+            mode_axes: string[];
+            /** Mode Switches */
+            mode_switches: number;
+            /** Path Length */
+            path_length: number;
+            /** Q */
+            q: number[];
+            /** Rotation */
+            rotation: number;
+            /** Steps */
+            steps: number;
+            /** Success */
+            success: boolean;
+            /** Ticks */
+            ticks: number;
+            /** Time */
+            time: number;
+        };
+        /** RobotArmScene */
+        RobotArmScene: {
+            /** Base */
+            base: [
+                number,
+                number
+            ];
+            canvas: components["schemas"]["ArmCanvas"];
+            /** Constraints Visible */
+            constraints_visible: boolean;
+            /** Control Axes */
+            control_axes: string[];
+            /** Frame */
+            frame: string;
+            free_area: components["schemas"]["ArmFreeArea"];
+            goal: components["schemas"]["ArmGoalPose"];
+            hand: components["schemas"]["ArmHand"];
+            /** Hand Frame */
+            hand_frame: boolean;
+            /** Hold Hand Angle */
+            hold_hand_angle: boolean;
+            /**
+             * Joint Limits
+             * @description [lower, upper] per joint, the hand's last.
+             */
+            joint_limits: [
+                number,
+                number
+            ][];
+            /** Joint Offset */
+            joint_offset: number;
+            /** Links */
+            links: components["schemas"]["PlanarArmLink"][];
+            /** Metres Per Pixel */
+            metres_per_pixel: number;
+            /** Mode Actions */
+            mode_actions: string[];
+            /** Modes */
+            modes: components["schemas"]["WorldMode"][];
+            speed_limits: components["schemas"]["PlanarArmSpeedLimits"];
+            /** Time Limit */
+            time_limit: number | null;
+            /**
+             * Units
+             * @constant
+             */
+            units: "m, rad";
+            /** Walls */
+            walls: components["schemas"]["ArmRect"][];
+            /** Win Angle Threshold */
+            win_angle_threshold: number | null;
+            /** Win Distance */
+            win_distance: number;
+            /** Win Position Threshold */
+            win_position_threshold: number;
+        };
+        /** RobotArmSnapshot */
+        RobotArmSnapshot: {
+            /** Blocked Ticks */
+            blocked_ticks: number;
+            /** Closeness */
+            closeness: number;
+            /** Collisions */
+            collisions: number;
+            /** Done */
+            done: boolean;
+            /** Goal Distance */
+            goal_distance: number;
+            hand: components["schemas"]["ArmHandPose"];
+            /** Held Angle */
+            held_angle: number;
+            /** In Contact */
+            in_contact: boolean;
+            /**
+             * Joint
+             * @description The selected joint (joint mode).
+             */
+            joint: number;
+            /** Joint Selections */
+            joint_selections: number;
+            /** Mode */
+            mode: number;
+            /**
+             * Mode Name
+             * @enum {string}
+             */
+            mode_name: "joint" | "hand";
+            /** Mode Switches */
+            mode_switches: number;
+            /** Path Length */
+            path_length: number;
+            /**
+             * Pins
+             * @description Every joint's position, from the base.
+             */
+            pins: [
+                number,
+                number
+            ][];
+            /** Q */
+            q: number[];
+            /** Steps */
+            steps: number;
+            /** Success */
+            success: boolean;
+            /** Ticks */
+            ticks: number;
+            /** Time */
+            time: number;
         };
         /**
          * RobotArmSpec
@@ -2978,6 +4112,16 @@ export interface components {
             min: number[];
         } & {
             [key: string]: unknown;
+        };
+        /**
+         * WorldMode
+         * @description One control mode: its label and the control axes it moves.
+         */
+        WorldMode: {
+            /** Axes */
+            axes: string[];
+            /** Name */
+            name: string;
         };
     };
     responses: never;
