@@ -5,9 +5,10 @@
 Each live trial of ``experiments/ch6-turn-taking`` is built as the live loop builds it (the
 world from its spec, reset with seed 0; ``KeyMap.for_world``; turn taking with the trial's
 parameters and the sip-and-puff interface layer, no calibration results) and driven at the
-trial's tick rate by the bots' own policy (``server.live_bots.point_robot_policy``: hold the
-active mode's axis straight at the true goal, switch mode when that axis is done, the emulated
-sip-and-puff's keys, no distortion), which is what a person who knows the goal does. A person
+trial's tick rate by the type's own bot policy
+(``stimuli.types.point_robot_modes.bot.point_robot_policy``: hold the active mode's axis
+straight at the true goal, switch mode when that axis is done, the emulated sip-and-puff's
+keys, no distortion), which is what a person who knows the goal does. A person
 also does what the bots do when held keys move nothing for a second: switch mode. No think
 time, no idling beyond what the autonomy's turns need. Per trial: whether the goal was
 reached, the trial time (s), the ticks, the human and autonomy turns.
@@ -30,7 +31,7 @@ from typing import Any
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from server.live_bots import STUCK_S, point_robot_policy, through_device  # noqa: E402
+from server.live_bots import through_device  # noqa: E402
 from stimuli.interfaces.keyboard import KeyMap  # noqa: E402
 from stimuli.registry import REGISTRY  # noqa: E402
 from stimuli.shared_control.arbitration.blending import Rho  # noqa: E402
@@ -39,6 +40,8 @@ from stimuli.shared_control.interface_layer import InterfaceAssist  # noqa: E402
 from stimuli.shared_control.protocols.turn_taking import TurnTaking  # noqa: E402
 from stimuli.specs.limits import tick_rate  # noqa: E402
 from stimuli.specs.shared_control import SharedControlSpec  # noqa: E402
+from stimuli.types.bots import STUCK_S  # noqa: E402
+from stimuli.types.point_robot_modes.bot import point_robot_policy  # noqa: E402
 from stimuli.worlds.base import offered_actions  # noqa: E402
 from stimuli.worlds.point_robot import PointRobotModes  # noqa: E402
 

@@ -31,6 +31,7 @@ from stimuli.interfaces.device_input import EVENT_ACTIONS
 from stimuli.interfaces.devices import BUTTON_PREFIX, INTERFACES, default_mapping
 from stimuli.interfaces.mapping import MOVE_NEG, MOVE_POS, NONE
 from stimuli.interfaces.modes import ModeSwitching, is_mode_action, mode_target
+from stimuli.types.bots import distorted
 
 #: How far the bot pushes the stick for a held direction (a person rarely hits the rim).
 DEFLECTION = 0.9
@@ -58,12 +59,6 @@ class Frame:
         if self.buttons is not None:
             out["buttons"] = list(self.buttons)
         return out
-
-
-def distorted(phi: str, phis: Sequence[str], w: float, rng: random.Random) -> str:
-    """phi_m for an intended ``phi``: ``phi`` with probability 1 - ``w``, else a uniform draw
-    from ``phis`` (Sec. 4.3.1's delta-plus-uniform mixture)."""
-    return rng.choice(list(phis)) if phis and w > 0 and rng.random() < w else phi
 
 
 def random_direction(n: int, magnitude: float, rng: random.Random) -> list[float]:

@@ -1,7 +1,8 @@
 """Bot participants for live trials: drive a world over the websocket with held keys and
 presses, the way a person at a keyboard does, until the server says ``done``.
 
-Each policy looks at the scene and the latest snapshot and answers with key meanings
+The policies are the types' own (``stimuli/types/<type>/bot.py``, found through the
+registry): each looks at the scene and the latest snapshot and answers with key meanings
 (``"+x"`` held, ``"up"`` pressed); the bot turns them into keys with the key map the server
 sent in ``welcome.control.keys``, or, in a trial with an ``input`` device, into that device's
 raw samples (``server.device_bots``: joystick axes and buttons, a pressure signal, switches).
@@ -15,7 +16,6 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import json
-import math
 import random
 import time
 from collections import deque
@@ -33,243 +33,19 @@ from server.bot_retry import (
     RetryTally,
     retry_after_s,
 )
-from server.device_bots import DeviceBot, Frame, distorted
+from server.device_bots import DeviceBot, Frame
 from server.services.live.trials import DEFAULT_TIME_LIMIT_S
 from stimuli.interfaces.device_input import EVENT_ACTIONS
 from stimuli.interfaces.emulation import LABELS
 from stimuli.interfaces.mapping import MOVE_NEG, MOVE_POS
 from stimuli.registry import REGISTRY
-from stimuli.specs.input_device import InputPart
-from stimuli.worlds.base import Command, World
+from stimuli.types.bots import LivePolicy, Stuck, distorted, where
 
-Policy = Callable[[World, dict[str, Any], dict[str, Any]], tuple[list[str], list[str]]]
 INPUT_PERIOD_S = 0.05
 #: How long a bot drives a trial on the wall clock before it gives up.
 WALL_TIMEOUT_S = 120.0
 #: A lock-step server that sends nothing for this long (wall seconds) has stalled.
 LOCKSTEP_READ_TIMEOUT_S = 60.0
-
-
-def grid_policy(
-    world: World, scene: dict[str, Any], snapshot: dict[str, Any]
-) -> tuple[list[str], list[str]]:
-    """Press the first action of the human's A* plan (any move starts an agent-only trial)."""
-    world.restore(snapshot)
-    if not scene.get("has_human"):
-        return [], [] if snapshot.get("started") else ["up"]
-    action = world.planned_action()  # type: ignore[attr-defined]
-    return [], [action] if isinstance(action, str) else []
-
-
-def _hold_along(
-    errors: dict[str, float], tolerance: dict[str, float], axes: list[str]
-) -> list[str]:
-    return [("+" if errors[a] > 0 else "-") + a for a in axes if abs(errors[a]) > tolerance[a]]
-
-
-def _switch_mode(
-    scene: dict[str, Any], errors: dict[str, float], tolerance: dict[str, float]
-) -> list[str]:
-    """The press that moves on to an axis still off: ``mode_next`` where the paradigm offers
-    it, else (direct switching: Fig. 5.5's buttons) ``mode:<k>`` of the mode holding the axis
-    with the largest error relative to its tolerance."""
-    offered = scene.get("mode_actions") or ["mode_next"]
-    if "mode_next" in offered:
-        return ["mode_next"]
-    off = [a for a in errors if abs(errors[a]) > tolerance[a]]
-    if not off:
-        return []
-    worst = max(off, key=lambda a: abs(errors[a]) / tolerance[a])
-    for k, mode in enumerate(scene["modes"]):
-        if worst in mode["axes"] and f"mode:{k}" in offered:
-            return [f"mode:{k}"]
-    return []
-
-
-def point_robot_policy(
-    world: World, scene: dict[str, Any], snapshot: dict[str, Any]
-) -> tuple[list[str], list[str]]:
-    """Drive the current mode's axes towards the next turn location (chapter 4's L-shaped
-    paths: the goal counts only after them), then the target goal; switch mode when they are
-    done. A turn location without a heading leaves the heading as it is."""
-    goals, turns = scene["goals"], scene.get("turn_locations") or []
-    pose = snapshot["pose"]
-    visited = int(snapshot.get("waypoints_visited", len(turns)))
-    if visited < len(turns):
-        goal = turns[visited]
-    else:
-        goal = goals[scene["target_goal"]] if scene.get("target_goal") is not None else goals[0]
-    heading = pose["theta"] if goal.get("theta") is None else goal["theta"]
-    error = {
-        "x": goal["x"] - pose["x"],
-        "y": goal["y"] - pose["y"],
-        "theta": math.remainder(heading - pose["theta"], math.tau),
-    }
-    tolerance = {
-        "x": 0.4 * scene["position_threshold"],
-        "y": 0.4 * scene["position_threshold"],
-        "theta": 0.4 * scene["angle_threshold"],
-    }
-    held = _hold_along(error, tolerance, scene["modes"][snapshot["mode"]]["axes"])
-    return (held, []) if held else ([], _switch_mode(scene, error, tolerance))
-
-
-def planar_arm_policy(
-    world: World, scene: dict[str, Any], snapshot: dict[str, Any]
-) -> tuple[list[str], list[str]]:
-    """Switch to hand mode, then move the hand straight at the goal."""
-    if "x" not in scene["modes"][snapshot["mode"]]["axes"]:
-        return [], ["mode_next"]
-    goal, hand = scene["goal"], snapshot["hand"]
-    errors = {"x": goal["x"] - hand["x"], "y": goal["y"] - hand["y"]}
-    tolerance = 0.25 * goal["size"] * (1 - scene["win_position_threshold"]) + 0.002
-    return _hold_along(errors, {"x": tolerance, "y": tolerance}, ["x", "y"]), []
-
-
-def _rotation_vector(target: list[float], current: list[float]) -> list[float]:
-    """World-frame rotation vector taking quaternion ``current`` to ``target`` ([w, x, y, z])."""
-    w1, x1, y1, z1 = target
-    w2, x2, y2, z2 = current[0], -current[1], -current[2], -current[3]  # conjugate
-    w = w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2
-    x = w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2
-    y = w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2
-    z = w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2
-    if w < 0:
-        w, x, y, z = -w, -x, -y, -z
-    norm = math.sqrt(x * x + y * y + z * z)
-    if norm < 1e-12:
-        return [0.0, 0.0, 0.0]
-    angle = 2 * math.atan2(norm, w)
-    return [angle * x / norm, angle * y / norm, angle * z / norm]
-
-
-def arm6_policy(
-    world: World, scene: dict[str, Any], snapshot: dict[str, Any]
-) -> tuple[list[str], list[str]]:
-    """Reduce the position and orientation errors to the target goal in the current mode's
-    axes; switch mode when they are done."""
-    goals = scene["goals"]
-    goal = goals[scene["target_goal"]] if scene.get("target_goal") is not None else goals[0]
-    hand = snapshot["hand"]
-    position = [g - h for g, h in zip(goal["position"], hand["position"], strict=True)]
-    rotation = _rotation_vector(goal["orientation"], hand["orientation"])
-    errors = dict(zip(("x", "y", "z", "roll", "pitch", "yaw"), position + rotation, strict=True))
-    p_tol, r_tol = 0.3 * scene["position_threshold"], 0.3 * scene["orientation_threshold"]
-    tolerance = {a: p_tol for a in ("x", "y", "z")} | {a: r_tol for a in ("roll", "pitch", "yaw")}
-    held = _hold_along(errors, tolerance, list(snapshot["mode_axes"]))
-    return (held, []) if held else ([], _switch_mode(scene, errors, tolerance))
-
-
-_DRIVE_CHOICES: tuple[tuple[str, ...], ...] = (
-    ("+linear",),
-    ("+linear", "+angular"),
-    ("+linear", "-angular"),
-    ("+angular",),
-    ("-angular",),
-    ("-linear",),
-    (),
-)
-_CELL_PX = 25.0
-
-
-def _free_cells(scene: dict[str, Any], margin: float) -> set[tuple[int, int]]:
-    nx, ny = int(scene["width"] // _CELL_PX) + 1, int(scene["height"] // _CELL_PX) + 1
-    free = set()
-    for i in range(nx):
-        for j in range(ny):
-            cx, cy = (i + 0.5) * _CELL_PX, (j + 0.5) * _CELL_PX
-            inside = (
-                margin <= cx <= scene["width"] - margin and margin <= cy <= scene["height"] - margin
-            )
-            if inside and not any(
-                o["x"] - margin <= cx <= o["x"] + o["width"] + margin
-                and o["y"] - margin <= cy <= o["y"] + o["height"] + margin
-                for o in scene["obstacles"]
-                if not o.get("moving")
-            ):
-                free.add((i, j))
-    return free
-
-
-def _bfs(
-    free: set[tuple[int, int]], start: tuple[int, int], goal: tuple[int, int]
-) -> list[tuple[int, int]]:
-    previous: dict[tuple[int, int], tuple[int, int] | None] = {start: None}
-    frontier = [start]
-    while frontier and goal not in previous:
-        following = []
-        for cx, cy in frontier:
-            for step in ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)):
-                cell = (cx + step[0], cy + step[1])
-                if cell in free and cell not in previous:
-                    previous[cell] = (cx, cy)
-                    following.append(cell)
-        frontier = following
-    if goal not in previous:
-        return [goal]
-    path = [goal]
-    while (before := previous[path[-1]]) is not None:
-        path.append(before)
-    return path[::-1]
-
-
-def drive_policy() -> Policy:
-    """Differential drive: breadth-first search over 25 px cells for a waypoint, then try each
-    key combination on a local copy of the world for 0.25 s and keep the one that ends nearest
-    the waypoint (and, near the goal, closest to its heading). Works for the kinematic and the
-    dynamic robot alike, whatever their conventions."""
-    cache: dict[str, Any] = {}
-
-    def policy(
-        world: World, scene: dict[str, Any], snapshot: dict[str, Any]
-    ) -> tuple[list[str], list[str]]:
-        human = snapshot["human"]
-        goal = scene["goal"]
-        target = (goal["x"] + goal["width"] / 2, goal["y"] + goal["height"] / 2)
-        size = scene["agents"]["human"]
-        if "free" not in cache:
-            cache["free"] = _free_cells(scene, 0.5 * math.hypot(size["width"], size["height"]) + 4)
-        start = (int(human["x"] // _CELL_PX), int(human["y"] // _CELL_PX))
-        end = (int(target[0] // _CELL_PX), int(target[1] // _CELL_PX))
-        path = _bfs(cache["free"] | {start, end}, start, end)
-        way = path[min(len(path) - 1, 4)]
-        waypoint = target if way == end else ((way[0] + 0.5) * _CELL_PX, (way[1] + 0.5) * _CELL_PX)
-        best: tuple[float, tuple[str, ...]] = (math.inf, ())
-        for choice in _DRIVE_CHOICES:
-            world.restore(snapshot)
-            velocity = tuple(
-                1.0 if f"+{axis}" in choice else -1.0 if f"-{axis}" in choice else 0.0
-                for axis in world.control_axes
-            )
-            world.step(Command(velocity), 0.25)
-            after = world.snapshot()["human"]
-            score = math.hypot(after["x"] - waypoint[0], after["y"] - waypoint[1])
-            if (
-                goal.get("angle") is not None
-                and math.hypot(after["x"] - target[0], after["y"] - target[1]) < 60
-            ):
-                score += 2.0 * abs(math.remainder(goal["angle"] - after["angle"], 360.0))
-            score += 50.0 * (after["collisions"] - human["collisions"])
-            if score < best[0]:
-                best = (score, choice)
-        return list(best[1]), []
-
-    return policy
-
-
-POLICY_FACTORIES: dict[str, Callable[[], Policy]] = {
-    "continuous-world": drive_policy,
-    "continuous-world-dynamic": drive_policy,
-}
-
-POLICIES: dict[str, Policy] = {
-    "robot-arm": planar_arm_policy,
-    "robot-arm-6dof": arm6_policy,
-    "grid-world": grid_policy,
-    "grid-world-modes": grid_policy,
-    "grid-world-se2-modes": grid_policy,
-    "point-robot-modes": point_robot_policy,
-}
 
 
 def through_device(
@@ -292,17 +68,14 @@ def through_device(
     return held_labels[:1], [LABELS[phi] for phi in phis if phi in EVENT_ACTIONS]
 
 
-STUCK_S = 1.0
-
-
-def _where(snapshot: dict[str, Any]) -> str:
-    """Where the robot is (its pose, hand or grid cell), for noticing that it does not move."""
-    return json.dumps([snapshot.get(k) for k in ("pose", "hand", "human", "mode")])
-
-
 def can_drive(trial_type: str) -> bool:
-    known = trial_type in POLICIES or trial_type in POLICY_FACTORIES
-    return known and REGISTRY[trial_type].world is not None
+    """Whether a bot drives trials of ``trial_type`` live: a registered type with a world whose
+    bot (``stimuli/types/<type>/bot.py``) has a policy."""
+    entry = REGISTRY.get(trial_type)
+    if entry is None or entry.world is None:
+        return False
+    player = entry.player
+    return player is not None and player.policy is not None
 
 
 class _Dropped(Exception):
@@ -364,8 +137,10 @@ class _LiveDriver:
         self.spec = entry.spec.model_validate(trial["spec"])
         self.world = entry.world(self.spec)
         self.world.reset(seed=0)
-        factory = POLICY_FACTORIES.get(self.kind)
-        self.policy = factory() if factory is not None else POLICIES[self.kind]
+        player = entry.player
+        assert player is not None and player.policy is not None
+        #: A fresh policy for the trial (one may keep what it worked out for it).
+        self.policy: LivePolicy = player.policy()
         self.url = base_url.replace("http://", "ws://", 1) + (
             f"/ws/sessions/{session_id}/trials/{self.index}"
         )
@@ -442,8 +217,8 @@ class _LiveDriver:
                 timeout_s = float(limit) + 5.0 if self.lockstep else WALL_TIMEOUT_S
             self.timeout_s = timeout_s
             self.deadline = self.now() + timeout_s
-        device_spec = getattr(self.spec, "input", None)
-        if self.bot is None and isinstance(device_spec, InputPart):
+        device_spec = self.spec.input_part()
+        if self.bot is None and device_spec is not None:
             self.bot = DeviceBot(
                 device_spec.model_dump(mode="json"), welcome["scene"], self.rng, self.w
             )
@@ -475,32 +250,26 @@ class _LiveDriver:
 
         reader = asyncio.ensure_future(read())
         assert self.deadline is not None and self.timeout_s is not None
-        last_where, moved_at = _where(snapshot), self.now()
+        stuck = Stuck(where(snapshot), self.now())
         try:
             while self.now() < self.deadline:
                 if bot is not None:
                     if not frames:
                         held, pressed = policy(world, scene, snapshot)
-                        where = _where(snapshot)
-                        if where != last_where or not held:
-                            last_where, moved_at = where, self.now()
-                        elif self.now() - moved_at > STUCK_S and "modes" in scene:
+                        if stuck.since(snapshot, held, self.now()) and "modes" in scene:
                             # As with keys (below): a held device input that moves nothing
                             # (an assistance filtering it, a wall) makes a person switch mode.
                             held, pressed = [], ["mode_next"]
-                            moved_at = self.now()
+                            stuck.switched(self.now())
                         frames.extend(bot.frames(held, pressed, snapshot))
                     frame = frames.popleft()
                 else:
                     held, pressed = policy(world, scene, snapshot)
-                    where = _where(snapshot)
-                    if where != last_where or not held:
-                        last_where, moved_at = where, self.now()
-                    elif self.now() - moved_at > STUCK_S and ("mode_next" in keys or device):
+                    if stuck.since(snapshot, held, self.now()) and ("mode_next" in keys or device):
                         # Held keys move nothing (an assistance pulling the other way, a
                         # wall): do what a person would, try another mode.
                         held, pressed = [], ["mode_next"]
-                        moved_at = self.now()
+                        stuck.switched(self.now())
                     if device is not None:
                         held, pressed = through_device(
                             held,

@@ -52,8 +52,8 @@ For active types, on the world the registry builds from the example:
     ``summary()`` is finite JSON with ``success``, ``time_s``, ``path_length``,
     ``mode_switches`` and ``collisions``.
 ``bot``
-    (``policy`` given: a live bot's policy, ``server.live_bots.POLICIES``) the policy, whose
-    key meanings (``"+x"`` held, ``"mode_next"`` pressed) become commands through the
+    (the type's bot has a policy, ``stimuli/types/<type>/bot.py``, or ``policy`` is given)
+    the policy, whose key meanings (``"+x"`` held, ``"mode_next"`` pressed) become commands through the
     trial's key map as in the live loop, finishes the trial with success within its time
     limit at its tick rate, in process.
 """
@@ -74,20 +74,18 @@ from stimuli.interfaces.keyboard import KeyMap
 from stimuli.registry import REGISTRY
 from stimuli.specs.base import TrialSpec
 from stimuli.specs.limits import tick_rate, time_limit
+from stimuli.types.bots import LivePolicy, Stuck
 from stimuli.types.plugin import StimulusPlugin
 from stimuli.worlds.base import JSON, Command, StepResult, World, offered_actions
 
 #: A live bot's policy: (local world, scene, snapshot) -> (held meanings, pressed meanings).
-Policy = Callable[[World, dict[str, Any], dict[str, Any]], tuple[list[str], list[str]]]
+Policy = LivePolicy
 #: The keys every summary has (``World.summary``).
 SUMMARY_KEYS = ("success", "time_s", "path_length", "mode_switches", "collisions")
 #: Steps of the seeded command sequence that the determinism check replays.
 DETERMINISM_STEPS = 120
 #: How often the bot's policy looks again (ticks; the live bots' 0.05 s at 60 Hz).
 POLICY_TICKS = 3
-#: Held keys that move nothing for this long (trial s) make the bot switch mode, as the live
-#: bots do (``server.live_bots.STUCK_S``).
-STUCK_S = 1.0
 
 
 @dataclass(frozen=True)
@@ -134,7 +132,8 @@ def check_type(
     """Every contract ``stimulus_type`` breaks for ``example_spec_json`` (see the module).
 
     ``schema_validator`` returns the problems of one trial's JSON against the published
-    schema (none: it passes)."""
+    schema (none: it passes). ``policy`` (default: a fresh one of the type's bot, when it has
+    one) drives the ``bot`` check; without one the seeded command sequence ends the trial."""
     entry = registry.get(stimulus_type)
     if entry is None:
         return [Finding("registry", f"{stimulus_type!r} is not registered")]
@@ -184,8 +183,12 @@ def check_type(
         )
     )
     run(lambda: _determinism(entry, spec, dt, seed))
+    player = entry.player
+    if policy is None and player is not None and player.policy is not None:
+        policy = player.policy()
     if policy is not None:
-        run(lambda: _bot(entry, spec, dt, seed, policy))
+        driver = policy
+        run(lambda: _bot(entry, spec, dt, seed, driver))
     else:
         run(lambda: _end(entry, spec, dt, seed))
     return findings
@@ -465,17 +468,15 @@ def _drive(
     limit = time_limit(spec)
     held_keys: list[str] = []
     pressed_keys: list[str] = []
-    last_where, moved_at = None, 0.0
+    stuck = Stuck()
     result: StepResult | None = None
     for tick in range(math.ceil(limit / dt) + 1):
         if tick % POLICY_TICKS == 0:
             snapshot = world.snapshot()
             held, pressed = policy(local, scene, snapshot)
-            where = json.dumps([snapshot.get(k) for k in ("pose", "hand", "human", "mode")])
-            if where != last_where or not held:
-                last_where, moved_at = where, world.time
-            elif world.time - moved_at > STUCK_S and "mode_next" in keys:
-                held, pressed, moved_at = [], ["mode_next"], world.time
+            if stuck.since(snapshot, held, world.time) and "mode_next" in keys:
+                held, pressed = [], ["mode_next"]
+                stuck.switched(world.time)
             held_keys = [keys[m] for m in held if m in keys]
             pressed_keys = [keys[m] for m in pressed if m in keys]
         result = world.step(keymap.command(held_keys, pressed_keys), dt)

@@ -19,7 +19,7 @@ stored response that differs from the one posted; the report says so.
 
 Bots only talk to loopback servers: they create real sessions.
 
-The package, one module a job: ``answers`` (plausible responses per trial type), ``records``
+The package, one module a job: ``answers`` (a trial's response from its type's bot), ``records``
 (the bots' behaviour, records and metrics), ``bots`` (the bot loop), ``report``,
 ``verification``, ``servers`` (the loopback check and the spawned server) and ``runner``
 (``simulate`` and the command's entry point).
@@ -27,16 +27,7 @@ The package, one module a job: ``answers`` (plausible responses per trial type),
 
 from __future__ import annotations
 
-from server.simulate.answers import (
-    ACTIVE_TRIAL_TYPES,
-    OMIT_OPTIONAL_PROBABILITY,
-    active_trial_response,
-    plausible_answer,
-    plausible_answers,
-    plausible_device_check,
-    plausible_prompted_trials,
-    plausible_response,
-)
+from server.simulate.answers import plausible_response
 from server.simulate.bots import (
     KEEPALIVE_S,
     MAX_PARTICIPANTS,
@@ -76,11 +67,9 @@ from server.simulate.verification import (
 )
 
 __all__ = [
-    "ACTIVE_TRIAL_TYPES",
     "ENDPOINTS",
     "KEEPALIVE_S",
     "MAX_PARTICIPANTS",
-    "OMIT_OPTIONAL_PROBABILITY",
     "PARTICIPANT_SIDE",
     "REPO_ROOT",
     "UNSEEN",
@@ -93,13 +82,8 @@ __all__ = [
     "_Bot",
     "_BotFailure",
     "_Run",
-    "active_trial_response",
     "check_loopback",
     "percentile",
-    "plausible_answer",
-    "plausible_answers",
-    "plausible_device_check",
-    "plausible_prompted_trials",
     "plausible_response",
     "run_simulation",
     "serving",

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from stimuli.specs.base import TrialSpec
+    from stimuli.types.bots import Bot
     from stimuli.types.wire import WireModel
     from stimuli.worlds.base import World
 
@@ -67,6 +68,15 @@ class StimulusPlugin:
             return None
         factory: Callable[[Any], World] = load(self.world_factory)
         return factory
+
+    @property
+    def player(self) -> Bot | None:
+        """How a bot takes the trial (``bot``'s ``Bot``: the answer it posts, and for a live
+        type the policy that drives it); None for a type without a bot."""
+        if self.bot is None:
+            return None
+        found: Bot = load(self.bot)
+        return found
 
     @property
     def scene_model(self) -> type[WireModel] | None:

@@ -1,11 +1,12 @@
-"""The live-trial bots' policies steer the replicas' worlds the way a person would."""
+"""The live types' bots' policies (``stimuli/types/<type>/bot.py``) steer the replicas' worlds the way a person would."""
 
 from __future__ import annotations
 
 from typing import Any
 
-from server.live_bots import arm6_policy, point_robot_policy
 from stimuli.registry import REGISTRY
+from stimuli.types.point_robot_modes.bot import point_robot_policy
+from stimuli.types.robot_arm_6dof.bot import arm6_policy
 from stimuli.worlds.base import Command, World
 
 

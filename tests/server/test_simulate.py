@@ -38,7 +38,6 @@ from server.simulate import (
     _BotFailure,
     _Run,
     check_loopback,
-    plausible_answer,
     plausible_response,
     run_simulation,
     simulate,
@@ -47,6 +46,7 @@ from server.simulate import (
 )
 from server.simulate_progress import progress_line
 from stimuli.registry import REGISTRY
+from stimuli.types.bots import plausible_answer
 from tests.server.services.live.live_fixtures import write_point_robot_experiment
 from tests.support import (
     ADMIN_HEADERS,

@@ -12,11 +12,13 @@ from typing import Any
 import pytest
 
 from server.core.db import Database
-from server.device_bots import DeviceBot, distorted
+from server.device_bots import DeviceBot
 from server.services.export import step_rows, trial_rows
-from server.simulate import BotBehaviour, SimulationError, plausible_prompted_trials, simulate
+from server.simulate import BotBehaviour, SimulationError, simulate
 from stimuli.specs.arm6 import Arm6DofSpec
 from stimuli.specs.point_robot import PointRobotModesSpec
+from stimuli.types.bots import distorted
+from stimuli.types.interface_calibration.bot import plausible_prompted_trials
 from stimuli.worlds.arm_6dof import Arm6Dof
 from tests.support import sqlite_url
 

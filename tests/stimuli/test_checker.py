@@ -20,7 +20,6 @@ import numpy as np
 import pytest
 from pydantic import SerializerFunctionWrapHandler, model_serializer
 
-from server.live_bots import POLICIES, POLICY_FACTORIES
 from stimuli.checker import (
     CheckError,
     Finding,
@@ -101,8 +100,9 @@ def renderers() -> frozenset[str]:
 
 
 def policy_of(stimulus_type: str) -> Policy | None:
-    factory = POLICY_FACTORIES.get(stimulus_type)
-    return factory() if factory is not None else POLICIES.get(stimulus_type)
+    """A fresh policy of the type's own bot (``stimuli/types/<type>/bot.py``), if it has one."""
+    player = REGISTRY[stimulus_type].player
+    return player.policy() if player is not None and player.policy is not None else None
 
 
 @pytest.mark.parametrize(
@@ -116,7 +116,7 @@ def test_every_registered_type_keeps_its_contracts(stimulus_type: str) -> None:
     spec = example(stimulus_type)
     policy = policy_of(stimulus_type)
     if REGISTRY[stimulus_type].active:
-        assert policy is not None, f"server.live_bots has no policy for {stimulus_type!r}"
+        assert policy is not None, f"the bot of {stimulus_type!r} has no live policy"
     findings = check_type(
         stimulus_type,
         spec,

@@ -5,4 +5,5 @@ from stimuli.types.plugin import StimulusPlugin
 PLUGIN = StimulusPlugin(
     spec_model="stimuli.specs.tuning:AssistanceTuningSpec",
     renderer="assistance-tuning",
+    bot="stimuli.types.assistance_tuning.bot:BOT",
 )

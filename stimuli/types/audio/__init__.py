@@ -5,4 +5,5 @@ from stimuli.types.plugin import StimulusPlugin
 PLUGIN = StimulusPlugin(
     spec_model="stimuli.specs.passive:AudioSpec",
     renderer="audio",
+    bot="stimuli.types.audio.bot:BOT",
 )

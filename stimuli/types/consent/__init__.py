@@ -5,4 +5,5 @@ from stimuli.types.plugin import StimulusPlugin
 PLUGIN = StimulusPlugin(
     spec_model="stimuli.specs.passive:ConsentSpec",
     renderer="consent",
+    bot="stimuli.types.consent.bot:BOT",
 )

@@ -7,4 +7,5 @@ PLUGIN = StimulusPlugin(
     renderer="continuous-world",
     world_factory="stimuli.worlds.diff_drive:ContinuousWorld.from_spec",
     wire="stimuli.types.continuous_world.wire",
+    bot="stimuli.types.continuous_world.bot:BOT",
 )

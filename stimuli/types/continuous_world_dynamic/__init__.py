@@ -7,4 +7,5 @@ PLUGIN = StimulusPlugin(
     renderer="continuous-world-dynamic",
     world_factory="stimuli.worlds.diff_drive:ContinuousWorldDynamic.from_spec",
     wire="stimuli.types.continuous_world_dynamic.wire",
+    bot="stimuli.types.continuous_world_dynamic.bot:BOT",
 )

@@ -7,4 +7,5 @@ PLUGIN = StimulusPlugin(
     renderer="grid-world",
     world_factory="stimuli.worlds.grid:GridWorld.from_spec",
     wire="stimuli.types.grid_world.wire",
+    bot="stimuli.types.grid_world.bot:BOT",
 )

@@ -7,4 +7,5 @@ PLUGIN = StimulusPlugin(
     renderer="grid-world-modes",
     world_factory="stimuli.worlds.grid:GridWorldModes.from_spec",
     wire="stimuli.types.grid_world_modes.wire",
+    bot="stimuli.types.grid_world_modes.bot:BOT",
 )

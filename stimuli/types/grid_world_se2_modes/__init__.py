@@ -7,4 +7,5 @@ PLUGIN = StimulusPlugin(
     renderer="grid-world-se2-modes",
     world_factory="stimuli.worlds.grid:GridWorldSE2Modes.from_spec",
     wire="stimuli.types.grid_world_se2_modes.wire",
+    bot="stimuli.types.grid_world_se2_modes.bot:BOT",
 )

@@ -5,4 +5,5 @@ from stimuli.types.plugin import StimulusPlugin
 PLUGIN = StimulusPlugin(
     spec_model="stimuli.specs.passive:ImageSpec",
     renderer="image",
+    bot="stimuli.types.image.bot:BOT",
 )

@@ -5,4 +5,5 @@ from stimuli.types.plugin import StimulusPlugin
 PLUGIN = StimulusPlugin(
     spec_model="stimuli.specs.calibration:InterfaceCalibrationSpec",
     renderer="interface-calibration",
+    bot="stimuli.types.interface_calibration.bot:BOT",
 )

@@ -7,4 +7,5 @@ PLUGIN = StimulusPlugin(
     renderer="point-robot-modes",
     world_factory="stimuli.worlds.point_robot:PointRobotModes.from_spec",
     wire="stimuli.types.point_robot_modes.wire",
+    bot="stimuli.types.point_robot_modes.bot:BOT",
 )

@@ -5,4 +5,5 @@ from stimuli.types.plugin import StimulusPlugin
 PLUGIN = StimulusPlugin(
     spec_model="stimuli.specs.passive:PostExperimentQuestionnaireSpec",
     renderer="post-experiment-questionnaire",
+    bot="stimuli.types.post_experiment_questionnaire.bot:BOT",
 )

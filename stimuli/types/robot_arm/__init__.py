@@ -7,4 +7,5 @@ PLUGIN = StimulusPlugin(
     renderer="robot-arm",
     world_factory="stimuli.worlds.arm_planar:PlanarArm.from_spec",
     wire="stimuli.types.robot_arm.wire",
+    bot="stimuli.types.robot_arm.bot:BOT",
 )

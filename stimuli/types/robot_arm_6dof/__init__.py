@@ -7,4 +7,5 @@ PLUGIN = StimulusPlugin(
     renderer="robot-arm-6dof",
     world_factory="stimuli.worlds.arm_6dof:Arm6Dof.from_spec",
     wire="stimuli.types.robot_arm_6dof.wire",
+    bot="stimuli.types.robot_arm_6dof.bot:BOT",
 )

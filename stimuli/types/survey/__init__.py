@@ -5,4 +5,5 @@ from stimuli.types.plugin import StimulusPlugin
 PLUGIN = StimulusPlugin(
     spec_model="stimuli.specs.passive:SurveySpec",
     renderer="survey",
+    bot="stimuli.types.survey.bot:BOT",
 )

@@ -5,4 +5,5 @@ from stimuli.types.plugin import StimulusPlugin
 PLUGIN = StimulusPlugin(
     spec_model="stimuli.specs.passive:TextDisplaySpec",
     renderer="text-display",
+    bot="stimuli.types.text_display.bot:BOT",
 )

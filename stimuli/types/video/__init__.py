@@ -5,4 +5,5 @@ from stimuli.types.plugin import StimulusPlugin
 PLUGIN = StimulusPlugin(
     spec_model="stimuli.specs.passive:VideoSpec",
     renderer="video",
+    bot="stimuli.types.video.bot:BOT",
 )

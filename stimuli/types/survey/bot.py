@@ -1,0 +1,7 @@
+"""The ``survey`` bot: plausible answers to its questions (optional ones only sometimes)."""
+
+from __future__ import annotations
+
+from stimuli.types.bots import Bot, answer_questions
+
+BOT = Bot(answer=answer_questions)
