@@ -53,9 +53,9 @@ For active types, on the world the registry builds from the example:
     ``mode_switches`` and ``collisions``.
 ``bot``
     (the type's bot has a policy, ``stimuli/types/<type>/bot.py``, or ``policy`` is given)
-    the policy, whose key meanings (``"+x"`` held, ``"mode_next"`` pressed) become commands through the
-    trial's key map as in the live loop, finishes the trial with success within its time
-    limit at its tick rate, in process.
+    the policy, whose key meanings (``"+x"`` held, ``"mode_next"`` pressed) become commands
+    through the trial's key map as in the live loop, finishes the trial with success within
+    its time limit at its tick rate, in process.
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
-"""The live types' bots' policies (``stimuli/types/<type>/bot.py``) steer the replicas' worlds the way a person would."""
+"""The live types' bots' policies (``stimuli/types/<type>/bot.py``) steer the replicas' worlds
+the way a person would."""
 
 from __future__ import annotations
 
