@@ -39,7 +39,6 @@ from stimuli.interfaces.device_input import EVENT_ACTIONS
 from stimuli.interfaces.emulation import LABELS
 from stimuli.interfaces.mapping import MOVE_NEG, MOVE_POS
 from stimuli.registry import REGISTRY
-from stimuli.specs.input_device import InputPart
 from stimuli.types.bots import LivePolicy, Stuck, distorted, where
 
 INPUT_PERIOD_S = 0.05
@@ -218,8 +217,8 @@ class _LiveDriver:
                 timeout_s = float(limit) + 5.0 if self.lockstep else WALL_TIMEOUT_S
             self.timeout_s = timeout_s
             self.deadline = self.now() + timeout_s
-        device_spec = getattr(self.spec, "input", None)
-        if self.bot is None and isinstance(device_spec, InputPart):
+        device_spec = self.spec.input_part()
+        if self.bot is None and device_spec is not None:
             self.bot = DeviceBot(
                 device_spec.model_dump(mode="json"), welcome["scene"], self.rng, self.w
             )

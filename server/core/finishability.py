@@ -246,7 +246,8 @@ def _continuous(spec: ContinuousWorldSpec, path: str) -> tuple[list[Problem], li
     for name, robot in params.robots().items():
         key = _AGENT_KEYS[name]
         where = child_path(path, key)
-        agent = getattr(spec, key)
+        agent = spec.humanAgent if name == "human" else spec.autonomousAgent
+        assert agent is not None  # params.robots() has the agents the spec has
         given = set(agent.model_fields_set) | set(agent.model_extra or {})
         drive, turn = _motion(robot, dynamic, where, given)
         region = _goal_region(params, robot, 0.0)

@@ -11,12 +11,13 @@ needed (no notice).
 from __future__ import annotations
 
 from collections.abc import Iterable
-from typing import TYPE_CHECKING, Any, Literal, get_args
+from typing import TYPE_CHECKING, Literal, get_args
 
 from stimuli.registry import REGISTRY
 
 if TYPE_CHECKING:
     from server.core.experiment_file import Experiment, TrialDefinition
+    from stimuli.specs.input_device import InputPart
 
 #: ``gamepad``: a gamepad or joystick (Gamepad API); ``sipAndPuff`` and ``headArray``: the
 #: assistive devices, which reach the browser as a gamepad or as keys.
@@ -24,15 +25,15 @@ RequiredInput = Literal["keyboard", "gamepad", "sipAndPuff", "headArray"]
 ORDER: tuple[RequiredInput, ...] = get_args(RequiredInput)
 
 
-def device_input(device: Any) -> RequiredInput:
+def device_input(device: InputPart) -> RequiredInput:
     """The kind of device a trial's ``input`` (an ``InputDevice``) is."""
-    kind = getattr(device, "device", None)
+    kind = device.device
     if kind == "gamepad-joystick":
         return "gamepad"
     if kind == "gamepad-pressure":
         return "sipAndPuff"
     if kind == "buttons":
-        return "headArray" if getattr(device, "interface", None) == "head-array" else "sipAndPuff"
+        return "headArray" if device.assistive_interface() == "head-array" else "sipAndPuff"
     return "keyboard"
 
 
@@ -41,8 +42,8 @@ def inferred_input(trials: Iterable[TrialDefinition]) -> list[RequiredInput]:
     for a live trial without one."""
     found: set[RequiredInput] = set()
     for definition in trials:
-        device = getattr(definition.spec, "input", None)
-        if device is not None and hasattr(device, "device"):
+        device = definition.spec.input_part()
+        if device is not None:
             found.add(device_input(device))
         elif REGISTRY[definition.trial_type].active:
             found.add("keyboard")

@@ -7,6 +7,7 @@ session on, add an event, and read the session's earlier device checks.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from datetime import datetime
 from typing import Any
@@ -281,14 +282,17 @@ def trial_attempt(tx: DirectTransaction, session_pk: int, trial_index: int) -> i
 
 
 def earlier_responses(
-    tx: DirectTransaction, session_pk: int, trial_type: str, before_index: int
+    tx: DirectTransaction, session_pk: int, trial_types: Sequence[str], before_index: int
 ) -> list[tuple[str, Any]]:
-    """(trial id, response) of the session's results of ``trial_type`` below
+    """(trial id, response) of the session's results of ``trial_types`` below
     ``before_index``, newest first."""
+    if not trial_types:
+        return []
+    marks = ", ".join("?" for _ in trial_types)
     rows = tx.all(
-        "SELECT trial_id, response FROM trial_results WHERE session_pk = ? AND trial_type = ? "
-        "AND trial_index < ? ORDER BY trial_index DESC",
-        (session_pk, trial_type, before_index),
+        "SELECT trial_id, response FROM trial_results WHERE session_pk = ? "
+        f"AND trial_type IN ({marks}) AND trial_index < ? ORDER BY trial_index DESC",
+        (session_pk, *trial_types, before_index),
     )
     return [(trial_id, tx.from_json(response)) for trial_id, response in rows]
 

@@ -18,10 +18,7 @@ from typing import Any
 from sqlalchemy.orm import Session
 
 from server.services.catalog import Catalog
-from server.services.stored_results import experiment_results
-from stimuli.specs.calibration import InterfaceCalibrationSpec
-
-CALIBRATION_TYPE = "interface-calibration"
+from server.services.stored_results import experiment_results, hooks_of, producing_types
 
 PROMPT_COLUMNS = [
     "session_id",
@@ -62,13 +59,17 @@ def _attempts(response: dict[str, Any]) -> list[list[Any]]:
 
 def prompt_rows(db: Session, catalog: Catalog, slug: str) -> Iterator[dict[str, Any]]:
     """One row per prompted trial of every calibration result (module docstring)."""
+    calibrating = producing_types(lambda hooks: hooks.calibration)
     for result, session in experiment_results(db, slug):
-        if result.trial_type != CALIBRATION_TYPE or not isinstance(result.response, dict):
+        if result.trial_type not in calibrating or not isinstance(result.response, dict):
             continue
         experiment = catalog.readable_version(db, result.experiment_version)
         definition = None if experiment is None else experiment.trials.get(result.trial_id)
-        spec = definition.spec if definition is not None else None
-        if not isinstance(spec, InterfaceCalibrationSpec):
+        if definition is None:
+            continue
+        calibrates = hooks_of(definition.spec).calibration
+        spec = calibrates(definition.spec) if calibrates is not None else None
+        if spec is None:
             continue
         base = {
             "session_id": session.id,

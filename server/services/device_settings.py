@@ -1,7 +1,9 @@
 """A live trial's ``input`` with the settings of the session's device check.
 
 A ``device-check`` trial (``stimuli.specs.device_check``) stores the dead zone or thresholds
-the participant set as its result. A later trial whose ``input.useDeviceCheck`` is true (the
+the participant set as its result; its session hook (``checked_settings``,
+``stimuli.types.device_check.session``) reads them, and any type whose hooks have one counts
+as a check. A later trial whose ``input.useDeviceCheck`` is true (the
 default) runs with the settings of the session's latest earlier check of the same
 ``input.device`` that detected a gamepad: the spec served to the participant
 (``ParticipantFlow.describe``) and the reader the live trial builds
@@ -21,12 +23,8 @@ from sqlalchemy.orm import Session
 
 from server.core.experiment_file import Experiment
 from server.persistence.models import ParticipantSession
-from server.services.stored_results import earlier_results
+from server.services.stored_results import earlier_results, hooks_of, producing_types
 from stimuli.specs.base import TrialSpec
-from stimuli.specs.device_check import DeviceCheckSpec
-from stimuli.specs.input_device import InputPart
-
-DEVICE_CHECK_TYPE = "device-check"
 
 logger = logging.getLogger(__name__)
 
@@ -40,8 +38,13 @@ def checked_settings(
 ) -> dict[str, Any] | None:
     """The ``settings`` of the session's latest ``device-check`` result before trial
     ``before_index`` that checked ``device`` and detected a gamepad; None if there is none."""
-    earlier = earlier_results(db, session.pk, DEVICE_CHECK_TYPE, before_index, newest_first=True)
+    earlier = earlier_results(db, session.pk, check_types(), before_index, newest_first=True)
     return settings_of_checks(experiment, ((r.trial_id, r.response) for r in earlier), device)
+
+
+def check_types() -> tuple[str, ...]:
+    """The stimulus types whose results carry device settings (``device-check``)."""
+    return producing_types(lambda hooks: hooks.checked_settings)
 
 
 def settings_of_checks(
@@ -55,21 +58,20 @@ def settings_of_checks(
     """
     for trial_id, stored in earlier:
         definition = experiment.trials.get(trial_id)
-        spec = definition.spec if definition is not None else None
-        if not isinstance(spec, DeviceCheckSpec) or spec.input.device != device:
+        if definition is None:
             continue
-        response = stored if isinstance(stored, dict) else {}
-        if response.get("detected") is not True:
+        read = hooks_of(definition.spec).checked_settings
+        checked = read(definition.spec, stored) if read is not None else None
+        if checked is None or checked.device != device:
             continue
-        settings = response.get("settings")
-        return settings if isinstance(settings, dict) else {}
+        return checked.settings
     return None
 
 
 def checked_device(spec: TrialSpec) -> str | None:
     """The device whose latest check adjusts ``spec``'s ``input`` (None: nothing to adjust)."""
-    device = getattr(spec, "input", None)
-    if not isinstance(device, InputPart) or not device.useDeviceCheck:
+    device = spec.input_part()
+    if device is None or not device.useDeviceCheck:
         return None
     return device.device if device.CHECK_SETTINGS else None
 
@@ -95,8 +97,8 @@ def session_input_spec(
 def with_settings(spec: TrialSpec, settings: dict[str, Any] | None, where: str) -> TrialSpec:
     """``spec`` with its ``input`` re-validated with a device check's ``settings`` (``spec``
     itself without settings or when they change nothing); ``where`` names it in the log."""
-    device = getattr(spec, "input", None)
-    if not settings or not isinstance(device, InputPart):
+    device = spec.input_part()
+    if not settings or device is None:
         return spec
     try:
         adjusted = device.with_settings(settings)

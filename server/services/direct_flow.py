@@ -27,7 +27,7 @@ from server.persistence.session_rows import (
     trial_attempt,
 )
 from server.services.device_settings import (
-    DEVICE_CHECK_TYPE,
+    check_types,
     checked_device,
     settings_of_checks,
     with_settings,
@@ -83,7 +83,7 @@ class DirectFlow:
             spec = experiment.trials[session.trial_order[index]["trial_id"]].spec
             device = checked_device(spec)
             if device is not None:
-                earlier = earlier_responses(tx, session.pk, DEVICE_CHECK_TYPE, index)
+                earlier = earlier_responses(tx, session.pk, check_types(), index)
                 settings = settings_of_checks(experiment, earlier, device)
                 spec = with_settings(spec, settings, f"session {session.id} trial {index}")
         return self.flow.view(experiment, session, spec)

@@ -230,7 +230,7 @@ def answer_columns(db: Session, catalog: Catalog, slug: str) -> list[Column]:
         if experiment is None:
             continue
         for trial_id, definition in experiment.trials.items():
-            for question in getattr(definition.spec, "questions", None) or []:
+            for question in definition.spec.asked_questions():
                 kinds, texts, trials = asked.setdefault(question.id, ([], [], []))
                 kinds.append(question.type)
                 texts.append(question.text)

@@ -490,7 +490,7 @@ class ParticipantFlow:
             completion = Completion(
                 code=None,
                 redirect_url=None,
-                message=str(getattr(declined, "declineMessage", "Thank you.")),
+                message=declined.decline_message(),
             )
         elif session.status == "abandoned":
             completion = Completion(

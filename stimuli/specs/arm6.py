@@ -60,7 +60,7 @@ from stimuli.specs.arm6_chain import (
     ARM6_SHOULDER,
 )
 from stimuli.specs.base import AxesMode, SpecModel
-from stimuli.specs.input_device import InputDevice, fit_input
+from stimuli.specs.input_device import InputDevice, InputPart, fit_input
 from stimuli.specs.limits import MAX_EXTENT_M, MAX_SIZE_M, MAX_TIME_LIMIT_S, LiveSpec
 from stimuli.specs.shared_control import SharedControlSpec, check_fit
 
@@ -219,6 +219,15 @@ class Arm6DofSpec(LiveSpec):
         description="the assistive device and how its raw samples map "
         "(stimuli.specs.input_device); null: the keyboard (keyMap)",
     )
+
+    def input_part(self) -> InputPart | None:
+        return self.input
+
+    def shared_control(self) -> SharedControlSpec | None:
+        return self.sharedControl
+
+    def target_goal(self) -> int | None:
+        return self.targetGoal
 
     @model_validator(mode="after")
     def _consistent(self) -> Arm6DofSpec:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any, ClassVar, Literal, NoReturn
+from typing import TYPE_CHECKING, Any, ClassVar, Literal, NoReturn
 
 from pydantic import (
     BaseModel,
@@ -14,6 +14,11 @@ from pydantic import (
     model_validator,
 )
 from pydantic_core import InitErrorDetails, PydanticCustomError
+
+if TYPE_CHECKING:
+    from stimuli.specs.input_device import InputPart
+    from stimuli.specs.questions import Question
+    from stimuli.specs.shared_control import SharedControlSpec
 
 
 class SpecModel(BaseModel):
@@ -58,6 +63,34 @@ class TrialSpec(SpecModel):
     def ends_session(self, response: Any) -> bool:
         """Whether this response ends the participant's session (a declined consent)."""
         return False
+
+    # What the platform reads of a trial whatever its type, typed: a type with the field
+    # overrides its accessor, every other type has none (the server never probes for fields).
+
+    def input_part(self) -> InputPart | None:
+        """The trial's ``input`` device (``stimuli.specs.input_device``), if it has one."""
+        return None
+
+    def shared_control(self) -> SharedControlSpec | None:
+        """The trial's ``sharedControl`` back end, if it has one."""
+        return None
+
+    def target_goal(self) -> int | None:
+        """The trial's ``targetGoal`` (the one goal that counts), if it has one."""
+        return None
+
+    def key_map(self) -> dict[str, Any] | None:
+        """The trial's ``keyMap`` overrides (a live trial's extra key), if it gives an object."""
+        overrides = (self.model_extra or {}).get("keyMap")
+        return overrides if isinstance(overrides, dict) else None
+
+    def asked_questions(self) -> list[Question]:
+        """The questions the trial asks (surveys, media followed by questions)."""
+        return []
+
+    def decline_message(self) -> str:
+        """What the participant reads when this trial ended the session (a declined consent)."""
+        return "Thank you."
 
 
 class AxesMode(SpecModel):

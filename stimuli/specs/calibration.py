@@ -67,7 +67,7 @@ from stimuli.interfaces.emulation import LABELS, emulation_keys
 from stimuli.interfaces.mapping import MOVE_NEG, MOVE_POS, ControlMapping
 from stimuli.interfaces.modes import MODE_NEXT, MODE_PREV, ModeSwitching, Paradigm
 from stimuli.specs.base import TrialSpec, refuse
-from stimuli.specs.input_device import InputDevice, SwitchPart, fit_input
+from stimuli.specs.input_device import InputDevice, InputPart, SwitchPart, fit_input
 from stimuli.specs.shared_control import StrictPart
 
 Device = Literal["sip-and-puff", "head-array"]
@@ -158,6 +158,10 @@ class InterfaceCalibrationSpec(TrialSpec):
     labels: dict[str, str] = Field(
         default_factory=dict, description="display text per action name (a or phi)"
     )
+
+    def input_part(self) -> InputPart | None:
+        return self.input
+
     keys: dict[str, str] = Field(
         default_factory=dict,
         description="key -> interface-level action for producing phi through the keyboard; "

@@ -68,6 +68,7 @@ from stimuli.specs.input_device import (
     MAX_AXES,
     GamepadPressure,
     InputDevice,
+    InputPart,
     PressureThresholds,
 )
 
@@ -156,6 +157,9 @@ class DeviceCheckSpec(TrialSpec):
         description="continue only after a gamepad was detected; false: a 'continue with the "
         "keyboard' way on (a keys device never needs one)",
     )
+
+    def input_part(self) -> InputPart:
+        return self.input
 
     @model_validator(mode="after")
     def _defaults(self) -> DeviceCheckSpec:

@@ -169,6 +169,11 @@ class InputPart(StrictPart):
         no world): all of them but a joystick's mode buttons and mode-switch keys."""
         return self
 
+    def assistive_interface(self) -> str | None:
+        """The 1-D discrete interface the device presents (a switch device's
+        ``interface_name``); None for a joystick."""
+        return None
+
     def with_settings(self, settings: Mapping[str, Any]) -> Self:
         """A copy carrying a device check's ``settings`` (only ``CHECK_SETTINGS`` are read),
         re-validated: a ``ValidationError`` if they do not fit. The settings touch nothing
@@ -399,6 +404,9 @@ class SwitchPart(InputPart):
     @property
     def interface_name(self) -> Interface:
         raise NotImplementedError
+
+    def assistive_interface(self) -> str | None:
+        return self.interface_name
 
     #: Where a misfit of the interface itself is reported.
     INTERFACE_LOC: ClassVar[Loc] = ("interface",)

@@ -37,12 +37,18 @@ class ConsentSpec(TrialSpec):
     def ends_session(self, response: Any) -> bool:
         return isinstance(response, dict) and response.get("agreed") is False
 
+    def decline_message(self) -> str:
+        return self.declineMessage
+
 
 class QuestionsTrialSpec(TrialSpec, WithQuestions):
     """A trial whose response is ``{"answers": {question_id: value}}``."""
 
     def validate_response(self, response: Any) -> list[tuple[str, str]]:
         return check_answers(self.questions, response)
+
+    def asked_questions(self) -> list[Question]:
+        return self.questions
 
 
 class ImageSpec(QuestionsTrialSpec):

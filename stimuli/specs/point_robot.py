@@ -31,7 +31,7 @@ from pydantic import AliasChoices, Field, model_validator
 
 from stimuli.interfaces.modes import Paradigm, paradigm_actions
 from stimuli.specs.base import AxesMode, SpecModel, refuse
-from stimuli.specs.input_device import InputDevice, fit_input
+from stimuli.specs.input_device import InputDevice, InputPart, fit_input
 from stimuli.specs.limits import (
     MAX_ANGLE_RAD,
     MAX_EXTENT_M,
@@ -166,6 +166,15 @@ class PointRobotModesSpec(LiveSpec):
         description="the assistive device and how its raw samples map "
         "(stimuli.specs.input_device); null: the keyboard (keyMap)",
     )
+
+    def input_part(self) -> InputPart | None:
+        return self.input
+
+    def shared_control(self) -> SharedControlSpec | None:
+        return self.sharedControl
+
+    def target_goal(self) -> int | None:
+        return self.targetGoal
 
     @model_validator(mode="after")
     def _consistent(self) -> PointRobotModesSpec:

@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from stimuli.specs.base import TrialSpec
     from stimuli.types.bots import Bot
+    from stimuli.types.session import SessionHooks
     from stimuli.types.wire import WireModel
     from stimuli.worlds.base import World
 
@@ -68,6 +69,15 @@ class StimulusPlugin:
             return None
         factory: Callable[[Any], World] = load(self.world_factory)
         return factory
+
+    @property
+    def session_hooks(self) -> SessionHooks | None:
+        """How the type's results bear on later trials of the session (``session``'s
+        ``SessionHooks``); None for a type whose results do not."""
+        if self.session is None:
+            return None
+        hooks: SessionHooks = load(self.session)
+        return hooks
 
     @property
     def player(self) -> Bot | None:

@@ -4,6 +4,7 @@ fixed-step clock, contact checks and command checks are ``stimuli.worlds.arm_com
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any, ClassVar
 
 import numpy as np
@@ -150,6 +151,12 @@ class Arm6Dof(World):
     def hand_pose(self) -> tuple[Vector, Vector]:
         """The fingertip position (m) and the hand's orientation (quaternion w, x, y, z)."""
         return self.chain.site_position(), self.chain.site_quat()
+
+    def control_mode(self) -> int:
+        return self.mode
+
+    def shared_control_view(self) -> Callable[[], TaskView]:
+        return self.task_view
 
     def task_view(self) -> TaskView:
         """The hand and goals for shared control: (x, y, z) translational, (roll, pitch, yaw)

@@ -14,13 +14,17 @@ inverse of ``snapshot``, so a reconnect resumes from the last logged tick) and `
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
 from stimuli.interfaces.command import STOP as STOP
 from stimuli.interfaces.command import Command as Command
+
+if TYPE_CHECKING:
+    from stimuli.shared_control.task import TaskView
 
 JSON = dict[str, Any]
 
@@ -71,6 +75,15 @@ class World(ABC):
     def summary(self) -> JSON:
         """The trial's result: at least ``success``, ``time_s``, ``path_length``,
         ``mode_switches`` and ``collisions``."""
+
+    def control_mode(self) -> int:
+        """The control mode the world is in (an input device reads in it); 0 without modes."""
+        return 0
+
+    def shared_control_view(self) -> Callable[[], TaskView] | None:
+        """What shared control reads of the world each tick (its ``task_view``); None for a
+        world shared control cannot assist."""
+        return None
 
 
 def offered_actions(world: World) -> tuple[str, ...]:

@@ -331,6 +331,9 @@ class GridWorld(World):
     def mode(self) -> int:
         return self._mode
 
+    def control_mode(self) -> int:
+        return self._mode
+
     @property
     def done(self) -> bool:
         return self._done

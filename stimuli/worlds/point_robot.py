@@ -24,6 +24,7 @@ tick that also exhausts the time limit counts as success.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple
 
@@ -206,6 +207,12 @@ class PointRobotModes(World):
     @property
     def pose(self) -> tuple[float, float, float]:
         return (self.x, self.y, self.theta)
+
+    def control_mode(self) -> int:
+        return self.mode
+
+    def shared_control_view(self) -> Callable[[], TaskView]:
+        return self.task_view
 
     def task_view(self) -> TaskView:
         """The robot and goals for shared control: (x, y) translational, theta rotational."""

@@ -4,7 +4,11 @@ Everything it needs comes from the database, so any server process can open (or 
 trial: the tuned theta of a ``tuned`` confidence arbitration is replayed from the cues of the
 session's earlier ``assistance-tuning`` results (Sec. 7.2.4), a calibrated user model is
 fitted from the final attempts of the session's earlier ``interface-calibration`` results
-(Sec. 4.4.2), and a resumed trial's belief continues from the last logged step.
+(Sec. 4.4.2), and a resumed trial's belief continues from the last logged step. The earlier
+results are read through their types' session hooks (``stimuli.types.session``: any type
+whose hooks give ``tuning_cues`` or ``calibration``), the trial's ``sharedControl`` and
+``targetGoal`` through its spec's accessors and the world's view through
+``World.shared_control_view``.
 """
 
 from __future__ import annotations
@@ -15,7 +19,12 @@ from sqlalchemy.orm import Session
 
 from server.core.experiment_file import Experiment
 from server.persistence.models import ParticipantSession
-from server.services.stored_results import earlier_results
+from server.services.stored_results import (
+    earlier_results,
+    hooks_of,
+    producing_types,
+    type_hooks,
+)
 from stimuli.interfaces.calibration import PromptedTrial, final_attempt
 from stimuli.shared_control.arbitration.blending import Rho
 from stimuli.shared_control.arbitration.tuning import TableName, Theta, Tuner, preset
@@ -24,13 +33,8 @@ from stimuli.shared_control.interface_layer import InterfaceAssist
 from stimuli.shared_control.pipeline import Assistant, SharedControl
 from stimuli.shared_control.protocols.turn_taking import TurnTaking
 from stimuli.specs.base import TrialSpec
-from stimuli.specs.calibration import InterfaceCalibrationSpec
-from stimuli.specs.shared_control import SharedControlSpec
 from stimuli.worlds.base import World
 from stimuli.worlds.point_robot import PointRobotModes
-
-TUNING_TYPE = "assistance-tuning"
-CALIBRATION_TYPE = "interface-calibration"
 
 
 def tuned_theta(
@@ -39,9 +43,10 @@ def tuned_theta(
     """The tuning state after every cue the participant gave before trial ``before_index``,
     starting from theta ``start``, with table 7.1 ``table`` (printed or corrected)."""
     tuner = Tuner(theta=start, table=table)
-    for result in earlier_results(db, session_pk, TUNING_TYPE, before_index):
-        response = result.response
-        for cue in response.get("cues", []) if isinstance(response, dict) else []:
+    types = producing_types(lambda hooks: hooks.tuning_cues)
+    for result in earlier_results(db, session_pk, types, before_index):
+        given = type_hooks(result.trial_type).tuning_cues
+        for cue in given(result.response) if given is not None else []:
             tuner = tuner.apply(cue)
     return tuner
 
@@ -58,11 +63,14 @@ def calibration_trials(
     trials (``final_attempt``: the attempt that reached the proficiency criterion, or the last
     one), never earlier attempts or the training's practice trials."""
     out: dict[str, list[PromptedTrial]] = {"internal-model": [], "input-distortion": []}
-    for result in earlier_results(db, session.pk, CALIBRATION_TYPE, before_index):
+    types = producing_types(lambda hooks: hooks.calibration)
+    for result in earlier_results(db, session.pk, types, before_index):
         spec = experiment.trials[result.trial_id].spec
-        if not isinstance(spec, InterfaceCalibrationSpec) or spec.device != device:
+        calibrates = hooks_of(spec).calibration
+        calibrated = calibrates(spec) if calibrates is not None else None
+        if calibrated is None or calibrated.device != device:
             continue
-        out[spec.protocol].extend(final_attempt(result.response))
+        out[calibrated.protocol].extend(final_attempt(result.response))
     return out
 
 
@@ -76,9 +84,9 @@ def build(
     last_assistance: dict[str, Any] | None,
 ) -> Assistant | None:
     """The trial's shared control, or ``None`` for a trial without ``sharedControl``."""
-    config = getattr(spec, "sharedControl", None)
-    task_view = getattr(world, "task_view", None)
-    if not isinstance(config, SharedControlSpec) or task_view is None:
+    config = spec.shared_control()
+    task_view = world.shared_control_view()
+    if config is None or task_view is None:
         return None
     session_pk = session.pk
     theta: Theta | None = None
@@ -100,7 +108,7 @@ def build(
             config.interface,
             len(view.modes),
             world.scene()["mode_switching"],
-            getattr(spec, "targetGoal", None),
+            spec.target_goal(),
             calibration["internal-model"],
             calibration["input-distortion"],
         )

@@ -163,7 +163,7 @@ class TrialTicker:
             pressure=raw.get("pressure"),
             stale=stale,
         )
-        return trial.device.read(sample, int(getattr(trial.world, "mode", 0)))
+        return trial.device.read(sample, trial.world.control_mode())
 
     def _tick(self) -> Tick:
         trial, state, period = self.trial, self.input, self.period

@@ -35,7 +35,6 @@ from stimuli.shared_control.interface_layer import InterfaceAssist
 from stimuli.shared_control.pipeline import Assistant
 from stimuli.smoke import check_finite
 from stimuli.specs.base import TrialSpec
-from stimuli.specs.input_device import InputPart
 from stimuli.specs.limits import DEFAULT_TICK_HZ, DEFAULT_TIME_LIMIT_S, tick_rate, time_limit
 from stimuli.worlds.base import World, offered_actions
 
@@ -156,8 +155,8 @@ class OpenedTrial:
 def input_device(spec: TrialSpec, world: World, assist: Assistant | None) -> DeviceReader | None:
     """The reader of the trial's ``input`` device (None: the key map drives the world), fed to
     chapter 4's layer when the trial has one."""
-    device_spec = getattr(spec, "input", None)
-    if not isinstance(device_spec, InputPart):
+    device_spec = spec.input_part()
+    if device_spec is None:
         return None
     scene = world.scene()
     reader = device_spec.reader(
@@ -291,12 +290,7 @@ class LiveTrials:
             world.restore(last.snapshot)
         check_finite(world.snapshot(), "the world's snapshot")
         check_finite(world.scene(), "the world's scene")
-        overrides = getattr(spec, "keyMap", None)
-        keymap = KeyMap.for_world(
-            world.control_axes,
-            offered_actions(world),
-            overrides if isinstance(overrides, dict) else None,
-        )
+        keymap = KeyMap.for_world(world.control_axes, offered_actions(world), spec.key_map())
         assist = assistance.build(
             db,
             session,

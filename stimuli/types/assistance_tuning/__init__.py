@@ -5,5 +5,6 @@ from stimuli.types.plugin import StimulusPlugin
 PLUGIN = StimulusPlugin(
     spec_model="stimuli.specs.tuning:AssistanceTuningSpec",
     renderer="assistance-tuning",
+    session="stimuli.types.assistance_tuning.session:HOOKS",
     bot="stimuli.types.assistance_tuning.bot:BOT",
 )

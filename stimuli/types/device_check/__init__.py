@@ -5,5 +5,6 @@ from stimuli.types.plugin import StimulusPlugin
 PLUGIN = StimulusPlugin(
     spec_model="stimuli.specs.device_check:DeviceCheckSpec",
     renderer="device-check",
+    session="stimuli.types.device_check.session:HOOKS",
     bot="stimuli.types.device_check.bot:BOT",
 )

@@ -5,5 +5,6 @@ from stimuli.types.plugin import StimulusPlugin
 PLUGIN = StimulusPlugin(
     spec_model="stimuli.specs.calibration:InterfaceCalibrationSpec",
     renderer="interface-calibration",
+    session="stimuli.types.interface_calibration.session:HOOKS",
     bot="stimuli.types.interface_calibration.bot:BOT",
 )
