@@ -104,3 +104,23 @@ export type ResultRequest = Omit<GeneratedResult, "response" | "rt_ms" | "client
   rt_ms: number | null;
   client: ClientInfo;
 };
+
+// What each live world sends, per stimulus type (stimuli/types/<type>/wire.py): the scene of
+// `welcome.scene` and the snapshot of `welcome.snapshot` / `snapshot.snapshot`. The messages
+// carry them as plain JSON objects; the renderers read them with runtime checks into their
+// own types, whose fields are typed against these where they are the same.
+export type GridWorldScene = Schemas["GridWorldScene"];
+export type GridWorldSnapshot = Schemas["GridWorldSnapshot"];
+export type GridWorldModesScene = Schemas["GridWorldModesScene"];
+export type GridWorldModesSnapshot = Schemas["GridWorldModesSnapshot"];
+export type GridWorldSE2ModesScene = Schemas["GridWorldSE2ModesScene"];
+export type GridWorldSE2ModesSnapshot = Schemas["GridWorldSE2ModesSnapshot"];
+export type ContinuousWorldScene = Schemas["ContinuousWorldScene"];
+export type ContinuousWorldDynamicScene = Schemas["ContinuousWorldDynamicScene"];
+export type ContinuousWorldSnapshot = Schemas["ContinuousWorldSnapshot"];
+export type RobotArmScene = Schemas["RobotArmScene"];
+export type RobotArmSnapshot = Schemas["RobotArmSnapshot"];
+export type RobotArm6DofScene = Schemas["RobotArm6DofScene"];
+export type RobotArm6DofSnapshot = Schemas["RobotArm6DofSnapshot"];
+export type PointRobotModesScene = Schemas["PointRobotModesScene"];
+export type PointRobotModesSnapshot = Schemas["PointRobotModesSnapshot"];

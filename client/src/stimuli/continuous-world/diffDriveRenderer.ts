@@ -7,6 +7,7 @@
 import { lerp, lerpDegrees } from "../../live/interpolate";
 import { isRecord } from "../../lib/records";
 import { arr, arrow, bool, clear, COLOURS, num, obj, optNum, type LegendItem, type WorldRenderer } from "../../live/renderer";
+import type { ContinuousWorldScene } from "../../api/types";
 import type { JsonObject, WorldEvent } from "../../live/protocol";
 import type { WorldBounds } from "../../live/view";
 
@@ -21,7 +22,7 @@ export interface DriveScene {
   dynamic: boolean;
   width: number;
   height: number;
-  obstacles: (Rect & { moving: boolean })[];
+  obstacles: ContinuousWorldScene["obstacles"];
   goal: Rect & { angle: number | null; tolerance: number };
   agents: Record<string, { width: number; height: number }>;
 }

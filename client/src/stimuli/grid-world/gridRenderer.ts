@@ -21,6 +21,7 @@ import {
   type WorldRenderer,
 } from "../../live/renderer";
 import { isRecord } from "../../lib/records";
+import type { GridWorldModesScene, GridWorldScene, GridWorldSnapshot } from "../../api/types";
 import type { JsonObject, WorldEvent } from "../../live/protocol";
 import type { WorldBounds } from "../../live/view";
 
@@ -35,21 +36,21 @@ export interface GridScene {
   width: number;
   height: number;
   goal: GridPose;
-  obstacles: [number, number][];
+  obstacles: GridWorldScene["obstacles"];
   /** Per moving obstacle, its displacement per world tick. */
-  moving: { dx: number; dy: number }[];
+  moving: GridWorldScene["moving_obstacles"];
   gridlines: boolean;
   hasHuman: boolean;
   hasAgent: boolean;
   /** The dimensions each mode (1-based, in order) moves; empty without modes. */
-  modes: string[][];
+  modes: GridWorldModesScene["modes"];
   se2: boolean;
 }
 
 export interface GridSnap {
   human: GridPose | null;
   agent: GridPose | null;
-  moving: [number, number][];
+  moving: GridWorldSnapshot["moving_obstacles"];
   /** 1-based; null without modes. */
   mode: number | null;
   started: boolean;

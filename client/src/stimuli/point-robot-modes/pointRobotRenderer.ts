@@ -27,15 +27,12 @@ import {
   type WorldRenderer,
 } from "../../live/renderer";
 import { isRecord } from "../../lib/records";
+import type { PointRobotModesScene } from "../../api/types";
 import type { JsonObject, WorldEvent } from "../../live/protocol";
 import type { WorldBounds } from "../../live/view";
 
-export interface Target {
-  x: number;
-  y: number;
-  theta: number | null;
-  name: string | null;
-}
+/** A goal or turn location (a goal's `theta` is always set; a turn location's may be null). */
+export type Target = PointRobotModesScene["turn_locations"][number];
 
 export interface PointScene {
   width: number;
@@ -45,7 +42,7 @@ export interface PointScene {
   positionThreshold: number;
   angleThreshold: number;
   timeLimit: number | null;
-  modes: { name: string; axes: string[] }[];
+  modes: PointRobotModesScene["modes"];
   /** The mode actions the trial's paradigm offers. */
   modeActions: string[];
 }

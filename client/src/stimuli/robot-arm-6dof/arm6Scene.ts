@@ -7,6 +7,7 @@
 import { clamp01 } from "../../live/interpolate";
 import { isRecord } from "../../lib/records";
 import { arr, bool, num, obj, optNum, str } from "../../live/renderer";
+import type { RobotArm6DofScene, RobotArm6DofSnapshot } from "../../api/types";
 import type { JsonObject } from "../../live/protocol";
 import { lerp3Into, nlerp, type Camera, type Quat, type Vec3 } from "./camera";
 import { workspaceCamera, type Workspace } from "./framing";
@@ -17,19 +18,19 @@ export interface Goal6 {
   position: Vec3;
   orientation: Quat;
   /** The object is drawn upright, centred on `position`. */
-  shape: "box" | "cylinder" | "sphere";
+  shape: RobotArm6DofScene["goals"][number]["shape"];
   size: Vec3;
   color: string;
 }
 
 export interface Arm6Scene {
-  pedestal: { height: number; radius: number };
+  pedestal: RobotArm6DofScene["pedestal"];
   links: { radius: number; color: string }[];
   workspace: Workspace;
   goals: Goal6[];
   /** How close (m) the fingertips must come to a goal's position. */
   positionThreshold: number;
-  modes: { name: string; axes: string[] }[];
+  modes: RobotArm6DofScene["modes"];
   modeActions: string[];
   restrict: boolean;
   timeLimit: number | null;
@@ -39,11 +40,11 @@ export interface Arm6Scene {
 export interface Arm6Snap {
   /** Body frame origins, base first. */
   joints: Vec3[];
-  hand: { position: Vec3; orientation: Quat };
+  hand: RobotArm6DofSnapshot["hand"];
   mode: number;
   modeAxes: string[];
   /** Per goal: position error (m), orientation error (rad). */
-  errors: [number, number][];
+  errors: RobotArm6DofSnapshot["goal_errors"];
   inContact: boolean;
   time: number;
 }

@@ -22,23 +22,24 @@ import {
   type ModeInfo,
   type WorldRenderer,
 } from "../../live/renderer";
+import type { RobotArmScene, RobotArmSnapshot } from "../../api/types";
 import type { JsonObject, WorldEvent } from "../../live/protocol";
 import type { WorldBounds } from "../../live/view";
 
 export interface ArmScene {
   side: number;
-  walls: { x: number; y: number; width: number; height: number }[];
+  walls: RobotArmScene["walls"];
   links: { color: string; width: number }[];
-  hand: { size: number; color: string; chamfer: number };
-  goal: { x: number; y: number; theta: number; size: number };
-  modes: { name: string; axes: string[] }[];
-  modeActions: string[];
+  hand: Pick<RobotArmScene["hand"], "size" | "color" | "chamfer">;
+  goal: RobotArmScene["goal"];
+  modes: RobotArmScene["modes"];
+  modeActions: RobotArmScene["mode_actions"];
   timeLimit: number | null;
 }
 
 export interface ArmSnap {
-  pins: [number, number][];
-  hand: { x: number; y: number; theta: number };
+  pins: RobotArmSnapshot["pins"];
+  hand: RobotArmSnapshot["hand"];
   mode: number;
   /** The selected joint (0 = base; `links.length` = the wrist). */
   joint: number;
