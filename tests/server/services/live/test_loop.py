@@ -134,6 +134,17 @@ def _stored_ticks(client: TestClient, p: Participant, timeout: float = 10.0) -> 
         time.sleep(0.05)
 
 
+def _leave(client: TestClient, ws: WebSocketTestSession, p: Participant, tick: int) -> None:
+    """Close ``ws`` and wait until the server has stored ``p``'s steps up to ``tick``: the
+    test client cancels the app's task right after it closes, mid-store (a real server lets
+    the handler finish), and that cancellation escaped the test client as CancelledError in
+    loaded runs."""
+    ws.close(1000)
+    deadline = time.monotonic() + 10.0
+    while _stored_ticks(client, p)[-1:] != [tick] and time.monotonic() < deadline:
+        time.sleep(0.05)
+
+
 def _failed_response(client: TestClient, p: Participant) -> dict[str, Any]:
     url = client.app.state.settings.database_url  # type: ignore[attr-defined]
     with sqlite3.connect(url.removeprefix("sqlite:///")) as db:
@@ -178,6 +189,7 @@ def test_a_world_that_raises_on_a_tick_ends_its_trial_with_an_error_and_1011(
 
         # The other participant's trial ticks on.
         assert _step(other, 10)["tick"] == 15
+        _leave(client, other, bystander, 15)
 
     # The steps before the failure are stored, and the trial is stored as failed.
     assert _stored_ticks(client, p) == list(range(1, 13))
@@ -238,3 +250,5 @@ def test_a_bug_of_the_loop_ends_the_connection_with_1011_and_a_reconnect_resumes
     with client.websocket_connect(f"/ws/sessions/{p.session_id}/trials/1") as again:
         welcome = _hello(again, p)
         assert welcome["type"] == "welcome" and welcome["resumed"] and welcome["tick"] == 20
+        assert _step(again, 1)["tick"] == 21
+        _leave(client, again, p, 21)
