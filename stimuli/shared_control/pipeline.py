@@ -72,6 +72,9 @@ class Assistant(Protocol):
     """What the live loop drives: blending shared control (``SharedControl``) or chapter 6's
     turn taking (``protocols.turn_taking.TurnTaking``)."""
 
+    #: Chapter 4's interface layer, when the trial has one (its device reader attaches to it).
+    interface: InterfaceAssist | None
+
     def step(
         self,
         command: Command,

@@ -20,7 +20,6 @@ GETATTR_ALLOWED: dict[tuple[str, str], str] = {
     ("cli.py", "args"): "argparse's namespace (subcommands without --database)",
     ("services/export.py", "s"): "a session row's columns, named in EXTERNAL_COLUMNS",
     ("services/live/step_rows.py", "_json_encoder"): "the stdlib json's C encoder, if built",
-    ("services/live/trials.py", "assist"): "a shared-control Assistant's interface layer",
     ("persistence/bridged.py", "awaitable"): "a coroutine's close, for one nobody awaits",
     ("persistence/direct.py", "self._connections"): "a thread-local connection",
     ("bot_retry.py", "self"): "the retry policy's own dataclass fields",

@@ -31,7 +31,6 @@ from server.services.views import ResultSubmission, SessionState
 from stimuli.interfaces.device_input import DeviceReader, SwitchInput
 from stimuli.interfaces.keyboard import KeyMap
 from stimuli.registry import REGISTRY
-from stimuli.shared_control.interface_layer import InterfaceAssist
 from stimuli.shared_control.pipeline import Assistant
 from stimuli.smoke import check_finite
 from stimuli.specs.base import TrialSpec
@@ -163,8 +162,8 @@ def input_device(spec: TrialSpec, world: World, assist: Assistant | None) -> Dev
         world.control_axes, [mode["axes"] for mode in scene["modes"]], scene["mode_switching"]
     )
     # Blending shared control and turn taking both keep their interface layer as ``interface``.
-    layer = getattr(assist, "interface", None)
-    if isinstance(layer, InterfaceAssist) and isinstance(reader, SwitchInput):
+    layer = assist.interface if assist is not None else None
+    if layer is not None and isinstance(reader, SwitchInput):
         layer.attach(reader)
     return reader
 
