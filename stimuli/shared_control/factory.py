@@ -14,11 +14,12 @@ from __future__ import annotations
 
 import inspect
 from collections.abc import Callable, Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
 
+from stimuli.shared_control.arbitration.blending import Rho
 from stimuli.shared_control.autonomy.dynamical_system import GoalPolicies, StableDSEstimator
 from stimuli.shared_control.autonomy.potential_field import PotentialField
 from stimuli.shared_control.inference.base import GoalInference
@@ -26,9 +27,13 @@ from stimuli.shared_control.inference.confidence import ConfidenceBelief, Smooth
 from stimuli.shared_control.inference.dynamic_field import DynamicField
 from stimuli.shared_control.inference.memory_based import MemoryBased
 from stimuli.shared_control.inference.recursive_bayes import RecursiveBayes
-from stimuli.shared_control.protocols.turn_taking import TurnTakingParameters
+from stimuli.shared_control.protocols.turn_taking import TurnTaking, TurnTakingParameters
 from stimuli.specs.base import Problem
 from stimuli.specs.shared_control import SharedControlSpec, extra_parameters, snake_case
+
+if TYPE_CHECKING:
+    from stimuli.shared_control.interface_layer import InterfaceAssist
+    from stimuli.worlds.base import World
 
 
 def _confidence(**kwargs: Any) -> ConfidenceBelief:
@@ -131,6 +136,28 @@ def make_turn_parameters(params: Mapping[str, Any]) -> TurnTakingParameters:
         return TurnTakingParameters(**params)
     except (TypeError, ValueError) as error:
         raise ValueError(f"turn taking: {error}") from None
+
+
+def make_turn_taking(
+    world: World, shared: SharedControlSpec, interface: InterfaceAssist | None = None
+) -> TurnTaking:
+    """Chapter 6's turn taking (Algorithm 4) over ``world``, from a ``sharedControl`` with
+    ``turnTaking``: its parameters, the arbitration's rho, and the interface layer if any.
+    ``ValueError`` for a world turn taking cannot run on (the point robot's discretised MDP is
+    what it plans over)."""
+    from stimuli.worlds.point_robot import PointRobotModes
+
+    if shared.turnTaking is None:
+        raise ValueError("this sharedControl has no turnTaking")
+    if not isinstance(world, PointRobotModes):
+        raise ValueError(f"turn taking runs on point-robot-modes, not {type(world).__name__}")
+    rho = shared.arbitration.rho
+    return TurnTaking.from_world(
+        world,
+        make_turn_parameters(shared.turnTaking.parameters()),
+        interface=interface,
+        rho=Rho(*rho) if rho is not None else None,
+    )
 
 
 def shared_control_problems(shared: SharedControlSpec) -> list[Problem]:

@@ -1,5 +1,5 @@
 """The server knows stimulus types only through the registry (issue 14): no ``isinstance``
-(or ``issubclass``) against a spec class, and no ``getattr``/``hasattr`` probe of a spec's or
+(or ``issubclass``) against a spec or world class, and no ``getattr``/``hasattr`` probe of a spec's or
 world's attributes. What a trial offers is a typed accessor of ``TrialSpec`` or ``World``;
 what one trial's result gives later ones is its type's session hooks
 (``stimuli.types.session``)."""
@@ -70,15 +70,22 @@ def _calls(tree: ast.Module, *functions: str) -> list[ast.Call]:
     ]
 
 
-def test_the_server_tests_no_spec_class() -> None:
+def _names_a_type(cls: object) -> bool:
+    """A spec class or a world class of some stimulus type (not the bases every type's is)."""
+    if not isinstance(cls, type):
+        return False
+    if issubclass(cls, SpecModel):
+        return cls is not TrialSpec
+    return cls.__module__.startswith("stimuli.worlds.") and cls.__module__ != "stimuli.worlds.base"
+
+
+def test_the_server_tests_no_spec_or_world_class() -> None:
     found = []
     for path, tree in _files():
         imported = _stimuli_names(tree)
         for call in _calls(tree, "isinstance", "issubclass"):
             for name in _names(call.args[1]):
-                cls = imported.get(name)
-                # TrialSpec itself, which every type's spec is, names no type.
-                if isinstance(cls, type) and issubclass(cls, SpecModel) and cls is not TrialSpec:
+                if _names_a_type(imported.get(name)):
                     found.append(f"server/{path}:{call.lineno} {ast.unparse(call)}")
     assert found == []
 

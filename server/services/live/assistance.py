@@ -26,15 +26,12 @@ from server.services.stored_results import (
     type_hooks,
 )
 from stimuli.interfaces.calibration import PromptedTrial, final_attempt
-from stimuli.shared_control.arbitration.blending import Rho
 from stimuli.shared_control.arbitration.tuning import TableName, Theta, Tuner, preset
-from stimuli.shared_control.factory import make_turn_parameters
+from stimuli.shared_control.factory import make_turn_taking
 from stimuli.shared_control.interface_layer import InterfaceAssist
 from stimuli.shared_control.pipeline import Assistant, SharedControl
-from stimuli.shared_control.protocols.turn_taking import TurnTaking
 from stimuli.specs.base import TrialSpec
 from stimuli.worlds.base import World
-from stimuli.worlds.point_robot import PointRobotModes
 
 
 def tuned_theta(
@@ -114,13 +111,7 @@ def build(
         )
     assist: Assistant
     if config.turnTaking is not None:
-        assert isinstance(world, PointRobotModes)  # the spec allows turn taking nowhere else
-        assist = TurnTaking.from_world(
-            world,
-            make_turn_parameters(config.turnTaking.parameters()),
-            interface=interface,
-            rho=Rho(*config.arbitration.rho) if config.arbitration.rho is not None else None,
-        )
+        assist = make_turn_taking(world, config, interface)
     else:
         assist = SharedControl(config, task_view, theta, interface)
     if last_assistance is not None:
