@@ -1,6 +1,6 @@
 """A live trial's ``input`` with the settings of the session's device check.
 
-A ``device-check`` trial (``stimuli.specs.device_check``) stores the dead zone or thresholds
+A ``device-check`` trial (``stimuli.types.device_check.spec``) stores the dead zone or thresholds
 the participant set as its result; its session hook (``checked_settings``,
 ``stimuli.types.device_check.session``) reads them, and any type whose hooks have one counts
 as a check. A later trial whose ``input.useDeviceCheck`` is true (the

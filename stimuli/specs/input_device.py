@@ -70,7 +70,7 @@ as, beside the world: for practice trials.
 
 ``useDeviceCheck`` (default true): the trial takes the dead zone (joystick) or the thresholds,
 axis and inversion (pressure) the participant set in the session's latest earlier
-``device-check`` trial of the same ``device`` (``stimuli.specs.device_check``,
+``device-check`` trial of the same ``device`` (``stimuli.types.device_check.spec``,
 ``server.services.device_settings``) instead of its own; false keeps the trial's own.
 """
 
@@ -149,7 +149,7 @@ class InputPart(StrictPart):
         device: str
 
     #: The fields a ``device-check`` trial lets the participant set, and the ones its response
-    #: must carry (``stimuli.specs.device_check``).
+    #: must carry (``stimuli.types.device_check.spec``).
     CHECK_SETTINGS: ClassVar[tuple[str, ...]] = ()
     CHECK_REQUIRED: ClassVar[tuple[str, ...]] = ()
 

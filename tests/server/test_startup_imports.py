@@ -51,16 +51,33 @@ def _modules_of_a_start(experiment: Path, database_url: str) -> set[str]:
     return set(json.loads(done.stdout.splitlines()[-1]))
 
 
-SPECS = "stimuli.specs."
+ARM6, POINT_ROBOT = "stimuli.specs.arm6", "stimuli.specs.point_robot"
+TUNING = "stimuli.types.assistance_tuning.spec"
+# The passive types' spec modules and the bases they share.
+PASSIVE = {
+    "stimuli.specs.passive",
+    *(
+        f"stimuli.types.{kind}.spec"
+        for kind in (
+            "text_display",
+            "consent",
+            "image",
+            "audio",
+            "video",
+            "survey",
+            "post_experiment_questionnaire",
+        )
+    ),
+}
 
 
 @pytest.mark.parametrize(
     ("experiment", "needed", "unused_specs"),
     [
-        ("passive-demo", set(), {"arm6", "point_robot", "tuning"}),
-        ("Experiment_GW.json", {"grid"}, {"arm6", "point_robot", "tuning"}),
-        ("Experiment_ContDyn.json", {"pymunk"}, {"arm6", "point_robot", "passive", "tuning"}),
-        ("Experiment.json", {"grid", "pymunk", "mujoco"}, {"point_robot", "passive", "tuning"}),
+        ("passive-demo", set(), {ARM6, POINT_ROBOT, TUNING}),
+        ("Experiment_GW.json", {"grid"}, {ARM6, POINT_ROBOT, TUNING}),
+        ("Experiment_ContDyn.json", {"pymunk"}, {ARM6, POINT_ROBOT, TUNING, *PASSIVE}),
+        ("Experiment.json", {"grid", "pymunk", "mujoco"}, {POINT_ROBOT, TUNING, *PASSIVE}),
     ],
 )
 def test_a_start_imports_the_worlds_its_trials_need_and_nothing_heavier(
@@ -81,4 +98,4 @@ def test_a_start_imports_the_worlds_its_trials_need_and_nothing_heavier(
         assert modules & brought == (brought if kind in needed else set()), kind
     assert not modules & NEVER, sorted(modules & NEVER)
     # Nor the spec models (pydantic builds each one's validator) of types the file does not use.
-    assert not modules & {SPECS + name for name in unused_specs}
+    assert not modules & unused_specs, sorted(modules & unused_specs)

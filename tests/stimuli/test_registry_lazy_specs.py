@@ -27,8 +27,9 @@ def test_using_one_type_imports_its_spec_module_only() -> None:
         "import sys\n"
         "from stimuli.registry import REGISTRY\n"
         "assert REGISTRY['grid-world'].spec.__name__ == 'GridWorldSpec'\n"
-        "for module in ('stimuli.specs.passive', 'stimuli.specs.point_robot',\n"
-        "               'stimuli.specs.arm6', 'stimuli.specs.tuning'):\n"
+        "for module in ('stimuli.specs.passive', 'stimuli.types.survey.spec',\n"
+        "               'stimuli.specs.point_robot', 'stimuli.specs.arm6',\n"
+        "               'stimuli.types.assistance_tuning.spec'):\n"
         "    assert module not in sys.modules, module\n"
         "assert 'stimuli.specs.active' in sys.modules\n"
     )
@@ -37,6 +38,8 @@ def test_using_one_type_imports_its_spec_module_only() -> None:
 
 def test_every_entry_names_the_spec_model_of_its_type() -> None:
     for kind, entry in REGISTRY.items():
-        assert entry.spec_model.startswith("stimuli.specs."), kind
+        module = entry.spec_model.partition(":")[0]
+        own = f"stimuli.types.{kind.replace('-', '_')}.spec"
+        assert module.startswith("stimuli.specs.") or module == own, kind
         assert issubclass(entry.spec, TrialSpec), kind
         assert entry.spec.model_fields["stimulusType"].default == kind, kind

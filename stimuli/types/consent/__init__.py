@@ -3,7 +3,7 @@
 from stimuli.types.plugin import StimulusPlugin
 
 PLUGIN = StimulusPlugin(
-    spec_model="stimuli.specs.passive:ConsentSpec",
+    spec_model="stimuli.types.consent.spec:ConsentSpec",
     renderer="consent",
     bot="stimuli.types.consent.bot:BOT",
 )

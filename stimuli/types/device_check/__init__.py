@@ -3,7 +3,7 @@
 from stimuli.types.plugin import StimulusPlugin
 
 PLUGIN = StimulusPlugin(
-    spec_model="stimuli.specs.device_check:DeviceCheckSpec",
+    spec_model="stimuli.types.device_check.spec:DeviceCheckSpec",
     renderer="device-check",
     session="stimuli.types.device_check.session:HOOKS",
     bot="stimuli.types.device_check.bot:BOT",

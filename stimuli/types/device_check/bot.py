@@ -10,7 +10,7 @@ from stimuli.types.bots import Bot
 
 
 def plausible_device_check(spec: dict[str, Any], rng: random.Random) -> dict[str, Any]:
-    """A device check (``stimuli.specs.device_check``) by a participant with a standard
+    """A device check (``stimuli.types.device_check.spec``) by a participant with a standard
     gamepad (none for a ``keys`` device) who leaves the settings as the check shows them, so
     later trials run with the check's own dead zone or thresholds."""
     device: dict[str, Any] = spec.get("input") or {}

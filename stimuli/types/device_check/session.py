@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from stimuli.specs.base import TrialSpec
-from stimuli.specs.device_check import DeviceCheckSpec
+from stimuli.types.device_check.spec import DeviceCheckSpec
 from stimuli.types.session import CheckedSettings, SessionHooks
 
 

@@ -3,7 +3,7 @@
 from stimuli.types.plugin import StimulusPlugin
 
 PLUGIN = StimulusPlugin(
-    spec_model="stimuli.specs.passive:ImageSpec",
+    spec_model="stimuli.types.image.spec:ImageSpec",
     renderer="image",
     bot="stimuli.types.image.bot:BOT",
 )

@@ -3,7 +3,7 @@
 from stimuli.types.plugin import StimulusPlugin
 
 PLUGIN = StimulusPlugin(
-    spec_model="stimuli.specs.calibration:InterfaceCalibrationSpec",
+    spec_model="stimuli.types.interface_calibration.spec:InterfaceCalibrationSpec",
     renderer="interface-calibration",
     session="stimuli.types.interface_calibration.session:HOOKS",
     bot="stimuli.types.interface_calibration.bot:BOT",

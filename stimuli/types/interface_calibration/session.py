@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from stimuli.specs.base import TrialSpec
-from stimuli.specs.calibration import InterfaceCalibrationSpec
+from stimuli.types.interface_calibration.spec import InterfaceCalibrationSpec
 from stimuli.types.session import Calibrated, SessionHooks
 
 

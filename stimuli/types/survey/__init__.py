@@ -3,7 +3,7 @@
 from stimuli.types.plugin import StimulusPlugin
 
 PLUGIN = StimulusPlugin(
-    spec_model="stimuli.specs.passive:SurveySpec",
+    spec_model="stimuli.types.survey.spec:SurveySpec",
     renderer="survey",
     bot="stimuli.types.survey.bot:BOT",
 )

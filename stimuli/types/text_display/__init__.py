@@ -3,7 +3,7 @@
 from stimuli.types.plugin import StimulusPlugin
 
 PLUGIN = StimulusPlugin(
-    spec_model="stimuli.specs.passive:TextDisplaySpec",
+    spec_model="stimuli.types.text_display.spec:TextDisplaySpec",
     renderer="text-display",
     bot="stimuli.types.text_display.bot:BOT",
 )

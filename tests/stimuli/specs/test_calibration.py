@@ -14,8 +14,8 @@ from pydantic import ValidationError
 from server.core.experiment_file import load_experiment
 from stimuli.interfaces.devices import default_mapping
 from stimuli.interfaces.modes import ModeSwitching
-from stimuli.specs.calibration import MAX_SAMPLES, InterfaceCalibrationSpec
 from stimuli.specs.input_device import GamepadPressure, KeyboardDevice, SwitchButtons
+from stimuli.types.interface_calibration.spec import MAX_SAMPLES, InterfaceCalibrationSpec
 
 REPO = Path(__file__).resolve().parents[3]
 SNP_TRUTH = {

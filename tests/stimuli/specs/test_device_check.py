@@ -10,7 +10,7 @@ import pytest
 
 from server.core.experiment_file import ExperimentFileError, parse_experiment
 from stimuli.registry import REGISTRY
-from stimuli.specs.device_check import DeviceCheckSpec
+from stimuli.types.device_check.spec import DeviceCheckSpec
 
 PRESSURE = {"device": "gamepad-pressure"}
 JOYSTICK = {"device": "gamepad-joystick"}

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from pydantic import ValidationError
 
-from stimuli.specs.passive import VideoSpec
+from stimuli.types.video.spec import VideoSpec
 
 
 def video(**keys: object) -> VideoSpec:

@@ -9,7 +9,7 @@ import pytest
 from pydantic import ValidationError
 
 from stimuli.registry import REGISTRY
-from stimuli.specs.passive import SurveySpec
+from stimuli.types.survey.spec import SurveySpec
 
 REPO = Path(__file__).resolve().parents[3]
 

@@ -9,9 +9,9 @@ import pytest
 from pydantic import ValidationError
 
 from stimuli.registry import REGISTRY
-from stimuli.specs.calibration import InterfaceCalibrationSpec
 from stimuli.specs.shared_control import ArbitrationSpec, SharedControlSpec, extra_parameters
-from stimuli.specs.tuning import AssistanceTuningSpec
+from stimuli.types.assistance_tuning.spec import AssistanceTuningSpec
+from stimuli.types.interface_calibration.spec import InterfaceCalibrationSpec
 
 
 def refused(model: Any, data: dict[str, Any]) -> tuple[tuple[Any, ...], str]:

@@ -10,10 +10,17 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[3]
+# The shared spec modules (stimuli.specs) and each type's own (stimuli.types.<type>.spec).
 SPEC_MODULES = sorted(
-    f"stimuli.specs.{path.stem}"
-    for path in (ROOT / "stimuli" / "specs").glob("*.py")
-    if path.stem != "__init__"
+    [
+        f"stimuli.specs.{path.stem}"
+        for path in (ROOT / "stimuli" / "specs").glob("*.py")
+        if path.stem != "__init__"
+    ]
+    + [
+        f"stimuli.types.{path.parent.name}.spec"
+        for path in (ROOT / "stimuli" / "types").glob("*/spec.py")
+    ]
 )
 
 
@@ -34,3 +41,4 @@ def test_a_spec_module_imports_no_world_and_no_algorithm(module: str) -> None:
 
 def test_every_spec_module_is_checked() -> None:
     assert "stimuli.specs.shared_control" in SPEC_MODULES and len(SPEC_MODULES) > 10
+    assert "stimuli.types.interface_calibration.spec" in SPEC_MODULES

@@ -1,6 +1,6 @@
 /**
  * The adjustable settings of a `device-check` trial and their rules, as the server checks them
- * (`stimuli/specs/device_check.py`, `input_device.py`): a joystick's dead zone in [0, 1); a
+ * (`stimuli/types/device_check/spec.py`, `input_device.py`): a joystick's dead zone in [0, 1); a
  * pressure device's bands per direction with 0 < soft <= softLimit <= hard <= 1, the release
  * level at most both soft thresholds, and the axis the sensor reports on.
  */

@@ -1,6 +1,7 @@
 /**
- * The `interface-calibration` spec as served (`stimuli/specs/calibration.py`), and accessors
- * for the keys the generated types keep optional although the server always fills them in.
+ * The `interface-calibration` spec as served (`stimuli/types/interface_calibration/spec.py`), and
+ * accessors for the keys the generated types keep optional although the server always fills them
+ * in.
  */
 import type { SpecOf } from "../../api/types";
 import type { GamepadPressure, SwitchButtons } from "../../input/spec";
