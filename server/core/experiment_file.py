@@ -163,9 +163,9 @@ class Experiment:
     trials: dict[str, TrialDefinition] = field(repr=False)
     #: Likely mistakes that do not stop the file from being served, as (json path, message).
     warnings: list[tuple[str, str]] = field(default_factory=list, repr=False)
-    #: Trials nobody can finish (``server.core.finishability``), as (json path, message). The
-    #: file is still served (RemoteHRI served such trials; a time limit ends them), but
-    #: ``remotehri validate`` reports them as errors.
+    #: Trials nobody can finish (their type plugin's ``finishability``), as (json path,
+    #: message). The file is still served (RemoteHRI served such trials; a time limit ends
+    #: them), but ``remotehri validate`` reports them as errors.
     unfinishable: list[tuple[str, str]] = field(default_factory=list, repr=False)
 
     @property

@@ -244,10 +244,12 @@ def nested_key_warnings(
 
 
 def trial_findings(spec: BaseModel, path: str) -> tuple[list[Problem], list[Problem]]:
-    """``(errors, warnings)``: whether anyone can finish the trial (``finishability``)."""
-    from server.core.finishability import finishability
+    """``(errors, warnings)``: whether anyone can finish the trial (its type's
+    ``finishability``, ``stimuli.types.finishability``)."""
+    from stimuli.registry import REGISTRY
     from stimuli.specs.base import TrialSpec
 
     if not isinstance(spec, TrialSpec):
         return [], []
-    return finishability(spec, path)
+    check = REGISTRY[spec.stimulusType].finishability_check
+    return check(spec, path) if check is not None else ([], [])

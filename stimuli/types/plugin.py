@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from stimuli.specs.base import TrialSpec
     from stimuli.types.bots import Bot
+    from stimuli.types.finishability import Findings
     from stimuli.types.session import SessionHooks
     from stimuli.types.wire import WireModel
     from stimuli.worlds.base import World
@@ -52,6 +53,16 @@ class StimulusPlugin:
     wire: str | None = None
     bot: str | None = None
     session: str | None = None
+    finishability: str | None = None
+
+    @property
+    def finishability_check(self) -> Callable[[TrialSpec, str], Findings] | None:
+        """What says whether anyone can finish a trial of this type (``finishability``):
+        ``(errors, warnings)`` of a validated spec at a JSON path."""
+        if self.finishability is None:
+            return None
+        check: Callable[[TrialSpec, str], Findings] = load(self.finishability)
+        return check
 
     @property
     def active(self) -> bool:

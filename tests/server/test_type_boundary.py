@@ -101,3 +101,18 @@ def test_the_server_probes_no_attribute_of_a_spec_or_world() -> None:
                 found.append(f"server/{path}:{call.lineno} {ast.unparse(call)}")
     assert found == []
     assert used == set(GETATTR_ALLOWED), "an allowed probe is gone: drop it from the list"
+
+
+def test_the_server_names_no_stimulus_type() -> None:
+    """No ``"grid-world"`` in server code: what a type does is its plugin's. Migrations are
+    history: they name the types the tables held when they ran."""
+    from stimuli.registry import PLUGINS
+
+    found = [
+        f"server/{path}:{node.lineno} {node.value!r}"
+        for path, tree in _files()
+        if not path.startswith("migrations/")
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Constant) and isinstance(node.value, str) and node.value in PLUGINS
+    ]
+    assert found == []

@@ -8,4 +8,5 @@ PLUGIN = StimulusPlugin(
     world_factory="stimuli.worlds.diff_drive:ContinuousWorld.from_spec",
     wire="stimuli.types.continuous_world.wire",
     bot="stimuli.types.continuous_world.bot:BOT",
+    finishability="stimuli.types.finishability:continuous_findings",
 )

@@ -8,4 +8,5 @@ PLUGIN = StimulusPlugin(
     world_factory="stimuli.worlds.diff_drive:ContinuousWorldDynamic.from_spec",
     wire="stimuli.types.continuous_world_dynamic.wire",
     bot="stimuli.types.continuous_world_dynamic.bot:BOT",
+    finishability="stimuli.types.finishability:continuous_findings",
 )

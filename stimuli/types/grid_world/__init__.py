@@ -8,4 +8,5 @@ PLUGIN = StimulusPlugin(
     world_factory="stimuli.worlds.grid:GridWorld.from_spec",
     wire="stimuli.types.grid_world.wire",
     bot="stimuli.types.grid_world.bot:BOT",
+    finishability="stimuli.types.finishability:grid_findings",
 )

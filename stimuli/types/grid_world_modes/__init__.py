@@ -8,4 +8,5 @@ PLUGIN = StimulusPlugin(
     world_factory="stimuli.worlds.grid:GridWorldModes.from_spec",
     wire="stimuli.types.grid_world_modes.wire",
     bot="stimuli.types.grid_world_modes.bot:BOT",
+    finishability="stimuli.types.finishability:grid_findings",
 )

@@ -34,8 +34,6 @@ import math
 from collections import deque
 from typing import TYPE_CHECKING
 
-from server.core.json_text import child_path
-
 if TYPE_CHECKING:
     from stimuli.specs.active import ContinuousWorldSpec, GridWorldSpec
     from stimuli.specs.base import TrialSpec
@@ -49,24 +47,34 @@ Problem = tuple[str, str]
 #: side (cells of at least the trial's ``gridApproximation``).
 COARSE_CELLS = 150
 
-_GRID_TYPES = frozenset({"grid-world", "grid-world-modes", "grid-world-se2-modes"})
-_CONTINUOUS_TYPES = frozenset({"continuous-world", "continuous-world-dynamic"})
 _AGENT_KEYS = {"human": "humanAgent", "autonomous": "autonomousAgent"}
 _CANNOT = "so nobody can finish this trial"
 
 
-def finishability(spec: TrialSpec, path: str) -> tuple[list[Problem], list[Problem]]:
-    """``(errors, warnings)`` of a validated trial spec at JSON path ``path``: errors where
-    nobody can finish the trial, warnings where that is likely. Trials that are not grid or
-    continuous worlds, and worlds that cannot be built (reported by the smoke run), get none."""
+Findings = tuple[list[Problem], list[Problem]]
+
+
+def child_path(path: str, key: str) -> str:
+    """The path of ``key`` (a camelCase name) below ``path``."""
+    return f"{path}.{key}" if path else key
+
+
+def grid_findings(spec: TrialSpec, path: str) -> Findings:
+    """``(errors, warnings)`` of a validated grid-world trial at JSON path ``path``: errors
+    where nobody can finish it, warnings where that is likely. A world that cannot be built
+    (reported by the smoke run) gets none. The grid types' plugins name it."""
     try:
-        if spec.stimulusType in _GRID_TYPES:
-            return _grid(spec, path)  # type: ignore[arg-type]
-        if spec.stimulusType in _CONTINUOUS_TYPES:
-            return _continuous(spec, path)  # type: ignore[arg-type]
+        return _grid(spec, path)  # type: ignore[arg-type]
     except (TypeError, ValueError):
-        pass  # the world refuses the spec: its own problem, reported when it is smoke-run
-    return [], []
+        return [], []  # the world refuses the spec: its own problem, reported when smoke-run
+
+
+def continuous_findings(spec: TrialSpec, path: str) -> Findings:
+    """As ``grid_findings``, for the continuous worlds' types."""
+    try:
+        return _continuous(spec, path)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        return [], []
 
 
 # -- grid worlds ------------------------------------------------------------------------------
