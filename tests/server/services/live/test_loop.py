@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import logging
 import sqlite3
+import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -118,31 +119,59 @@ def _close_code(ws: WebSocketTestSession) -> int:
     return closed.value.code
 
 
-def _stored_ticks(client: TestClient, p: Participant, timeout: float = 10.0) -> list[int]:
-    """The ticks stored for ``p``'s live trial, once the writer has stored them."""
-    url = client.app.state.settings.database_url  # type: ignore[attr-defined]
-    deadline = time.monotonic() + timeout
-    while True:
-        with sqlite3.connect(url.removeprefix("sqlite:///")) as db:
+class Stored:
+    """Tells the test when the app's step writer has stored a batch (in its thread, after the
+    transaction), so a test waits for the rows it expects instead of polling for them."""
+
+    def __init__(self, client: TestClient, monkeypatch: pytest.MonkeyPatch) -> None:
+        self.url: str = client.app.state.settings.database_url  # type: ignore[attr-defined]
+        self.changed = threading.Condition()
+        writer = client.app.state.live.writer  # type: ignore[attr-defined]
+        store = writer._store
+
+        def stored(grouped: Any) -> Any:
+            try:
+                return store(grouped)
+            finally:
+                with self.changed:
+                    self.changed.notify_all()
+
+        monkeypatch.setattr(writer, "_store", stored)
+
+    def ticks(self, p: Participant) -> list[int]:
+        """The ticks stored for ``p``'s live trial."""
+        with sqlite3.connect(self.url.removeprefix("sqlite:///")) as db:
             rows = db.execute(
                 "SELECT t.tick FROM trial_steps t JOIN participant_sessions s"
                 " ON s.pk = t.session_pk WHERE s.id = ? AND t.trial_index = 1 ORDER BY t.tick",
                 (p.session_id,),
             ).fetchall()
-        if rows or time.monotonic() > deadline:
-            return [tick for (tick,) in rows]
-        time.sleep(0.05)
+        return [tick for (tick,) in rows]
+
+    def up_to(self, p: Participant, tick: int, timeout: float = 10.0) -> list[int]:
+        """``p``'s stored ticks once the last is ``tick`` (or what is stored at the deadline)."""
+        deadline = time.monotonic() + timeout
+        with self.changed:
+            while (ticks := self.ticks(p))[-1:] != [tick]:
+                remaining = deadline - time.monotonic()
+                if remaining <= 0:
+                    return ticks
+                self.changed.wait(remaining)
+        return ticks
 
 
-def _leave(client: TestClient, ws: WebSocketTestSession, p: Participant, tick: int) -> None:
+@pytest.fixture
+def stored(client: TestClient, monkeypatch: pytest.MonkeyPatch) -> Stored:
+    return Stored(client, monkeypatch)
+
+
+def _leave(ws: WebSocketTestSession, stored: Stored, p: Participant, tick: int) -> None:
     """Close ``ws`` and wait until the server has stored ``p``'s steps up to ``tick``: the
     test client cancels the app's task right after it closes, mid-store (a real server lets
     the handler finish), and that cancellation escaped the test client as CancelledError in
     loaded runs."""
     ws.close(1000)
-    deadline = time.monotonic() + 10.0
-    while _stored_ticks(client, p)[-1:] != [tick] and time.monotonic() < deadline:
-        time.sleep(0.05)
+    stored.up_to(p, tick)
 
 
 def _failed_response(client: TestClient, p: Participant) -> dict[str, Any]:
@@ -158,7 +187,7 @@ def _failed_response(client: TestClient, p: Participant) -> dict[str, Any]:
 
 
 def test_a_world_that_raises_on_a_tick_ends_its_trial_with_an_error_and_1011(
-    client: TestClient, doom: Doom, caplog: pytest.LogCaptureFixture
+    client: TestClient, doom: Doom, stored: Stored, caplog: pytest.LogCaptureFixture
 ) -> None:
     caplog.set_level(logging.ERROR)
     bystander = _at_live_trial(client, "bystander")
@@ -189,10 +218,10 @@ def test_a_world_that_raises_on_a_tick_ends_its_trial_with_an_error_and_1011(
 
         # The other participant's trial ticks on.
         assert _step(other, 10)["tick"] == 15
-        _leave(client, other, bystander, 15)
+        _leave(other, stored, bystander, 15)
 
     # The steps before the failure are stored, and the trial is stored as failed.
-    assert _stored_ticks(client, p) == list(range(1, 13))
+    assert stored.up_to(p, 12) == list(range(1, 13))
     response = _failed_response(client, p)
     assert response["failed"] is True and response["ticks"] == 12
     assert response["error"] == {"code": "trial_failed", "message": error["message"]}
@@ -218,7 +247,10 @@ def test_a_world_that_raises_on_a_tick_ends_its_trial_with_an_error_and_1011(
 
 
 def test_a_bug_of_the_loop_ends_the_connection_with_1011_and_a_reconnect_resumes(
-    client: TestClient, monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
+    client: TestClient,
+    monkeypatch: pytest.MonkeyPatch,
+    stored: Stored,
+    caplog: pytest.LogCaptureFixture,
 ) -> None:
     caplog.set_level(logging.ERROR)
     p = _at_live_trial(client, "loop-bug")
@@ -239,7 +271,7 @@ def test_a_bug_of_the_loop_ends_the_connection_with_1011_and_a_reconnect_resumes
             error["trial"]["index"] == 1 and error["trial"]["stimulus_type"] == "grid-world-modes"
         )
         assert _close_code(ws) == 1011
-    assert _stored_ticks(client, p) == list(range(1, 21))
+    assert stored.up_to(p, 20) == list(range(1, 21))
     [record] = [r for r in caplog.records if r.name == "server.services.live.trials"]
     assert f"session={p.session_id} trial_index=1" in record.getMessage()
     assert "code=internal_error" in record.getMessage()
@@ -251,4 +283,4 @@ def test_a_bug_of_the_loop_ends_the_connection_with_1011_and_a_reconnect_resumes
         welcome = _hello(again, p)
         assert welcome["type"] == "welcome" and welcome["resumed"] and welcome["tick"] == 20
         assert _step(again, 1)["tick"] == 21
-        _leave(client, again, p, 21)
+        _leave(again, stored, p, 21)
