@@ -4,25 +4,16 @@ wrong neighbouring goal held the robot at that goal until the time limit."""
 
 from __future__ import annotations
 
-import importlib.util
-import sys
 from types import ModuleType
 
 import pytest
 
-from tests.support import REPO
-
-SCRIPT = REPO / "benchmarks" / "ch6_person_bot.py"
+from tests.support import load_benchmark
 
 
 @pytest.fixture(scope="module")
 def bot() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("ch6_person_bot", SCRIPT)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("ch6_person_bot")
 
 
 # (block, index in the file's order of turn-taking trials): B next to D in "disambiguation 1"

@@ -4,26 +4,17 @@ never saw (issue 13)."""
 
 from __future__ import annotations
 
-import importlib.util
-import sys
 from types import ModuleType
 
 import numpy as np
 import pytest
 
-from tests.support import REPO
-
-SCRIPT = REPO / "benchmarks" / "reproduce_ch5_disambiguation.py"
+from tests.support import load_benchmark
 
 
 @pytest.fixture(scope="module")
 def ch5() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("reproduce_ch5_disambiguation", SCRIPT)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("reproduce_ch5_disambiguation")
 
 
 def test_the_54_layouts_contain_the_chosen_one_unchanged(ch5: ModuleType) -> None:

@@ -3,25 +3,16 @@ against the dissertation's ground truth, kept apart from eq. 6.13 against itself
 
 from __future__ import annotations
 
-import importlib.util
-import sys
 from types import ModuleType
 
 import pytest
 
-from tests.support import REPO
-
-SCRIPT = REPO / "benchmarks" / "reproduce_ch6_disambiguation.py"
+from tests.support import load_benchmark
 
 
 @pytest.fixture(scope="module")
 def ch6() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("reproduce_ch6_disambiguation", SCRIPT)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("reproduce_ch6_disambiguation")
 
 
 def test_the_result_is_the_ground_truth_and_the_tautology_is_labelled(

@@ -3,25 +3,17 @@ the option, and the script prints what each does (issue 13)."""
 
 from __future__ import annotations
 
-import importlib.util
 import sys
 from types import ModuleType
 
 import pytest
 
-from tests.support import REPO
-
-SCRIPT = REPO / "benchmarks" / "reproduce_ch7_tuning.py"
+from tests.support import load_benchmark
 
 
 @pytest.fixture(scope="module")
 def ch7() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("reproduce_ch7_tuning", SCRIPT)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("reproduce_ch7_tuning")
 
 
 def test_both_tables_are_printed_and_the_checks_pass(

@@ -3,10 +3,8 @@ slow one-direction-at-a-time reference, the Fig. 5.1 case and Sec. 5.3.2's quali
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
-import sys
 from pathlib import Path
 from types import ModuleType
 from typing import Any
@@ -45,6 +43,7 @@ from stimuli.shared_control.inference.dynamic_field import (
     project_to_simplex,
 )
 from stimuli.shared_control.inference.memory_based import MemoryBased
+from tests.support import load_benchmark
 
 REPO = Path(__file__).resolve().parents[4]
 ARM_SPEEDS = np.array([0.2, 0.2, 0.2, 0.6, 0.6, 0.6])
@@ -401,13 +400,7 @@ def test_a_live_arm_view() -> None:
 
 
 def load_reproduction() -> ModuleType:
-    path = REPO / "benchmarks" / "reproduce_ch5_disambiguation.py"
-    spec = importlib.util.spec_from_file_location("reproduce_ch5_disambiguation", path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up while being built
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("reproduce_ch5_disambiguation")
 
 
 def test_the_reproduction_shows_sec_5_3_2s_claims() -> None:

@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import importlib.util
 import math
-import sys
 import warnings
 from collections.abc import Iterator
 from pathlib import Path
@@ -20,6 +18,7 @@ from stimuli.shared_control.inference.dynamic_field import (
     clip_renormalise,
     project_to_simplex,
 )
+from tests.support import load_benchmark
 
 Tick = tuple[FloatArray, FloatArray, FloatArray, float]
 GOALS = np.array([[0.8, 0.1, 0.3], [0.2, 0.5, 0.6], [0.9, 0.5, 0.1], [0.1, 0.1, 0.1]])
@@ -279,13 +278,7 @@ def test_to_json_rebuilds_the_same_scheme() -> None:
 
 
 def load_reproduction() -> ModuleType:
-    path = REPO / "benchmarks" / "reproduce_ch5_inference.py"
-    spec = importlib.util.spec_from_file_location("reproduce_ch5_inference", path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up while being built
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("reproduce_ch5_inference")
 
 
 def test_field_and_recursive_bayes_beat_memory_based_in_the_simulation() -> None:

@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import importlib.util
 import math
-import sys
 from fractions import Fraction
 from pathlib import Path
 from types import ModuleType
@@ -23,6 +21,7 @@ from stimuli.shared_control.inference.interface_aware import (
     entropy,
     intended_posterior,
 )
+from tests.support import load_benchmark
 
 REPO = Path(__file__).resolve().parents[4]
 SNP = preset("sip-and-puff", "point-robot").mapping
@@ -216,13 +215,7 @@ def test_validation_and_json() -> None:
 
 
 def _reproduction() -> ModuleType:
-    path = REPO / "benchmarks" / "reproduce_ch4_assistance.py"
-    spec = importlib.util.spec_from_file_location("reproduce_ch4_assistance", path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up while being built
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("reproduce_ch4_assistance")
 
 
 def test_the_reproduction_shows_the_dissertations_trends() -> None:
