@@ -24,7 +24,6 @@ from pydantic import (
 
 from server.core.json_text import (
     JsonTextError,
-    child_path,
     decode_json,
     document_problems,
     read_bounded,
@@ -39,6 +38,7 @@ from server.core.lint import (
     trial_findings,
 )
 from server.core.required_input import RequiredInput
+from stimuli.json_path import child_path
 from stimuli.registry import REGISTRY
 from stimuli.smoke import smoke_trial
 from stimuli.specs.base import TrialSpec

@@ -19,6 +19,8 @@ from itertools import accumulate
 from pathlib import Path
 from typing import Any
 
+from stimuli.json_path import child_path
+
 MAX_BYTES = 16 * 1024 * 1024
 MAX_DEPTH = 64
 MAX_PROBLEMS = 100  # a file with NaN in every trial gets a readable report, not 10**5 lines
@@ -55,16 +57,6 @@ class _Found:
     path: str
     message: str
     key: str | None = None  # a repeated key: located at its second occurrence
-
-
-_NAME = re.compile(r"[A-Za-z_$][A-Za-z0-9_$-]*\Z")
-
-
-def child_path(path: str, key: str) -> str:
-    """The path of ``key`` below ``path``: ``a.b``, or ``a["odd key"]`` (always ASCII)."""
-    if _NAME.match(key):
-        return f"{path}.{key}" if path else key
-    return f"{path}[{json.dumps(key)}]"
 
 
 def _short(text: str) -> str:

@@ -18,7 +18,7 @@ from typing import Any
 
 from pydantic import AliasChoices, AliasPath, BaseModel, ValidationInfo
 
-from server.core.json_text import child_path
+from stimuli.json_path import child_path
 
 #: A misspelling must be at least this similar to a known key (difflib's ratio): one letter
 #: more, less or swapped in a key of ten letters or more. Keys far from every known key (a

@@ -34,6 +34,8 @@ import math
 from collections import deque
 from typing import TYPE_CHECKING
 
+from stimuli.json_path import child_path
+
 if TYPE_CHECKING:
     from stimuli.specs.active import ContinuousWorldSpec, GridWorldSpec
     from stimuli.specs.base import TrialSpec
@@ -52,11 +54,6 @@ _CANNOT = "so nobody can finish this trial"
 
 
 Findings = tuple[list[Problem], list[Problem]]
-
-
-def child_path(path: str, key: str) -> str:
-    """The path of ``key`` (a camelCase name) below ``path``."""
-    return f"{path}.{key}" if path else key
 
 
 def grid_findings(spec: TrialSpec, path: str) -> Findings:

@@ -28,7 +28,7 @@ from server.core.experiment_file import (
     parse_experiment,
     parse_experiment_bytes,
 )
-from server.core.json_text import child_path
+from stimuli.json_path import child_path
 from tests.support import REPO, Participant, new_postgres_database, remotehri_files, running_server
 
 SOURCES = remotehri_files() + sorted((REPO / "experiments").glob("**/Experiment.json"))
