@@ -14,7 +14,7 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.routing import compile_path
 
 from server.core.db import Database
-from server.core.experiment_file import Experiment, json_path
+from server.core.experiment_file import Experiment
 from server.core.settings import Settings, check_database_location
 from server.persistence.schema import upgrade
 from server.routes import admin, experiments, files, legacy, live, security_headers, sessions
@@ -28,6 +28,7 @@ from server.services.live.protocol import LIVE_CLIENT_MESSAGES, LIVE_SERVER_MESS
 from server.services.live.trials import LiveTrials
 from server.services.participants import ParticipantFlow
 from server.services.rate_limit import Limits
+from stimuli.json_path import json_path
 from stimuli.registry import REGISTRY
 
 

@@ -13,3 +13,11 @@ def child_path(path: str, key: str) -> str:
     if _NAME.match(key):
         return f"{path}.{key}" if path else key
     return f"{path}[{json.dumps(key)}]"
+
+
+def json_path(loc: tuple[int | str, ...], prefix: str = "") -> str:
+    """``('blocks', 1, 'trials', 2)`` -> ``blocks[1].trials[2]`` (odd keys as ``["a b"]``)."""
+    out = prefix
+    for part in loc:
+        out = f"{out}[{part}]" if isinstance(part, int) else child_path(out, str(part))
+    return out

@@ -38,7 +38,7 @@ from server.core.lint import (
     trial_findings,
 )
 from server.core.required_input import RequiredInput
-from stimuli.json_path import child_path
+from stimuli.json_path import json_path
 from stimuli.registry import REGISTRY
 from stimuli.smoke import smoke_trial
 from stimuli.specs.base import TrialSpec
@@ -224,14 +224,6 @@ def experiment_warnings(document: dict[str, Any]) -> list[tuple[str, str]]:
                 warnings += trial_boolean_warnings(raw, entry.spec, path)
                 warnings += nested_key_warnings(raw, entry.spec, path)
     return warnings
-
-
-def json_path(loc: tuple[int | str, ...], prefix: str = "") -> str:
-    """``('blocks', 1, 'trials', 2)`` -> ``blocks[1].trials[2]`` (odd keys as ``["a b"]``)."""
-    out = prefix
-    for part in loc:
-        out = f"{out}[{part}]" if isinstance(part, int) else child_path(out, str(part))
-    return out
 
 
 def _given(value: Any) -> str:

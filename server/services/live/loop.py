@@ -32,7 +32,6 @@ from pydantic import ValidationError
 from starlette.concurrency import run_in_threadpool
 from starlette.websockets import WebSocket, WebSocketDisconnect, WebSocketState
 
-from server.core.experiment_file import json_path
 from server.services.errors import FlowError
 from server.services.live.clock import LockstepClock
 from server.services.live.protocol import (
@@ -64,6 +63,7 @@ from server.services.live.trials import (
     log_failure,
     offered_actions,
 )
+from stimuli.json_path import json_path
 from stimuli.smoke import nonfinite_path
 
 HELLO_TIMEOUT_S = 5.0

@@ -63,6 +63,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from stimuli.json_path import json_path
 from stimuli.specs.base import TrialSpec
 from stimuli.specs.input_device import (
     MAX_AXES,
@@ -111,10 +112,6 @@ class DeviceCheckResponse(BaseModel):
     samples: int = Field(ge=0, le=MAX_SAMPLES)
 
 
-def _path(prefix: str, loc: tuple[int | str, ...]) -> str:
-    return prefix + "".join(f"[{part}]" if isinstance(part, int) else f".{part}" for part in loc)
-
-
 def _problems(error: ValidationError, prefix: str) -> Problems:
     out: Problems = []
     for item in error.errors(include_url=False):
@@ -123,7 +120,7 @@ def _problems(error: ValidationError, prefix: str) -> Problems:
             message = "unknown key"
         elif item["type"] == "missing":
             message = "is missing"
-        out.append((_path(prefix, tuple(item["loc"])), message))
+        out.append((json_path(tuple(item["loc"]), prefix), message))
     return out
 
 
